@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -132,16 +134,21 @@ Result<std::string> ldr_extension(const std::string& path) {
                       "not an LDR file extension (use .png, .jpg/.jpeg or .tif/.tiff)");
 }
 
-/// Encodes an RGB(A)/grey cv::Mat (already in RGB order) and writes it atomically.
+/// Encodes a BGR(A)/grey cv::Mat (already in OpenCV's channel order) and writes it atomically.
+/// PNG uses OpenCV's default parameters on purpose: with no IMWRITE_PNG_* option OpenCV picks
+/// the SUB filter, zlib level 1 and the RLE strategy, which we measured to be the fastest of
+/// its settings on 10-megapixel tone-mapped images (an explicit level makes libpng try all five
+/// filters per row: 2-3x slower for a 0-20% smaller file; level 0 is slower still because of
+/// the 30 MB it writes).
 Result<void> encode_and_write(const std::string& path,
                               const std::string& ext,
-                              const cv::Mat& rgb,
+                              const cv::Mat& bgr,
                               int jpeg_quality) {
-    if (ext == ".jpg" && rgb.depth() != CV_8U) {
+    if (ext == ".jpg" && bgr.depth() != CV_8U) {
         return make_error(
             ErrorCode::kUnsupported, path, "JPEG holds 8 bits only (use PNG or TIFF)");
     }
-    if (ext == ".jpg" && rgb.channels() == 4) {
+    if (ext == ".jpg" && bgr.channels() == 4) {
         return make_error(ErrorCode::kUnsupported, path, "JPEG holds no alpha channel");
     }
     if (ext == ".jpg" && (jpeg_quality < 1 || jpeg_quality > 100)) {
@@ -151,14 +158,6 @@ Result<void> encode_and_write(const std::string& path,
     }
     std::vector<uchar> encoded;
     try {
-        cv::Mat bgr;
-        if (rgb.channels() == 3) {
-            cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-        } else if (rgb.channels() == 4) {
-            cv::cvtColor(rgb, bgr, cv::COLOR_RGBA2BGRA);
-        } else {
-            bgr = rgb;
-        }
         std::vector<int> params;
         if (ext == ".jpg") {
             params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
@@ -169,7 +168,67 @@ Result<void> encode_and_write(const std::string& path,
     } catch (const cv::Exception& e) {
         return make_error(ErrorCode::kInternal, path, std::string("OpenCV: ") + e.what());
     }
-    return write_file_atomically(path, std::string(encoded.begin(), encoded.end()));
+    // Written straight from the encoder's buffer (no copy into a string).
+    return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
+        std::FILE* f = std::fopen(tmp.c_str(), "wb");
+        if (f == nullptr) {
+            return make_error(ErrorCode::kIoError, path, "cannot create file");
+        }
+        const bool ok = std::fwrite(encoded.data(), 1, encoded.size(), f) == encoded.size();
+        if (std::fclose(f) != 0 || !ok) {
+            return make_error(ErrorCode::kIoError, path, "write failed (disk full?)");
+        }
+        return {};
+    });
+}
+
+/// OpenCV's channel position of our channel c (RGB -> BGR, RGBA -> BGRA, grey stays).
+inline int bgr_index(int channels, int c) {
+    return channels >= 3 && c < 3 ? 2 - c : c;
+}
+
+/// Quantises float rows in [0, 1] to T codes in OpenCV's channel order (rows in parallel, this
+/// runs on every tone-mapped frame). Clamp to [0, 1] with NaN -> 0 (std::max(0, v) is 0 for
+/// NaN), then round to nearest: v + 0.5 truncated equals lround for v >= 0. Branch-free per
+/// value so that the compiler vectorises it.
+template <typename T>
+void quantise_to_bgr(const Image& image, cv::Mat* mat) {
+    const int c = image.channels();
+    const int w = image.width();
+    const float max_code = static_cast<float>(std::numeric_limits<T>::max());
+    std::span<const float> src = image.data();
+    const size_t row_values = static_cast<size_t>(w) * c;
+    int perm[4];
+    for (int k = 0; k < c; ++k) {
+        perm[k] = bgr_index(c, k);
+    }
+    auto q = [max_code](float v) {
+        return static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * max_code + 0.5f);
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, image.height(), 16),
+                      [&](const tbb::blocked_range<int>& rows) {
+                          for (int y = rows.begin(); y < rows.end(); ++y) {
+                              const float* in = src.data() + y * row_values;
+                              T* out = mat->ptr<T>(y);
+                              if (c == 3) {
+                                  for (int x = 0; x < w; ++x) {
+                                      out[3 * x + 0] = q(in[3 * x + 2]);
+                                      out[3 * x + 1] = q(in[3 * x + 1]);
+                                      out[3 * x + 2] = q(in[3 * x + 0]);
+                                  }
+                              } else if (c == 1) {
+                                  for (int x = 0; x < w; ++x) {
+                                      out[x] = q(in[x]);
+                                  }
+                              } else {
+                                  for (int x = 0; x < w; ++x) {
+                                      for (int k = 0; k < c; ++k) {
+                                          out[c * x + perm[k]] = q(in[c * x + k]);
+                                      }
+                                  }
+                              }
+                          }
+                      });
 }
 
 }  // namespace
@@ -210,28 +269,12 @@ Result<void> write_ldr(const std::string& path, const Image& image, int bits, in
                           path,
                           "LDR files take 1, 3 or 4 channels, image has " + std::to_string(c));
     }
-    const float max_code = static_cast<float>((1 << bits) - 1);
     cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
-    std::span<const float> src = image.data();
-    const size_t row_values = static_cast<size_t>(image.width()) * c;
-    // Quantise rows in parallel (this runs on every tone-mapped frame). Clamp to [0, 1] (NaN ->
-    // 0), then round to nearest: v + 0.5 truncated equals lround for v >= 0 and is branch-free.
-    auto quantise_rows = [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y < rows.end(); ++y) {
-            const float* in = src.data() + y * row_values;
-            for (size_t i = 0; i < row_values; ++i) {
-                const float v = in[i];
-                const float clamped = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
-                const auto code = static_cast<uint16_t>(clamped * max_code + 0.5f);
-                if (bits == 8) {
-                    mat.ptr<uint8_t>(y)[i] = static_cast<uint8_t>(code);
-                } else {
-                    mat.ptr<uint16_t>(y)[i] = code;
-                }
-            }
-        }
-    };
-    tbb::parallel_for(tbb::blocked_range<int>(0, image.height(), 16), quantise_rows);
+    if (bits == 8) {
+        quantise_to_bgr<uint8_t>(image, &mat);
+    } else {
+        quantise_to_bgr<uint16_t>(image, &mat);
+    }
     return encode_and_write(path, *ext, mat, jpeg_quality);
 }
 
@@ -271,10 +314,14 @@ Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_
     const size_t row_values = static_cast<size_t>(image.width) * image.channels;
     for (int y = 0; y < image.height; ++y) {
         const uint16_t* src = image.data.data() + y * row_values;
-        if (image.bits == 8) {
-            std::copy(src, src + row_values, mat.ptr<uint8_t>(y));
-        } else {
-            std::copy(src, src + row_values, mat.ptr<uint16_t>(y));
+        for (size_t i = 0; i < row_values; ++i) {
+            const size_t k = i % image.channels;
+            const size_t j = i - k + bgr_index(image.channels, static_cast<int>(k));
+            if (image.bits == 8) {
+                mat.ptr<uint8_t>(y)[j] = static_cast<uint8_t>(src[i]);
+            } else {
+                mat.ptr<uint16_t>(y)[j] = src[i];
+            }
         }
     }
     return encode_and_write(path, *ext, mat, jpeg_quality);

@@ -245,26 +245,66 @@ Axis make_axis(int out, int n) {
     return make_axis_scaled(out, n, static_cast<double>(n) / out);
 }
 
-// One row of a pyramid level as seen from a full-resolution row: the two level rows that
-// bracket it and the weight of the second.
-struct LevelRow {
-    const float* r0 = nullptr;
-    const float* r1 = nullptr;
-    float t = 0.0f;
+// Runs of output pixels that interpolate between the same two grid samples, so that the
+// upsampling loop inside a run is a plain vectorisable a0 + t (a1 - a0).
+struct Segment {
+    int x0 = 0;
+    int x1 = 0;
+    int i0 = 0;
+    int i1 = 0;
 };
 
-// Bilinear sample of a pyramid level (`nc` floats per pixel, first min(nc, 3) used).
-inline void bilerp3(const LevelRow& row, int nc, int x0, int x1, float tx, float* out) {
-    const float ty = row.t;
-    const float w00 = (1 - tx) * (1 - ty), w01 = tx * (1 - ty), w10 = (1 - tx) * ty, w11 = tx * ty;
-    const float* a0 = row.r0 + x0 * nc;
-    const float* a1 = row.r0 + x1 * nc;
-    const float* b0 = row.r1 + x0 * nc;
-    const float* b1 = row.r1 + x1 * nc;
-    for (int c = 0; c < 3; ++c) {
-        const int cc = nc >= 3 ? c : 0;
-        out[c] = w00 * a0[cc] + w01 * a1[cc] + w10 * b0[cc] + w11 * b1[cc];
+std::vector<Segment> make_segments(const Axis& a) {
+    std::vector<Segment> s;
+    for (size_t x = 0; x < a.i0.size(); ++x) {
+        if (s.empty() || s.back().i0 != a.i0[x] || s.back().i1 != a.i1[x]) {
+            s.push_back({static_cast<int>(x), static_cast<int>(x), a.i0[x], a.i1[x]});
+        }
+        s.back().x1 = static_cast<int>(x) + 1;
     }
+    return s;
+}
+
+// out[x] = row[i0 stride] + t[x] (row[i1 stride] - row[i0 stride]) over the whole axis.
+void upsample(
+    const std::vector<Segment>& segs, const Axis& a, const float* row, int stride, float* out) {
+    const float* t = a.t.data();
+    for (const Segment& s : segs) {
+        const float a0 = row[static_cast<size_t>(s.i0) * stride];
+        const float d = row[static_cast<size_t>(s.i1) * stride] - a0;
+        for (int x = s.x0; x < s.x1; ++x) {
+            out[x] = a0 + t[x] * d;
+        }
+    }
+}
+
+// out = a + t (b - a), elementwise.
+void lerp_rows(const float* a, const float* b, float t, float* out, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+        out[i] = a[i] + t * (b[i] - a[i]);
+    }
+}
+
+// fit_gamut over planar rows with luminance y (branch-free, so that it vectorises); returns
+// how many pixels it changed.
+size_t fit_gamut_rows(float* r, float* g, float* b, const float* y, int n) {
+    size_t changed = 0;
+    for (int x = 0; x < n; ++x) {
+        const float mx = std::max(r[x], std::max(g[x], b[x]));
+        const bool over = mx > 1.0f;
+        const float yl = y[x];
+        // over implies mx > 1 > yl or yl >= 1 (white); the quotient is unused otherwise.
+        const float t = over && yl < 1.0f ? (1.0f - yl) / (mx - yl) : 0.0f;
+        const float white = yl >= 1.0f ? 1.0f : 0.0f;
+        const float rr = std::clamp(yl + t * (r[x] - yl), 0.0f, 1.0f);
+        const float gg = std::clamp(yl + t * (g[x] - yl), 0.0f, 1.0f);
+        const float bb = std::clamp(yl + t * (b[x] - yl), 0.0f, 1.0f);
+        r[x] = over ? (white > 0.0f ? 1.0f : rr) : r[x];
+        g[x] = over ? (white > 0.0f ? 1.0f : gg) : g[x];
+        b[x] = over ? (white > 0.0f ? 1.0f : bb) : b[x];
+        changed += over ? 1u : 0u;
+    }
+    return changed;
 }
 
 // The stratified point samples of step 3: one uniformly placed pixel in each cell of a grid
@@ -536,7 +576,12 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
         progress(0.3);
 
         // The per-pixel pass: acuity resampling, veil, colour loss, mapping, gamut, encoding.
+        // Each row goes through a few short loops over planar row buffers (structure of
+        // arrays) instead of one loop over interleaved pixels: the arithmetic loops then
+        // vectorise, and only the table look-ups and the acuity gathers stay scalar. This
+        // halved the pass on 10-megapixel images (bench_tonemap).
         const Axis fx = make_axis(w, g.fvx);
+        const std::vector<Segment> fx_segments = make_segments(fx);
         std::vector<Axis> level_x;
         for (size_t k = 0; k < pyramid.size(); ++k) {
             level_x.push_back(
@@ -568,156 +613,174 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
         std::atomic<size_t> clipped{0};
         const float keep = use.glare ? static_cast<float>(1.0 - kVeilFraction) : 1.0f;
         const float fscale = static_cast<float>(scale);
+        const int cstep = grey ? 0 : 1;  // channel stride inside a pixel (grey: R = G = B)
+        const auto wz = static_cast<size_t>(w);
 
-        // The options are template parameters so that each combination gets a branch-free loop.
-        auto rows_impl = [&](auto acuity_c,
-                             auto glare_c,
-                             auto colour_c,
-                             const tbb::blocked_range<int>& r) {
-            constexpr bool kAcuity = decltype(acuity_c)::value;
-            constexpr bool kGlare = decltype(glare_c)::value;
-            constexpr bool kColour = decltype(colour_c)::value;
-            size_t local_clipped = 0;
+        auto rows = [&](const tbb::blocked_range<int>& r) {
+            // Planar scratch rows: R, G, B, the sample rate and the veil (3 planes).
+            std::vector<float> buf(wz * 7);
+            float* const pr = buf.data();
+            float* const pg = pr + wz;
+            float* const pb = pg + wz;
+            float* const srate = pb + wz;
+            float* const vr = srate + wz;
+            float* const vg = vr + wz;
+            float* const vb = vg + wz;
             std::vector<float> veil_row(static_cast<size_t>(g.fvx) * 3);
             std::vector<float> rate_row(static_cast<size_t>(g.fvx));
-            std::vector<LevelRow> level_row(pyramid.size());
+            // Pyramid rows interpolated vertically to this row (level k: cols_k * nc floats).
+            std::vector<std::vector<float>> level_row(pyramid.size());
+            for (size_t k = 1; k < pyramid.size(); ++k) {
+                level_row[k].resize(static_cast<size_t>(pyramid[k].cols) * nc);
+            }
+            size_t local_clipped = 0;
             for (int y = r.begin(); y < r.end(); ++y) {
-                for (size_t k = 1; k < pyramid.size(); ++k) {
-                    const cv::Mat& m = pyramid[k];
-                    double u = (y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5;
-                    u = std::clamp(u, 0.0, static_cast<double>(m.rows - 1));
-                    const int ly = std::min(static_cast<int>(u), std::max(0, m.rows - 2));
-                    level_row[k] = {m.ptr<float>(ly),
-                                    m.ptr<float>(std::min(ly + 1, m.rows - 1)),
-                                    static_cast<float>(u - ly)};
-                }
+                const float* p = im.row(y);
+                float* o = out_base + static_cast<size_t>(y) * w * oc;
                 // Vertical interpolation of the foveal maps for this row, once.
                 double v = (y + 0.5) * g.fvy / h - 0.5;
                 v = std::clamp(v, 0.0, static_cast<double>(g.fvy - 1));
                 const int vy0 = std::min(static_cast<int>(v), std::max(0, g.fvy - 2));
                 const int vy1 = std::min(vy0 + 1, g.fvy - 1);
                 const float ty = static_cast<float>(v - vy0);
-                if constexpr (kGlare) {
-                    const float* a = veil.ptr<float>(vy0);
-                    const float* b = veil.ptr<float>(vy1);
-                    for (size_t k = 0; k < veil_row.size(); ++k) {
-                        veil_row[k] = a[k] + ty * (b[k] - a[k]);
-                    }
+                // The input pixel, planar.
+                for (int x = 0; x < w; ++x) {
+                    const float* q = p + static_cast<size_t>(x) * nc;
+                    pr[x] = q[0];
+                    pg[x] = q[cstep];
+                    pb[x] = q[2 * cstep];
                 }
-                if constexpr (kAcuity) {
-                    const float* a = rate.ptr<float>(vy0);
-                    const float* b = rate.ptr<float>(vy1);
-                    for (size_t k = 0; k < rate_row.size(); ++k) {
-                        rate_row[k] = a[k] + ty * (b[k] - a[k]);
+                if (use.acuity) {
+                    lerp_rows(rate.ptr<float>(vy0),
+                              rate.ptr<float>(vy1),
+                              ty,
+                              rate_row.data(),
+                              rate_row.size());
+                    upsample(fx_segments, fx, rate_row.data(), 1, srate);
+                    for (size_t k = 1; k < pyramid.size(); ++k) {
+                        const cv::Mat& m = pyramid[k];
+                        double u = (y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5;
+                        u = std::clamp(u, 0.0, static_cast<double>(m.rows - 1));
+                        const int ly = std::min(static_cast<int>(u), std::max(0, m.rows - 2));
+                        lerp_rows(m.ptr<float>(ly),
+                                  m.ptr<float>(std::min(ly + 1, m.rows - 1)),
+                                  static_cast<float>(u - ly),
+                                  level_row[k].data(),
+                                  level_row[k].size());
                     }
-                }
-                const float* p = im.row(y);
-                float* o = out_base + static_cast<size_t>(y) * w * oc;
-                for (int x = 0; x < w; ++x, p += nc, o += oc) {
-                    float rgb[3];
-                    if (grey) {
-                        rgb[0] = rgb[1] = rgb[2] = p[0];
-                    } else {
-                        rgb[0] = p[0];
-                        rgb[1] = p[1];
-                        rgb[2] = p[2];
-                    }
-                    const int i0 = fx.i0[static_cast<size_t>(x)];
-                    const int i1 = fx.i1[static_cast<size_t>(x)];
-                    const float tx = fx.t[static_cast<size_t>(x)];
-                    if constexpr (kAcuity) {
-                        const float sr = rate_row[i0] + tx * (rate_row[i1] - rate_row[i0]);
-                        if (sr > 1.0f) {
-                            // Blend the two pyramid levels whose spacing brackets sr
-                            // (k = floor(log2 sr), read from the float's exponent).
-                            const int k = std::min(
-                                static_cast<int>((std::bit_cast<uint32_t>(sr) >> 23) & 0xff) - 127,
-                                top);
-                            float fine[3];
-                            float coarse[3];
-                            auto sample = [&](int level, float* out) {
-                                if (level == 0) {
-                                    out[0] = rgb[0], out[1] = rgb[1], out[2] = rgb[2];
-                                    return;
-                                }
-                                const Axis& ax = level_x[static_cast<size_t>(level)];
-                                const auto xi = static_cast<size_t>(x);
-                                bilerp3(level_row[static_cast<size_t>(level)],
-                                        nc,
-                                        ax.i0[xi],
-                                        ax.i1[xi],
-                                        ax.t[xi],
-                                        out);
-                            };
-                            if (k >= top) {
-                                sample(top, rgb);
-                            } else {
-                                sample(k, fine);
-                                sample(k + 1, coarse);
-                                const float s0 = std::bit_cast<float>(static_cast<uint32_t>(k + 127)
-                                                                      << 23);  // 2^k
-                                const float d = (2.0f * s0 - sr) / s0;  // weight of the finer level
-                                for (int c = 0; c < 3; ++c) {
-                                    rgb[c] = d * fine[c] + (1.0f - d) * coarse[c];
-                                }
-                            }
+                    // Blend the two pyramid levels whose spacing brackets the sample rate
+                    // (k = floor(log2 sr), read from the float's exponent); sr <= 1 keeps
+                    // the pixel.
+                    for (int x = 0; x < w; ++x) {
+                        const float sr = srate[x];
+                        if (!(sr > 1.0f)) {
+                            continue;
                         }
-                    }
-                    if constexpr (kGlare) {
-                        for (int c = 0; c < 3; ++c) {
-                            const float a = veil_row[static_cast<size_t>(i0) * 3 + c];
-                            const float b = veil_row[static_cast<size_t>(i1) * 3 + c];
-                            rgb[c] = keep * rgb[c] + a + tx * (b - a);
-                        }
-                    }
-                    if constexpr (kColour) {
-                        const float lw = fscale * luma(rgb);
-                        if (lw < kTopMesopic) {
-                            constexpr float kBot = static_cast<float>(kBotMesopic);
-                            constexpr float kInvSpan =
-                                static_cast<float>(1.0 / (kTopMesopic - kBotMesopic));
-                            const float incolor = std::clamp((lw - kBot) * kInvSpan, 0.0f, 1.0f);
-                            const float scot = 0.062f * rgb[0] + 0.608f * rgb[1] + 0.330f * rgb[2];
+                        const int k = std::min(
+                            static_cast<int>((std::bit_cast<uint32_t>(sr) >> 23) & 0xff) - 127,
+                            top);
+                        const auto xi = static_cast<size_t>(x);
+                        auto sample = [&](int level, float* out) {
+                            const Axis& ax = level_x[static_cast<size_t>(level)];
+                            const float* row = level_row[static_cast<size_t>(level)].data();
+                            const float* a = row + static_cast<size_t>(ax.i0[xi]) * nc;
+                            const float* b = row + static_cast<size_t>(ax.i1[xi]) * nc;
+                            const float t = ax.t[xi];
                             for (int c = 0; c < 3; ++c) {
-                                rgb[c] = incolor * rgb[c] + (1.0f - incolor) * scot;
+                                const float a0 = a[c * cstep];
+                                out[c] = a0 + t * (b[c * cstep] - a0);
                             }
+                        };
+                        float coarse[3];
+                        if (k >= top) {
+                            sample(top, coarse);
+                            pr[x] = coarse[0], pg[x] = coarse[1], pb[x] = coarse[2];
+                            continue;
                         }
+                        float fine[3] = {pr[x], pg[x], pb[x]};
+                        if (k > 0) {
+                            sample(k, fine);
+                        }
+                        sample(k + 1, coarse);
+                        const float s0 =
+                            std::bit_cast<float>(static_cast<uint32_t>(k + 127) << 23);  // 2^k
+                        const float d = (2.0f * s0 - sr) / s0;  // weight of the finer level
+                        pr[x] = d * fine[0] + (1.0f - d) * coarse[0];
+                        pg[x] = d * fine[1] + (1.0f - d) * coarse[1];
+                        pb[x] = d * fine[2] + (1.0f - d) * coarse[2];
                     }
-                    const float yl = luma(rgb);
-                    float dv;
-                    if (use_table) {
-                        dv = table(yl);
-                    } else if (curve.black) {
-                        dv = 0.0f;
-                    } else {
-                        dv = std::clamp(lin_a * yl + lin_b, 0.0f, 1.0f);
+                }
+                if (use.glare) {
+                    lerp_rows(veil.ptr<float>(vy0),
+                              veil.ptr<float>(vy1),
+                              ty,
+                              veil_row.data(),
+                              veil_row.size());
+                    upsample(fx_segments, fx, veil_row.data() + 0, 3, vr);
+                    upsample(fx_segments, fx, veil_row.data() + 1, 3, vg);
+                    upsample(fx_segments, fx, veil_row.data() + 2, 3, vb);
+                    for (int x = 0; x < w; ++x) {
+                        pr[x] = keep * pr[x] + vr[x];
+                        pg[x] = keep * pg[x] + vg[x];
+                        pb[x] = keep * pb[x] + vb[x];
                     }
-                    if (grey) {
-                        o[0] = encode(dv);
-                        continue;
+                }
+                if (use.color_loss) {
+                    constexpr float kTop = static_cast<float>(kTopMesopic);
+                    constexpr float kBot = static_cast<float>(kBotMesopic);
+                    constexpr float kInvSpan =
+                        static_cast<float>(1.0 / (kTopMesopic - kBotMesopic));
+                    for (int x = 0; x < w; ++x) {
+                        const float lw =
+                            fscale * (0.2126f * pr[x] + 0.7152f * pg[x] + 0.0722f * pb[x]);
+                        const float incolor = std::clamp((lw - kBot) * kInvSpan, 0.0f, 1.0f);
+                        // 1 in photopic light: R = 1·R + 0·scot, exactly R.
+                        const float kc = lw < kTop ? incolor : 1.0f;
+                        const float scot =
+                            (1.0f - kc) * (0.062f * pr[x] + 0.608f * pg[x] + 0.330f * pb[x]);
+                        pr[x] = kc * pr[x] + scot;
+                        pg[x] = kc * pg[x] + scot;
+                        pb[x] = kc * pb[x] + scot;
                     }
-                    const float m = yl > 0.0f ? dv / yl : 0.0f;
-                    for (int c = 0; c < 3; ++c) {
-                        rgb[c] *= m;
+                }
+                // Display value of the luminance (srate is reused for it), then the colour
+                // scaled by v / Y and fitted into the gamut.
+                float* const dv = srate;
+                for (int x = 0; x < w; ++x) {
+                    dv[x] = 0.2126f * pr[x] + 0.7152f * pg[x] + 0.0722f * pb[x];
+                }
+                if (use_table) {
+                    for (int x = 0; x < w; ++x) {
+                        dv[x] = table(dv[x]);
                     }
-                    local_clipped += fit_gamut(rgb, dv);
-                    o[0] = encode(rgb[0]);
-                    o[1] = encode(rgb[1]);
-                    o[2] = encode(rgb[2]);
+                } else if (curve.black) {
+                    std::fill(dv, dv + w, 0.0f);
+                } else {
+                    for (int x = 0; x < w; ++x) {
+                        dv[x] = std::clamp(lin_a * dv[x] + lin_b, 0.0f, 1.0f);
+                    }
+                }
+                if (grey) {
+                    for (int x = 0; x < w; ++x) {
+                        o[x] = encode(dv[x]);
+                    }
+                    continue;
+                }
+                for (int x = 0; x < w; ++x) {
+                    const float yl = 0.2126f * pr[x] + 0.7152f * pg[x] + 0.0722f * pb[x];
+                    const float m = yl > 0.0f ? dv[x] / yl : 0.0f;
+                    pr[x] *= m;
+                    pg[x] *= m;
+                    pb[x] *= m;
+                }
+                local_clipped += fit_gamut_rows(pr, pg, pb, dv, w);
+                for (int x = 0; x < w; ++x) {
+                    o[3 * x + 0] = encode(pr[x]);
+                    o[3 * x + 1] = encode(pg[x]);
+                    o[3 * x + 2] = encode(pb[x]);
                 }
             }
             clipped += local_clipped;
-        };
-        auto rows = [&](const tbb::blocked_range<int>& r) {
-            using T = std::true_type;
-            using F = std::false_type;
-            auto with_colour = [&](auto a, auto g) {
-                use.color_loss ? rows_impl(a, g, T{}, r) : rows_impl(a, g, F{}, r);
-            };
-            auto with_glare = [&](auto a) {
-                use.glare ? with_colour(a, T{}) : with_colour(a, F{});
-            };
-            use.acuity ? with_glare(T{}) : with_glare(F{});
         };
         // Bands so that progress is reported from the calling thread between them.
         constexpr int kBands = 8;
