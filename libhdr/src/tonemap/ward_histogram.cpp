@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -285,26 +286,218 @@ void lerp_rows(const float* a, const float* b, float t, float* out, size_t n) {
     }
 }
 
-// fit_gamut over planar rows with luminance y (branch-free, so that it vectorises); returns
-// how many pixels it changed.
-size_t fit_gamut_rows(float* r, float* g, float* b, const float* y, int n) {
+// The row loops below take __restrict planes and use only min/max and selects (no
+// std::clamp, no conditional arithmetic) so that GCC vectorises them without alias checks.
+
+// c = keep c + veil, one plane.
+void add_veil_row(float* __restrict c, const float* __restrict veil, float keep, int n) {
+    for (int x = 0; x < n; ++x) {
+        c[x] = keep * c[x] + veil[x];
+    }
+}
+
+// §5.3: below kTopMesopic (`scale` turns pixel units into cd/m²) the colour fades linearly in
+// luminance to the scotopic grey 0.062 R + 0.608 G + 0.330 B, reached at kBotMesopic.
+void colour_loss_row(
+    float* __restrict r, float* __restrict g, float* __restrict b, float scale, int n) {
+    constexpr float kTop = static_cast<float>(kTopMesopic);
+    constexpr float kBot = static_cast<float>(kBotMesopic);
+    constexpr float kInvSpan = static_cast<float>(1.0 / (kTopMesopic - kBotMesopic));
+    for (int x = 0; x < n; ++x) {
+        const float lw = scale * (0.2126f * r[x] + 0.7152f * g[x] + 0.0722f * b[x]);
+        const float incolor = std::min(1.0f, std::max(0.0f, (lw - kBot) * kInvSpan));
+        // 1 in photopic light: R = 1·R + 0·scot, exactly R.
+        const float kc = lw < kTop ? incolor : 1.0f;
+        const float scot = (1.0f - kc) * (0.062f * r[x] + 0.608f * g[x] + 0.330f * b[x]);
+        r[x] = kc * r[x] + scot;
+        g[x] = kc * g[x] + scot;
+        b[x] = kc * b[x] + scot;
+    }
+}
+
+void luma_row(const float* __restrict r,
+              const float* __restrict g,
+              const float* __restrict b,
+              float* __restrict y,
+              int n) {
+    for (int x = 0; x < n; ++x) {
+        y[x] = 0.2126f * r[x] + 0.7152f * g[x] + 0.0722f * b[x];
+    }
+}
+
+// Scales each colour by dv / Y (hue kept; black stays black).
+void scale_row(float* __restrict r,
+               float* __restrict g,
+               float* __restrict b,
+               const float* __restrict y,
+               const float* __restrict dv,
+               int n) {
+    for (int x = 0; x < n; ++x) {
+        const float q = dv[x] / std::max(y[x], 1e-30f);
+        const float m = y[x] > 0.0f ? q : 0.0f;
+        r[x] *= m;
+        g[x] *= m;
+        b[x] *= m;
+    }
+}
+
+// fit_gamut (tonemap_impl.h) over planar rows with display luminance y; returns how many
+// pixels it changed. Over the gamut (max > 1) with y < 1 the colour moves towards (y, y, y)
+// until max = 1; with y >= 1 it becomes white.
+size_t fit_gamut_row(float* __restrict r,
+                     float* __restrict g,
+                     float* __restrict b,
+                     const float* __restrict y,
+                     int n) {
     size_t changed = 0;
     for (int x = 0; x < n; ++x) {
         const float mx = std::max(r[x], std::max(g[x], b[x]));
         const bool over = mx > 1.0f;
         const float yl = y[x];
-        // over implies mx > 1 > yl or yl >= 1 (white); the quotient is unused otherwise.
-        const float t = over && yl < 1.0f ? (1.0f - yl) / (mx - yl) : 0.0f;
+        const float t = yl < 1.0f ? (1.0f - yl) / std::max(mx - yl, 1e-30f) : 0.0f;
         const float white = yl >= 1.0f ? 1.0f : 0.0f;
-        const float rr = std::clamp(yl + t * (r[x] - yl), 0.0f, 1.0f);
-        const float gg = std::clamp(yl + t * (g[x] - yl), 0.0f, 1.0f);
-        const float bb = std::clamp(yl + t * (b[x] - yl), 0.0f, 1.0f);
-        r[x] = over ? (white > 0.0f ? 1.0f : rr) : r[x];
-        g[x] = over ? (white > 0.0f ? 1.0f : gg) : g[x];
-        b[x] = over ? (white > 0.0f ? 1.0f : bb) : b[x];
+        const float rr = std::min(1.0f, std::max(0.0f, yl + t * (r[x] - yl))) + white;
+        const float gg = std::min(1.0f, std::max(0.0f, yl + t * (g[x] - yl))) + white;
+        const float bb = std::min(1.0f, std::max(0.0f, yl + t * (b[x] - yl))) + white;
+        r[x] = over ? std::min(rr, 1.0f) : r[x];
+        g[x] = over ? std::min(gg, 1.0f) : g[x];
+        b[x] = over ? std::min(bb, 1.0f) : b[x];
         changed += over ? 1u : 0u;
     }
     return changed;
+}
+
+// Planar copy of one input row of nc channels (grey: R = G = B).
+void deinterleave_row(const float* __restrict p,
+                      int nc,
+                      float* __restrict r,
+                      float* __restrict g,
+                      float* __restrict b,
+                      int n) {
+    if (nc == 3) {
+        for (int x = 0; x < n; ++x) {
+            r[x] = p[3 * x];
+            g[x] = p[3 * x + 1];
+            b[x] = p[3 * x + 2];
+        }
+    } else if (nc == 4) {
+        for (int x = 0; x < n; ++x) {
+            r[x] = p[4 * x];
+            g[x] = p[4 * x + 1];
+            b[x] = p[4 * x + 2];
+        }
+    } else {
+        for (int x = 0; x < n; ++x) {
+            r[x] = g[x] = b[x] = p[x];
+        }
+    }
+}
+
+// Step 2 and the scan for bad pixels in one pass over the picture (it is read once instead of
+// twice; the pass is memory-bound on 10-megapixel images). Foveal sample (i, j) is the plain
+// average of the pixels in its box [x_i, x_i+1) x [y_j, y_j+1), x_i = floor(i w / fvx), as
+// pcond's box filter (pfilt -1 -b). Bad channels (NaN, ±inf, negative) count as 0, as after
+// sanitising; faults are counted as scan_faults does. Foveal rows are summed in parallel, each
+// in a fixed order, so the result does not depend on the thread count.
+struct FovealScan {
+    cv::Mat foveal;  // CV_32FC3 (grey input: R = G = B)
+    InputFaults faults;
+};
+
+// True when every colour channel of the row is finite and >= 0 (branch-free, vectorised).
+bool row_is_clean(const float* __restrict p, int w, int nc) {
+    if (nc == 4) {
+        bool ok = true;
+        for (int x = 0; x < w; ++x) {
+            for (int c = 0; c < 3; ++c) {
+                const float v = p[4 * x + c];
+                ok &= v >= 0.0f && v <= std::numeric_limits<float>::max();
+            }
+        }
+        return ok;
+    }
+    int bad = 0;
+    const size_t n = static_cast<size_t>(w) * nc;
+    for (size_t i = 0; i < n; ++i) {
+        const float v = p[i];
+        bad |= static_cast<int>(!(v >= 0.0f)) |
+               static_cast<int>(v > std::numeric_limits<float>::max());
+    }
+    return bad == 0;
+}
+
+FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
+    const int w = im.width();
+    const int h = im.height();
+    const int nc = im.channels();
+    const int cstep = nc >= 3 ? 1 : 0;
+    const int cc = std::min(nc, 3);
+    std::vector<int> xb(static_cast<size_t>(fvx) + 1);
+    for (int i = 0; i <= fvx; ++i) {
+        xb[static_cast<size_t>(i)] = static_cast<int>(static_cast<int64_t>(i) * w / fvx);
+    }
+    FovealScan out;
+    out.foveal.create(fvy, fvx, CV_32FC3);
+    std::vector<InputFaults> faults(static_cast<size_t>(fvy));
+    tbb::parallel_for(tbb::blocked_range<int>(0, fvy), [&](const tbb::blocked_range<int>& r) {
+        std::vector<double> acc(static_cast<size_t>(fvx) * 3);
+        for (int j = r.begin(); j < r.end(); ++j) {
+            std::fill(acc.begin(), acc.end(), 0.0);
+            const int y0 = static_cast<int>(static_cast<int64_t>(j) * h / fvy);
+            const int y1 = static_cast<int>(static_cast<int64_t>(j + 1) * h / fvy);
+            InputFaults& f = faults[static_cast<size_t>(j)];
+            for (int y = y0; y < y1; ++y) {
+                const float* p = im.row(y);
+                const bool clean = row_is_clean(p, w, nc);
+                auto ok = [clean](float v) {
+                    return clean || (v >= 0.0f && v <= std::numeric_limits<float>::max()) ? v
+                                                                                          : 0.0f;
+                };
+                if (!clean) {
+                    for (int x = 0; x < w; ++x) {
+                        bool neg = false;
+                        bool bad = false;
+                        for (int c = 0; c < cc; ++c) {
+                            const float v = p[static_cast<size_t>(x) * nc + c];
+                            bad |= !std::isfinite(v);
+                            neg |= v < 0.0f;
+                        }
+                        f.nonfinite_pixels += bad;
+                        f.negative_pixels += neg && !bad;
+                    }
+                }
+                for (int i = 0; i < fvx; ++i) {
+                    float s0 = 0.0f;
+                    float s1 = 0.0f;
+                    float s2 = 0.0f;
+                    const float* q = p + static_cast<size_t>(xb[static_cast<size_t>(i)]) * nc;
+                    for (int x = xb[static_cast<size_t>(i)]; x < xb[static_cast<size_t>(i) + 1];
+                         ++x, q += nc) {
+                        s0 += ok(q[0]);
+                        s1 += ok(q[cstep]);
+                        s2 += ok(q[2 * cstep]);
+                    }
+                    acc[3 * static_cast<size_t>(i)] += s0;
+                    acc[3 * static_cast<size_t>(i) + 1] += s1;
+                    acc[3 * static_cast<size_t>(i) + 2] += s2;
+                }
+            }
+            cv::Vec3f* d = out.foveal.ptr<cv::Vec3f>(j);
+            for (int i = 0; i < fvx; ++i) {
+                const double n = static_cast<double>(y1 - y0) *
+                                 (xb[static_cast<size_t>(i) + 1] - xb[static_cast<size_t>(i)]);
+                for (int c = 0; c < 3; ++c) {
+                    d[i][c] = n > 0.0 ? static_cast<float>(acc[3 * static_cast<size_t>(i) + c] / n)
+                                      : 0.0f;
+                }
+            }
+        }
+    });
+    for (const InputFaults& f : faults) {
+        out.faults.negative_pixels += f.negative_pixels;
+        out.faults.nonfinite_pixels += f.nonfinite_pixels;
+    }
+    return out;
 }
 
 // The stratified point samples of step 3: one uniformly placed pixel in each cell of a grid
@@ -415,7 +608,9 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
     const bool grey = nc == 1;
 
     run_in_arena(params.threads, [&] {
-        rep.faults = scan_faults(input);
+        // Steps 2 (the foveal image) and the fault scan, one pass.
+        FovealScan scan = foveal_scan(input, g.fvx, g.fvy);
+        rep.faults = scan.faults;
         Image clean;
         if (rep.faults.total() > 0 && owned != nullptr) {
             detail::sanitize_in_place(owned);
@@ -426,18 +621,12 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
         // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which
         // resize does not care about.
         const cv::Mat src(h, w, CV_32FC(nc), const_cast<float*>(im.data().data()));
-
-        // Step 2: the foveal image, box-filtered (INTER_AREA averages whole source areas).
-        cv::Mat fov_any;
-        cv::resize(src, fov_any, cv::Size(g.fvx, g.fvy), 0, 0, cv::INTER_AREA);
-        cv::Mat foveal(g.fvy, g.fvx, CV_32FC3);
+        const cv::Mat foveal = scan.foveal;
         std::vector<float> fov_lum;
         fov_lum.reserve(static_cast<size_t>(g.fvx) * g.fvy);
         for (int y = 0; y < g.fvy; ++y) {
-            const float* s = fov_any.ptr<float>(y);
-            cv::Vec3f* d = foveal.ptr<cv::Vec3f>(y);
-            for (int x = 0; x < g.fvx; ++x, s += nc) {
-                d[x] = grey ? cv::Vec3f(s[0], s[0], s[0]) : cv::Vec3f(s[0], s[1], s[2]);
+            const cv::Vec3f* d = foveal.ptr<cv::Vec3f>(y);
+            for (int x = 0; x < g.fvx; ++x) {
                 fov_lum.push_back(static_cast<float>(scale * luma(&d[x][0])));
             }
         }
@@ -644,12 +833,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                 const int vy1 = std::min(vy0 + 1, g.fvy - 1);
                 const float ty = static_cast<float>(v - vy0);
                 // The input pixel, planar.
-                for (int x = 0; x < w; ++x) {
-                    const float* q = p + static_cast<size_t>(x) * nc;
-                    pr[x] = q[0];
-                    pg[x] = q[cstep];
-                    pb[x] = q[2 * cstep];
-                }
+                deinterleave_row(p, nc, pr, pg, pb, w);
                 if (use.acuity) {
                     lerp_rows(rate.ptr<float>(vy0),
                               rate.ptr<float>(vy1),
@@ -719,45 +903,28 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                     upsample(fx_segments, fx, veil_row.data() + 0, 3, vr);
                     upsample(fx_segments, fx, veil_row.data() + 1, 3, vg);
                     upsample(fx_segments, fx, veil_row.data() + 2, 3, vb);
-                    for (int x = 0; x < w; ++x) {
-                        pr[x] = keep * pr[x] + vr[x];
-                        pg[x] = keep * pg[x] + vg[x];
-                        pb[x] = keep * pb[x] + vb[x];
-                    }
+                    add_veil_row(pr, vr, keep, w);
+                    add_veil_row(pg, vg, keep, w);
+                    add_veil_row(pb, vb, keep, w);
                 }
                 if (use.color_loss) {
-                    constexpr float kTop = static_cast<float>(kTopMesopic);
-                    constexpr float kBot = static_cast<float>(kBotMesopic);
-                    constexpr float kInvSpan =
-                        static_cast<float>(1.0 / (kTopMesopic - kBotMesopic));
-                    for (int x = 0; x < w; ++x) {
-                        const float lw =
-                            fscale * (0.2126f * pr[x] + 0.7152f * pg[x] + 0.0722f * pb[x]);
-                        const float incolor = std::clamp((lw - kBot) * kInvSpan, 0.0f, 1.0f);
-                        // 1 in photopic light: R = 1·R + 0·scot, exactly R.
-                        const float kc = lw < kTop ? incolor : 1.0f;
-                        const float scot =
-                            (1.0f - kc) * (0.062f * pr[x] + 0.608f * pg[x] + 0.330f * pb[x]);
-                        pr[x] = kc * pr[x] + scot;
-                        pg[x] = kc * pg[x] + scot;
-                        pb[x] = kc * pb[x] + scot;
-                    }
+                    colour_loss_row(pr, pg, pb, fscale, w);
                 }
-                // Display value of the luminance (srate is reused for it), then the colour
-                // scaled by v / Y and fitted into the gamut.
+                // Luminance (into the veil's first plane, no longer needed) and its display
+                // value (into the sample-rate plane); then the colour scaled by v / Y and
+                // fitted into the gamut.
+                float* const lum = vr;
                 float* const dv = srate;
-                for (int x = 0; x < w; ++x) {
-                    dv[x] = 0.2126f * pr[x] + 0.7152f * pg[x] + 0.0722f * pb[x];
-                }
+                luma_row(pr, pg, pb, lum, w);
                 if (use_table) {
                     for (int x = 0; x < w; ++x) {
-                        dv[x] = table(dv[x]);
+                        dv[x] = table(lum[x]);
                     }
                 } else if (curve.black) {
                     std::fill(dv, dv + w, 0.0f);
                 } else {
                     for (int x = 0; x < w; ++x) {
-                        dv[x] = std::clamp(lin_a * dv[x] + lin_b, 0.0f, 1.0f);
+                        dv[x] = std::min(1.0f, std::max(0.0f, lin_a * lum[x] + lin_b));
                     }
                 }
                 if (grey) {
@@ -766,14 +933,8 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                     }
                     continue;
                 }
-                for (int x = 0; x < w; ++x) {
-                    const float yl = 0.2126f * pr[x] + 0.7152f * pg[x] + 0.0722f * pb[x];
-                    const float m = yl > 0.0f ? dv[x] / yl : 0.0f;
-                    pr[x] *= m;
-                    pg[x] *= m;
-                    pb[x] *= m;
-                }
-                local_clipped += fit_gamut_rows(pr, pg, pb, dv, w);
+                scale_row(pr, pg, pb, lum, dv, w);
+                local_clipped += fit_gamut_row(pr, pg, pb, dv, w);
                 for (int x = 0; x < w; ++x) {
                     o[3 * x + 0] = encode(pr[x]);
                     o[3 * x + 1] = encode(pg[x]);
