@@ -5,12 +5,18 @@
 //
 //   ./build/bench/bench_tonemap [--megapixels=10] [benchmark flags]
 //
-// Prints wall and process-CPU time per pipeline and the ratios peer / ours. Radiance's pcond
-// (the issue's reference, ~1.5-1.9 s CPU on 8-10 MP) is not installable here (Debian 12 has no
-// radiance package), so it is not run.
+// Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline, the
+// ratios peer / ours, and our CPU time against the issue's budget: a third of Radiance's
+// `pcond -h` (~1.5-1.9 s CPU on 8-10 MP on the project machine), i.e. CPU / 1.5 s < 0.333.
+// pcond itself is not installable here (Debian 12 has no radiance package), so the budget is
+// the issue's measured figure, not a run. CPU time inflates when the 2-core machine is shared
+// (the load average is printed before and after); the peer ratios are less sensitive to that.
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -71,8 +77,22 @@ hdr::Image make_scene(int w, int h) {
 struct Timing {
     double wall = 0.0;
     double cpu = 0.0;
+    double min_cpu = 1e300;
+    double min_wall = 1e300;
     int n = 0;
 };
+
+constexpr double kPcondCpuSeconds = 1.5;  // the issue: pcond -h, 8-10 MP, lower end
+
+std::string load_average() {
+    double l[3] = {0, 0, 0};
+    if (getloadavg(l, 3) != 3) {
+        return "unknown";
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", l[0], l[1], l[2]);
+    return buf;
+}
 
 std::map<std::string, Timing> g_times;
 
@@ -88,6 +108,8 @@ void timed(benchmark::State& state, const std::string& name, F&& run) {
         Timing& t = g_times[name];
         t.wall += wall;
         t.cpu += cpu;
+        t.min_cpu = std::min(t.min_cpu, cpu);
+        t.min_wall = std::min(t.min_wall, wall);
         ++t.n;
         state.SetIterationTime(wall);
     }
@@ -186,10 +208,11 @@ int main(int argc, char** argv) {
                 w * h / 1e6,
                 std::filesystem::file_size(g_input) / 1e6);
 
+    std::printf("load average before: %s\n", load_average().c_str());
     benchmark::RegisterBenchmark("ours/ward_human/file_to_file", BM_Ours_WardHuman)
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
-        ->Iterations(3);
+        ->Iterations(5);
     benchmark::RegisterBenchmark("ours/stage(0=read,1=map,2=write)", BM_Ours_Stages)
         ->Arg(0)
         ->Arg(1)
@@ -210,11 +233,31 @@ int main(int argc, char** argv) {
     benchmark::Shutdown();
 
     auto mean = [](const Timing& t, bool cpu) { return (cpu ? t.cpu : t.wall) / std::max(1, t.n); };
+    std::printf("\nload average after: %s\n", load_average().c_str());
     const Timing& ours = g_times["ours"];
     if (ours.n > 0) {
-        std::printf("\nours (Ward + human, file to file): %.3f s wall, %.3f s CPU\n",
-                    mean(ours, false),
-                    mean(ours, true));
+        std::printf(
+            "ours (Ward + human, file to file): mean %.3f s wall, %.3f s CPU; best %.3f s "
+            "wall, %.3f s CPU (%d runs)\n",
+            mean(ours, false),
+            mean(ours, true),
+            ours.min_wall,
+            ours.min_cpu,
+            ours.n);
+        const char* stage_names[] = {"read .hdr", "map", "write .png"};
+        for (int k = 0; k < 3; ++k) {
+            const Timing& t = g_times["stage" + std::to_string(k)];
+            if (t.n > 0) {
+                std::printf("  stage %-10s: %.3f s wall, %.3f s CPU (mean)\n",
+                            stage_names[k],
+                            mean(t, false),
+                            mean(t, true));
+            }
+        }
+        std::printf("budget: CPU / pcond -h (%.1f s) = %.3f mean, %.3f best (target < 0.333)\n",
+                    kPcondCpuSeconds,
+                    mean(ours, true) / kPcondCpuSeconds,
+                    ours.min_cpu / kPcondCpuSeconds);
         for (const char* peer : {"drago", "reinhard"}) {
             const Timing& t = g_times[peer];
             if (t.n == 0) {
@@ -228,7 +271,6 @@ int main(int argc, char** argv) {
                 mean(t, false) / mean(ours, false),
                 mean(t, true) / mean(ours, true));
         }
-        std::printf("target: under 1/3 of pcond -h (~1.5-1.9 s CPU at 8-10 MP), i.e. < 0.5 s\n");
     }
     std::filesystem::remove_all(g_dir);
     return 0;
