@@ -205,8 +205,11 @@ int main(int argc, char** argv) {
         return cli::report_error(kTool, w.error());
     }
     if (!histogram_out.empty()) {
-        Image picture = tonemap::draw_histogram_plot(plot);
-        if (auto w = io::write_image(histogram_out, picture); !w.ok()) {
+        auto picture = tonemap::draw_histogram_plot(plot);
+        if (!picture.ok()) {
+            return cli::report_error(kTool, picture.error().with_context(histogram_out));
+        }
+        if (auto w = io::write_image(histogram_out, *picture); !w.ok()) {
             return cli::report_error(kTool, w.error());
         }
     }

@@ -68,9 +68,10 @@ TEST_P(RealImages, WardPlainAndHumanGiveValidImages) {
     expect_curve_properties(human->report, false, rel + " human");
     EXPECT_EQ(human->image.width(), im->width());
     EXPECT_EQ(human->image.channels(), 3);
-    Image plot = draw_histogram_plot(
+    auto plot = draw_histogram_plot(
         {human->report.histogram, human->report.adjusted, human->report.curve_points});
-    expect_valid_display_image(plot, rel + " plot");
+    ASSERT_TRUE(plot.ok()) << plot.error();
+    expect_valid_display_image(*plot, rel + " plot");
 }
 
 TEST_P(RealImages, LinearLowerRangeClipsMoreThanWholeRange) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -10,8 +11,13 @@
 
 namespace hdr::tonemap {
 
-Image draw_histogram_plot(const HistogramPlotData& data, int width, int height) {
-    HDR_CHECK(width >= 200 && height >= 150) << "plot size " << width << "x" << height;
+namespace {
+
+double finite_count(double c) {
+    return std::isfinite(c) && c > 0.0 ? c : 0.0;
+}
+
+Image draw(const HistogramPlotData& data, int width, int height) {
     // Drawn with OpenCV in BGR 8-bit, converted to our RGB float image at the end.
     cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
     const int left = 60;
@@ -29,21 +35,22 @@ Image draw_histogram_plot(const HistogramPlotData& data, int width, int height) 
     const size_t n = hist.counts.size();
     const double lo = hist.log_min / std::log(10.0);  // decades
     const double hi = hist.log_max / std::log(10.0);
-    const bool have = n > 0 && hi > lo;
+    const bool have = n > 0 && std::isfinite(lo) && std::isfinite(hi) && hi > lo;
     auto x_of = [&](double log10_l) {
         return left + static_cast<int>(std::lround((log10_l - lo) / (hi - lo) * (right - left)));
     };
     if (have) {
         double peak = 0.0;
         for (size_t i = 0; i < n; ++i) {
-            peak = std::max(peak, hist.counts[i]);
+            peak = std::max(peak, finite_count(hist.counts[i]));
             if (i < data.adjusted.size()) {
-                peak = std::max(peak, data.adjusted[i]);
+                peak = std::max(peak, finite_count(data.adjusted[i]));
             }
         }
         peak = peak > 0.0 ? peak : 1.0;
         auto y_of_count = [&](double c) {
-            return bottom - static_cast<int>(std::lround(c / peak * (bottom - top) * 0.95));
+            return bottom -
+                   static_cast<int>(std::lround(finite_count(c) / peak * (bottom - top) * 0.95));
         };
         const double step = (hi - lo) / static_cast<double>(n);
         for (size_t i = 0; i < n; ++i) {
@@ -71,7 +78,7 @@ Image draw_histogram_plot(const HistogramPlotData& data, int width, int height) 
         // The mapping curve against the right-hand axis (display value 0..1).
         std::vector<cv::Point> pts;
         for (const CurvePoint& p : data.curve) {
-            if (p.world > 0.0) {
+            if (p.world > 0.0 && std::isfinite(p.world) && std::isfinite(p.display_value)) {
                 const double lx = std::log10(p.world);
                 const int y = bottom - static_cast<int>(std::lround(
                                            std::clamp(p.display_value, 0.0, 1.0) * (bottom - top)));
@@ -133,6 +140,23 @@ Image draw_histogram_plot(const HistogramPlotData& data, int width, int height) 
         }
     }
     return out;
+}
+
+}  // namespace
+
+Result<Image> draw_histogram_plot(const HistogramPlotData& data, int width, int height) {
+    HDR_CHECK(width >= 200 && height >= 150) << "plot size " << width << "x" << height;
+    // OpenCV allocates the canvas and draws; neither its exceptions nor an allocation failure
+    // may leave the library (STYLE.md §4).
+    const std::string what =
+        "histogram plot " + std::to_string(width) + "x" + std::to_string(height);
+    try {
+        return draw(data, width, height);
+    } catch (const cv::Exception& e) {
+        return make_error(ErrorCode::kInternal, what, std::string("OpenCV: ") + e.what());
+    } catch (const std::bad_alloc&) {
+        return make_error(ErrorCode::kInternal, what, "out of memory");
+    }
 }
 
 }  // namespace hdr::tonemap

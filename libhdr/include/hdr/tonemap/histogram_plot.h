@@ -10,6 +10,7 @@
 
 #include <vector>
 
+#include "hdr/core/error.h"
 #include "hdr/core/image.h"
 #include "hdr/tonemap/display.h"
 
@@ -24,7 +25,10 @@ struct HistogramPlotData {
 
 /// Draws the plot into a `width` x `height` RGB image with values in [0, 1] (sRGB-encoded
 /// colours, ready for io::write_image). Preconditions (HDR_CHECK): width >= 200, height >= 150.
-/// An empty histogram gives a plot with axes only.
-Image draw_histogram_plot(const HistogramPlotData& data, int width = 800, int height = 500);
+/// An empty histogram gives a plot with axes only; non-finite or negative counts are drawn as
+/// 0 and curve points that are not finite are left out.
+/// Errors: kInternal when the canvas cannot be allocated or OpenCV's drawing fails (the
+/// message says which); nothing is thrown.
+Result<Image> draw_histogram_plot(const HistogramPlotData& data, int width = 800, int height = 500);
 
 }  // namespace hdr::tonemap
