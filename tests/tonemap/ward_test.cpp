@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 
 #include <gtest/gtest.h>
@@ -156,6 +157,105 @@ TEST(WardGlare, FftVeilMatchesDirectSum) {
         }
     }
     EXPECT_LT(worst, 1e-4);
+}
+
+// Our FFT veil (grid distance as the angle) against pcond's own veil (pcond4.c compveil: true
+// angles between view directions, weight 0.5 / (1 - cos θ)) on the foveal grids of 40° and
+// 60° perspective views, with a sun-like source off the axis over a dim room.
+TEST(WardGlare, FftVeilAgreesWithPcondVeil) {
+    for (double fov : {40.0, 60.0}) {
+        auto g = detail::view_geometry(480, 320, nullptr, fov);
+        ASSERT_TRUE(g.ok());
+        cv::Mat fov_img(g->fvy, g->fvx, CV_32FC3);
+        Rng rng(3);
+        for (int y = 0; y < fov_img.rows; ++y) {
+            for (int x = 0; x < fov_img.cols; ++x) {
+                const float l = 5.0f + 40.0f * rng.uniform_float();
+                fov_img.at<cv::Vec3f>(y, x) = cv::Vec3f(l, l, l);
+            }
+        }
+        const int sx = g->fvx * 28 / 100;
+        const int sy = g->fvy * 22 / 100;
+        fov_img.at<cv::Vec3f>(sy, sx) = cv::Vec3f(1e6f, 1e6f, 1e6f);
+        fov_img.at<cv::Vec3f>(sy, sx + 1) = cv::Vec3f(1e6f, 1e6f, 1e6f);
+        cv::Mat ours = detail::compute_veil(fov_img);
+        cv::Mat pcond = detail::compute_veil_pcond(fov_img, *g);
+        double worst = 0.0;
+        double mean = 0.0;
+        for (int y = 0; y < fov_img.rows; ++y) {
+            for (int x = 0; x < fov_img.cols; ++x) {
+                const double a = ours.at<cv::Vec3f>(y, x)[1];
+                const double b = pcond.at<cv::Vec3f>(y, x)[1];
+                const double e = std::abs(std::log(a / b));
+                worst = std::max(worst, e);
+                mean += e / (fov_img.rows * fov_img.cols);
+            }
+        }
+        // Next to the source both agree closely (same 1/θ² weight at small angles).
+        const double near_ours = ours.at<cv::Vec3f>(sy, sx + 3)[1];
+        const double near_pcond = pcond.at<cv::Vec3f>(sy, sx + 3)[1];
+        EXPECT_NEAR(near_ours / near_pcond, 1.0, 0.1) << fov;
+        EXPECT_LT(mean, std::log(1.1)) << fov;
+        EXPECT_LT(worst, std::log(1.35)) << fov;
+        std::printf(
+            "fov %.0f: veil ours/pcond: mean |log ratio| %.3f, worst %.3f, next to the "
+            "source %.3f\n",
+            fov,
+            mean,
+            worst,
+            near_ours / near_pcond);
+    }
+}
+
+// The ceiling loop against a transcription of pcond's (pcond3.c mkbrmap / clampf): trim every
+// bin to T Δb / (ln Ld_max - ln Ld_min) from the current distribution until one pass trims at
+// most 2.5% of the ORIGINAL total; give up when the trimmed total falls to 2.5% of it.
+TEST(WardHistogram, CeilingTrimmingMatchesPcondLoop) {
+    detail::BrightnessHistogram h;
+    h.bw_min = std::log(1e-2);
+    h.bw_max = std::log(1e5);
+    h.bins.assign(100, 0.0);
+    Rng rng(11);
+    for (size_t i = 0; i < h.bins.size(); ++i) {
+        // Two peaks: a big dark one and a small bright one, some empty bins between.
+        const double x = static_cast<double>(i);
+        h.bins[i] = 900.0 * std::exp(-0.5 * std::pow((x - 20.0) / 6.0, 2)) +
+                    120.0 * std::exp(-0.5 * std::pow((x - 80.0) / 4.0, 2)) +
+                    3.0 * rng.uniform_float();
+        h.total += h.bins[i];
+    }
+    h.empty = false;
+    WardCurve curve;
+    std::vector<double> adjusted;
+    int iterations = 0;
+    ASSERT_TRUE(detail::apply_ceiling(h, false, &curve, &adjusted, &iterations));
+    // pcond's loop.
+    const double bld = std::log(100.0) - std::log(1.0);
+    const double s = (h.bw_max - h.bw_min) / 100.0;
+    std::vector<double> mod = h.bins;
+    int passes = 0;
+    double trimmings = 0.0;
+    do {
+        double mtotal = 0.0;
+        for (double b : mod) {
+            mtotal += b;
+        }
+        ASSERT_GT(mtotal, h.total * 0.025);
+        const double ceiling = mtotal * s / bld;  // linear: ratio Ld/Lw cancels
+        trimmings = 0.0;
+        for (double& b : mod) {
+            if (b > ceiling) {
+                trimmings += b - ceiling;
+                b = ceiling;
+            }
+        }
+        ++passes;
+    } while (trimmings > h.total * 0.025);
+    EXPECT_EQ(iterations, passes);
+    ASSERT_EQ(adjusted.size(), mod.size());
+    for (size_t i = 0; i < mod.size(); ++i) {
+        EXPECT_NEAR(adjusted[i], mod[i], 1e-9 * h.total) << i;
+    }
 }
 
 TEST(WardHistogram, CeilingNeverExceedsLinearContrast) {

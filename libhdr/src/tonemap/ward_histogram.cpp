@@ -205,7 +205,7 @@ bool apply_ceiling(const BrightnessHistogram& hist,
             }
         }
         ++*iterations;
-    } while (trimmings > mtotal * kCeilingTolerance && *iterations < 1000);
+    } while (trimmings > hist.total * kCeilingTolerance && *iterations < 1000);
     // Deviation: pcond keeps the distribution from before the last trim; we rebuild it from
     // the final bins, so the slope bound holds for the histogram we report.
     make_cdf(mod, &curve->cdf, &mtotal);
