@@ -207,17 +207,48 @@ TEST(WardGlare, FftVeilAgreesWithPcondVeil) {
     }
 }
 
-// The ceiling loop against a transcription of pcond's (pcond3.c mkbrmap / clampf): trim every
-// bin to T Δb / (ln Ld_max - ln Ld_min) from the current distribution until one pass trims at
-// most 2.5% of the ORIGINAL total; give up when the trimmed total falls to 2.5% of it.
-TEST(WardHistogram, CeilingTrimmingMatchesPcondLoop) {
+// pcond's ceiling loop (pcond3.c mkbrmap / clampf), transcribed: trim every bin to
+// T Δb / (ln Ld_max - ln Ld_min) from the current distribution until one pass trims at most
+// 2.5% of `stop_total(T)`; give up when the trimmed total falls to 2.5% of the original. pcond
+// stops at 2.5% of the original total, we at 2.5% of the current one (see apply_ceiling).
+int pcond_ceiling(const detail::BrightnessHistogram& h,
+                  bool original_total,
+                  std::vector<double>* mod) {
+    const double bld = std::log(100.0) - std::log(1.0);
+    const double s = (h.bw_max - h.bw_min) / 100.0;
+    *mod = h.bins;
+    int passes = 0;
+    double trimmings = 0.0;
+    double mtotal = 0.0;
+    do {
+        mtotal = 0.0;
+        for (double b : *mod) {
+            mtotal += b;
+        }
+        if (mtotal <= h.total * 0.025) {
+            return -1;
+        }
+        const double ceiling = mtotal * s / bld;  // linear: the ratio Ld/Lw cancels
+        trimmings = 0.0;
+        for (double& b : *mod) {
+            if (b > ceiling) {
+                trimmings += b - ceiling;
+                b = ceiling;
+            }
+        }
+        ++passes;
+    } while (trimmings > (original_total ? h.total : mtotal) * 0.025);
+    return passes;
+}
+
+TEST(WardHistogram, CeilingTrimmingFollowsPcondLoop) {
     detail::BrightnessHistogram h;
     h.bw_min = std::log(1e-2);
     h.bw_max = std::log(1e5);
     h.bins.assign(100, 0.0);
     Rng rng(11);
     for (size_t i = 0; i < h.bins.size(); ++i) {
-        // Two peaks: a big dark one and a small bright one, some empty bins between.
+        // Two peaks: a big dark one and a small bright one.
         const double x = static_cast<double>(i);
         h.bins[i] = 900.0 * std::exp(-0.5 * std::pow((x - 20.0) / 6.0, 2)) +
                     120.0 * std::exp(-0.5 * std::pow((x - 80.0) / 4.0, 2)) +
@@ -229,32 +260,17 @@ TEST(WardHistogram, CeilingTrimmingMatchesPcondLoop) {
     std::vector<double> adjusted;
     int iterations = 0;
     ASSERT_TRUE(detail::apply_ceiling(h, false, &curve, &adjusted, &iterations));
-    // pcond's loop.
-    const double bld = std::log(100.0) - std::log(1.0);
-    const double s = (h.bw_max - h.bw_min) / 100.0;
-    std::vector<double> mod = h.bins;
-    int passes = 0;
-    double trimmings = 0.0;
-    do {
-        double mtotal = 0.0;
-        for (double b : mod) {
-            mtotal += b;
-        }
-        ASSERT_GT(mtotal, h.total * 0.025);
-        const double ceiling = mtotal * s / bld;  // linear: ratio Ld/Lw cancels
-        trimmings = 0.0;
-        for (double& b : mod) {
-            if (b > ceiling) {
-                trimmings += b - ceiling;
-                b = ceiling;
-            }
-        }
-        ++passes;
-    } while (trimmings > h.total * 0.025);
-    EXPECT_EQ(iterations, passes);
-    ASSERT_EQ(adjusted.size(), mod.size());
-    for (size_t i = 0; i < mod.size(); ++i) {
-        EXPECT_NEAR(adjusted[i], mod[i], 1e-9 * h.total) << i;
+    std::vector<double> ours;
+    std::vector<double> pcond;
+    const int ours_passes = pcond_ceiling(h, false, &ours);
+    const int pcond_passes = pcond_ceiling(h, true, &pcond);
+    EXPECT_EQ(iterations, ours_passes);
+    EXPECT_LE(pcond_passes, iterations);  // the deviation only ever adds passes
+    EXPECT_GT(pcond_passes, 0);
+    ASSERT_EQ(adjusted.size(), ours.size());
+    for (size_t i = 0; i < ours.size(); ++i) {
+        EXPECT_NEAR(adjusted[i], ours[i], 1e-9 * h.total) << i;
+        EXPECT_LE(adjusted[i], pcond[i] + 1e-9 * h.total) << i;  // trimmed at least as far
     }
 }
 
@@ -372,7 +388,7 @@ TEST(WardHistogram, ZeroConstantAndBadPixels) {
 }
 
 TEST(WardHuman, ContrastDarkensADimScene) {
-    // A dim scene (0.001..10 cd/m²): with the tvi ceiling, less of it is visible (§5.1).
+    // A dim scene (0.001..10 cd/m²): with the tvi ceiling, less of it is visible (pcond -s).
     Image im = log_ramp(512, 16, 1e-3, 10.0);
     WardParams p = linear_display();
     auto plain = tonemap_ward(im, p);

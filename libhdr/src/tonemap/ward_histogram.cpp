@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Ward Larson, Rushmeier & Piatko 1997, histogram adjustment (§4) and the per-pixel pass that
-// applies the human visibility model (§5). See ward_histogram.h for the steps and constants.
+// Ward Larson, Rushmeier & Piatko 1997, histogram adjustment (steps 2-5 of ward_histogram.h)
+// and the per-pixel pass that applies the human visibility model (step 6). See the header for
+// the steps, their constants and the pcond routines they follow.
 
 #include "hdr/tonemap/ward_histogram.h"
 
@@ -180,11 +181,14 @@ bool apply_ceiling(const BrightnessHistogram& hist,
     *iterations = 0;
     double trimmings = 0.0;
     double mtotal = 0.0;
-    // Fig. 6: trim every bin to the ceiling of the current mapping until what is cut off is
-    // within the tolerance. The ceiling (eq. 9, or eq. 12 with `contrast`) is
+    // The paper's iterative ceiling (pcond3.c mkbrmap): trim every bin to the ceiling of the
+    // current mapping until what one pass cuts off is within the tolerance. The ceiling
+    // (pcond3.c clampf, T from the current total) is
     //   T Δb · ratio · Lw / (Ld (ln Ld_max - ln Ld_min)),
     // ratio = Ld / Lw (linear: the bound reduces to T Δb / (ln Ld_max - ln Ld_min)) or
     // ΔLt(Ld) / ΔLt(Lw) (contrast), Ld from the current cumulative distribution.
+    // Deviation (see the header): the loop ends when a pass trims at most 2.5% of the current
+    // total; pcond uses the original total, which can stop earlier.
     // 1000 passes is far beyond the few dozen real histograms need; it only guards the loop.
     do {
         make_cdf(mod, &curve->cdf, &mtotal);
@@ -205,7 +209,7 @@ bool apply_ceiling(const BrightnessHistogram& hist,
             }
         }
         ++*iterations;
-    } while (trimmings > hist.total * kCeilingTolerance && *iterations < 1000);
+    } while (trimmings > mtotal * kCeilingTolerance && *iterations < 1000);
     // Deviation: pcond keeps the distribution from before the last trim; we rebuild it from
     // the final bins, so the slope bound holds for the histogram we report.
     make_cdf(mod, &curve->cdf, &mtotal);
@@ -296,8 +300,9 @@ void add_veil_row(float* __restrict c, const float* __restrict veil, float keep,
     }
 }
 
-// §5.3: below kTopMesopic (`scale` turns pixel units into cd/m²) the colour fades linearly in
-// luminance to the scotopic grey 0.062 R + 0.608 G + 0.330 B, reached at kBotMesopic.
+// Colour loss (pcond3.c scotscan): below kTopMesopic (`scale` turns pixel units into cd/m²) the
+// colour fades linearly in luminance to the scotopic grey 0.062 R + 0.608 G + 0.330 B, reached at
+// kBotMesopic.
 void colour_loss_row(
     float* __restrict r, float* __restrict g, float* __restrict b, float scale, int n) {
     constexpr float kTop = static_cast<float>(kTopMesopic);
@@ -686,7 +691,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
         }
         rep.applied = use;
 
-        // Glare (§5.2): veil on the foveal grid.
+        // Glare (pcond4.c compveil): veil on the foveal grid.
         cv::Mat veil;
         if (use.glare) {
             veil = compute_veil(foveal);
@@ -732,7 +737,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
             }
         }
 
-        // Acuity (§5.4): sample rate map on the foveal grid and the MIP pyramid.
+        // Acuity (pcond4.c initacuity): sample rate map on the foveal grid and the MIP pyramid.
         std::vector<std::unique_ptr<void, void (*)(void*)>> scratch;  // owns the level buffers
         std::vector<cv::Mat> pyramid;  // level k has spacing 2^k source pixels; [0] unused
         cv::Mat rate;                  // source pixels per resolvable cycle, per foveal sample

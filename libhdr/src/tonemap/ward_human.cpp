@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The human visibility model of Ward Larson, Rushmeier & Piatko 1997 (§5), and the view
-// geometry that the foveal sampling (§4.1) needs.
+// The human visibility model of Ward Larson, Rushmeier & Piatko 1997 (step 6 of
+// ward_histogram.h), and the view geometry that the foveal sampling (step 2) needs.
 
 #include <algorithm>
 #include <array>
@@ -17,7 +17,7 @@
 namespace hdr::tonemap {
 
 double threshold_vs_intensity(double la) {
-    // Paper eq. 10 (from Ferwerda et al. 1996, "A model of visual adaptation for realistic
+    // pcond3.c htcontrs (from Ferwerda et al. 1996, "A model of visual adaptation for realistic
     // image synthesis"): log10 ΔLt as a function of log10 La, rods then cones.
     if (la < 1.148e-4) {
         return 1.38e-3;  // 10^-2.86, the absolute rod threshold
@@ -38,8 +38,10 @@ double threshold_vs_intensity(double la) {
 
 double visual_acuity(double la) {
     // Shaler 1937, "The relation between visual acuity and illumination" (J. Gen. Physiol.
-    // 21:165), as used in §5.4: highest resolvable frequency (cycles/degree) against log10 of
-    // the adaptation luminance (cd/m²). These are the measured points the paper's figure plots.
+    // 21:165): highest resolvable frequency (cycles/degree) against log10 of the adaptation
+    // luminance (cd/m²), the 20 measured points as pcond4.c hacuity lists them; like hacuity we
+    // interpolate linearly in log10 La and hold the end values outside (it clamps below
+    // 7.85e-4 and above 1.78e3 cd/m², the data's ends).
     static constexpr std::array<double, 20> kLog10Lum = {
         -3.10503, -2.66403, -2.37703, -2.09303, -1.64403, -1.35803, -1.07403,
         -0.67203, -0.38503, -0.10103, 0.29397,  0.58097,  0.86497,  1.25697,

@@ -32,8 +32,8 @@ auto guard_exceptions(F&& f) -> decltype(f()) {
 inline constexpr double kWhiteEfficacy = 179.0;  // lm/W, Radiance's WHTEFFICACY
 inline constexpr double kLumMin = 1e-7;          // cd/m², lowest visible world luminance (pcond)
 inline constexpr double kLumMax = 1e5;           // cd/m², highest (pcond)
-inline constexpr int kHistogramBins = 100;       // §4.2 (pcond HISTRES)
-inline constexpr double kCeilingTolerance = 0.025;  // fig. 6: 2.5% of the histogram total
+inline constexpr int kHistogramBins = 100;       // pcond HISTRES
+inline constexpr double kCeilingTolerance = 0.025;  // pcond CVRATIO: 2.5% of the total
 inline constexpr double kVeilFraction = 0.08;       // pcond VADAPT: share of adaptation from veil
 inline constexpr double kBotMesopic = 5.62e-3;      // cd/m², top of the scotopic range (pcond)
 inline constexpr double kTopMesopic = 5.62;         // cd/m², bottom of the photopic range (pcond)
@@ -90,7 +90,8 @@ struct BrightnessHistogram {
 BrightnessHistogram build_histogram(const std::vector<float>& foveal,
                                     const std::vector<float>& points);
 
-/// Trims `hist` to the linear (or, with `contrast`, the tvi) ceiling, fig. 6. Returns false if
+/// Trims `hist` to the linear (or, with `contrast`, the tvi) ceiling (pcond3.c mkbrmap; see
+/// step 5 of ward_histogram.h for the one deviation). Returns false if
 /// the trimmed total falls below the tolerance (no compression needed / possible).
 /// On success `curve.cdf` holds the mapping and `*adjusted` the trimmed bins.
 bool apply_ceiling(const BrightnessHistogram& hist,

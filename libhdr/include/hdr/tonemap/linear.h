@@ -4,7 +4,8 @@
 /// Linear tone reproduction: one scale factor for the whole image, then clipping.
 ///
 /// Use this for: the "linear mapping" baselines of the tone-mapping literature (the whole
-/// range, or only its lower part, as in Ward Larson, Rushmeier & Piatko 1997, fig. 1), a fixed
+/// range, or only its lower part, as in the comparisons of Ward Larson, Rushmeier & Piatko
+/// 1997), a fixed
 /// exposure, or a percentile-based white point. Not for: scenes whose dynamic range exceeds the
 /// display's when both ends must stay visible (use `ward_histogram.h`).
 ///

@@ -3,59 +3,79 @@
 
 /// Ward histogram adjustment with its human visibility model: G. Ward Larson, H. Rushmeier,
 /// C. Piatko, "A Visibility Matching Tone Reproduction Operator for High Dynamic Range
-/// Scenes", IEEE TVCG 3(4):291-306, 1997 (LBNL-39882). Section numbers below are the paper's.
+/// Scenes", IEEE TVCG 3(4):291-306, 1997 (LBNL-39882).
 ///
 /// Use this for: displaying a high dynamic range radiance map (a render, a merged exposure
 /// stack) so that what is visible in the scene is visible on the display, optionally as a
 /// human observer would see it (contrast sensitivity, glare, colour and acuity loss in the
 /// dark). Not for: exact photometry (use `linear.h`), or local detail enhancement.
 ///
-/// The algorithm (where the paper leaves a choice we follow Radiance's pcond, the authors'
-/// implementation; deviations are marked "deviation"):
+/// Citations. Each step names the paper's quantity and the routine of Radiance's pcond (the
+/// authors' implementation, src/px/pcond.c, pcond3.c, pcond4.c) that computes it; we checked
+/// every constant and formula below against that source. We do not cite the paper's section
+/// and equation numbers: the ones written here before were from memory and could not be
+/// checked against the paper's text, so rather none than wrong ones.
+///
+/// The algorithm (where the paper leaves a choice we follow pcond; deviations are marked
+/// "deviation"):
 ///  1. Absolute luminance L = scale · Y in cd/m², Y the Rec.709 luminance of the pixel.
-///     Default scale 179 lm/W (Radiance's white efficacy): pixels are radiance in W/sr/m², with
+///     Default scale 179 lm/W (Radiance's WHTEFFICACY): pixels are radiance in W/sr/m², with
 ///     any file EXPOSURE already divided out by the reader (see `kMetaExposure`).
-///  2. Foveal image (§4.1): the picture box-filtered to about one sample per degree of the
-///     field of view (perspective views: 2 tan(fov/2) / 1° samples across, as pcond; other
+///  2. Foveal image (the paper's one-degree adaptation samples; pcond.c getfovimg): the
+///     picture box-filtered to about one sample per degree of the field of view (perspective
+///     views: 2 tan(fov/2) / 1° samples across, as pcond's sqrt(hn2) / FOVDIA; other
 ///     projections: fov / 1°). The field of view comes from `fov_degrees`, else the image's
 ///     VIEW metadata (`-vh`, `-vv`, `-vt?`), else pcond's default (a 40° perspective view
 ///     across the longer side).
-///  3. Histogram (§4.2, eq. 1-2): 100 bins of brightness B = ln L over the foveal samples plus
+///  3. Histogram of brightness B = ln L (100 bins, pcond HISTRES) over the foveal samples plus
 ///     16 stratified point samples per foveal sample (pcond; they catch small bright sources),
 ///     the point set weighted to equal the foveal set. Bounds: ln(1.01 max L) down to ln(min L),
 ///     widened by one empty bin whose count is half the lowest bin (pcond), within
-///     [1e-7, 1e5] cd/m².
-///  4. Mapping (§4.3, eq. 4): ln Ld = ln Ld_min + (ln Ld_max - ln Ld_min) P(ln Lw), with P the
-///     cumulative histogram interpolated linearly inside bins.
-///  5. Linear ceiling (§4.4, eq. 5-9): the slope d ln Ld / d ln Lw may not exceed 1, i.e. no bin
-///     count above T Δb / (ln Ld_max - ln Ld_min), T the current total and Δb the bin width.
-///     Bins are trimmed to the ceiling and the ceiling recomputed until the trimmings are at
-///     most 2.5% of the total (fig. 6); if the total falls below 2.5% of the original, or the
-///     scene's range already fits the display (bw_max - bw_min <= ln(Ld_max/Ld_min)), the
-///     operator falls back to a linear mapping Ld = s Lw with s = sqrt(Ld_min Ld_max) / Lwa
-///     (Lwa the log-average foveal luminance; with `contrast`, s = ΔLt(sqrt(Ld_min Ld_max)) /
-///     ΔLt(Lwa), Ward 1994). Deviation: without `contrast` s is clamped so that the sampled
-///     range lands inside [Ld_min, Ld_max] when it fits (pcond may push it past white); with
-///     `contrast` it is only clamped at the top.
-///  6. Human visibility (§5), each part separately:
-///     contrast (§5.1, eq. 10-12): the ceiling becomes
+///     [1e-7, 1e5] cd/m² (pcond LMIN, LMAX).
+///  4. Mapping by the cumulative distribution P (pcond3.c BLw/cf):
+///     ln Ld = ln Ld_min + (ln Ld_max - ln Ld_min) P(ln Lw), P interpolated linearly in bins.
+///  5. Linear ceiling (pcond3.c mkbrmap/clampf): contrast may not be exaggerated beyond a
+///     linear mapping, d ln Ld / d ln Lw <= 1, i.e. no bin count above
+///     T Δb / (ln Ld_max - ln Ld_min), T the current total and Δb the bin width. Bins are
+///     trimmed to the ceiling and the ceiling recomputed until one pass trims at most 2.5%
+///     (pcond CVRATIO) of the total. Deviation: pcond compares the trimmings with 2.5% of the
+///     ORIGINAL total, we with 2.5% of the current one; that never stops earlier (checked
+///     against a transcription of pcond's loop in the tests) and bounds the final slope by
+///     1 / (1 - 2.5%), where pcond's rule let it reach 1.034 on grace.hdr. If the trimmed total
+///     falls below 2.5% of the original, or the scene's range already fits the display
+///     (bw_max - bw_min <= ln(Ld_max/Ld_min), pcond.c check2do), the operator falls back to a
+///     linear mapping Ld = s Lw with s = sqrt(Ld_min Ld_max) / Lwa (Lwa the log-average
+///     brightness of the histogram samples, pcond bwavg; with `contrast`,
+///     s = ΔLt(sqrt(Ld_min Ld_max)) / ΔLt(Lwa), Ward 1994, pcond.c mapimage). Deviation:
+///     without `contrast` s is clamped so that the sampled range lands inside [Ld_min, Ld_max]
+///     when it fits (pcond may push it past white); with `contrast` it is only clamped at the
+///     top; and the display model of step 7 applies to it too (pcond's linear mode writes
+///     v = Ld / Ld_max).
+///  6. Human visibility, each part separately:
+///     contrast (pcond -s; pcond3.c clampf with htcontrs): the ceiling becomes
 ///       T Δb ΔLt(Ld) Lw / (ΔLt(Lw) Ld (ln Ld_max - ln Ld_min)),
-///       with ΔLt the threshold-versus-intensity function of Ferwerda et al. 1996 (eq. 10).
-///     glare (§5.2): veiling luminance at each foveal sample from all others with Holladay's
-///       1/θ² falloff, normalised by the sum of weights; the picture becomes 0.92 L + veil
-///       (pcond's 8% veil fraction), the veil bilinearly interpolated to full resolution.
-///       Skipped (reported) when the scene's range is under e^4.5 (pcond). See `glare` below
-///       for how it avoids the O(n²) sum.
-///     color_loss (§5.3): below 5.62 cd/m² colour fades linearly in L to the scotopic grey
-///       0.062 R + 0.608 G + 0.330 B, reached at 5.62e-3 cd/m² (pcond's mesopic bounds and
-///       scotopic weights). Skipped (reported) when the darkest 5% are photopic.
-///     acuity (§5.4): each pixel is resampled from a box-filtered MIP pyramid at the level whose
-///       sample spacing matches 1 / acuity(La) (Shaler 1937 data, cycles per degree, La the
-///       local foveal luminance), blending two levels linearly. Deviation: acuity is held
-///       constant outside Shaler's data (pcond extrapolates, and goes negative in the dark).
-///       Skipped (reported) when even the darkest 5% resolve finer than a pixel.
+///       with ΔLt the threshold-versus-intensity function of Ferwerda et al. 1996
+///       (`threshold_vs_intensity`).
+///     glare (pcond -v; pcond4.c compveil/addveil): veiling luminance at each foveal sample,
+///       the average of all other samples weighted by 1/θ² (Holladay's falloff; pcond uses
+///       0.5 / (1 - cos θ), the same for small θ), times 8%; the picture becomes
+///       0.92 L + veil (pcond VADAPT = 0.08: the veil's share of adaptation), the veil
+///       bilinearly interpolated to full resolution. pcond normalises by the sum of the
+///       weights instead of using an absolute glare constant, and so do we. Skipped (reported)
+///       when the scene's range is under e^4.5 (pcond.c check2do). See `tonemap_ward` for how it
+///       avoids the O(n²) sum and how close it stays to pcond's.
+///     color_loss (pcond -c; pcond3.c scotscan): below 5.62 cd/m² colour fades linearly in L to
+///       the scotopic grey 0.062 R + 0.608 G + 0.330 B, reached at 5.62e-3 cd/m² (pcond's
+///       TopMesopic, BotMesopic and scotopic weights). Skipped (reported) when the darkest 5%
+///       are photopic (pcond.c check2do).
+///     acuity (pcond -a; pcond4.c initacuity/acusample): each pixel is resampled from a
+///       box-filtered MIP pyramid at the level whose sample spacing matches 1 / acuity(La)
+///       (Shaler 1937 data, cycles per degree, La the local foveal luminance), blending the two
+///       bracketing levels linearly in the spacing. Acuity is held constant outside Shaler's
+///       data, as pcond4.c hacuity does. Skipped (reported) when even the darkest 5% resolve
+///       finer than a pixel (pcond.c check2do).
 ///  7. Display model: a display value v in [0, 1] emits Ld_min + (Ld_max - Ld_min) v cd/m²
-///     (pcond's mapping), so v = (Ld - Ld_min) / (Ld_max - Ld_min); RGB is scaled by v / Y
+///     (pcond3.c mapscan), so v = (Ld - Ld_min) / (Ld_max - Ld_min); RGB is scaled by v / Y
 ///     (hue kept), out-of-gamut pixels are desaturated towards their grey, then encoded.
 
 #include <cstdint>
@@ -70,12 +90,12 @@
 
 namespace hdr::tonemap {
 
-/// The parts of the human visibility model (§5). `all()` is pcond -h.
+/// The parts of the human visibility model (step 6 above). `all()` is pcond -h.
 struct HumanVisibility {
-    bool contrast = false;    ///< §5.1: ceiling from the threshold-versus-intensity function
-    bool glare = false;       ///< §5.2: veiling luminance from bright sources
-    bool color_loss = false;  ///< §5.3: mesopic/scotopic loss of colour
-    bool acuity = false;      ///< §5.4: loss of acuity in dark regions
+    bool contrast = false;    ///< pcond -s: ceiling from the threshold-versus-intensity function
+    bool glare = false;       ///< pcond -v: veiling luminance from bright sources
+    bool color_loss = false;  ///< pcond -c: mesopic/scotopic loss of colour
+    bool acuity = false;      ///< pcond -a: loss of acuity in dark regions
 
     static HumanVisibility all() { return {true, true, true, true}; }
 
@@ -161,7 +181,11 @@ struct WardResult {
 /// within cos²(fov/2) at the edges), which makes both sums 2-D convolutions with the kernel
 /// 1/(dx² + dy²) (zero at the origin). They are computed by FFT (OpenCV's DFT-based filter2D)
 /// in O(n log n); a 360° x 180° panorama's 64,800 samples take milliseconds instead of 4·10⁹
-/// pair terms.
+/// pair terms. Against pcond's exact sum (true angles, 0.5 / (1 - cos θ), pairs 90° or more
+/// apart left out) the veil differs by 3% on average (10% at worst) over a 40° view and by 6%
+/// (22%) over a 60° view, and by under 1% next to a source (tests/tonemap ward_test.cpp).
+/// Tone-maps a 10-megapixel picture, file in to file out with `--human`, in about 0.4-0.5 s of
+/// CPU on the 2-core project machine (bench/bench_tonemap.cpp).
 Result<WardResult> tonemap_ward(const Image& image, const WardParams& params);
 
 /// The same, consuming `image` (e.g. a frame buffer or a freshly read file that is not needed
@@ -169,12 +193,17 @@ Result<WardResult> tonemap_ward(const Image& image, const WardParams& params);
 /// channels, saving a full-size allocation. Results are identical to the const& overload.
 Result<WardResult> tonemap_ward(Image&& image, const WardParams& params);
 
-/// The threshold-versus-intensity function ΔLt(La) (cd/m²) of Ferwerda et al. 1996 as used in
-/// the paper's eq. 10: rods below La ≈ 0.036 cd/m², cones above, constant below 1.148e-4.
+/// The threshold-versus-intensity function ΔLt(La) (cd/m², La in cd/m²) of Ferwerda,
+/// Pattanaik, Shirley & Greenberg 1996 ("A model of visual adaptation for realistic image
+/// synthesis", SIGGRAPH 96), as pcond3.c htcontrs combines it: log10 ΔLt is the rod curve,
+/// (0.405 log10 La + 1.6)^2.18 - 2.86 below log10 La = -1.44 and log10 La - 0.395 up to
+/// log10 La = -0.0184 (La ≈ 0.96 cd/m²), then the cone curve, (0.249 log10 La + 0.65)^2.7 - 0.72
+/// up to log10 La = 1.9 and log10 La - 1.255 above; constant 10^-2.86 below La = 1.148e-4.
 double threshold_vs_intensity(double adaptation_luminance);
 
 /// Visual acuity (cycles per degree) at adaptation luminance `la` (cd/m²): linear
-/// interpolation in log10 La of Shaler's 1937 data as used in §5.4, constant outside the data.
+/// interpolation in log10 La of Shaler's 1937 data (the 20 points of pcond4.c hacuity),
+/// constant outside the data as there.
 double visual_acuity(double la);
 
 }  // namespace hdr::tonemap
