@@ -290,8 +290,26 @@ void lerp_rows(const float* a, const float* b, float t, float* out, size_t n) {
     }
 }
 
-// The row loops below take __restrict planes and use only min/max and selects (no
-// std::clamp, no conditional arithmetic) so that GCC vectorises them without alias checks.
+// The row loops below take __restrict planes and use only arithmetic, min/max and selects of
+// plain values, so that GCC vectorises them without alias checks. (A select between a
+// quotient and a constant is not vectorised under GCC's default -ftrapping-math: the division
+// gets sunk into a branch. So quotients are computed unconditionally, in loops of their own.)
+
+// min(1, max(0, v)) on the float's bits (integer operations, which GCC vectorises where it
+// keeps float compare-and-select as branches); NaN becomes 0 or 1.
+inline float clamp01(float v) {
+    int32_t i = std::bit_cast<int32_t>(v);
+    i &= ~(i >> 31);                       // negative -> +0
+    i = std::min(i, int32_t{0x3F800000});  // above 1 -> 1 (positive floats order as ints)
+    return std::bit_cast<float>(i);
+}
+
+// c ? a : b on the bits (both computed unconditionally).
+inline float select(bool c, float a, float b) {
+    const uint32_t m = 0u - static_cast<uint32_t>(c);
+    return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & m) |
+                                (std::bit_cast<uint32_t>(b) & ~m));
+}
 
 // c = keep c + veil, one plane.
 void add_veil_row(float* __restrict c, const float* __restrict veil, float keep, int n) {
@@ -300,19 +318,17 @@ void add_veil_row(float* __restrict c, const float* __restrict veil, float keep,
     }
 }
 
-// Colour loss (pcond3.c scotscan): below kTopMesopic (`scale` turns pixel units into cd/m²) the
-// colour fades linearly in luminance to the scotopic grey 0.062 R + 0.608 G + 0.330 B, reached at
-// kBotMesopic.
+// Colour loss (pcond3.c scotscan): below kTopMesopic (`scale` turns pixel units into cd/m²)
+// the colour fades linearly in luminance to the scotopic grey 0.062 R + 0.608 G + 0.330 B,
+// reached at kBotMesopic. Above kTopMesopic the colour weight is 1 to within a float ulp (no
+// comparison, so that the loop vectorises; pcond too leaves weights above 1 - 1e-6 alone).
 void colour_loss_row(
     float* __restrict r, float* __restrict g, float* __restrict b, float scale, int n) {
-    constexpr float kTop = static_cast<float>(kTopMesopic);
     constexpr float kBot = static_cast<float>(kBotMesopic);
     constexpr float kInvSpan = static_cast<float>(1.0 / (kTopMesopic - kBotMesopic));
     for (int x = 0; x < n; ++x) {
         const float lw = scale * (0.2126f * r[x] + 0.7152f * g[x] + 0.0722f * b[x]);
-        const float incolor = std::min(1.0f, std::max(0.0f, (lw - kBot) * kInvSpan));
-        // 1 in photopic light: R = 1·R + 0·scot, exactly R.
-        const float kc = lw < kTop ? incolor : 1.0f;
+        const float kc = clamp01((lw - kBot) * kInvSpan);
         const float scot = (1.0f - kc) * (0.062f * r[x] + 0.608f * g[x] + 0.330f * b[x]);
         r[x] = kc * r[x] + scot;
         g[x] = kc * g[x] + scot;
@@ -330,7 +346,8 @@ void luma_row(const float* __restrict r,
     }
 }
 
-// Scales each colour by dv / Y (hue kept; black stays black).
+// Scales each colour by dv / Y (hue kept). Y = 0 only for black (the channels are >= 0), which
+// stays black: 0 times the finite dv / 1e-30.
 void scale_row(float* __restrict r,
                float* __restrict g,
                float* __restrict b,
@@ -338,35 +355,39 @@ void scale_row(float* __restrict r,
                const float* __restrict dv,
                int n) {
     for (int x = 0; x < n; ++x) {
-        const float q = dv[x] / std::max(y[x], 1e-30f);
-        const float m = y[x] > 0.0f ? q : 0.0f;
+        const float m = dv[x] / std::max(y[x], 1e-30f);
         r[x] *= m;
         g[x] *= m;
         b[x] *= m;
     }
 }
 
-// fit_gamut (tonemap_impl.h) over planar rows with display luminance y; returns how many
-// pixels it changed. Over the gamut (max > 1) with y < 1 the colour moves towards (y, y, y)
-// until max = 1; with y >= 1 it becomes white.
+// fit_gamut (tonemap_impl.h) over planar rows with display luminance y; `t` is scratch.
+// Returns how many pixels it changed. Over the gamut (max > 1) with y < 1 the colour moves
+// towards (y, y, y) until max = 1; with y >= 1 it becomes white.
 size_t fit_gamut_row(float* __restrict r,
                      float* __restrict g,
                      float* __restrict b,
                      const float* __restrict y,
+                     float* __restrict t,
                      int n) {
+    for (int x = 0; x < n; ++x) {
+        const float mx = std::max(r[x], std::max(g[x], b[x]));
+        t[x] = (1.0f - y[x]) / std::max(mx - y[x], 1e-30f);
+    }
     size_t changed = 0;
     for (int x = 0; x < n; ++x) {
         const float mx = std::max(r[x], std::max(g[x], b[x]));
         const bool over = mx > 1.0f;
         const float yl = y[x];
-        const float t = yl < 1.0f ? (1.0f - yl) / std::max(mx - yl, 1e-30f) : 0.0f;
-        const float white = yl >= 1.0f ? 1.0f : 0.0f;
-        const float rr = std::min(1.0f, std::max(0.0f, yl + t * (r[x] - yl))) + white;
-        const float gg = std::min(1.0f, std::max(0.0f, yl + t * (g[x] - yl))) + white;
-        const float bb = std::min(1.0f, std::max(0.0f, yl + t * (b[x] - yl))) + white;
-        r[x] = over ? std::min(rr, 1.0f) : r[x];
-        g[x] = over ? std::min(gg, 1.0f) : g[x];
-        b[x] = over ? std::min(bb, 1.0f) : b[x];
+        const bool white = yl >= 1.0f;
+        const float tt = select(white, 0.0f, t[x]);
+        const float rr = select(white, 1.0f, clamp01(yl + tt * (r[x] - yl)));
+        const float gg = select(white, 1.0f, clamp01(yl + tt * (g[x] - yl)));
+        const float bb = select(white, 1.0f, clamp01(yl + tt * (b[x] - yl)));
+        r[x] = select(over, rr, r[x]);
+        g[x] = select(over, gg, g[x]);
+        b[x] = select(over, bb, b[x]);
         changed += over ? 1u : 0u;
     }
     return changed;
@@ -939,7 +960,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                     continue;
                 }
                 scale_row(pr, pg, pb, lum, dv, w);
-                local_clipped += fit_gamut_row(pr, pg, pb, dv, w);
+                local_clipped += fit_gamut_row(pr, pg, pb, dv, lum, w);
                 for (int x = 0; x < w; ++x) {
                     o[3 * x + 0] = encode(pr[x]);
                     o[3 * x + 1] = encode(pg[x]);
