@@ -67,6 +67,11 @@ public:
         if (x >= hi_) {
             return hi_value_;
         }
+        return in_range(x);
+    }
+
+    /// f(x) without the range checks. Precondition: lo <= x <= hi.
+    float in_range(float x) const {
         uint32_t d = std::bit_cast<uint32_t>(x) - base_;
         uint32_t k = d >> kShift;
         float t = static_cast<float>(d & kMask) * (1.0f / static_cast<float>(1u << kShift));
@@ -101,6 +106,29 @@ public:
             return v > 0.0f ? tail(v) : 0.0f;
         }
         return table_(v);
+    }
+
+    /// out[3 x + c] = (*this)(plane_c[x]) for the planes r, g, b, x < n. Values must be in
+    /// [0, 1] (the operators' gamut fitting guarantees it): one range test per value instead
+    /// of four, for the per-pixel passes.
+    void encode_rgb(const float* r, const float* g, const float* b, float* out, int n) const {
+        const float* planes[3] = {r, g, b};
+        if (linear_) {
+            for (int c = 0; c < 3; ++c) {
+                for (int x = 0; x < n; ++x) {
+                    out[3 * x + c] = std::clamp(planes[c][x], 0.0f, 1.0f);
+                }
+            }
+            return;
+        }
+        const float lo = table_.lo();
+        for (int x = 0; x < n; ++x) {
+            for (int c = 0; c < 3; ++c) {
+                const float v = planes[c][x];
+                out[3 * x + c] =
+                    v >= lo ? table_.in_range(std::min(v, 1.0f)) : (v > 0.0f ? tail(v) : 0.0f);
+            }
+        }
     }
 
 private:

@@ -961,11 +961,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                 }
                 scale_row(pr, pg, pb, lum, dv, w);
                 local_clipped += fit_gamut_row(pr, pg, pb, dv, lum, w);
-                for (int x = 0; x < w; ++x) {
-                    o[3 * x + 0] = encode(pr[x]);
-                    o[3 * x + 1] = encode(pg[x]);
-                    o[3 * x + 2] = encode(pb[x]);
-                }
+                encode.encode_rgb(pr, pg, pb, o, w);
             }
             clipped += local_clipped;
         };
