@@ -3,7 +3,13 @@
 // ~10-megapixel radiance map, file in to file out, against OpenCV's TonemapDrago and
 // TonemapReinhard doing the same job (their own .hdr read and PNG write) in this process.
 //
-//   ./build/bench/bench_tonemap [--megapixels=10] [benchmark flags]
+//   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [benchmark flags]
+//
+// --grain=G multiplies every pixel by a seeded uniform factor in [1 - G, 1 + G], like the
+// noise of a photograph (G = 0.03 leaves a few code values of noise in the 8-bit output). The
+// default scene is smooth, which PNG compresses very well; with grain the PNG encoder (zlib
+// level 1, OpenCV's default, the fastest of its settings) costs about 0.3 s of CPU more at
+// 10 MP, for ours and the peers alike.
 //
 // Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline, the
 // ratios peer / ours, and our CPU time against the budget: a third of Radiance's
@@ -27,6 +33,7 @@
 #include <opencv2/photo.hpp>
 #include <sys/resource.h>
 
+#include "hdr/core/rng.h"
 #include "hdr/io/ldr.h"
 #include "hdr/io/rgbe.h"
 #include "hdr/tonemap/ward_histogram.h"
@@ -44,8 +51,9 @@ double process_cpu_seconds() {
 
 // A synthetic interior-with-window scene spanning ~7 decades: a dim textured room
 // (0.01-5 cd/m²), a bright window (1e3-1e4 cd/m²) and a small sun-like source (1e6 cd/m²).
-hdr::Image make_scene(int w, int h) {
+hdr::Image make_scene(int w, int h, double grain) {
     hdr::Image im(w, h, 3);
+    hdr::Rng rng(42);
     for (int y = 0; y < h; ++y) {
         float* p = im.row(y);
         for (int x = 0; x < w; ++x, p += 3) {
@@ -64,6 +72,9 @@ hdr::Image make_scene(int w, int h) {
                 }
             } else if (u < 0.2 && v > 0.6) {
                 l *= 0.005;  // a dark corner, mesopic/scotopic
+            }
+            if (grain > 0.0) {
+                l *= 1.0 + grain * (2.0 * rng.uniform_double() - 1.0);
             }
             const double k = l / 179.0 / (0.2126 * r + 0.7152 * g + 0.0722 * b);
             p[0] = static_cast<float>(k * r);
@@ -186,9 +197,12 @@ void BM_OpenCV_Reinhard(benchmark::State& state) {
 
 int main(int argc, char** argv) {
     double megapixels = 10.0;
+    double grain = 0.0;
     for (int i = 1; i < argc; ++i) {
         if (std::strncmp(argv[i], "--megapixels=", 13) == 0) {
             megapixels = std::atof(argv[i] + 13);
+        } else if (std::strncmp(argv[i], "--grain=", 8) == 0) {
+            grain = std::atof(argv[i] + 8);
         }
     }
     const int w = static_cast<int>(std::lround(std::sqrt(megapixels * 1e6 * 3.0 / 2.0)));
@@ -197,16 +211,17 @@ int main(int argc, char** argv) {
                 .string();
     std::filesystem::create_directories(g_dir);
     g_input = g_dir + "/scene.hdr";
-    if (auto wr = hdr::io::write_rgbe(g_input, make_scene(w, h)); !wr.ok()) {
+    if (auto wr = hdr::io::write_rgbe(g_input, make_scene(w, h, grain)); !wr.ok()) {
         std::fprintf(
             stderr, "cannot write %s: %s\n", g_input.c_str(), wr.error().to_string().c_str());
         return 1;
     }
-    std::printf("input: %dx%d (%.1f MP) RLE RGBE, %.0f MB\n",
+    std::printf("input: %dx%d (%.1f MP) RLE RGBE, %.0f MB, grain %.3f\n",
                 w,
                 h,
                 w * h / 1e6,
-                std::filesystem::file_size(g_input) / 1e6);
+                std::filesystem::file_size(g_input) / 1e6,
+                grain);
 
     std::printf("load average before: %s\n", load_average().c_str());
     benchmark::RegisterBenchmark("ours/ward_human/file_to_file", BM_Ours_WardHuman)
@@ -244,6 +259,9 @@ int main(int argc, char** argv) {
             ours.min_wall,
             ours.min_cpu,
             ours.n);
+        std::error_code ec;
+        const auto png_bytes = std::filesystem::file_size(g_dir + "/ours.png", ec);
+        std::printf("  our PNG: %.1f MB\n", ec ? 0.0 : png_bytes / 1e6);
         const char* stage_names[] = {"read .hdr", "map", "write .png"};
         for (int k = 0; k < 3; ++k) {
             const Timing& t = g_times["stage" + std::to_string(k)];
