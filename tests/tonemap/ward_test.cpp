@@ -125,6 +125,25 @@ TEST(WardView, FovealGridFromViewMetadataAndDefaults) {
     EXPECT_EQ(p->fvx, 66);  // 2 tan 30° / 1° = 66.2
 }
 
+// The other view types, with the image-plane extents of Radiance's setview (image.c) that
+// pcond.c getfovimg divides by the 1° foveal diameter.
+TEST(WardView, FovealGridOfFisheyeAndPanoramaViews) {
+    const std::string hem = "-vth -vh 180 -vv 180";
+    auto h = detail::view_geometry(1000, 1000, &hem, std::nullopt);
+    ASSERT_TRUE(h.ok());
+    EXPECT_EQ(h->fvx, 115);  // hemispherical: 2 sin 90° / 1° = 114.6
+    EXPECT_EQ(h->fvy, 115);
+    const std::string cyl = "-vtc -vh 360 -vv 60";
+    auto c = detail::view_geometry(3000, 500, &cyl, std::nullopt);
+    ASSERT_TRUE(c.ok());
+    EXPECT_EQ(c->fvx, 360);  // cylindrical: the angle across,
+    EXPECT_EQ(c->fvy, 66);   // a tangent plane down: 2 tan 30° / 1° = 66.2
+    auto wide = detail::view_geometry(2000, 1000, nullptr, 360.0);  // a parameter >= 180°
+    ASSERT_TRUE(wide.ok());
+    EXPECT_EQ(wide->fvx, 360);  // equal-angle
+    EXPECT_EQ(wide->fvy, 180);
+}
+
 TEST(WardView, BadViewStringIsAnError) {
     const std::string bad = "-vtv -vh wide";
     auto g = detail::view_geometry(10, 10, &bad, std::nullopt);

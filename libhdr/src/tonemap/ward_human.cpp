@@ -71,11 +71,29 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Foveal samples across an angle: pcond uses the extent of the image plane in units of the
-// 1° foveal diameter (2 tan(a/2) / 1° for perspective views, a / 1° otherwise).
-int foveal_count(double angle_deg, bool perspective, int pixels) {
-    double n = perspective ? 2.0 * std::tan(angle_deg * kDeg / 2.0) / kDeg : angle_deg;
-    int k = static_cast<int>(n + 0.5);
+// Extent of one image axis in radians of the view plane (Radiance's setview: the length of
+// hvec or vvec, whose square is hn2 or vn2), for a view of type `type` ('v' perspective,
+// 'c' cylindrical panorama, 'h' hemispherical fisheye, 'a' angular fisheye) spanning
+// `angle_deg` along that axis; `horizontal` matters for 'c' (an angle across, a tangent plane
+// down).
+double axis_extent(char type, bool horizontal, double angle_deg) {
+    const double a = angle_deg * kDeg;
+    switch (type) {
+        case 'v':
+            return 2.0 * std::tan(a / 2.0);
+        case 'c':
+            return horizontal ? a : 2.0 * std::tan(a / 2.0);
+        case 'h':
+            return 2.0 * std::sin(a / 2.0);
+        default:
+            return a;
+    }
+}
+
+// Foveal samples across an axis: pcond.c getfovimg takes sqrt(hn2) / FOVDIA (1° in radians),
+// rounded, at least 2.
+int foveal_count(double extent, int pixels) {
+    int k = static_cast<int>(extent / kDeg + 0.5);
     return std::clamp(k, std::min(2, pixels), std::max(1, pixels));
 }
 
@@ -97,6 +115,7 @@ Result<ViewGeometry> view_geometry(int width,
     if (fov_degrees) {
         g.fov_h = *fov_degrees;
         g.perspective = g.fov_h < 180.0;
+        g.type = g.perspective ? 'v' : 'a';
         g.fov_v = g.perspective ? 2.0 * std::atan(std::tan(g.fov_h * kDeg / 2.0) * aspect) / kDeg
                                 : g.fov_h * aspect;
         g.source = "parameter";
@@ -125,6 +144,7 @@ Result<ViewGeometry> view_geometry(int width,
         // As pcond: parallel views and tiny angles carry no field of view.
         if (type != 'l' && vh > 5.0 && vv > 5.0) {
             g.perspective = type == 'v' && vh < 180.0 && vv < 180.0;
+            g.type = g.perspective ? 'v' : type;
             g.fov_h = std::min(vh, 360.0);
             g.fov_v = std::min(vv, 180.0);
             g.source = "VIEW metadata";
@@ -144,8 +164,9 @@ Result<ViewGeometry> view_geometry(int width,
         }
         g.source = "default";
     }
-    g.fvx = foveal_count(g.fov_h, g.perspective, width);
-    g.fvy = foveal_count(g.fov_v, g.perspective, height);
+    const char type = g.perspective ? 'v' : g.type;
+    g.fvx = foveal_count(axis_extent(type, true, g.fov_h), width);
+    g.fvy = foveal_count(axis_extent(type, false, g.fov_v), height);
     return g;
 }
 

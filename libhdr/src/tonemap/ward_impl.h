@@ -42,7 +42,11 @@ inline constexpr double kVeilMinRange = 4.5;  // ln units; below, glare is insig
 /// Field of view and the foveal grid derived from it.
 struct ViewGeometry {
     bool perspective = true;  ///< tangent-plane projection (else equal-angle)
-    double fov_h = 40.0;      ///< degrees
+    /// Radiance view type ('v', 'c', 'h', 'a'; 'a' also for a `fov_degrees` of 180° or more):
+    /// sets the foveal sample counts as pcond does (2 tan(a/2), an angle for 'c' across and
+    /// 'a', 2 sin(a/2) for 'h', in units of 1°).
+    char type = 'v';
+    double fov_h = 40.0;  ///< degrees
     double fov_v = 40.0;
     std::string source;
     int fvx = 2;  ///< foveal samples across / down (about 1 per degree)

@@ -22,11 +22,13 @@
 ///     Default scale 179 lm/W (Radiance's WHTEFFICACY): pixels are radiance in W/sr/m², with
 ///     any file EXPOSURE already divided out by the reader (see `kMetaExposure`).
 ///  2. Foveal image (the paper's one-degree adaptation samples; pcond.c getfovimg): the
-///     picture box-filtered to about one sample per degree of the field of view (perspective
-///     views: 2 tan(fov/2) / 1° samples across, as pcond's sqrt(hn2) / FOVDIA; other
-///     projections: fov / 1°). The field of view comes from `fov_degrees`, else the image's
-///     VIEW metadata (`-vh`, `-vv`, `-vt?`), else pcond's default (a 40° perspective view
-///     across the longer side).
+///     picture box-filtered to about one sample per degree of the field of view: the extent
+///     of the image plane (Radiance's sqrt(hn2)) over the 1° FOVDIA, i.e. 2 tan(fov/2) / 1°
+///     for perspective views (-vtv), 2 sin(fov/2) / 1° for hemispherical fisheyes (-vth),
+///     fov / 1° across and 2 tan(fov/2) / 1° down for cylindrical panoramas (-vtc), fov / 1°
+///     for angular fisheyes (-vta) and for `fov_degrees` of 180° or more. The field of view comes
+///     from `fov_degrees`, else the image's VIEW metadata (`-vh`, `-vv`, `-vt?`), else pcond's
+///     default (a 40° perspective view across the longer side).
 ///  3. Histogram of brightness B = ln L (100 bins, pcond HISTRES) over the foveal samples plus
 ///     16 stratified point samples per foveal sample (pcond; they catch small bright sources),
 ///     the point set weighted to equal the foveal set. Bounds: ln(1.01 max L) down to ln(min L),
