@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "hdr/core/version.h"
+#include "hdr/io/stack_file.h"
 
 namespace hdr::cli {
 
@@ -103,6 +104,68 @@ void ProgressPrinter::finish() {
     if (tty_ && last_percent_ >= 0) {
         std::fprintf(stderr, "\r%s 100%%\n", label_.c_str());
     }
+}
+
+std::function<void(std::string_view, double)> StageProgress::callback() {
+    return [this](std::string_view stage, double fraction) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!printer_ || stage != stage_) {
+            if (printer_) {
+                printer_->finish();
+            }
+            stage_ = std::string(stage);
+            printer_ = std::make_unique<ProgressPrinter>(stage_, quiet_);
+        }
+        printer_->update(fraction);
+    };
+}
+
+void StageProgress::finish() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (printer_) {
+        printer_->finish();
+    }
+}
+
+int run_manifest(const std::string& tool,
+                 const std::string& manifest,
+                 const std::string& shard_text,
+                 bool quiet,
+                 const std::function<Outcome(const io::ManifestEntry&)>& job) {
+    Result<std::vector<io::ManifestEntry>> all = io::read_manifest(manifest);
+    if (!all.ok()) {
+        return report_error(tool, all.error());
+    }
+    Result<io::Shard> shard = io::parse_shard(shard_text.empty() ? "0/1" : shard_text);
+    if (!shard.ok()) {
+        return report_error(tool, shard.error().with_context("--shard"));
+    }
+    auto note = [&](const std::string& msg) {
+        if (!quiet) {
+            std::fprintf(stderr, "%s: %s\n", tool.c_str(), msg.c_str());
+        }
+    };
+    int rc = kExitOk;
+    int done = 0, skipped = 0, failed = 0;
+    for (const io::ManifestEntry& e : io::shard(*all, shard->index, shard->count)) {
+        std::error_code ec;
+        if (std::filesystem::exists(e.output, ec)) {
+            ++skipped;
+            continue;
+        }
+        const std::string where = manifest + ":" + std::to_string(e.line);
+        note(where + ": " + e.output);
+        if (Outcome f = job(e)) {
+            ++failed;
+            report_error(tool, f->error.with_context(where));
+            rc = rc == kExitOk ? f->exit_code : rc;
+        } else {
+            ++done;
+        }
+    }
+    note("batch: " + std::to_string(done) + " done, " + std::to_string(skipped) +
+         " skipped (output exists), " + std::to_string(failed) + " failed");
+    return rc;
 }
 
 }  // namespace hdr::cli

@@ -6,15 +6,20 @@
 
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
+#include "hdr/io/stack_file.h"
 
 namespace hdr::cli {
 
@@ -93,5 +98,40 @@ private:
     std::chrono::steady_clock::time_point last_print_{};
     std::mutex mutex_;
 };
+
+/// Progress of a multi-stage library call (a `void(stage, fraction)` callback, e.g.
+/// merge::StageProgressFn): one ProgressPrinter line per stage, labelled with the stage name.
+class StageProgress {
+public:
+    explicit StageProgress(bool quiet) : quiet_(quiet) {}
+
+    std::function<void(std::string_view, double)> callback();
+    void finish();
+
+private:
+    bool quiet_;
+    std::string stage_;
+    std::unique_ptr<ProgressPrinter> printer_;
+    std::mutex mutex_;
+};
+
+/// A failed job of a tool: the exit code to return and the error to print.
+struct Failure {
+    int exit_code;
+    Error error;
+};
+
+using Outcome = std::optional<Failure>;  ///< nullopt: success
+
+/// Batch mode over a manifest (io/stack_file.h): runs `job` for the entries of shard `shard`
+/// ("I/N"; empty means all), skipping entries whose output already exists (a rerun resumes),
+/// prints each failure with its manifest line and a summary (unless quiet), and returns the
+/// first failure's exit code (kExitOk when all succeeded). Other entries still run after a
+/// failure.
+int run_manifest(const std::string& tool,
+                 const std::string& manifest,
+                 const std::string& shard,
+                 bool quiet,
+                 const std::function<Outcome(const io::ManifestEntry&)>& job);
 
 }  // namespace hdr::cli

@@ -2,7 +2,6 @@
 // hdr-merge: a bracketed exposure stack -> one radiance map (response recovered, loaded or
 // linear; optional alignment), or a batch of stacks from a manifest.
 
-#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -12,9 +11,7 @@
 #include "hdr/io/exif.h"
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
-#include "hdr/merge/align.h"
-#include "hdr/merge/merge.h"
-#include "hdr/response/debevec.h"
+#include "hdr/merge/stack.h"
 #include "hdr/response/response_plot.h"
 
 #include "common/cli.h"
@@ -39,13 +36,8 @@ Exposure values: t * ISO/ISO_0 * (N_0/N)^2 from EXIF (relative to the first fram
 f-number), or seconds from --times / the stack file. Exit codes: 0 ok, 1 usage, 2 input/IO,
 3 algorithm failure (batch: the first failure's code; other stacks still run).)";
 
-/// A failed stack: the exit code (usage vs input/algorithm) and the error to print.
-struct Failure {
-    int exit_code;
-    Error error;
-};
-
-using Outcome = std::optional<Failure>;
+using cli::Failure;
+using cli::Outcome;
 
 Failure usage(Error e) {
     return {cli::kExitUsage, std::move(e)};
@@ -103,86 +95,50 @@ Result<void> merge_stack(const Options& o,
         }
     }
     HDR_RETURN_IF_ERROR(io::format_from_extension(output));
-    HDR_RETURN_IF_ERROR(io::check_exposure_values(images, exposures));
-    Result<std::vector<CodeImage>> frames = io::read_stack_images(images);
-    if (!frames.ok()) {
-        return frames.error();
+    merge::StackMergeParams sp;
+    sp.response = o.linear                 ? merge::ResponseSource::kLinear
+                  : !o.response_in.empty() ? merge::ResponseSource::kFile
+                                           : merge::ResponseSource::kRecover;
+    sp.response_file = o.response_in;
+    sp.align = o.align;
+    sp.debevec = o.debevec;
+    sp.debevec.num_threads = o.threads;
+    sp.merge.weighting = o.debevec.weighting;
+    sp.merge.mean = *merge::parse_merge_mean(o.mean);
+    sp.merge.threads = o.threads;
+    sp.merge.confidence = !o.weights_out.empty();
+    cli::StageProgress progress(o.quiet);
+    Result<merge::StackMergeResult> r =
+        merge::merge_stack(images, exposures, sp, progress.callback());
+    progress.finish();
+    if (!r.ok()) {
+        return r.error();
     }
-    if (frames->size() < 2) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          images[0],
-                          "is the only image: merging needs at least two exposures");
-    }
-    merge::MergeParams mp;
-    mp.weighting = o.debevec.weighting;
-    mp.mean = *merge::parse_merge_mean(o.mean);
-    mp.threads = o.threads;
-    mp.confidence = !o.weights_out.empty();
-    if (o.align) {
-        Result<merge::AlignReport> a = merge::align_translation(*frames, exposures);
-        if (!a.ok()) {
-            return a.error();
-        }
+    if (r->alignment) {
         for (size_t k = 0; k < images.size(); ++k) {
-            const merge::FrameAlignment& f = a->frames[k];
+            const merge::FrameAlignment& f = r->alignment->frames[k];
             std::ostringstream line;
             line << "align: " << images[k] << ": shift " << f.shift
-                 << (static_cast<int>(k) == a->reference ? " (reference)" : "")
+                 << (static_cast<int>(k) == r->alignment->reference ? " (reference)" : "")
                  << (f.trusted ? "" : " (not measured: " + f.note + ")");
             note(o, line.str());
         }
-        mp.shifts = a->shifts();
     }
-    response::ResponseCurve curve;
-    const int bits = (*frames)[0].bits;
-    if (o.linear) {
-        curve = response::ResponseCurve::linear(1 << bits);
-    } else if (!o.response_in.empty()) {
-        Result<response::ResponseCurve> r = response::read_response_csv(o.response_in);
-        if (!r.ok()) {
-            return r.error();
-        }
-        if (Result<void> fit = merge::check_response(*r, bits); !fit.ok()) {
-            return fit.error().with_context(o.response_in);
-        }
-        curve = std::move(*r);
-    } else {
-        response::DebevecParams dp = o.debevec;
-        dp.num_threads = o.threads;
-        cli::ProgressPrinter progress("calibrating", o.quiet);
-        std::vector<CodeImage> crops;
-        if (!mp.shifts.empty()) {
-            crops = merge::aligned_crops(*frames, mp.shifts);
-        }
-        auto r = response::recover_response_debevec(
-            crops.empty() ? *frames : crops, exposures, dp, progress.callback());
-        progress.finish();
-        if (!r.ok()) {
-            return r.error();
-        }
-        note(o, "response: " + r->report.to_string());
-        curve = std::move(r->curve);
+    if (r->calibration) {
+        note(o, "response: " + r->calibration->to_string());
     }
-    cli::ProgressPrinter progress("merging", o.quiet);
-    Result<merge::MergeResult> m =
-        merge::merge_exposures(*frames, exposures, curve, mp, progress.callback());
-    progress.finish();
-    frames->clear();  // free the inputs before encoding
-    if (!m.ok()) {
-        return m.error();
-    }
-    note(o, "merged " + std::to_string(images.size()) + " frames: " + m->report.to_string());
+    note(o, "merged " + std::to_string(images.size()) + " frames: " + r->merged.report.to_string());
     if (!o.response_out.empty()) {
-        HDR_RETURN_IF_ERROR(response::write_response_csv(o.response_out, curve));
+        HDR_RETURN_IF_ERROR(response::write_response_csv(o.response_out, r->curve));
     }
     if (!o.plot.empty()) {
-        HDR_RETURN_IF_ERROR(response::write_response_plot(o.plot, curve));
+        HDR_RETURN_IF_ERROR(response::write_response_plot(o.plot, r->curve));
     }
-    if (mp.confidence) {
-        HDR_RETURN_IF_ERROR(io::write_image(o.weights_out, m->confidence));
+    if (sp.merge.confidence) {
+        HDR_RETURN_IF_ERROR(io::write_image(o.weights_out, r->merged.confidence));
     }
     // Last, so that the output's existence means the stack is done (batch mode relies on it).
-    return io::write_image(output, m->radiance);
+    return io::write_image(output, r->merged.radiance);
 }
 
 Outcome run_single(const Options& o) {
@@ -252,40 +208,13 @@ Outcome run_single(const Options& o) {
 }
 
 int run_batch(const Options& o) {
-    Result<std::vector<io::ManifestEntry>> all = io::read_manifest(o.manifest);
-    if (!all.ok()) {
-        return cli::report_error(kTool, all.error());
-    }
-    Result<io::Shard> shard = io::parse_shard(o.shard.empty() ? "0/1" : o.shard);
-    if (!shard.ok()) {
-        return cli::report_error(kTool, shard.error().with_context("--shard"));
-    }
-    int rc = cli::kExitOk;
-    int done = 0, skipped = 0, failed = 0;
-    for (const io::ManifestEntry& e : io::shard(*all, shard->index, shard->count)) {
-        std::error_code ec;
-        if (std::filesystem::exists(e.output, ec)) {
-            ++skipped;
-            continue;
-        }
+    return cli::run_manifest(kTool, o.manifest, o.shard, o.quiet, [&](const io::ManifestEntry& e) {
         Options job = o;
         job.images = e.images;
         job.stack = e.stack;
         job.output = e.output;
-        note(o, o.manifest + ":" + std::to_string(e.line) + ": " + e.output);
-        if (Outcome f = run_single(job)) {
-            ++failed;
-            cli::report_error(kTool,
-                              f->error.with_context(o.manifest + ":" + std::to_string(e.line)));
-            rc = rc == cli::kExitOk ? f->exit_code : rc;
-        } else {
-            ++done;
-        }
-    }
-    note(o,
-         "batch: " + std::to_string(done) + " merged, " + std::to_string(skipped) +
-             " skipped (output exists), " + std::to_string(failed) + " failed");
-    return rc;
+        return run_single(job);
+    });
 }
 
 }  // namespace

@@ -119,7 +119,7 @@ elseif(CASE STREQUAL "batch")
     "out/b.exr ${STACK}\n"
     "out/c.pfm ${STACK}\n")
   run(EXPECT_RC 0 ARGS --manifest m.txt --linear)
-  expect_contains("${ERR}" "1 merged, 2 skipped")
+  expect_contains("${ERR}" "1 done, 2 skipped")
   expect_exists("${WORK}/out/b.exr")
 
 else()

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+// merge_stack (hdr/merge/stack.h): files in, the same radiance map as the in-memory calls,
+// with each response source, and the bad-input errors naming the file.
+
+#include "hdr/merge/stack.h"
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hdr/io/ldr.h"
+#include "hdr/response/response_curve.h"
+
+#include "support/synthetic_stack.h"
+#include "support/test_support.h"
+
+namespace hdr::merge {
+namespace {
+
+struct Files {
+    test::TempDir dir;
+    test::SyntheticStack stack;
+    std::vector<std::string> paths;
+};
+
+std::unique_ptr<Files> write_stack(int frames = 4) {
+    auto f = std::make_unique<Files>();
+    test::SyntheticStackParams p;
+    p.frames = frames;
+    f->stack = test::make_synthetic_stack(test::make_procedural_radiance(96, 64), p);
+    for (size_t k = 0; k < f->stack.frames.size(); ++k) {
+        f->paths.push_back(f->dir.file("f" + std::to_string(k) + ".png"));
+        EXPECT_TRUE(io::write_ldr(f->paths.back(), f->stack.frames[k]).ok());
+    }
+    return f;
+}
+
+void expect_same(const Image& a, const Image& b) {
+    ASSERT_EQ(a.width(), b.width());
+    ASSERT_EQ(a.height(), b.height());
+    ASSERT_EQ(a.data().size(), b.data().size());
+    for (size_t i = 0; i < a.data().size(); ++i) {
+        ASSERT_EQ(a.data()[i], b.data()[i]) << "sample " << i;
+    }
+}
+
+TEST(MergeStack, RecoveredResponseMatchesTheInMemoryPipeline) {
+    auto f = write_stack();
+    std::vector<std::string> stages;
+    StackMergeParams sp;
+    auto r = merge_stack(f->paths, f->stack.exposure_values, sp, [&](std::string_view s, double) {
+        if (stages.empty() || stages.back() != s) {
+            stages.emplace_back(s);
+        }
+    });
+    ASSERT_TRUE(r.ok()) << r.error();
+    ASSERT_TRUE(r->calibration.has_value());
+    EXPECT_FALSE(r->alignment.has_value());
+    EXPECT_EQ(stages, (std::vector<std::string>{"calibrating", "merging"}));
+    auto rec = response::recover_response_debevec(f->stack.frames, f->stack.exposure_values);
+    ASSERT_TRUE(rec.ok());
+    EXPECT_EQ(r->curve.g, rec->curve.g);
+    auto m = merge_exposures(f->stack.frames, f->stack.exposure_values, rec->curve);
+    ASSERT_TRUE(m.ok());
+    expect_same(r->merged.radiance, m->radiance);
+}
+
+TEST(MergeStack, LinearAndFileResponsesAndAlignment) {
+    auto f = write_stack();
+    StackMergeParams sp;
+    sp.response = ResponseSource::kLinear;
+    sp.align = true;
+    sp.merge.confidence = true;
+    auto lin = merge_stack(f->paths, f->stack.exposure_values, sp);
+    ASSERT_TRUE(lin.ok()) << lin.error();
+    EXPECT_FALSE(lin->calibration.has_value());
+    ASSERT_TRUE(lin->alignment.has_value());
+    for (const FrameAlignment& a : lin->alignment->frames) {
+        EXPECT_EQ(a.shift, (Shift{0, 0}));  // synthetic frames are registered
+    }
+    EXPECT_EQ(lin->merged.confidence.width(), 96);
+    auto m = merge_exposures(
+        f->stack.frames, f->stack.exposure_values, response::ResponseCurve::linear(256), sp.merge);
+    ASSERT_TRUE(m.ok());
+    expect_same(lin->merged.radiance, m->radiance);
+
+    const std::string csv = f->dir.file("truth.csv");
+    ASSERT_TRUE(response::write_response_csv(csv, f->stack.truth).ok());
+    StackMergeParams fp;
+    fp.response = ResponseSource::kFile;
+    fp.response_file = csv;
+    auto from_file = merge_stack(f->paths, f->stack.exposure_values, fp);
+    ASSERT_TRUE(from_file.ok()) << from_file.error();
+    auto csv_back = response::read_response_csv(csv);
+    ASSERT_TRUE(csv_back.ok());
+    auto ideal = merge_exposures(f->stack.frames, f->stack.exposure_values, *csv_back);
+    ASSERT_TRUE(ideal.ok());
+    expect_same(from_file->merged.radiance, ideal->radiance);
+}
+
+TEST(MergeStack, BadInputNamesTheFile) {
+    auto f = write_stack(3);
+    const std::vector<double>& t = f->stack.exposure_values;
+    // One image.
+    auto one = merge_stack(std::span(f->paths).first(1), std::span(t).first(1));
+    ASSERT_FALSE(one.ok());
+    EXPECT_NE(one.error().message.find(f->paths[0]), std::string::npos) << one.error();
+    // Counts differ.
+    EXPECT_FALSE(merge_stack(f->paths, std::span(t).first(2)).ok());
+    // Duplicate exposure values name both files.
+    std::vector<double> dup = t;
+    dup[2] = dup[1];
+    auto d = merge_stack(f->paths, dup);
+    ASSERT_FALSE(d.ok());
+    EXPECT_NE(d.error().to_string().find(f->paths[2]), std::string::npos) << d.error();
+    // An unreadable frame.
+    std::vector<std::string> missing = f->paths;
+    missing[1] = f->dir.file("nope.png");
+    auto u = merge_stack(missing, t);
+    ASSERT_FALSE(u.ok());
+    EXPECT_NE(u.error().to_string().find("nope.png"), std::string::npos) << u.error();
+    // A response file with the wrong number of rows.
+    const std::string csv = f->dir.file("short.csv");
+    {
+        std::ofstream out(csv);
+        out << "z,r,g,b\n0,-1,-1,-1\n1,0,0,0\n2,1,1,1\n";
+    }
+    StackMergeParams fp;
+    fp.response = ResponseSource::kFile;
+    fp.response_file = csv;
+    auto bad = merge_stack(f->paths, t, fp);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().to_string().find("short.csv"), std::string::npos) << bad.error();
+}
+
+}  // namespace
+}  // namespace hdr::merge
