@@ -29,30 +29,14 @@
 #include "hdr/core/code_image.h"
 #include "hdr/response/debevec.h"
 
+#include "support/cv_codes.h"
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-hdr::CodeImage to_code_image(const cv::Mat& bgr) {
-    hdr::CodeImage f;
-    f.width = bgr.cols;
-    f.height = bgr.rows;
-    f.channels = 3;
-    f.bits = 8;
-    f.data.resize(f.pixel_count() * 3);
-    for (int y = 0; y < bgr.rows; ++y) {
-        const auto* row = bgr.ptr<cv::Vec3b>(y);
-        for (int x = 0; x < bgr.cols; ++x) {
-            for (int c = 0; c < 3; ++c) {
-                f.data[(static_cast<size_t>(y) * f.width + x) * 3 + c] = row[x][2 - c];
-            }
-        }
-    }
-    return f;
 }
 
 }  // namespace
@@ -87,7 +71,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "%s/%s: cannot read (pass --frames-dir)\n", dir.c_str(), n);
             return 2;
         }
-        frames.push_back(to_code_image(m));
+        frames.push_back(hdr::test::codes_from_bgr8(m));
         mats.push_back(std::move(m));
     }
     const std::vector<double> evs(std::begin(times), std::end(times));

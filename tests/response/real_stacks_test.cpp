@@ -56,21 +56,7 @@ Stack load_stack(const std::string& name, int reduce) {
         s.exposure_values.push_back(*exposure_value(t, iso, n > 0.0 ? n : 1.0));
         const cv::Mat bgr = cv::imread(dir + "/" + file, flag);
         EXPECT_FALSE(bgr.empty()) << file;
-        CodeImage f;
-        f.width = bgr.cols;
-        f.height = bgr.rows;
-        f.channels = 3;
-        f.bits = 8;
-        f.data.resize(f.pixel_count() * 3);
-        for (int y = 0; y < bgr.rows; ++y) {
-            const auto* row = bgr.ptr<cv::Vec3b>(y);
-            for (int x = 0; x < bgr.cols; ++x) {
-                for (int c = 0; c < 3; ++c) {
-                    f.data[(static_cast<size_t>(y) * f.width + x) * 3 + c] = row[x][2 - c];
-                }
-            }
-        }
-        s.frames.push_back(std::move(f));
+        s.frames.push_back(test::codes_from_bgr8(bgr));
     }
     return s;
 }

@@ -14,6 +14,8 @@
 #include "hdr/core/code_image.h"
 #include "hdr/response/response_curve.h"
 
+#include "support/cv_codes.h"
+
 namespace hdr::test {
 
 /// RMS difference of channel c of two curves over z = z0..z1, after removing the free additive
@@ -38,20 +40,6 @@ inline double rms_after_offset(const response::ResponseCurve& a,
     return std::sqrt(s / (z1 - z0 + 1));
 }
 
-/// An 8-bit RGB CodeImage as a BGR cv::Mat (copy).
-inline cv::Mat to_bgr_mat(const CodeImage& f) {
-    cv::Mat m(f.height, f.width, CV_8UC3);
-    for (int y = 0; y < f.height; ++y) {
-        auto* row = m.ptr<cv::Vec3b>(y);
-        for (int x = 0; x < f.width; ++x) {
-            row[x] = cv::Vec3b(static_cast<uchar>(f.at(x, y, 2)),
-                               static_cast<uchar>(f.at(x, y, 1)),
-                               static_cast<uchar>(f.at(x, y, 0)));
-        }
-    }
-    return m;
-}
-
 /// OpenCV 4.6's CalibrateDebevec (defaults: 70 samples on a grid, lambda 10) on the same
 /// frames, converted to our convention: ln of its f^-1, RGB order.
 inline response::ResponseCurve opencv_debevec(std::span<const CodeImage> frames,
@@ -60,7 +48,7 @@ inline response::ResponseCurve opencv_debevec(std::span<const CodeImage> frames,
                                               float lambda = 10.0f) {
     std::vector<cv::Mat> mats;
     for (const CodeImage& f : frames) {
-        mats.push_back(to_bgr_mat(f));
+        mats.push_back(to_mat_bgr8(f));
     }
     std::vector<float> t(times.begin(), times.end());
     cv::Mat resp;

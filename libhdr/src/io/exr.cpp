@@ -29,6 +29,8 @@
 #include "hdr/core/version.h"
 #include "hdr/io/atomic_file.h"
 
+#include "io/file_checks_impl.h"
+
 namespace hdr::io {
 namespace {
 
@@ -339,14 +341,8 @@ Result<void> write_exr_impl(const std::string& path,
 }  // namespace
 
 Result<Image> read_exr(const std::string& path) {
+    HDR_RETURN_IF_ERROR(detail::check_openable(path));
     std::error_code ec;
-    const std::filesystem::file_status st = std::filesystem::status(path, ec);
-    if (!std::filesystem::exists(st)) {
-        return make_error(ErrorCode::kIoError, path, "cannot open: no such file");
-    }
-    if (std::filesystem::is_directory(st)) {
-        return make_error(ErrorCode::kIoError, path, "is a directory");
-    }
     const uintmax_t size = std::filesystem::file_size(path, ec);
     if (ec) {
         return make_error(ErrorCode::kIoError, path, "cannot determine file size");

@@ -15,6 +15,8 @@
 #include "hdr/io/pfm.h"
 #include "hdr/io/rgbe.h"
 
+#include "io/file_checks_impl.h"
+
 namespace hdr::io {
 namespace {
 
@@ -191,14 +193,7 @@ Result<Image> read_image(const std::string& path) {
     if (!format.ok()) {
         return format.error();
     }
-    std::error_code ec;
-    const std::filesystem::file_status st = std::filesystem::status(path, ec);
-    if (!std::filesystem::exists(st)) {
-        return make_error(ErrorCode::kIoError, path, "cannot open: no such file");
-    }
-    if (std::filesystem::is_directory(st)) {
-        return make_error(ErrorCode::kIoError, path, "is a directory");
-    }
+    HDR_RETURN_IF_ERROR(detail::check_openable(path));
     // Sniff the first bytes, so that a file whose extension lies gets a clear error instead of
     // a confusing one from the wrong decoder.
     char head_buf[16] = {};

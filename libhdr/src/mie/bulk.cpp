@@ -9,18 +9,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "hdr/core/format.h"
+#include "mie/errors_impl.h"
 
 namespace hdr::mie {
 namespace {
 
-Error bad(const std::string& what) {
-    return make_error(ErrorCode::kInvalidArgument, "", what);
-}
-
-std::string num(double v) {
-    return format_number(v, 9);
-}
+using detail::bad;
+using detail::num;
 
 std::string fmt(Complex z) {
     std::ostringstream os;

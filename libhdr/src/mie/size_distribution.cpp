@@ -7,18 +7,13 @@
 #include <numeric>
 #include <sstream>
 
-#include "hdr/core/format.h"
+#include "mie/errors_impl.h"
 
 namespace hdr::mie {
 namespace {
 
-Error bad(const std::string& what) {
-    return make_error(ErrorCode::kInvalidArgument, "", what);
-}
-
-std::string num(double v) {
-    return format_number(v, 9);
-}
+using detail::bad;
+using detail::num;
 
 bool positive_finite(double v) {
     return std::isfinite(v) && v > 0.0;
