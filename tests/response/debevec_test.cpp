@@ -40,14 +40,20 @@ struct Bracket {
     double stops;
     int frames;
     std::vector<double> offsets;
+    double full_well = 10000.0;  // electrons: photon noise of a small-sensor camera
 };
 
-// 1-stop and 2-stop uniform brackets and an irregular one (mean spacing 2.3 stops). Uniform
-// 3-stop brackets are tested against OpenCV only: see DebevecParams::lambda.
+// 1-stop and 2-stop uniform brackets and an irregular one (mean spacing 2.3 stops) with the
+// photon noise of a small sensor (10,000 e- full well, plus 2 e- read noise), and a uniform
+// 3-stop bracket with that of a DSLR-class sensor (40,000 e-). Uniform 3-stop brackets are
+// the hard case: their data cannot fix a component of g periodic in ln exposure with period
+// ln 8 (see DebevecParams::lambda), and noise excites it; with 10,000 e- we reach ~0.03
+// (ThreeStopBracketStillBeatsOpenCV below), noise-free 0.005.
 const Bracket kBrackets[] = {
     {"1 stop x10", 1.0, 10, {}},
     {"2 stops x6", 2.0, 6, {}},
     {"irregular", 1.0, 4, {-4.5, -1.5, 0.0, 2.5}},
+    {"3 stops x4", 3.0, 4, {}, 40000.0},
 };
 
 TEST(DebevecSynthetic, WithinTwoHundredthsAndBetterThanOpenCV) {
@@ -59,7 +65,7 @@ TEST(DebevecSynthetic, WithinTwoHundredthsAndBetterThanOpenCV) {
             sp.stops = b.stops;
             sp.frames = b.frames;
             sp.stop_offsets = b.offsets;
-            sp.full_well = 10000.0;  // photon noise of a small-sensor camera, plus 2 e- read noise
+            sp.full_well = b.full_well;
             const test::SyntheticStack s = test::make_synthetic_stack(rad, sp);
             auto r = recover_response_debevec(s.frames, s.exposure_values);
             ASSERT_TRUE(r.ok()) << r.error();

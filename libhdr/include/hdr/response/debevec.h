@@ -75,7 +75,9 @@ struct DebevecParams {
     /// and irregular brackets. Note: with uniformly spaced exposures the data cannot tell g
     /// from g + p(g) for any p periodic in ln exposure with period ln(ratio) (Grossberg &
     /// Nayar, "Determining the camera response from images: what is knowable?", PAMI 2003),
-    /// so only λ fixes that component; wide uniform spacings (3 stops) are least accurate.
+    /// so only λ fixes that component, and noise excites it: wide uniform spacings are least
+    /// accurate (measured, 4 frames 3 stops apart: 0.005 RMS noise-free, ≤ 0.017 with the photon
+    /// noise of a 40,000 e⁻ sensor, ~0.03 with 10,000 e⁻; irregular spacings avoid it).
     double lambda = 30.0;
     /// Sample pixels (see sample_selection.h). The default count, 1000, was chosen by
     /// measurement (tests/response/debevec_sweep_test.cpp): more samples cost time linearly and,
