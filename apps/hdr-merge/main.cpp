@@ -54,7 +54,7 @@ struct Options {
     std::string output, stack, times, response_out, response_in, plot, weights_out, manifest;
     std::string shard, weight = "hat", mean = "arithmetic";
     std::vector<std::string> images;
-    bool linear = false, align = false, quiet = false;
+    bool linear = false, align = false, quiet = false, equal_frame_weights = false;
     int threads = 0;
     response::DebevecParams debevec;
 };
@@ -105,6 +105,7 @@ Result<void> merge_stack(const Options& o,
     sp.debevec.num_threads = o.threads;
     sp.merge.weighting = o.debevec.weighting;
     sp.merge.mean = *merge::parse_merge_mean(o.mean);
+    sp.merge.weight_by_exposure = !o.equal_frame_weights;
     sp.merge.threads = o.threads;
     sp.merge.confidence = !o.weights_out.empty();
     cli::StageProgress progress(o.quiet);
@@ -233,6 +234,9 @@ int main(int argc, char** argv) {
     rin->excludes(lin);
     app.add_option("--weight", o.weight, "weighting w(z): hat, triangle, gaussian, uniform");
     app.add_option("--mean", o.mean, "average of estimates: arithmetic or log (OpenCV style)");
+    app.add_flag("--equal-frame-weights",
+                 o.equal_frame_weights,
+                 "weight frames by w(z) only (D&M eq. 6), not also by exposure (photon noise)");
     app.add_option("--samples", o.debevec.samples.count, "sample pixels for calibration")
         ->check(CLI::PositiveNumber);
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")

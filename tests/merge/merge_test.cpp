@@ -59,12 +59,36 @@ TEST(Merge, ArithmeticAndLogMeansDifferAsDefined) {
     std::vector<double> t = {1.0, 0.5};  // 102/255 / 0.5 = 0.8
     MergeParams p;
     p.weighting = Weighting::kUniform;
+    p.weight_by_exposure = false;  // D&M eq. (6) weights exactly
     auto a = merge_exposures(frames, t, ResponseCurve::linear(256), p);
     p.mean = MergeMean::kLog;
     auto g = merge_exposures(frames, t, ResponseCurve::linear(256), p);
     ASSERT_TRUE(a.ok() && g.ok());
     EXPECT_NEAR(a->radiance.at(0, 0), 0.5, 1e-6);
     EXPECT_NEAR(g->radiance.at(0, 0), 0.4, 1e-6);
+}
+
+TEST(Merge, ExposureWeightingWeighsFramesByTheirExposure) {
+    // As above, with the default frame weights Δt / max Δt = 1 and 0.5: arithmetic
+    // (0.2·1 + 0.8·0.5) / 1.5 = 0.4; log exp((ln 0.2 + 0.5 ln 0.8) / 1.5).
+    std::vector<CodeImage> frames = {flat_frame(1, 1, 1, 51), flat_frame(1, 1, 1, 102)};
+    std::vector<double> t = {1.0, 0.5};
+    MergeParams p;
+    EXPECT_TRUE(p.weight_by_exposure);
+    p.weighting = Weighting::kUniform;
+    p.confidence = true;
+    auto a = merge_exposures(frames, t, ResponseCurve::linear(256), p);
+    p.mean = MergeMean::kLog;
+    auto g = merge_exposures(frames, t, ResponseCurve::linear(256), p);
+    ASSERT_TRUE(a.ok() && g.ok());
+    EXPECT_NEAR(a->radiance.at(0, 0), 0.4, 1e-6);
+    EXPECT_NEAR(g->radiance.at(0, 0), std::exp((std::log(0.2) + 0.5 * std::log(0.8)) / 1.5), 1e-6);
+    EXPECT_NEAR(a->confidence.at(0, 0), 1.5, 1e-6);  // in units of the longest frame
+    // Scale-free: only the ratios of the exposure values matter.
+    std::vector<double> t10 = {10.0, 5.0};
+    auto a10 = merge_exposures(frames, t10, ResponseCurve::linear(256), p);
+    ASSERT_TRUE(a10.ok());
+    EXPECT_NEAR(a10->radiance.at(0, 0), g->radiance.at(0, 0) / 10.0, 1e-7);
 }
 
 TEST(Merge, PixelsClippedOrBlackEverywhereTakeShortestOrLongestExposure) {
@@ -94,10 +118,11 @@ TEST(Merge, PixelsClippedOrBlackEverywhereTakeShortestOrLongestExposure) {
     EXPECT_EQ(r->report.clipped_pixels, 2u);
     EXPECT_EQ(r->report.black_pixels, 1u);
     EXPECT_EQ(r->report.pixels, 4u);
-    // Confidence of a code-128 sample under the default hat weight, scaled to peak 1, in 2 frames.
+    // Confidence of a code-128 sample under the default hat weight, scaled to peak 1, in 2
+    // frames weighted by exposure (1 and 0.25 / 4).
     const std::vector<double> table = response::weight_table(Weighting::kHat, 256);
     const double w128 = table[128] / *std::max_element(table.begin(), table.end());
-    EXPECT_NEAR(r->confidence.at(2, 0, 1), 2.0 * w128, 1e-6);
+    EXPECT_NEAR(r->confidence.at(2, 0, 1), (1.0 + 0.25 / 4.0) * w128, 1e-6);
     EXPECT_FLOAT_EQ(static_cast<float>(r->report.max_radiance), 4.0f);
 }
 

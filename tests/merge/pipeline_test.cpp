@@ -115,6 +115,41 @@ TEST(Pipeline, RecoveredResponseMergeIsCloseToTruthAndBeatsOpenCv) {
     }
 }
 
+TEST(Pipeline, WithinFourPercentAtSmallSensorNoise) {
+    // The photon noise of a 4,000 e- full well (a small-sensor compact at base ISO) plus 2 e-
+    // read noise, frames two stops apart: the 4% bound holds with the default frame weights
+    // (by exposure), and D&M's equal frame weights are worse.
+    for (const char* file : {"hdr/grace.hdr", "hdr/uffizi.hdr"}) {
+        Image truth = test::load_radiance_hdr(test::shared_data(file));
+        ASSERT_FALSE(truth.empty());
+        test::SyntheticStackParams sp;
+        sp.frames = 6;
+        sp.full_well = 4000;
+        test::SyntheticStack s = test::make_synthetic_stack(truth, sp);
+        auto rec = response::recover_response_debevec(s.frames, s.exposure_values);
+        ASSERT_TRUE(rec.ok()) << rec.error();
+        MergeParams equal;
+        equal.weight_by_exposure = false;
+        auto ours = merge_exposures(s.frames, s.exposure_values, rec->curve);
+        auto plain = merge_exposures(s.frames, s.exposure_values, rec->curve, equal);
+        ASSERT_TRUE(ours.ok() && plain.ok());
+        std::vector<uint8_t> mask(truth.data().size());
+        for (size_t i = 0; i < mask.size(); ++i) {
+            const double x = s.scale * truth.data()[i];
+            mask[i] = x > 0 && x * s.exposure_values.back() >= 0.01 &&
+                      x * s.exposure_values.front() < 1.0;
+        }
+        const double e = test::log_rms_after_scale(ours->radiance, truth, mask);
+        const double e_plain = test::log_rms_after_scale(plain->radiance, truth, mask);
+        std::printf("[ %s, 4000 e- ] log-RMS vs truth: %.4f (equal frame weights %.4f)\n",
+                    file,
+                    e,
+                    e_plain);
+        EXPECT_LT(e, 0.04) << file;
+        EXPECT_LT(e, e_plain) << file;
+    }
+}
+
 TEST(Pipeline, SixteenBitTiffStackThroughFilesRecoveryAndMerge) {
     // 16-bit frames written as TIFF, read back as a stack, response recovered on bins.
     Image truth = test::load_radiance_hdr(test::shared_data("hdr/uffizi.hdr"));
@@ -155,7 +190,7 @@ struct RealStack {
     int downscale;
     bool align;
     /// Our error must be below this times OpenCV's: 1 where we beat it; above 1 marks a stack
-    /// where we are known to be weaker (see the report in the test output).
+    /// where we are known to be weaker (see the report in the test output and README.md).
     double max_ratio_to_opencv;
 };
 
@@ -186,73 +221,79 @@ TEST_P(RealStacks, ReexposureReproducesThePhotographsBetterThanOpenCv) {
     }
     auto rec = response::recover_response_debevec(frames, t);
     ASSERT_TRUE(rec.ok()) << rec.error();
-    // Re-exposure error is measured in code values, which are close to log exposure, so the
-    // log-domain mean is the estimator that matches it; the arithmetic mean (the default,
-    // better for noise-limited digital stacks) is reported too. On inconsistent stacks (the
-    // memorial film scans: std of ln E across frames ~0.8) the two differ a lot.
+    // Our default merge (arithmetic mean, frames weighted by exposure: MergeParams), and for
+    // the record the log-domain mean and D&M's equal frame weights.
+    auto ours = merge_exposures(frames, t, rec->curve);
     MergeParams log_mean;
     log_mean.mean = MergeMean::kLog;
     auto ours_log = merge_exposures(frames, t, rec->curve, log_mean);
-    auto ours_arith = merge_exposures(frames, t, rec->curve);
-    ASSERT_TRUE(ours_log.ok() && ours_arith.ok());
+    MergeParams equal;
+    equal.weight_by_exposure = false;
+    auto ours_equal = merge_exposures(frames, t, rec->curve, equal);
+    ASSERT_TRUE(ours.ok() && ours_log.ok() && ours_equal.ok());
     OpenCvPipeline cv = opencv_pipeline(frames, t);
+    const double e_ours = reexposure_rms(ours->radiance, rec->curve, frames, t, mask);
     const double e_log = reexposure_rms(ours_log->radiance, rec->curve, frames, t, mask);
-    const double e_arith = reexposure_rms(ours_arith->radiance, rec->curve, frames, t, mask);
+    const double e_equal = reexposure_rms(ours_equal->radiance, rec->curve, frames, t, mask);
     const double e_cv = reexposure_rms(cv.radiance, cv.curve, frames, t, mask);
     std::printf(
-        "[ %s ] re-exposure RMS code-value error: ours %.2f (log mean), %.2f (arithmetic), "
-        "OpenCV %.2f\n",
+        "[ %s ] re-exposure RMS code-value error: ours %.2f (default), %.2f (log mean), %.2f "
+        "(equal frame weights); OpenCV %.2f; ratio %.2f\n",
         rs.name,
+        e_ours,
         e_log,
-        e_arith,
-        e_cv);
-    EXPECT_LT(e_log, rs.max_ratio_to_opencv * e_cv);
+        e_equal,
+        e_cv,
+        e_ours / e_cv);
+    EXPECT_LT(e_ours, rs.max_ratio_to_opencv * e_cv);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     SharedData,
     RealStacks,
-    ::testing::Values(
-        RealStack{"memorial",
-                  {"memorial0061.png",
-                   "memorial0063.png",
-                   "memorial0065.png",
-                   "memorial0067.png",
-                   "memorial0069.png",
-                   "memorial0071.png",
-                   "memorial0073.png"},
-                  {32, 8, 2, 0.5, 0.125, 1.0 / 32, 1.0 / 128},
-                  2,
-                  false,
-                  1.15},
-        RealStack{"canon_s45",
-                  {"img01.jpg",
-                   "img03.jpg",
-                   "img05.jpg",
-                   "img07.jpg",
-                   "img09.jpg",
-                   "img11.jpg",
-                   "img13.jpg"},
-                  {13, 4, 1, 0.3, 1.0 / 60, 1.0 / 320, 1.0 / 1000},
-                  2,
-                  false,
-                  1.0},
-        RealStack{"stlouis_arch",
-                  {"StLouisArchMultExpEV-4.72.jpeg",
-                   "StLouisArchMultExpEV-1.82.jpeg",
-                   "StLouisArchMultExpEV+1.51.jpeg",
-                   "StLouisArchMultExpEV+4.09.jpeg"},
-                  {1.0 / 30, 0.25, 2.5, 15},
-                  4,
-                  true,
-                  1.0},
-        // t * ISO / N^2 relative to 0011 (f/16 throughout; 0012 duplicates 0011's exposure).
-        RealStack{"nikon_d90_night",
-                  {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
-                  {4.0, 2.56, 1.28, 0.64},
-                  8,
-                  false,
-                  1.25}),
+    ::testing::Values(RealStack{"memorial",
+                                {"memorial0061.png",
+                                 "memorial0063.png",
+                                 "memorial0065.png",
+                                 "memorial0067.png",
+                                 "memorial0069.png",
+                                 "memorial0071.png",
+                                 "memorial0073.png"},
+                                {32, 8, 2, 0.5, 0.125, 1.0 / 32, 1.0 / 128},
+                                2,
+                                false,
+                                1.0},
+                      RealStack{"canon_s45",
+                                {"img01.jpg",
+                                 "img03.jpg",
+                                 "img05.jpg",
+                                 "img07.jpg",
+                                 "img09.jpg",
+                                 "img11.jpg",
+                                 "img13.jpg"},
+                                {13, 4, 1, 0.3, 1.0 / 60, 1.0 / 320, 1.0 / 1000},
+                                2,
+                                false,
+                                1.0},
+                      RealStack{"stlouis_arch",
+                                {"StLouisArchMultExpEV-4.72.jpeg",
+                                 "StLouisArchMultExpEV-1.82.jpeg",
+                                 "StLouisArchMultExpEV+1.51.jpeg",
+                                 "StLouisArchMultExpEV+4.09.jpeg"},
+                                {1.0 / 30, 0.25, 2.5, 15},
+                                4,
+                                true,
+                                1.0},
+                      // t * ISO / N^2 relative to 0011 (f/16 throughout; 0012 duplicates 0011's
+                      // exposure). ISO 2500-6400 JPEGs: the one stack where OpenCV's pipeline
+                      // reproduces the frames better (by ~15%; its curve, and its weights shared by
+                      // the three channels, suit these frames), hence the looser bound.
+                      RealStack{"nikon_d90_night",
+                                {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
+                                {4.0, 2.56, 1.28, 0.64},
+                                8,
+                                false,
+                                1.25}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -229,15 +229,19 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
     const bool log_mean = params.mean == MergeMean::kLog;
 
     // Per-frame, per-channel tables over the frames' code values (Debevec & Malik 1997,
-    // eq. (6) numerator and denominator terms), plus the unweighted estimate f⁻¹(z)/Δt for the
+    // eq. (6) numerator and denominator terms, with the frame weight Δt_k / max Δt), plus the unweighted estimate f⁻¹(z)/Δt for the
     // fallback of pixels that no frame exposes well.
     const std::vector<double> wt = response::weight_table(params.weighting, levels);
     const double w_peak = *std::max_element(wt.begin(), wt.end());
     const auto table_size = static_cast<size_t>(levels);
     std::vector<WeightedEstimate> lut(static_cast<size_t>(nf) * nc * table_size);
     std::vector<float> estimate(lut.size());
+    const double dt_max = *std::max_element(exposures.begin(), exposures.end());
     for (int k = 0; k < nf; ++k) {
         const double ln_dt = std::log(exposures[static_cast<size_t>(k)]);
+        // Photon-noise-optimal frame weight (see MergeParams::weight_by_exposure).
+        const double frame_w =
+            params.weight_by_exposure ? exposures[static_cast<size_t>(k)] / dt_max : 1.0;
         for (int c = 0; c < nc; ++c) {
             // Grey frames use the response's first channel.
             const std::vector<double>& g = response.g[static_cast<size_t>(c)];
@@ -245,7 +249,7 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
             for (int z = 0; z < levels; ++z) {
                 // Weights scaled to a peak of 1 so the confidence map reads in "frames"; the
                 // scale cancels in the quotient.
-                const double w = wt[static_cast<size_t>(z)] / w_peak;
+                const double w = frame_w * wt[static_cast<size_t>(z)] / w_peak;
                 const double ln_e = g_at(g, z, levels) - ln_dt;
                 const double v = log_mean ? w * ln_e : w * std::exp(ln_e);
                 lut[base + z] = {static_cast<float>(w), static_cast<float>(v)};

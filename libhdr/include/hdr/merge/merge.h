@@ -13,9 +13,11 @@
 /// Δt_k (Debevec & Malik 1997, "Recovering High Dynamic Range Radiance Maps from
 /// Photographs", SIGGRAPH 97, eq. (6)):
 ///
-///   arithmetic (default):  L = Σ_k w(Z_k) · f⁻¹(Z_k) / Δt_k  /  Σ_k w(Z_k)
-///   log-domain:         ln L = Σ_k w(Z_k) · (g(Z_k) − ln Δt_k) / Σ_k w(Z_k)
+///   arithmetic (default):  L = Σ_k w_k · f⁻¹(Z_k) / Δt_k  /  Σ_k w_k
+///   log-domain:         ln L = Σ_k w_k · (g(Z_k) − ln Δt_k) / Σ_k w_k
 ///
+/// with w_k = w(Z_k) · Δt_k / max_j Δt_j by default (MergeParams::weight_by_exposure), or
+/// w_k = w(Z_k) as in the paper.
 /// with g = ln f⁻¹ from the ResponseCurve. Eq. (6) as printed is the log-domain form (which
 /// OpenCV's MergeDebevec implements); the arithmetic form weights the linear estimates and is
 /// less biased by noise in dark codes, so it is the default.
@@ -72,6 +74,19 @@ struct MergeParams {
     /// w(z) over the frames' code values; the same choices as calibration.
     response::Weighting weighting = response::Weighting::kHat;
     MergeMean mean = MergeMean::kArithmetic;
+    /// Multiply w(Z_k) by Δt_k / max Δt. Under photon (shot) noise a frame's estimate
+    /// f⁻¹(Z)/Δt of radiance L has variance ∝ L/Δt, so Δt is its inverse-variance weight (the
+    /// minimum-variance combination of Hasinoff, Durand & Freeman, "Noise-optimal capture
+    /// for high dynamic range photography", CVPR 2010, and Granados et al., "Optimal HDR
+    /// reconstruction with linear digital cameras", CVPR 2010); w(Z) still fades out clipped
+    /// and black codes. Long exposures then dominate wherever they are well exposed, and the
+    /// noisy dark codes of short frames no longer pull the arithmetic mean (measured in
+    /// tests/merge/pipeline_test.cpp: on synthetic stacks with a 4,000 e⁻ full well the
+    /// log-radiance error falls from 0.038–0.051 to 0.026, and on the Memorial stack the
+    /// re-exposure error from 18.9 to 5.8 code values). On by default; false gives D&M's
+    /// eq. (6) weights exactly. With it, the confidence map is Σ_k w(Z_k) Δt_k / max Δt (in
+    /// units of the longest frame).
+    bool weight_by_exposure = true;
     /// Also return the confidence map (see MergeResult::confidence).
     bool confidence = false;
     /// One shift per frame (empty: no shifts). See Shift.
