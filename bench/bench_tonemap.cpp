@@ -29,9 +29,12 @@
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/photo.hpp>
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 
 #include "hdr/core/rng.h"
 #include "hdr/io/ldr.h"
@@ -142,7 +145,7 @@ void BM_Ours_WardHuman(benchmark::State& state) {
         if (!r.ok()) {
             std::abort();
         }
-        auto w = hdr::io::write_ldr(g_dir + "/ours.png", r->image, 8, 95);
+        auto w = hdr::io::write_ldr(g_dir + "/ours.png", std::move(r->image), 8, 95);
         if (!w.ok()) {
             std::abort();
         }
@@ -193,9 +196,56 @@ void BM_OpenCV_Reinhard(benchmark::State& state) {
     });
 }
 
+// The tone-map CLI as a separate process, file to file (its CPU time from wait4: the whole
+// process, including loading its ~140 shared libraries, which Debian's OpenCV imgcodecs pulls
+// in through GDAL). Skipped when the binary is not next to this one (build/apps/tone-map).
+std::string g_cli;
+
+void BM_Cli_WardHuman(benchmark::State& state) {
+    for (auto _ : state) {
+        const std::string out = g_dir + "/cli.png";
+        std::vector<std::string> args = {g_cli, "-q", "--human", "--fov", "60", g_input, "-o", out};
+        std::vector<char*> argv;
+        for (std::string& a : args) {
+            argv.push_back(a.data());
+        }
+        argv.push_back(nullptr);
+        const auto t0 = std::chrono::steady_clock::now();
+        pid_t pid = 0;
+        if (posix_spawn(&pid, g_cli.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+            state.SkipWithError("cannot start tone-map");
+            return;
+        }
+        int status = 0;
+        rusage u{};
+        wait4(pid, &status, 0, &u);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+            state.SkipWithError("tone-map failed");
+            return;
+        }
+        Timing& t = g_times["cli"];
+        const double cpu = u.ru_utime.tv_sec + u.ru_stime.tv_sec +
+                           1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+        t.wall += wall;
+        t.cpu += cpu;
+        t.min_cpu = std::min(t.min_cpu, cpu);
+        t.min_wall = std::min(t.min_wall, wall);
+        ++t.n;
+        state.SetIterationTime(wall);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef __GLIBC__
+    // Every run as cold as a fresh process: without this glibc raises its mmap threshold after
+    // the first 25-32 MB buffer is freed and later runs reuse already-faulted heap memory, which
+    // on this VM is worth 0.05-0.1 s of CPU per run (first-touch page faults).
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
     double megapixels = 10.0;
     double grain = 0.0;
     for (int i = 1; i < argc; ++i) {
@@ -235,6 +285,13 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
         ->Iterations(3);
+    g_cli = (std::filesystem::path(argv[0]).parent_path() / ".." / "apps" / "tone-map").string();
+    if (std::filesystem::exists(g_cli)) {
+        benchmark::RegisterBenchmark("ours/ward_human/cli_process", BM_Cli_WardHuman)
+            ->Unit(benchmark::kMillisecond)
+            ->UseManualTime()
+            ->Iterations(3);
+    }
     benchmark::RegisterBenchmark("opencv/drago/file_to_file", BM_OpenCV_Drago)
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
@@ -276,6 +333,15 @@ int main(int argc, char** argv) {
                     kPcondCpuSeconds,
                     mean(ours, true) / kPcondCpuSeconds,
                     ours.min_cpu / kPcondCpuSeconds);
+        const Timing& cli = g_times["cli"];
+        if (cli.n > 0) {
+            std::printf(
+                "tone-map process (same job, whole process): mean %.3f s wall, %.3f s CPU;"
+                " CPU / pcond -h = %.3f\n",
+                mean(cli, false),
+                mean(cli, true),
+                mean(cli, true) / kPcondCpuSeconds);
+        }
         for (const char* peer : {"drago", "reinhard"}) {
             const Timing& t = g_times[peer];
             if (t.n == 0) {

@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
 
     io::WriteOptions wo;
     wo.bits = bits;
-    if (auto w = io::write_image(output, mapped, wo); !w.ok()) {
+    if (auto w = io::write_image(output, std::move(mapped), wo); !w.ok()) {
         return cli::report_error(kTool, w.error());
     }
     if (!histogram_out.empty()) {

@@ -190,5 +190,36 @@ TEST(LdrBadInput, TruncatedGarbageEmptyMissingDirectory) {
     expect_error(read_ldr(sub), ErrorCode::kIoError, sub);
 }
 
+// The consuming overload quantises into the image's own buffer: the same files as the const&
+// overload for every channel count, depth and format, including out-of-range and NaN values.
+TEST(Ldr, ConsumingWriteGivesTheSameFiles) {
+    test::TempDir dir;
+    Rng rng(5);
+    for (int c : {1, 3, 4}) {
+        Image im(37, 23, c);
+        for (float& v : im.data()) {
+            v = 1.2f * rng.uniform_float() - 0.1f;  // some below 0 and above 1
+        }
+        im.data()[3] = std::nanf("");
+        for (int bits : {8, 16}) {
+            for (const char* ext : {".png", ".tif", ".jpg"}) {
+                if (std::string(ext) == ".jpg" && (bits == 16 || c == 4)) {
+                    continue;
+                }
+                const std::string tag = std::to_string(c) + "_" + std::to_string(bits) + ext;
+                const std::string a = dir.file("ref_" + tag);
+                const std::string b = dir.file("moved_" + tag);
+                ASSERT_TRUE(write_ldr(a, im, bits, 90).ok()) << tag;
+                Image copy = im;
+                ASSERT_TRUE(write_ldr(b, std::move(copy), bits, 90).ok()) << tag;
+                auto ra = read_file(a);
+                auto rb = read_file(b);
+                ASSERT_TRUE(ra.ok() && rb.ok());
+                EXPECT_EQ(*ra, *rb) << tag;
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace hdr::io

@@ -273,4 +273,16 @@ Result<void> write_image(const std::string& path, const Image& image, const Writ
     return make_error(ErrorCode::kInternal, path, "unhandled format");
 }
 
+Result<void> write_image(const std::string& path, Image&& image, const WriteOptions& options) {
+    Image own = std::move(image);
+    Result<FileFormat> format = format_from_extension(path);
+    const bool ldr = format.ok() && (*format == FileFormat::kPng || *format == FileFormat::kTiff ||
+                                     (*format == FileFormat::kJpeg && own.channels() != 4));
+    const int c = own.channels();
+    if (!ldr || !options.validate().ok() || own.empty() || (c != 1 && c != 3 && c != 4)) {
+        return write_image(path, static_cast<const Image&>(own), options);  // its errors
+    }
+    return write_ldr(path, std::move(own), options.bits, options.jpeg_quality);
+}
+
 }  // namespace hdr::io

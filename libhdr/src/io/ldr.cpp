@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -274,7 +275,40 @@ Result<Image> read_ldr_float(const std::string& path) {
     return image;
 }
 
-Result<void> write_ldr(const std::string& path, const Image& image, int bits, int jpeg_quality) {
+namespace {
+
+/// Quantises `image` in place: its float buffer is overwritten, front to back, with the codes
+/// (T per value, OpenCV's channel order), and a cv::Mat over that memory is returned. Value i
+/// (4 bytes at offset 4i) becomes sizeof(T) <= 4 bytes at offset sizeof(T) i <= 4i, so a
+/// sequential pass only ever overwrites bytes it has already read; each pixel's channels are
+/// read before its codes are written. Codes are stored through unsigned char (memcpy), which
+/// may alias the floats. Sequential on purpose: a parallel pass would race on that overlap.
+template <typename T>
+cv::Mat quantise_in_place(Image* image) {
+    const int c = image->channels();
+    const int w = image->width();
+    const int h = image->height();
+    const float max_code = static_cast<float>(std::numeric_limits<T>::max());
+    float* const src = image->data().data();
+    auto* const dst = reinterpret_cast<unsigned char*>(src);
+    int perm[4];
+    for (int k = 0; k < c; ++k) {
+        perm[k] = bgr_index(c, k);
+    }
+    const size_t pixels = static_cast<size_t>(w) * h;
+    for (size_t i = 0; i < pixels; ++i) {
+        T codes[4];
+        for (int k = 0; k < c; ++k) {
+            const float v = src[i * c + k];
+            codes[perm[k]] = static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * max_code + 0.5f);
+        }
+        std::memcpy(dst + i * c * sizeof(T), codes, c * sizeof(T));
+    }
+    return cv::Mat(h, w, CV_MAKETYPE(sizeof(T) == 1 ? CV_8U : CV_16U, c), dst);
+}
+
+Result<void> write_ldr_impl(
+    const std::string& path, const Image& image, Image* owned, int bits, int jpeg_quality) {
     Result<std::string> ext = ldr_extension(path);
     if (!ext.ok()) {
         return ext.error();
@@ -292,6 +326,11 @@ Result<void> write_ldr(const std::string& path, const Image& image, int bits, in
                           path,
                           "LDR files take 1, 3 or 4 channels, image has " + std::to_string(c));
     }
+    if (owned != nullptr) {
+        const cv::Mat mat =
+            bits == 8 ? quantise_in_place<uint8_t>(owned) : quantise_in_place<uint16_t>(owned);
+        return encode_and_write(path, *ext, mat, jpeg_quality);
+    }
     cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
     advise_huge_pages(mat.data, mat.total() * mat.elemSize());
     if (bits == 8) {
@@ -300,6 +339,17 @@ Result<void> write_ldr(const std::string& path, const Image& image, int bits, in
         quantise_to_bgr<uint16_t>(image, &mat);
     }
     return encode_and_write(path, *ext, mat, jpeg_quality);
+}
+
+}  // namespace
+
+Result<void> write_ldr(const std::string& path, const Image& image, int bits, int jpeg_quality) {
+    return write_ldr_impl(path, image, nullptr, bits, jpeg_quality);
+}
+
+Result<void> write_ldr(const std::string& path, Image&& image, int bits, int jpeg_quality) {
+    Image own = std::move(image);
+    return write_ldr_impl(path, own, &own, bits, jpeg_quality);
 }
 
 Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_quality) {

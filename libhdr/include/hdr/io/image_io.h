@@ -72,4 +72,8 @@ Result<void> write_image(const std::string& path,
                          const Image& image,
                          const WriteOptions& options = {});
 
+/// The same, consuming `image`: PNG, JPEG and TIFF quantise into its own buffer (see
+/// io::write_ldr(Image&&)) instead of a fresh frame-sized one. Same files, same errors.
+Result<void> write_image(const std::string& path, Image&& image, const WriteOptions& options = {});
+
 }  // namespace hdr::io

@@ -34,6 +34,12 @@ Result<Image> read_ldr_float(const std::string& path);
 /// jpeg_quality outside 1..100 are kInvalidArgument.
 Result<void> write_ldr(const std::string& path, const Image& image, int bits, int jpeg_quality);
 
+/// The same, consuming `image` (e.g. a tone-mapped frame that is not needed afterwards): the
+/// codes are quantised into its own float buffer instead of a fresh frame-sized one (first-touch
+/// page faults of fresh memory cost more CPU than the quantisation on virtual machines). Same
+/// file, same errors; the quantisation is one sequential pass.
+Result<void> write_ldr(const std::string& path, Image&& image, int bits, int jpeg_quality);
+
 /// Writes code values as stored, atomically (1 or 3 channels; a value that does not fit in
 /// `image.bits` is kInvalidArgument). Precondition: data.size() == width * height * channels.
 Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_quality = 95);
