@@ -6,6 +6,7 @@
 #include "hdr/tonemap/ward_histogram.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -526,6 +527,133 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
     return out;
 }
 
+// Rows of the pyramid's level 1 (2x2 box averages of the picture) made on demand, so that the
+// level needs no frame-sized buffer. The per-pixel pass overwrites the picture in place,
+// row by row, one band of kBandRows rows per task: level-1 row j (picture rows 2j, 2j+1) can
+// only be made from the picture while both rows are unwritten, i.e. for 2j >= the band's
+// first row and 2j + 1 < its end. Output row y reads level rows about y/2 - 1 .. y/2 + 1, so
+// only the rows near each band boundary fall outside; Level1Source makes those (4 per
+// boundary) before the pass, Level1Rows the others inside the band.
+constexpr int kBandRows = 128;
+
+void level1_row(const Image& im, int j, int cols, float* out) {
+    const int nc = im.channels();
+    const float* a = im.row(2 * j);
+    const float* b = im.row(2 * j + 1);
+    for (int i = 0; i < cols; ++i) {
+        const size_t p = static_cast<size_t>(2 * i) * nc;
+        for (int c = 0; c < nc; ++c) {
+            out[static_cast<size_t>(i) * nc + c] =
+                0.25f * ((a[p + c] + a[p + nc + c]) + (b[p + c] + b[p + nc + c]));
+        }
+    }
+}
+
+class Level1Source {
+public:
+    Level1Source() = default;
+
+    Level1Source(const Image& im, int cols, int rows, int band_rows)
+        : im_(&im), cols_(cols), rows_(rows), band_rows_(band_rows) {
+        const int h = im.height();
+        nb_ = (h + band_rows - 1) / band_rows;
+        stride_ = static_cast<size_t>(cols) * im.channels();
+        table_.resize(static_cast<size_t>(nb_) * kPerBoundary * stride_);
+        for (int b = 1; b < nb_; ++b) {
+            for (int k = 0; k < kPerBoundary; ++k) {
+                const int j = first(b) + k;
+                if (j >= 0 && j < rows_) {
+                    level1_row(im, j, cols_, slot(b, k));
+                }
+            }
+        }
+    }
+
+    int cols() const { return cols_; }
+
+    /// Level-1 row j made before the pass, or nullptr if j is not near boundary `b`.
+    const float* boundary_row(int b, int j) const {
+        if (b <= 0 || b >= nb_) {
+            return nullptr;
+        }
+        const int k = j - first(b);
+        return k >= 0 && k < kPerBoundary ? slot(b, k) : nullptr;
+    }
+
+    const Image& image() const { return *im_; }
+
+    int band_rows() const { return band_rows_; }
+
+private:
+    static constexpr int kPerBoundary = 4;  // j = y/2 - 2 .. y/2 + 1 at boundary row y
+
+    int first(int b) const { return b * band_rows_ / 2 - 2; }
+
+    float* slot(int b, int k) const {
+        return const_cast<float*>(table_.data()) +
+               (static_cast<size_t>(b) * kPerBoundary + k) * stride_;
+    }
+
+    const Image* im_ = nullptr;
+    int cols_ = 0;
+    int rows_ = 0;
+    int band_rows_ = 1;
+    int nb_ = 0;
+    size_t stride_ = 0;
+    std::vector<float> table_;
+};
+
+// One band's view of level 1: boundary rows from the source, the others made into a
+// three-row ring as the band advances (the rows it needs only ever move forward).
+class Level1Rows {
+public:
+    Level1Rows(const Level1Source& src, int y0, int y1) : src_(src), y0_(y0), y1_(y1) {
+        if (src.cols() > 0) {
+            const size_t stride = static_cast<size_t>(src.cols()) * src.image().channels();
+            for (auto& s : ring_) {
+                s.data.resize(stride);
+            }
+        }
+        band_ = y0 / std::max(1, src.band_rows());
+    }
+
+    /// Level-1 row j for output row y of this band.
+    const float* row(int j, int y) {
+        if (const float* p = src_.boundary_row(band_, j)) {
+            return p;
+        }
+        if (const float* p = src_.boundary_row(band_ + 1, j)) {
+            return p;
+        }
+        for (const Slot& s : ring_) {
+            if (s.j == j) {
+                return s.data.data();
+            }
+        }
+        // Made from the picture: both rows must still be unwritten (see Level1Source).
+        HDR_CHECK(2 * j >= y0_ && 2 * j >= y && (2 * j + 1 < y1_ || y1_ == src_.image().height()))
+            << "level-1 row " << j << " for row " << y << " of band [" << y0_ << ", " << y1_ << ")";
+        Slot& s = ring_[next_];
+        next_ = (next_ + 1) % ring_.size();
+        s.j = j;
+        level1_row(src_.image(), j, src_.cols(), s.data.data());
+        return s.data.data();
+    }
+
+private:
+    struct Slot {
+        int j = -1;
+        std::vector<float> data;
+    };
+
+    const Level1Source& src_;
+    int y0_;
+    int y1_;
+    int band_ = 0;
+    std::array<Slot, 3> ring_;
+    size_t next_ = 0;
+};
+
 // The stratified point samples of step 3: one uniformly placed pixel in each cell of a grid
 // of about n cells, from a seeded generator (a serial loop: n is at most a few 10^5).
 std::vector<float> point_samples(const Image& im, size_t n, double scale, uint64_t seed) {
@@ -760,8 +888,9 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
 
         // Acuity (pcond4.c initacuity): sample rate map on the foveal grid and the MIP pyramid.
         std::vector<std::unique_ptr<void, void (*)(void*)>> scratch;  // owns the level buffers
-        std::vector<cv::Mat> pyramid;  // level k has spacing 2^k source pixels; [0] unused
-        cv::Mat rate;                  // source pixels per resolvable cycle, per foveal sample
+        std::vector<cv::Mat> pyramid;      // level k has spacing 2^k source pixels; [0], [1] unused
+        std::vector<cv::Size> level_size;  // columns x rows of each level
+        cv::Mat rate;                      // source pixels per resolvable cycle, per foveal sample
         if (use.acuity) {
             rate.create(g.fvy, g.fvx, CV_32F);
             double max_rate = 1.0;
@@ -775,17 +904,28 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                     max_rate = std::max(max_rate, r);
                 }
             }
+            // Level k has spacing 2^k. Level 1 is never stored: its rows are made on the fly
+            // in the per-pixel pass (a 30 MB buffer less at 10 MP, whose first-touch page
+            // faults cost more than the averaging). Level 2 comes straight from the picture,
+            // higher levels from the one below. Exact 2x2 (4x4) box averages, an odd last
+            // row/column dropped as pcond does: the integer-ratio INTER_AREA path of OpenCV.
             pyramid.push_back(src);
-            while ((1 << (pyramid.size() - 1)) < max_rate && pyramid.back().cols > 1 &&
-                   pyramid.back().rows > 1) {
-                // Exact 2x2 box averages (an odd last row/column is dropped, as pcond does):
-                // the integer-ratio INTER_AREA path of OpenCV, several times faster than the
-                // general one.
-                const cv::Mat& prev = pyramid.back();
-                const cv::Mat even = prev(cv::Rect(0, 0, prev.cols & ~1, prev.rows & ~1));
-                cv::Mat next = huge_page_mat(even.rows / 2, even.cols / 2, even.type(), &scratch);
-                cv::resize(even, next, next.size(), 0, 0, cv::INTER_AREA);
-                pyramid.push_back(next);
+            level_size.push_back(cv::Size(w, h));
+            while ((1 << (level_size.size() - 1)) < max_rate && level_size.back().width > 1 &&
+                   level_size.back().height > 1) {
+                const cv::Size next(level_size.back().width / 2, level_size.back().height / 2);
+                level_size.push_back(next);
+                if (level_size.size() == 2) {
+                    pyramid.emplace_back();  // level 1: made per row
+                    continue;
+                }
+                const bool from_picture = level_size.size() == 3;
+                const cv::Mat& from = from_picture ? src : pyramid.back();
+                const int f = from_picture ? 4 : 2;
+                const cv::Mat crop = from(cv::Rect(0, 0, next.width * f, next.height * f));
+                cv::Mat m = huge_page_mat(next.height, next.width, from.type(), &scratch);
+                cv::resize(crop, m, m.size(), 0, 0, cv::INTER_AREA);
+                pyramid.push_back(m);
             }
         }
         progress(0.3);
@@ -798,11 +938,11 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
         const Axis fx = make_axis(w, g.fvx);
         const std::vector<Segment> fx_segments = make_segments(fx);
         std::vector<Axis> level_x;
-        for (size_t k = 0; k < pyramid.size(); ++k) {
+        for (size_t k = 0; k < level_size.size(); ++k) {
             level_x.push_back(
-                make_axis_scaled(w, pyramid[k].cols, std::ldexp(1.0, -static_cast<int>(k))));
+                make_axis_scaled(w, level_size[k].width, std::ldexp(1.0, -static_cast<int>(k))));
         }
-        const int top = static_cast<int>(pyramid.size()) - 1;
+        const int top = static_cast<int>(level_size.size()) - 1;
         OctaveTable table;
         const bool use_table = !curve.black && !curve.linear;
         if (use_table) {
@@ -831,6 +971,10 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
         const int cstep = grey ? 0 : 1;  // channel stride inside a pixel (grey: R = G = B)
         const auto wz = static_cast<size_t>(w);
 
+        const Level1Source level1 =
+            level_size.size() > 1
+                ? Level1Source(im, level_size[1].width, level_size[1].height, kBandRows)
+                : Level1Source();
         auto rows = [&](const tbb::blocked_range<int>& r) {
             // Planar scratch rows: R, G, B, the sample rate and the veil (3 planes).
             std::vector<float> buf(wz * 7);
@@ -845,9 +989,10 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
             std::vector<float> rate_row(static_cast<size_t>(g.fvx));
             // Pyramid rows interpolated vertically to this row (level k: cols_k * nc floats).
             std::vector<std::vector<float>> level_row(pyramid.size());
-            for (size_t k = 1; k < pyramid.size(); ++k) {
-                level_row[k].resize(static_cast<size_t>(pyramid[k].cols) * nc);
+            for (size_t k = 1; k < level_size.size(); ++k) {
+                level_row[k].resize(static_cast<size_t>(level_size[k].width) * nc);
             }
+            Level1Rows l1(level1, r.begin(), r.end());
             size_t local_clipped = 0;
             for (int y = r.begin(); y < r.end(); ++y) {
                 const float* p = im.row(y);
@@ -867,13 +1012,16 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
                               rate_row.data(),
                               rate_row.size());
                     upsample(fx_segments, fx, rate_row.data(), 1, srate);
-                    for (size_t k = 1; k < pyramid.size(); ++k) {
-                        const cv::Mat& m = pyramid[k];
+                    for (size_t k = 1; k < level_size.size(); ++k) {
+                        const int rows_k = level_size[k].height;
                         double u = (y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5;
-                        u = std::clamp(u, 0.0, static_cast<double>(m.rows - 1));
-                        const int ly = std::min(static_cast<int>(u), std::max(0, m.rows - 2));
-                        lerp_rows(m.ptr<float>(ly),
-                                  m.ptr<float>(std::min(ly + 1, m.rows - 1)),
+                        u = std::clamp(u, 0.0, static_cast<double>(rows_k - 1));
+                        const int ly = std::min(static_cast<int>(u), std::max(0, rows_k - 2));
+                        const int ly1 = std::min(ly + 1, rows_k - 1);
+                        const float* a = k == 1 ? l1.row(ly, y) : pyramid[k].ptr<float>(ly);
+                        const float* b = k == 1 ? l1.row(ly1, y) : pyramid[k].ptr<float>(ly1);
+                        lerp_rows(a,
+                                  b,
                                   static_cast<float>(u - ly),
                                   level_row[k].data(),
                                   level_row[k].size());
@@ -965,13 +1113,22 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
             }
             clipped += local_clipped;
         };
-        // Bands so that progress is reported from the calling thread between them.
-        constexpr int kBands = 8;
-        for (int b = 0; b < kBands; ++b) {
-            const int y0 = static_cast<int>(static_cast<int64_t>(h) * b / kBands);
-            const int y1 = static_cast<int>(static_cast<int64_t>(h) * (b + 1) / kBands);
-            tbb::parallel_for(tbb::blocked_range<int>(y0, y1, 8), rows);
-            progress(0.3 + 0.7 * (b + 1) / kBands);
+        // Static bands of kBandRows rows (one task each, rows in order inside a band: the
+        // level-1 rows rely on it, see Level1Source), in 8 groups so that progress is
+        // reported from the calling thread between them.
+        const int nbands = (h + kBandRows - 1) / kBandRows;
+        constexpr int kGroups = 8;
+        for (int gi = 0; gi < kGroups; ++gi) {
+            const int b0 = nbands * gi / kGroups;
+            const int b1 = nbands * (gi + 1) / kGroups;
+            tbb::parallel_for(tbb::blocked_range<int>(b0, b1, 1),
+                              [&](const tbb::blocked_range<int>& br) {
+                                  for (int b = br.begin(); b < br.end(); ++b) {
+                                      rows(tbb::blocked_range<int>(
+                                          b * kBandRows, std::min(h, (b + 1) * kBandRows)));
+                                  }
+                              });
+            progress(0.3 + 0.7 * (gi + 1) / kGroups);
         }
         rep.clipped_pixels = clipped.load();
         if (in_place) {
