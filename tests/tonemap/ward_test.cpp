@@ -578,6 +578,42 @@ TEST(Ward, InvalidParametersAreErrors) {
 namespace hdr::tonemap {
 namespace {
 
+// Acuity's level-1 rows are made during the in-place pass, band by band (128 rows each): a
+// picture several bands tall, with an odd height, dark enough for acuity everywhere, must come
+// out the same in place (consuming overload) and out of place, on 1 and 2 threads.
+TEST(Ward, AcuityInPlaceAcrossBandsMatchesOutOfPlace) {
+    Image im = scene(161, 523, [](int x, int y) {
+        // Fine stripes (a 2-pixel period, which acuity blurs) over a dim, slowly varying room.
+        return (0.02 + 0.01 * std::sin(0.05 * y)) * (((x + y) & 1) ? 1.6 : 0.4) *
+               (1.0 + 300.0 * (y > 400 && x < 20));
+    });
+    WardParams p = linear_display(6.0);  // about 27 pixels per degree: acuity applies
+    p.human.acuity = true;
+    auto ref = tonemap_ward(im, p);
+    ASSERT_TRUE(ref.ok()) << ref.error();
+    ASSERT_TRUE(ref->report.applied.acuity);
+    for (int threads : {1, 2}) {
+        p.threads = threads;
+        Image copy = im;
+        auto moved = tonemap_ward(std::move(copy), p);
+        ASSERT_TRUE(moved.ok());
+        ASSERT_EQ(ref->image.data().size(), moved->image.data().size());
+        for (size_t i = 0; i < ref->image.data().size(); ++i) {
+            ASSERT_EQ(ref->image.data()[i], moved->image.data()[i]) << i << " threads " << threads;
+        }
+    }
+    // And it did blur: neighbouring stripes are closer than in the plain mapping.
+    p.human.acuity = false;
+    auto plain = tonemap_ward(im, p);
+    ASSERT_TRUE(plain.ok());
+    for (int y : {127, 128, 129, 255, 256, 300}) {
+        const double blur = std::abs(out_luma(ref->image, 80, y) - out_luma(ref->image, 81, y));
+        const double sharp =
+            std::abs(out_luma(plain->image, 80, y) - out_luma(plain->image, 81, y));
+        EXPECT_LT(blur, 0.5 * sharp) << y;
+    }
+}
+
 TEST(Ward, ConsumingOverloadGivesIdenticalResults) {
     for (int channels : {3, 4}) {
         Image im = log_ramp(200, 120, 1e-4, 1e5);
