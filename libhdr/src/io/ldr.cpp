@@ -163,6 +163,10 @@ Result<void> encode_and_write(const std::string& path,
     }
     std::vector<uchar> encoded;
     try {
+        // Room for the worst case up front: OpenCV's encoders append to the vector, and growing
+        // it by doubling copies and first-touches up to twice the file (reserved pages that are
+        // never written cost nothing).
+        encoded.reserve(bgr.total() * bgr.elemSize() + (size_t{1} << 20));
         std::vector<int> params;
         if (ext == ".jpg") {
             params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
