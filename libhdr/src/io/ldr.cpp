@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -284,9 +285,9 @@ namespace {
 /// Quantises `image` in place: its float buffer is overwritten, front to back, with the codes
 /// (T per value, OpenCV's channel order), and a cv::Mat over that memory is returned. Value i
 /// (4 bytes at offset 4i) becomes sizeof(T) <= 4 bytes at offset sizeof(T) i <= 4i, so a
-/// sequential pass only ever overwrites bytes it has already read; each pixel's channels are
-/// read before its codes are written. Codes are stored through unsigned char (memcpy), which
-/// may alias the floats. Sequential on purpose: a parallel pass would race on that overlap.
+/// sequential pass only ever overwrites bytes it has already read. Codes are stored through
+/// unsigned char (memcpy), which may alias the floats. Sequential on purpose: a parallel pass
+/// would race on that overlap.
 template <typename T>
 cv::Mat quantise_in_place(Image* image) {
     const int c = image->channels();
@@ -295,18 +296,34 @@ cv::Mat quantise_in_place(Image* image) {
     const float max_code = static_cast<float>(std::numeric_limits<T>::max());
     float* const src = image->data().data();
     auto* const dst = reinterpret_cast<unsigned char*>(src);
-    int perm[4];
-    for (int k = 0; k < c; ++k) {
-        perm[k] = bgr_index(c, k);
-    }
     const size_t pixels = static_cast<size_t>(w) * h;
-    for (size_t i = 0; i < pixels; ++i) {
-        T codes[4];
-        for (int k = 0; k < c; ++k) {
-            const float v = src[i * c + k];
-            codes[perm[k]] = static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * max_code + 0.5f);
+    // Chunks of pixels are quantised into a local buffer (which the compiler knows does not
+    // alias the floats, so the loop vectorises) and then copied down; a chunk's codes land at
+    // or below its own floats, after those have been read.
+    auto run = [&](auto channels) {
+        constexpr int kC = decltype(channels)::value;
+        constexpr size_t kChunk = 1024;
+        T codes[kChunk * kC];
+        for (size_t i0 = 0; i0 < pixels; i0 += kChunk) {
+            const size_t n = std::min(kChunk, pixels - i0);
+            const float* in = src + i0 * kC;
+            for (size_t i = 0; i < n; ++i) {
+                for (int k = 0; k < kC; ++k) {
+                    const float v = in[i * kC + k];
+                    const int to = kC >= 3 && k < 3 ? 2 - k : k;  // RGB(A) -> BGR(A)
+                    codes[i * kC + to] =
+                        static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * max_code + 0.5f);
+                }
+            }
+            std::memcpy(dst + i0 * kC * sizeof(T), codes, n * kC * sizeof(T));
         }
-        std::memcpy(dst + i * c * sizeof(T), codes, c * sizeof(T));
+    };
+    if (c == 1) {
+        run(std::integral_constant<int, 1>{});
+    } else if (c == 3) {
+        run(std::integral_constant<int, 3>{});
+    } else {
+        run(std::integral_constant<int, 4>{});
     }
     return cv::Mat(h, w, CV_MAKETYPE(sizeof(T) == 1 ? CV_8U : CV_16U, c), dst);
 }
