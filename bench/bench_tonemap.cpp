@@ -6,10 +6,16 @@
 //   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [benchmark flags]
 //
 // --grain=G multiplies every pixel by a seeded uniform factor in [1 - G, 1 + G], like the
-// noise of a photograph (G = 0.03 leaves a few code values of noise in the 8-bit output). The
-// default scene is smooth, which PNG compresses very well; with grain the PNG encoder (zlib
-// level 1, OpenCV's default, the fastest of its settings) costs about 0.3 s of CPU more at
-// 10 MP, for ours and the peers alike.
+// noise of a photograph. The default scene is smooth and its PNG tiny (0.4 MB). With
+// --grain=0.03 ours is 1.7 MB (acuity blurs the noise of the dark room) and the write costs
+// about 0.04 s more; an unblurred noisy 10 MP picture gives a ~14 MB PNG whose encoding alone
+// costs about 0.3 s of CPU (zlib level 1 with OpenCV's default SUB filter and RLE strategy,
+// the fastest of OpenCV's settings; an explicit level makes libpng try all five filters per row,
+// 1.5-3x slower, and libdeflate level 1 measured only 25% faster at the same size).
+//
+// "ours/ward_human/cli_process" runs the tone-map CLI (build/apps/tone-map) on the same file as
+// a child process: its CPU includes loading ~140 shared libraries (Debian's OpenCV imgcodecs
+// pulls in GDAL), about 0.15 s.
 //
 // Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline, the
 // ratios peer / ours, and our CPU time against the budget: a third of Radiance's
