@@ -11,7 +11,7 @@
 // about 0.04 s more; an unblurred noisy 10 MP picture gives a ~14 MB PNG whose encoding alone
 // costs about 0.3 s of CPU (zlib level 1 with OpenCV's default SUB filter and RLE strategy,
 // the fastest of OpenCV's settings; an explicit level makes libpng try all five filters per row,
-// 1.5-3x slower, and libdeflate level 1 measured only 25% faster at the same size).
+// 1.5-3x slower; libdeflate level 1 took 30% less CPU for a 10% larger file).
 //
 // "ours/ward_human/cli_process" runs the tone-map CLI (build/apps/tone-map) on the same file as
 // a child process: its CPU includes loading ~140 shared libraries (Debian's OpenCV imgcodecs
