@@ -186,8 +186,9 @@ struct WardResult {
 /// pair terms. Against pcond's exact sum (true angles, 0.5 / (1 - cos θ), pairs 90° or more
 /// apart left out) the veil differs by 3% on average (10% at worst) over a 40° view and by 6%
 /// (22%) over a 60° view, and by under 1% next to a source (tests/tonemap ward_test.cpp).
-/// Tone-maps a 10-megapixel picture, file in to file out with `--human`, in about 0.4-0.5 s of
-/// CPU on the 2-core project machine (bench/bench_tonemap.cpp).
+/// Speed (bench/bench_tonemap.cpp, 10 MP, `--human`, .hdr in to .png out on the shared 2-core
+/// project machine): 0.40-0.45 s of CPU in process, 0.27-0.30 of pcond -h's 1.5 s; about
+/// 0.6 s as a tone-map process, of which about 0.15 s is loading its shared libraries.
 Result<WardResult> tonemap_ward(const Image& image, const WardParams& params);
 
 /// The same, consuming `image` (e.g. a frame buffer or a freshly read file that is not needed
