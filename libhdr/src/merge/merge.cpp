@@ -229,8 +229,8 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
     const bool log_mean = params.mean == MergeMean::kLog;
 
     // Per-frame, per-channel tables over the frames' code values (Debevec & Malik 1997,
-    // eq. (6) numerator and denominator terms, with the frame weight Δt_k / max Δt), plus the unweighted estimate f⁻¹(z)/Δt for the
-    // fallback of pixels that no frame exposes well.
+    // eq. (6) numerator and denominator terms, with the frame weight Δt_k / max Δt), plus the
+    // unweighted estimate f⁻¹(z)/Δt for the fallback of pixels that no frame exposes well.
     const std::vector<double> wt = response::weight_table(params.weighting, levels);
     const double w_peak = *std::max_element(wt.begin(), wt.end());
     const auto table_size = static_cast<size_t>(levels);
