@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
 
     hdr::merge::MergeParams log_params;
     log_params.mean = hdr::merge::MergeMean::kLog;
+    log_params.weight_by_exposure = false;  // OpenCV's estimator: equal frame weights
     t0 = std::chrono::steady_clock::now();
     auto result_log = hdr::merge::merge_exposures(ours, times, curve, log_params);
     const double t_ours_log = seconds_since(t0);
@@ -108,7 +109,8 @@ int main(int argc, char** argv) {
     const double t_cv = seconds_since(t0);
     benchmark::DoNotOptimize(cv_hdr.data);
 
-    // Sanity: the log-domain merge is OpenCV's estimator (its weights are the hat plus one),
+    // Sanity: the log-domain merge with equal frame weights is OpenCV's estimator (its weights
+    // are the hat plus one, averaged over the channels),
     // where the middle frame is well exposed (elsewhere our clipped/black rules differ).
     double max_log_diff = 0;
     for (int y = 0; y < height; y += 7) {
@@ -128,7 +130,7 @@ int main(int argc, char** argv) {
     }
 
     std::printf("  hdr::merge (arithmetic mean): %8.3f s\n", t_ours);
-    std::printf("  hdr::merge (log mean):        %8.3f s\n", t_ours_log);
+    std::printf("  hdr::merge (log mean, equal frame weights): %8.3f s\n", t_ours_log);
     std::printf("  cv::MergeDebevec:             %8.3f s\n", t_cv);
     std::printf("  ratio OpenCV / ours: %.1fx (arithmetic), %.1fx (log)\n",
                 t_cv / t_ours,
