@@ -177,6 +177,76 @@ TEST(TabulatedPhase, FromMiePhaseTableAgreesWithIt) {
     EXPECT_LT(s, chi2_critical(dof)) << "dof " << dof;
 }
 
+// PhaseTableSet: several tables on one μ grid (the Mie grid), evaluated with one lookup and
+// sampled with alias tables; eval must equal each table's own, sampling must follow it.
+TEST(PhaseTableSet, EvalMatchesTablesAndSamplingMatchesEval) {
+    auto theta = mie::PhaseTable::make_theta_grid(mie::PhaseTableOptions{});
+    std::vector<TabulatedPhase> tabs;
+    std::vector<mie::PhaseTable> mies;
+    for (float g : {0.9f, 0.3f, -0.4f}) {
+        std::vector<double> p;
+        HenyeyGreenstein hg{g};
+        for (double t : theta) {
+            p.push_back(hg.eval(static_cast<float>(std::cos(t))));
+        }
+        mies.push_back(*mie::PhaseTable::from_samples(theta, p));
+        tabs.push_back(*TabulatedPhase::from_mie(mies.back()));
+    }
+    auto set = PhaseTableSet::create(tabs);
+    ASSERT_TRUE(set.ok()) << set.error();
+    EXPECT_EQ(set->tables(), 3u);
+    Rng grid(3, 4);
+    for (int i = 0; i < 2000; ++i) {
+        float mu = i < 1000 ? 2.0f * grid.uniform_float() - 1.0f
+                            : 1.0f - 1e-3f * grid.uniform_float();  // the forward peak
+        auto loc = set->locate(mu);
+        for (int k = 0; k < 3; ++k) {
+            ASSERT_NEAR(set->eval(k, loc) / tabs[k].eval(mu), 1.0, 1e-5) << mu << " " << k;
+        }
+    }
+    for (int k = 0; k < 3; ++k) {
+        Rng extra(9, static_cast<uint64_t>(k));
+        auto draw = [&](float u) {
+            float u2 = extra.uniform_float();
+            return set->sample(k, u, u2, extra.uniform_float());
+        };
+        int dof = 0;
+        double s = chi2(
+            draw,
+            [&](double m) { return 2.0 * std::numbers::pi * set->eval(k, set->locate(m)); },
+            400000,
+            100,
+            &dof);
+        EXPECT_LT(s, chi2_critical(dof)) << "table " << k << ", dof " << dof;
+        // The forward peak, finer than the χ² bins: P(θ <= θ_j) is the Mie table's CDF.
+        const int j = 250;  // θ_j = π (250/2047)² ≈ 0.047 rad
+        const float mu_j = static_cast<float>(std::cos(theta[j]));
+        const int n = 200000;
+        int in_peak = 0;
+        Rng r(21, static_cast<uint64_t>(k));
+        for (int i = 0; i < n; ++i) {
+            float u1 = r.uniform_float();
+            float u2 = r.uniform_float();
+            in_peak += set->sample(k, u1, u2, r.uniform_float()) >= mu_j ? 1 : 0;
+        }
+        const double expected = mies[k].cdf()[j];
+        EXPECT_NEAR(static_cast<double>(in_peak) / n,
+                    expected,
+                    4.0 * std::sqrt(expected * (1 - expected) / n) + 1e-6)
+            << "table " << k;
+    }
+}
+
+TEST(PhaseTableSet, RejectsTablesOnDifferentGrids) {
+    auto a =
+        TabulatedPhase::from_cosines(std::vector<double>{-1, 0, 1}, std::vector<double>{1, 2, 3});
+    auto b =
+        TabulatedPhase::from_cosines(std::vector<double>{-1, 0.5, 1}, std::vector<double>{1, 2, 3});
+    std::vector<TabulatedPhase> both = {*a, *b};
+    EXPECT_EQ(PhaseTableSet::create(both).error().code, ErrorCode::kInvalidArgument);
+    EXPECT_FALSE(PhaseTableSet::create({}).ok());
+}
+
 TEST(Directions, ConeAroundAxisHasRequestedCosine) {
     Eigen::Vector3f d = Eigen::Vector3f(0.3f, -0.5f, 0.8f).normalized();
     for (float mu : {-0.9f, 0.0f, 0.7f}) {

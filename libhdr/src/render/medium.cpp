@@ -62,6 +62,9 @@ Result<Medium> Medium::create_tabulated(std::vector<float> lambda_nm,
         m.g_.push_back(static_cast<float>(p.mean_cosine()));
     }
     m.phase_ = std::move(phase);
+    if (auto set = PhaseTableSet::create(m.phase_); set.ok()) {
+        m.phase_set_ = std::make_shared<const PhaseTableSet>(std::move(*set));
+    }
     return m;
 }
 

@@ -177,6 +177,135 @@ double TabulatedPhase::mean_cosine() const {
     return 2.0 * std::numbers::pi * m;
 }
 
+Result<PhaseTableSet> PhaseTableSet::create(std::span<const TabulatedPhase> tables) {
+    auto bad = [](const std::string& what) {
+        return make_error(ErrorCode::kInvalidArgument, "phase table set", what);
+    };
+    if (tables.empty()) {
+        return bad("no tables");
+    }
+    PhaseTableSet s;
+    s.tables_ = tables.size();
+    s.mu_.assign(tables[0].nodes().begin(), tables[0].nodes().end());
+    const size_t n = s.mu_.size();
+    for (size_t k = 1; k < tables.size(); ++k) {
+        auto m = tables[k].nodes();
+        if (m.size() != n || !std::equal(m.begin(), m.end(), s.mu_.begin())) {
+            return bad("table " + std::to_string(k) + " has other mu nodes than table 0");
+        }
+    }
+    const size_t t = s.tables_;
+    s.p_.resize(n * t);
+    for (size_t k = 0; k < t; ++k) {
+        auto v = tables[k].values();
+        for (size_t i = 0; i < n; ++i) {
+            s.p_[i * t + k] = static_cast<float>(v[i]);
+        }
+    }
+    // Guide over q = 1 − ((1 − μ)/2)^{1/4}: bucket b starts one interval before the one
+    // holding μ(q = b / K) (the margin absorbs float rounding of q in locate()).
+    const size_t intervals = n - 1;
+    const int buckets = static_cast<int>(std::max<size_t>(256, 4 * intervals));
+    s.guide_.resize(buckets + 1);
+    size_t j = 0;
+    for (int b = 0; b <= buckets; ++b) {
+        double q = static_cast<double>(b) / buckets;
+        double w = 1.0 - q;
+        double mu = 1.0 - 2.0 * w * w * w * w;
+        while (j + 1 < intervals && s.mu_[j + 1] <= mu) {
+            ++j;
+        }
+        s.guide_[b] = static_cast<int>(j > 0 ? j - 1 : 0);
+    }
+    // Alias tables (Vose 1991): interval masses ∝ the trapezoids of the float values.
+    s.alias_prob_.resize(t * intervals);
+    s.alias_.resize(t * intervals);
+    std::vector<double> mass(intervals);
+    std::vector<int> small, large;
+    for (size_t k = 0; k < t; ++k) {
+        double total = 0.0;
+        for (size_t i = 0; i < intervals; ++i) {
+            mass[i] = 0.5 * (static_cast<double>(s.p_[i * t + k]) + s.p_[(i + 1) * t + k]) *
+                      (s.mu_[i + 1] - s.mu_[i]);
+            total += mass[i];
+        }
+        if (!(total > 0.0)) {
+            return bad("table " + std::to_string(k) + " is zero");
+        }
+        small.clear();
+        large.clear();
+        for (size_t i = 0; i < intervals; ++i) {
+            mass[i] *= static_cast<double>(intervals) / total;
+            (mass[i] < 1.0 ? small : large).push_back(static_cast<int>(i));
+        }
+        float* prob = &s.alias_prob_[k * intervals];
+        int* alias = &s.alias_[k * intervals];
+        while (!small.empty() && !large.empty()) {
+            int l = small.back();
+            small.pop_back();
+            int g = large.back();
+            prob[l] = static_cast<float>(mass[l]);
+            alias[l] = g;
+            mass[g] = (mass[g] + mass[l]) - 1.0;
+            if (mass[g] < 1.0) {
+                large.pop_back();
+                small.push_back(g);
+            }
+        }
+        for (int i : large) {
+            prob[i] = 1.0f;
+            alias[i] = i;
+        }
+        for (int i : small) {  // only rounding leftovers, mass ≈ 1
+            prob[i] = 1.0f;
+            alias[i] = i;
+        }
+    }
+    return s;
+}
+
+PhaseTableSet::Location PhaseTableSet::locate(float mu_f) const {
+    const double mu = std::clamp(static_cast<double>(mu_f), -1.0, 1.0);
+    const int last = static_cast<int>(mu_.size()) - 2;  // last interval
+    const int buckets = static_cast<int>(guide_.size()) - 1;
+    float w = std::sqrt(std::sqrt(0.5f * (1.0f - static_cast<float>(mu))));
+    int b = std::clamp(static_cast<int>((1.0f - w) * buckets), 0, buckets - 1);
+    int i = guide_[b];
+    const int hi = std::min(guide_[b + 1] + 2, last);
+    while (i < hi && mu_[i + 1] <= mu) {
+        ++i;
+    }
+    if (!(mu_[i] <= mu && (mu <= mu_[i + 1] || i == last))) {
+        // Not reached for valid grids (the guide's margin covers q's rounding); kept so that
+        // a pathological grid still gets the exact interval.
+        auto it = std::upper_bound(mu_.begin(), mu_.end(), mu);
+        i = std::clamp(static_cast<int>(it - mu_.begin()) - 1, 0, last);
+    }
+    Location loc;
+    loc.i = i;
+    loc.f = static_cast<float>(std::clamp((mu - mu_[i]) / (mu_[i + 1] - mu_[i]), 0.0, 1.0));
+    return loc;
+}
+
+float PhaseTableSet::sample(int table, float u1, float u2, float u3) const {
+    const size_t intervals = mu_.size() - 1;
+    size_t j = std::min(static_cast<size_t>(u1 * static_cast<float>(intervals)), intervals - 1);
+    const size_t slot = static_cast<size_t>(table) * intervals + j;
+    if (u2 >= alias_prob_[slot]) {
+        j = static_cast<size_t>(alias_[slot]);
+    }
+    // Inside interval j the density is linear, p0 → p1 over h; invert its CDF (the
+    // cancellation-free root of p0 s + (p1 − p0) s² / (2h) = u3 (p0 + p1) h / 2).
+    const double h = mu_[j + 1] - mu_[j];
+    const double p0 = p_[j * tables_ + table];
+    const double p1 = p_[(j + 1) * tables_ + table];
+    const double target = static_cast<double>(u3) * 0.5 * (p0 + p1) * h;
+    const double a = 0.5 * (p1 - p0) / h;
+    const double den = p0 + std::sqrt(std::max(p0 * p0 + 4.0 * a * target, 0.0));
+    const double s = den > 0.0 ? 2.0 * target / den : static_cast<double>(u3) * h;
+    return static_cast<float>(std::clamp(mu_[j] + std::clamp(s, 0.0, h), -1.0, 1.0));
+}
+
 void orthonormal_basis(const Eigen::Vector3f& n, Eigen::Vector3f* t, Eigen::Vector3f* b) {
     float sign = std::copysign(1.0f, n.z());
     float a = -1.0f / (sign + n.z());

@@ -41,9 +41,10 @@ struct PathMedium {
     std::array<int, kN> table{};
     Spectrum mix;
     const Medium* medium = nullptr;
+    const PhaseTableSet* set = nullptr;
     bool grey_phase = true;
 
-    PathMedium(const Medium& m, const Spectrum& lambdas) : medium(&m) {
+    PathMedium(const Medium& m, const Spectrum& lambdas) : medium(&m), set(m.phase_set()) {
         for (int i = 0; i < kN; ++i) {
             int k;
             float t;
@@ -78,6 +79,21 @@ struct PathMedium {
             return (0.25f / kPi) * (1.0f - g * g) / (d * d.sqrt());
         }
         Spectrum p;
+        if (set != nullptr) {
+            // One interval lookup for all the path's wavelengths (shared μ grid).
+            const PhaseTableSet::Location loc = set->locate(mu);
+            auto at = [&](int i) {
+                float a = set->eval(table[i], loc);
+                return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
+            };
+            if (grey_phase) {
+                return Spectrum::Constant(at(0));
+            }
+            for (int i = 0; i < kN; ++i) {
+                p[i] = at(i);
+            }
+            return p;
+        }
         p[0] = eval_table(0, mu);
         for (int i = 1; i < kN; ++i) {
             p[i] = grey_phase ? p[0] : eval_table(i, mu);
@@ -85,14 +101,19 @@ struct PathMedium {
         return p;
     }
 
-    // μ for the hero wavelength.
-    float sample_hero(float u1, float u2) const {
+    // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
+    // mixture weight, then sample that table.
+    float sample_hero(Rng& rng) const {
         if (!medium->tabulated()) {
-            return HenyeyGreenstein{g[0]}.sample(u1);
+            return HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
         }
-        const auto& tabs = medium->phase_tables();
-        int k = u2 < mix[0] ? table[0] + 1 : table[0];
-        return tabs[k].sample(u1);
+        int k = rng.uniform_float() < mix[0] ? table[0] + 1 : table[0];
+        if (set != nullptr) {
+            float u1 = rng.uniform_float();
+            float u2 = rng.uniform_float();
+            return set->sample(k, u1, u2, rng.uniform_float());
+        }
+        return medium->phase_tables()[k].sample(rng.uniform_float());
     }
 };
 
@@ -185,13 +206,20 @@ public:
 
         for (;;) {
             if (inside) {
-                float t0, t1;
-                Vec3 n0, n1;
-                bool hit = body.shape.intersect(o, d, &t0, &t1, &n0, &n1);
-                float tb = hit ? std::max(t1, 0.0f) : 0.0f;
                 float u = rng.uniform_float();
                 float t = pm_.sigma_t[0] > 0.0f ? -std::log1p(-u) / pm_.sigma_t[0] : kInf;
-                if (t < tb) {
+                // A flight that ends strictly inside the (convex) body cannot have crossed
+                // its boundary, so the exit intersection is only needed otherwise.
+                float t0, t1;
+                Vec3 n0, n1;
+                float tb = 0.0f;
+                bool scatter = t < kInf && body.shape.contains(o + t * d);
+                if (!scatter) {
+                    bool hit = body.shape.intersect(o, d, &t0, &t1, &n0, &n1);
+                    tb = hit ? std::max(t1, 0.0f) : 0.0f;
+                    scatter = t < tb;
+                }
+                if (scatter) {
                     // Scattering vertex: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0.
                     Spectrum tr = (-pm_.sigma_t * t).exp();
                     float p0 = pm_.sigma_t[0] * tr[0];
@@ -205,7 +233,7 @@ public:
                     if (c_.matched) {
                         radiance += nee_medium(o, d, beta, r, rng);
                     }
-                    float mu = pm_.sample_hero(rng.uniform_float(), rng.uniform_float());
+                    float mu = pm_.sample_hero(rng);
                     Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float()).normalized();
                     Spectrum ph = pm_.eval_all(mu);
                     float ph0 = ph[0];

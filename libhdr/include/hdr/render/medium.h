@@ -64,6 +64,10 @@ public:
 
     const std::vector<TabulatedPhase>& phase_tables() const { return phase_; }
 
+    /// The tables as one PhaseTableSet (O(1) lookup and sampling) when they share their μ
+    /// nodes, as the Mie tables of hdr/media do; nullptr otherwise (or for HG media).
+    const PhaseTableSet* phase_set() const { return phase_set_.get(); }
+
     /// Interpolation of grid quantities at `lambda_nm`: the lower grid index and weight of the
     /// upper one.
     void locate(float lambda_nm, int* index, float* t) const;
@@ -78,6 +82,7 @@ private:
 
     std::vector<float> lambda_, sigma_s_, sigma_a_, g_;
     std::vector<TabulatedPhase> phase_;
+    std::shared_ptr<const PhaseTableSet> phase_set_;
 };
 
 inline std::ostream& operator<<(std::ostream& os, const Medium& m) {

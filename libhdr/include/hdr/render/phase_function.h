@@ -61,6 +61,11 @@ public:
 
     size_t size() const { return mu_.size(); }
 
+    /// The nodes μ_i (increasing, −1 … 1) and the normalised values p_i there (sr⁻¹).
+    std::span<const double> nodes() const { return mu_; }
+
+    std::span<const double> values() const { return p_; }
+
 private:
     // Double precision: Mie tables resolve θ ~ 1e-6 rad near the forward peak, where float μ
     // nodes would coincide (float spacing at μ = 1 is 6e-8, i.e. θ ~ 3.5e-4).
@@ -69,6 +74,56 @@ private:
     std::vector<double> cdf_;    // cdf_[i] = 2π ∫_{-1}^{mu_[i]} p dμ
     std::vector<int> guide_;     // guide_[k]: first bin whose cdf_ end exceeds k / guide size
     std::vector<int> mu_guide_;  // mu_guide_[k]: the bin holding μ = −1 + 2k / its size
+};
+
+/// Several tabulated phase functions on one shared μ grid (a medium's Mie tables per grid
+/// wavelength, all computed on the same θ grid), laid out for the renderer's inner loop:
+/// - `locate(μ)` finds the grid interval of μ once, in O(1) on average: a guide over the
+///   variable q = 1 − ((1 − μ)/2)^{1/4}, which is nearly linear in the node index for grids
+///   dense at θ → 0 (θ_j ∝ j², hdr/mie/phase_table.h: ((1 − μ)/2)^{1/4} = sin(θ/2)^{1/2}
+///   ≈ (θ/2)^{1/2} ∝ j), narrows the search to a few nodes;
+/// - `eval(table, loc)` is then a lerp in that interval for any table (values interleaved
+///   by node, so the tables a path needs share cache lines);
+/// - `sample(table, …)` picks an interval in O(1) with Walker's alias method (Walker 1977,
+///   "An efficient method for generating discrete random variables with general
+///   distributions", ACM TOMS 3(3); Vose 1991's stable construction) and inverts the linear
+///   density inside it exactly, as TabulatedPhase::sample does.
+/// The model is each TabulatedPhase's (piecewise linear in μ) with values rounded to float;
+/// sample() draws exactly from the density eval() returns (both use the same float values;
+/// the interval masses are their exact trapezoids, renormalised).
+/// Immutable after construction; thread-safe to share.
+class PhaseTableSet {
+public:
+    /// Errors (kInvalidArgument): no tables, or tables whose μ nodes differ.
+    static Result<PhaseTableSet> create(std::span<const TabulatedPhase> tables);
+
+    /// μ's interval: node index i (μ_i <= μ <= μ_{i+1}) and weight f of node i + 1.
+    struct Location {
+        int i = 0;
+        float f = 0.0f;
+    };
+
+    Location locate(float mu) const;
+
+    float eval(int table, Location loc) const {
+        const float* a = &p_[static_cast<size_t>(loc.i) * tables_ + table];
+        return a[0] + loc.f * (a[tables_] - a[0]);
+    }
+
+    /// μ with density 2π eval(table, locate(μ)); u1, u2, u3 independent uniforms in [0, 1).
+    float sample(int table, float u1, float u2, float u3) const;
+
+    size_t tables() const { return tables_; }
+
+    size_t nodes() const { return mu_.size(); }
+
+private:
+    size_t tables_ = 0;
+    std::vector<double> mu_;         // shared nodes, increasing
+    std::vector<float> p_;           // p_[i * tables_ + k]: table k at node i, sr⁻¹
+    std::vector<int> guide_;         // guide_[b]: first interval that may hold q in bucket b
+    std::vector<float> alias_prob_;  // [k * intervals + j]: keep interval j if u2 < this
+    std::vector<int> alias_;         // [k * intervals + j]: else take this interval
 };
 
 /// A unit vector at angle acos(mu) from unit `dir`, rotated by azimuth 2π u about it.

@@ -12,6 +12,7 @@
 /// the built-in scenes, matching media coefficients in mm⁻¹).
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,6 +47,24 @@ struct Shape {
                    float* t1,
                    Eigen::Vector3f* n0,
                    Eigen::Vector3f* n1) const;
+
+    /// True if `p` is strictly inside. With convexity this lets the renderer skip the exit
+    /// intersection for a free-flight segment that ends inside (both ends inside).
+    bool contains(const Eigen::Vector3f& p) const {
+        const Eigen::Vector3f q = p - center;
+        switch (kind) {
+            case ShapeKind::kSphere:
+                return q.squaredNorm() < radius * radius;
+            case ShapeKind::kBox:
+                return (q.cwiseAbs().array() < half_extent.array()).all();
+            case ShapeKind::kSlab:
+                return std::abs(q.y()) < half_extent.y();
+            case ShapeKind::kCylinder:
+                return q.x() * q.x() + q.z() * q.z() < radius * radius &&
+                       std::abs(q.y()) < half_extent.y();
+        }
+        return false;
+    }
 };
 
 /// The medium-filled body. `ior` is the medium's refractive index relative to the outside
