@@ -9,11 +9,13 @@
 //   ./build/bench/bench_render [--benchmark_min_time=2]
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <memory>
 
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include "hdr/media/milk.h"
 #include "hdr/render/renderer.h"
@@ -47,7 +49,7 @@ std::shared_ptr<const hdr::render::Medium> milk(bool mie) {
 }
 
 struct Rates {
-    double wall = 0, cpu = 0, depth = 0;
+    double wall = 0, cpu = 0, depth = 0, busy = 0;  // busy: process CPU s per wall s
 };
 
 std::map<std::string, Rates> g_rates;
@@ -66,6 +68,7 @@ void run(benchmark::State& state, bool mie) {
     p.width = 32;
     p.height = 32;
     p.spp = 2;
+    p.tile_size = 8;  // 16 tiles: enough to balance 2 threads
     p.threads = static_cast<int>(state.range(0));
     uint64_t vertices = 0, paths = 0;
     double wall = 0, cpu = 0;
@@ -83,6 +86,7 @@ void run(benchmark::State& state, bool mie) {
     rt.wall = vertices / wall;
     rt.cpu = vertices / cpu;
     rt.depth = static_cast<double>(vertices) / paths;
+    rt.busy = cpu / wall;
     state.counters["Mvert/s"] = rt.wall / 1e6;
     state.counters["Mvert/cpu-s"] = rt.cpu / 1e6;
     state.counters["mean_depth"] = rt.depth;
@@ -104,13 +108,23 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) > 0) {
+        std::printf(
+            "load average %.2f %.2f %.2f on %ld CPUs (the other processes' share of the "
+            "cores shows as 2-thread busy < 2)\n",
+            load[0],
+            load[1],
+            load[2],
+            sysconf(_SC_NPROCESSORS_ONLN));
+    }
     for (const char* k : {"hg", "mie"}) {
         const Rates& one = g_rates[std::string(k) + "1"];
         const Rates& two = g_rates[std::string(k) + "2"];
         std::printf(
             "%s phase: 1 thread %.2f M vertices/s (%.2f per CPU-s, %.2fx the 3 M/s target), "
             "mean depth %.0f; 2 threads %.2f M vertices/s: scaling 2T/1T = %.2f (wall), "
-            "per-CPU-s ratio %.2f\n",
+            "per-CPU-s ratio %.2f, CPUs busy %.2f\n",
             k,
             one.wall / 1e6,
             one.cpu / 1e6,
@@ -118,7 +132,8 @@ int main(int argc, char** argv) {
             one.depth,
             two.wall / 1e6,
             two.wall / one.wall,
-            two.cpu / one.cpu);
+            two.cpu / one.cpu,
+            two.busy);
     }
     return 0;
 }

@@ -218,7 +218,6 @@ Result<PhaseTableSet> PhaseTableSet::create(std::span<const TabulatedPhase> tabl
         s.guide_[b] = static_cast<int>(j > 0 ? j - 1 : 0);
     }
     // Alias tables (Vose 1991): interval masses ∝ the trapezoids of the float values.
-    s.alias_prob_.resize(t * intervals);
     s.alias_.resize(t * intervals);
     std::vector<double> mass(intervals);
     std::vector<int> small, large;
@@ -238,14 +237,12 @@ Result<PhaseTableSet> PhaseTableSet::create(std::span<const TabulatedPhase> tabl
             mass[i] *= static_cast<double>(intervals) / total;
             (mass[i] < 1.0 ? small : large).push_back(static_cast<int>(i));
         }
-        float* prob = &s.alias_prob_[k * intervals];
-        int* alias = &s.alias_[k * intervals];
+        AliasSlot* slots = &s.alias_[k * intervals];
         while (!small.empty() && !large.empty()) {
             int l = small.back();
             small.pop_back();
             int g = large.back();
-            prob[l] = static_cast<float>(mass[l]);
-            alias[l] = g;
+            slots[l] = {static_cast<float>(mass[l]), g};
             mass[g] = (mass[g] + mass[l]) - 1.0;
             if (mass[g] < 1.0) {
                 large.pop_back();
@@ -253,12 +250,10 @@ Result<PhaseTableSet> PhaseTableSet::create(std::span<const TabulatedPhase> tabl
             }
         }
         for (int i : large) {
-            prob[i] = 1.0f;
-            alias[i] = i;
+            slots[i] = {1.0f, i};
         }
         for (int i : small) {  // only rounding leftovers, mass ≈ 1
-            prob[i] = 1.0f;
-            alias[i] = i;
+            slots[i] = {1.0f, i};
         }
     }
     return s;
@@ -290,9 +285,9 @@ PhaseTableSet::Location PhaseTableSet::locate(float mu_f) const {
 float PhaseTableSet::sample(int table, float u1, float u2, float u3) const {
     const size_t intervals = mu_.size() - 1;
     size_t j = std::min(static_cast<size_t>(u1 * static_cast<float>(intervals)), intervals - 1);
-    const size_t slot = static_cast<size_t>(table) * intervals + j;
-    if (u2 >= alias_prob_[slot]) {
-        j = static_cast<size_t>(alias_[slot]);
+    const AliasSlot& slot = alias_[static_cast<size_t>(table) * intervals + j];
+    if (u2 >= slot.keep) {
+        j = static_cast<size_t>(slot.other);
     }
     // Inside interval j the density is linear, p0 → p1 over h; invert its CDF (the
     // cancellation-free root of p0 s + (p1 − p0) s² / (2h) = u3 (p0 + p1) h / 2).

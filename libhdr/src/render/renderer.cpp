@@ -43,6 +43,10 @@ struct PathMedium {
     const Medium* medium = nullptr;
     const PhaseTableSet* set = nullptr;
     bool grey_phase = true;
+    // For the free-flight update without divisions: σ_s / σ_t,0, σ_t / σ_t,0, σ_t − σ_t,0
+    // (then σ_s,i T_i / (σ_t,0 T_0) = (σ_s,i / σ_t,0) e^{−(σ_t,i − σ_t,0) t}).
+    float inv_sigma_t0 = 0.0f;
+    Spectrum ss_ratio = Spectrum::Zero(), st_ratio = Spectrum::Zero(), dsig = Spectrum::Zero();
 
     PathMedium(const Medium& m, const Spectrum& lambdas) : medium(&m), set(m.phase_set()) {
         for (int i = 0; i < kN; ++i) {
@@ -57,6 +61,12 @@ struct PathMedium {
             g[i] = m.g()[k] + t * (m.g()[k1] - m.g()[k]);
             table[i] = k;
             mix[i] = k1 == k ? 0.0f : t;
+        }
+        if (sigma_t[0] > 0.0f) {
+            inv_sigma_t0 = 1.0f / sigma_t[0];
+            ss_ratio = sigma_s * inv_sigma_t0;
+            st_ratio = sigma_t * inv_sigma_t0;
+            dsig = sigma_t - sigma_t[0];
         }
         for (int i = 1; i < kN; ++i) {
             grey_phase = grey_phase &&
@@ -207,7 +217,8 @@ public:
         for (;;) {
             if (inside) {
                 float u = rng.uniform_float();
-                float t = pm_.sigma_t[0] > 0.0f ? -std::log1p(-u) / pm_.sigma_t[0] : kInf;
+                // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
+                float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
                 // A flight that ends strictly inside the (convex) body cannot have crossed
                 // its boundary, so the exit intersection is only needed otherwise.
                 float t0, t1;
@@ -221,10 +232,9 @@ public:
                 }
                 if (scatter) {
                     // Scattering vertex: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0.
-                    Spectrum tr = (-pm_.sigma_t * t).exp();
-                    float p0 = pm_.sigma_t[0] * tr[0];
-                    beta *= pm_.sigma_s * tr / p0;
-                    r *= pm_.sigma_t * tr / p0;
+                    Spectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
+                    beta *= pm_.ss_ratio * e;
+                    r *= pm_.st_ratio * e;
                     o += t * d;
                     ++*vertices;
                     if (c_.max_depth > 0 && ++depth > c_.max_depth) {
@@ -234,13 +244,15 @@ public:
                         radiance += nee_medium(o, d, beta, r, rng);
                     }
                     float mu = pm_.sample_hero(rng);
-                    Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float()).normalized();
+                    Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
+                    nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
                     Spectrum ph = pm_.eval_all(mu);
                     float ph0 = ph[0];
                     pre_r_mean = r.mean();
                     if (!pm_.grey_phase) {
-                        beta *= ph / ph0;
-                        r *= ph / ph0;
+                        Spectrum q = ph * (1.0f / ph0);
+                        beta *= q;
+                        r *= q;
                     }
                     seg_pdf0 = ph0;
                     mis = c_.matched;

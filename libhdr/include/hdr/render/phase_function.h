@@ -119,11 +119,16 @@ public:
 
 private:
     size_t tables_ = 0;
-    std::vector<double> mu_;         // shared nodes, increasing
-    std::vector<float> p_;           // p_[i * tables_ + k]: table k at node i, sr⁻¹
-    std::vector<int> guide_;         // guide_[b]: first interval that may hold q in bucket b
-    std::vector<float> alias_prob_;  // [k * intervals + j]: keep interval j if u2 < this
-    std::vector<int> alias_;         // [k * intervals + j]: else take this interval
+    std::vector<double> mu_;  // shared nodes, increasing
+    std::vector<float> p_;    // p_[i * tables_ + k]: table k at node i, sr⁻¹
+    std::vector<int> guide_;  // guide_[b]: first interval that may hold q in bucket b
+
+    struct AliasSlot {
+        float keep;  // keep interval j if u2 < keep,
+        int other;   // else take this one
+    };
+
+    std::vector<AliasSlot> alias_;  // [k * intervals + j] (one cache line per draw)
 };
 
 /// A unit vector at angle acos(mu) from unit `dir`, rotated by azimuth 2π u about it.
