@@ -8,12 +8,16 @@
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
+#include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -103,10 +107,107 @@ void BM_MilkGlassMie(benchmark::State& s) {
 BENCHMARK(BM_MilkGlassHg)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// --noise [SIZE] [SPP]: the milk-glass scene as hdr-render draws it (default camera, whole
+// milk with Mie tables, built-in sky) at SIZE² pixels and SPP samples, rendered twice with
+// different seeds per estimator variant. Over the pixels whose centre ray hits the glass:
+// relative noise of one render, sqrt(mean (Y1 − Y2)² / 2) / mean Y (luminance), chroma noise
+// sqrt(mean |c1 − c2|² / 2) of the chromaticity c = (R, G) / (R + G + B), the mean Y with its
+// standard error (the variants must agree), the seconds per render, and the extrapolated time
+// for 512² at 2 % luminance noise: t · (512² / SIZE²) · (noise / 0.02)² (noise ∝ 1/√spp).
+struct Variant {
+    const char* name;
+    bool refractive_nee;
+};
+
+int run_noise(int size, int spp) {
+    auto medium = milk(true);
+    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    Variant variants[] = {{"phase sampling only", false}, {"+ refractive NEE", true}};
+    std::printf("noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant\n",
+                size,
+                size,
+                spp);
+    for (const Variant& v : variants) {
+        auto scene = hdr::render::make_builtin_scene(
+            hdr::render::SceneKind::kMilkGlass, medium, 1.345f, env, 1.0f);
+        hdr::render::RenderParams p;
+        p.width = p.height = size;
+        p.spp = spp;
+        p.refractive_nee = v.refractive_nee;
+        std::vector<hdr::Image> im;
+        double seconds = 0, cpu = 0, depth = 0;
+        for (uint64_t seed : {1, 2}) {
+            p.seed = seed;
+            double c0 = cpu_seconds();
+            auto r = hdr::render::render(scene, p);
+            cpu += cpu_seconds() - c0;
+            seconds += r->report.seconds;
+            depth = r->report.mean_depth();
+            im.push_back(std::move(r->image));
+        }
+        // Mask: pixel-centre rays that hit the glass (the camera model of render()).
+        const auto& cam = scene.camera;
+        Eigen::Vector3f fw = (cam.target - cam.eye).normalized();
+        Eigen::Vector3f rt = fw.cross(cam.up).normalized();
+        Eigen::Vector3f up = rt.cross(fw);
+        float th = std::tan(cam.vfov_deg * 3.14159265f / 360.0f);
+        double sum_y = 0, sum_d2 = 0, sum_c2 = 0;
+        int n = 0;
+        for (int y = 0; y < size; ++y) {
+            for (int x = 0; x < size; ++x) {
+                float px = (x + 0.5f) / size, py = (y + 0.5f) / size;
+                Eigen::Vector3f d =
+                    (fw + (2 * px - 1) * th * rt - (2 * py - 1) * th * up).normalized();
+                float t0, t1;
+                Eigen::Vector3f n0, n1;
+                if (!scene.body.shape.intersect(cam.eye, d, &t0, &t1, &n0, &n1) || t0 <= 0) {
+                    continue;
+                }
+                double yy[2], c[2][2];
+                for (int k = 0; k < 2; ++k) {
+                    double r = im[k].at(x, y, 0), g = im[k].at(x, y, 1), b = im[k].at(x, y, 2);
+                    yy[k] = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+                    double s = std::max(r + g + b, 1e-9);
+                    c[k][0] = r / s;
+                    c[k][1] = g / s;
+                }
+                sum_y += 0.5 * (yy[0] + yy[1]);
+                sum_d2 += 0.5 * (yy[0] - yy[1]) * (yy[0] - yy[1]);
+                sum_c2 += 0.5 * ((c[0][0] - c[1][0]) * (c[0][0] - c[1][0]) +
+                                 (c[0][1] - c[1][1]) * (c[0][1] - c[1][1]));
+                ++n;
+            }
+        }
+        double mean_y = sum_y / n;
+        double rel = std::sqrt(sum_d2 / n) / mean_y;
+        double chroma = std::sqrt(sum_c2 / n);
+        double t = seconds / 2;
+        double t512 = t * (512.0 * 512.0) / (size * size) * (rel / 0.02) * (rel / 0.02);
+        std::printf(
+            "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
+            "± %.4f, luminance noise %.3f, chroma noise %.4f; 512² at 2 %% noise: %.0f spp, "
+            "%.1f min on this machine\n",
+            v.name,
+            t,
+            cpu / 2,
+            depth,
+            n,
+            mean_y,
+            std::sqrt(sum_d2 / n / n / 2),
+            rel,
+            chroma,
+            spp * (rel / 0.02) * (rel / 0.02),
+            t512 / 60);
+    }
+    return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    if (argc >= 2 && std::string(argv[1]) == "--noise") {
+        return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64, argc >= 4 ? std::atoi(argv[3]) : 16);
+    }
     benchmark::RunSpecifiedBenchmarks();
     double load[3] = {0, 0, 0};
     if (getloadavg(load, 3) > 0) {

@@ -298,3 +298,68 @@ TEST(Render, ChromaticMediumStaysUnbiased) {
 
 }  // namespace
 }  // namespace hdr::render
+
+namespace hdr::render {
+namespace {
+
+// Per-channel image means of `seeds` independent renders: their mean and standard error.
+struct ChannelMeans {
+    double mean[3] = {}, se[3] = {};
+};
+
+ChannelMeans image_means(const Scene& s, RenderParams p, int seeds) {
+    std::vector<std::array<double, 3>> m;
+    for (int k = 0; k < seeds; ++k) {
+        p.seed = 100 + k;
+        auto r = render(s, p);
+        EXPECT_TRUE(r.ok());
+        std::array<double, 3> acc{};
+        for (int y = 0; y < p.height; ++y) {
+            for (int x = 0; x < p.width; ++x) {
+                for (int c = 0; c < 3; ++c) {
+                    acc[c] += r->image.at(x, y, c) / (p.width * p.height);
+                }
+            }
+        }
+        m.push_back(acc);
+    }
+    ChannelMeans out;
+    for (int c = 0; c < 3; ++c) {
+        double s1 = 0, s2 = 0;
+        for (const auto& v : m) {
+            s1 += v[c];
+            s2 += v[c] * v[c];
+        }
+        out.mean[c] = s1 / seeds;
+        out.se[c] = std::sqrt(std::max(0.0, s2 / seeds - out.mean[c] * out.mean[c]) / (seeds - 1));
+    }
+    return out;
+}
+
+TEST(Render, RefractiveNeeIsUnbiased) {
+    // A dense medium behind a smooth n = 1.4 boundary under the built-in sky (small bright key
+    // light): next-event estimation through the boundary (planar faces, cylinder side) and
+    // phase sampling alone must converge to the same image.
+    for (ShapeKind kind : {ShapeKind::kCylinder, ShapeKind::kBox}) {
+        Scene s = furnace_scene(kind, 1.4f);
+        s.environment = std::make_shared<LightProbe>(builtin_sky());
+        s.body.medium = std::make_shared<Medium>(Medium::grey(150.0f, 1.5f, 0.3f));
+        RenderParams p;
+        p.width = 12;
+        p.height = 12;
+        p.spp = 64;
+        p.refractive_nee = true;
+        ChannelMeans on = image_means(s, p, 6);
+        p.refractive_nee = false;
+        ChannelMeans off = image_means(s, p, 6);
+        for (int c = 0; c < 3; ++c) {
+            double tol = 4.0 * std::hypot(on.se[c], off.se[c]) + 1e-3 * off.mean[c];
+            EXPECT_NEAR(on.mean[c], off.mean[c], tol)
+                << "shape " << static_cast<int>(kind) << " channel " << c << ": NEE " << on.mean[c]
+                << " ± " << on.se[c] << ", phase sampling " << off.mean[c] << " ± " << off.se[c];
+        }
+    }
+}
+
+}  // namespace
+}  // namespace hdr::render

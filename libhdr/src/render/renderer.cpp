@@ -17,6 +17,8 @@
 
 #include "hdr/core/rng.h"
 
+#include "refraction_impl.h"
+
 namespace hdr::render {
 namespace {
 
@@ -150,7 +152,12 @@ struct Context {
     bool flat_spectrum = false;  // environment radiance = luminance at every λ (slab mode)
     int64_t max_depth = 0;
     float eps = 1e-4f;
+    bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
 };
+
+// Refractive NEE connects only from vertices within this many mean free paths (at the path's
+// least extinguished wavelength) of the boundary: the transmittance beyond is < e^-12.
+constexpr float kRefractiveNeeDepth = 12.0f;
 
 class PathTracer {
 public:
@@ -160,6 +167,10 @@ public:
             const auto& a = ctx.scene->floor->albedo;
             floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
         }
+        float sigma_min = pm_.sigma_t.minCoeff();
+        nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
+        refractive_nee_ =
+            ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
     }
 
     Spectrum env_radiance(const std::array<float, 3>& rgb) const {
@@ -212,6 +223,9 @@ public:
         bool mis = false;  // the last vertex did NEE and the path since can be reached by it
         float pre_r_mean = 1.0f;
         float seg_pdf0 = 1.0f;
+        float rnee_pdf = 0.0f;      // refractive-NEE pdf of the last exit (0: not reachable)
+        bool from_scatter = false;  // the current segment starts at a scattering vertex
+        Vec3 last_scatter = Vec3::Zero();
         int64_t depth = 0;
 
         for (;;) {
@@ -242,7 +256,11 @@ public:
                     }
                     if (c_.matched) {
                         radiance += nee_medium(o, d, beta, r, rng);
+                    } else if (refractive_nee_) {
+                        radiance += nee_refractive(o, d, beta, r, rng);
                     }
+                    last_scatter = o;
+                    from_scatter = true;
                     float mu = pm_.sample_hero(rng);
                     Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
                     nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
@@ -257,7 +275,7 @@ public:
                     seg_pdf0 = ph0;
                     mis = c_.matched;
                     d = nd;
-                    renormalise(&beta, &r);
+                    renormalise(&beta, &r, &pre_r_mean);
                     // Roulette after NEE, on the weight the continued path carries.
                     if (!roulette(&beta, r, rng)) {
                         break;
@@ -271,8 +289,17 @@ public:
                     if (c_.matched) {
                         inside = false;
                     } else {
-                        boundary(n1, &o, &d, &beta, &inside, rng);
+                        float f = 0.0f;
+                        bool refracted = boundary(n1, &o, &d, &beta, &inside, rng, &f);
                         mis = false;
+                        // A path that left straight from a scattering vertex through the
+                        // boundary could also have come from refractive NEE there: its pdf
+                        // (per inside direction) enters the MIS weight at the environment.
+                        rnee_pdf = 0.0f;
+                        if (refracted && from_scatter && refractive_nee_) {
+                            rnee_pdf = refractive_nee_pdf(last_scatter, o, d) / (1.0f - f);
+                        }
+                        from_scatter = false;
                     }
                 }
                 continue;
@@ -290,10 +317,13 @@ public:
                 float denom = r.mean();
                 if (mis) {
                     denom += c_.env->pdf(d) * pre_r_mean / seg_pdf0;
+                } else if (rnee_pdf > 0.0f) {
+                    denom += rnee_pdf * pre_r_mean / seg_pdf0;
                 }
                 radiance += beta * le / denom;
                 break;
             }
+            rnee_pdf = 0.0f;
             if (t_body < t_floor) {
                 o += t_body * d;
                 if (c_.matched) {
@@ -341,17 +371,24 @@ private:
         return true;
     }
 
-    static void renormalise(Spectrum* beta, Spectrum* r) {
+    static void renormalise(Spectrum* beta, Spectrum* r, float* pre_r_mean) {
         float m = r->maxCoeff();
         if (m > 1e16f) {
             *beta /= m;
             *r /= m;
+            *pre_r_mean /= m;
         }
     }
 
     // Smooth dielectric boundary with outward normal n at o: reflect with probability F,
     // else refract (radiance scales by (η_from / η_to)² along the camera path).
-    void boundary(const Vec3& n, Vec3* o, Vec3* d, Spectrum* beta, bool* inside, Rng& rng) const {
+    bool boundary(const Vec3& n,
+                  Vec3* o,
+                  Vec3* d,
+                  Spectrum* beta,
+                  bool* inside,
+                  Rng& rng,
+                  float* fresnel = nullptr) const {
         float eta_from = *inside ? c_.scene->body.ior : 1.0f;
         float eta_to = *inside ? 1.0f : c_.scene->body.ior;
         Vec3 nn = d->dot(n) < 0.0f ? n : Vec3(-n);  // faces against d
@@ -359,15 +396,144 @@ private:
         float eta = eta_to / eta_from;
         float cos_t;
         float f = fresnel_dielectric(cos_i, eta, &cos_t);
-        if (rng.uniform_float() < f) {
-            *d = (*d + 2.0f * cos_i * nn).normalized();
-        } else {
-            *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
-            float s = eta_from / eta_to;
-            *beta *= s * s;
-            *inside = !*inside;
+        if (fresnel != nullptr) {
+            *fresnel = f;
         }
         (void)o;
+        if (rng.uniform_float() < f) {
+            *d = (*d + 2.0f * cos_i * nn).normalized();
+            return false;
+        }
+        *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
+        float s = eta_from / eta_to;
+        *beta *= s * s;
+        *inside = !*inside;
+        return true;
+    }
+
+    // The boundary patch refractive NEE connects through from x: the nearest face (a plane:
+    // box and slab faces, cylinder caps) or the cylinder's side, and x's distance to it;
+    // false when x is further than nee_delta_max_ (or 3 % of the radius, for the side).
+    bool nee_patch(const Vec3& x, detail::Vec3d* n, double* delta, bool* side) const {
+        const Shape& sh = c_.scene->body.shape;
+        const detail::Vec3d q = (x - sh.center).cast<double>();
+        const detail::Vec3d he = sh.half_extent.cast<double>();
+        *side = false;
+        auto face = [&](int axis) {
+            double up = he[axis] - q[axis], down = he[axis] + q[axis];
+            double dist = std::min(up, down);
+            if (dist < *delta) {
+                *delta = dist;
+                *n = detail::Vec3d::Zero();
+                (*n)[axis] = up <= down ? 1.0 : -1.0;
+            }
+        };
+        *delta = std::numeric_limits<double>::infinity();
+        switch (sh.kind) {
+            case ShapeKind::kSphere:
+                return false;
+            case ShapeKind::kSlab:
+                face(1);
+                break;
+            case ShapeKind::kBox:
+                face(0);
+                face(1);
+                face(2);
+                break;
+            case ShapeKind::kCylinder: {
+                face(1);
+                double side_delta = sh.radius - std::hypot(q.x(), q.z());
+                if (side_delta < *delta) {
+                    *delta = side_delta;
+                    *side = true;
+                    if (side_delta > 0.03 * sh.radius) {
+                        return false;
+                    }
+                }
+                break;
+            }
+        }
+        return *delta > 0.0 && *delta <= nee_delta_max_;
+    }
+
+    // The refractive connection from x to direction w (see refraction_impl.h), checked to
+    // leave the body through the patch it was solved for. A deterministic function of
+    // (x, w): the MIS weight of a phase-sampled exit re-runs it.
+    bool refractive_connect(const Vec3& x, const Vec3& w, detail::RefractiveConnection* c) const {
+        detail::Vec3d n;
+        double delta;
+        bool side;
+        if (!nee_patch(x, &n, &delta, &side)) {
+            return false;
+        }
+        const Shape& sh = c_.scene->body.shape;
+        const double eta = c_.scene->body.ior;
+        const detail::Vec3d xd = x.cast<double>();
+        const detail::Vec3d wd = w.cast<double>();
+        bool ok = side ? detail::connect_through_cylinder_side(
+                             xd, sh.center.x(), sh.center.z(), sh.radius, wd, eta, 0.1, c)
+                       : detail::connect_through_plane(xd, n, delta, wd, eta, c);
+        if (!ok) {
+            return false;
+        }
+        if (side) {
+            n = detail::Vec3d(c->y.x() - sh.center.x(), 0.0, c->y.z() - sh.center.z()) / sh.radius;
+        }
+        float t0, t1;
+        Vec3 n0, n1;
+        if (!sh.intersect(x, c->d.cast<float>(), &t0, &t1, &n0, &n1)) {
+            return false;
+        }
+        return std::abs(t1 - c->s) <= 1e-3 * c->s + 10.0 * c_.eps && n1.cast<double>().dot(n) > 0.5;
+    }
+
+    // Refractive NEE from scattering vertex x (direction of arrival d): a probe direction w,
+    // the inside direction that refracts into it, Fresnel transmission, the n² radiance
+    // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
+    // must then choose refraction, probability 1 − F), spectral as nee_medium.
+    Spectrum nee_refractive(
+        const Vec3& x, const Vec3& d, const Spectrum& beta, const Spectrum& r, Rng& rng) const {
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        detail::Vec3d n;
+        double delta;
+        bool side;
+        if (!nee_patch(x, &n, &delta, &side)) {
+            return Spectrum::Zero();  // same as refractive_connect failing; saves the sample
+        }
+        LightProbe::Sample ls = c_.env->sample(u1, u2);
+        detail::RefractiveConnection con;
+        if (!(ls.pdf > 0.0f) || !refractive_connect(x, ls.direction, &con)) {
+            return Spectrum::Zero();
+        }
+        Vec3 y = con.y.cast<float>();
+        if (floor_distance(y, ls.direction) < kInf) {
+            return Spectrum::Zero();
+        }
+        const float eta = c_.scene->body.ior;
+        float cos_t;
+        float ft = 1.0f - fresnel_dielectric(static_cast<float>(con.cos_i), 1.0f / eta, &cos_t);
+        Spectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
+        Spectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
+        float p_nee = ls.pdf * static_cast<float>(con.jacobian);
+        float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
+        if (!(denom > 0.0f)) {
+            return Spectrum::Zero();
+        }
+        return beta * ph * tr * (ft * eta * eta) * env_radiance(ls.radiance) / denom;
+    }
+
+    // The refractive-NEE pdf (per inside solid angle) of the path that left the body at y in
+    // direction w straight from scattering vertex x, or 0 if NEE could not have made it.
+    float refractive_nee_pdf(const Vec3& x, const Vec3& y, const Vec3& w) const {
+        detail::RefractiveConnection con;
+        if (!refractive_connect(x, w, &con)) {
+            return 0.0f;
+        }
+        if ((con.y - y.cast<double>()).norm() > 1e-3 * con.s + 10.0 * c_.eps) {
+            return 0.0f;  // a different path to the same direction (another face)
+        }
+        return c_.env->pdf(w) * static_cast<float>(con.jacobian);
     }
 
     Spectrum nee_medium(
@@ -416,6 +582,8 @@ private:
     PathMedium pm_;
     SpectralBasis basis_;
     Spectrum floor_albedo_ = Spectrum::Zero();
+    float nee_delta_max_ = 0.0f;
+    bool refractive_nee_ = false;
 };
 
 float scene_epsilon(const Scene& s) {
@@ -468,6 +636,7 @@ Result<RenderResult> render(const Scene& scene,
     ctx.matched = scene.body.ior == 1.0f;
     ctx.max_depth = params.max_depth;
     ctx.eps = scene_epsilon(scene);
+    ctx.refractive_nee = params.refractive_nee;
 
     const int w = params.width;
     const int h = params.height;

@@ -57,6 +57,9 @@ struct RenderParams {
     int threads = 0;        ///< 0 = all hardware threads
     int tile_size = 16;     ///< pixels, >= 1
     int64_t max_depth = 0;  ///< scattering/surface events per path; 0 = unlimited
+    /// Next-event estimation through the smooth dielectric boundary (refractive NEE, see
+    /// above). Unbiased either way; off only to measure what it buys.
+    bool refractive_nee = true;
 
     Result<void> validate() const;
 };
