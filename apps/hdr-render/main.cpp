@@ -44,7 +44,7 @@ struct Options {
     int64_t spp = 64, first_sample = 0;
     uint64_t seed = 1;
     int threads = 0;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, similarity = false, no_refractive_nee = false;
 };
 
 void print_json(const hdr::render::SlabResult& r) {
@@ -167,6 +167,7 @@ int run(const Options& o) {
         }
         hdr::render::SlabParams sp{
             o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
+        sp.similarity = o.similarity;
         auto r = hdr::render::estimate_slab(sp);
         if (!r.ok()) {
             return hdr::cli::report_error(kTool, r.error());
@@ -187,6 +188,7 @@ int run(const Options& o) {
     rp.first_sample = o.first_sample;
     rp.seed = o.seed;
     rp.threads = o.threads;
+    rp.refractive_nee = !o.no_refractive_nee;
     if (o.spp > (1 << 30)) {
         rp.spp = 0;  // rejected by validate()
     }
@@ -221,6 +223,9 @@ int run(const Options& o) {
     auto medium = make_medium(o, &ior);
     if (!medium.ok()) {
         return hdr::cli::report_error(kTool, medium.error());
+    }
+    if (o.similarity) {
+        *medium = std::make_shared<const hdr::render::Medium>((*medium)->similarity());
     }
     hdr::render::Scene scene = hdr::render::make_builtin_scene(
         *kind, *medium, ior, env, static_cast<float>(rp.width) / rp.height);
@@ -286,6 +291,13 @@ int main(int argc, char** argv) {
     app.add_option("--g", o.g, "slab and hg medium: Henyey-Greenstein asymmetry");
     app.add_option("--n-rel", o.n_rel, "slab: relative refractive index (1: no boundary)");
     app.add_option("--view-deg", o.view_deg, "slab: view (incidence) angle from the normal");
+    app.add_flag("--similarity",
+                 o.similarity,
+                 "APPROXIMATION: similarity theory, sigma_s (1 - g) with isotropic scattering "
+                 "(~1/(1-g) fewer events; exact only in the diffusive limit)");
+    app.add_flag("--no-refractive-nee",
+                 o.no_refractive_nee,
+                 "no next-event estimation through the smooth boundary (to compare noise)");
     app.add_flag("-q,--quiet", o.quiet, "no progress or statistics on stderr");
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {

@@ -102,6 +102,38 @@ TEST(Slab, LongPathsInADenseConservativeSlabAreNotCut) {
     EXPECT_GT(r.report.mean_depth(), 50.0);  // measured ≈ 88 (most light is reflected early)
 }
 
+// Similarity theory (σ_s (1 − g), isotropic; the --similarity approximation) against the exact
+// HG transport, same estimator. Measured (seed 5): a diffusive milk-like slab, a = 0.9999,
+// τ = 100, g = 0.9, n = 1.345: R 0.7807 ± 0.011 exact, 0.7815 ± 0.011 similarity, T 0.183 ±
+// 0.006 vs 0.198 ± 0.007 (1e4 paths; at τ = 200, 2e4 paths: R 0.8409 vs 0.8408); the thin
+// van de Hulst case (a = 0.9, τ = 2, g = 0.75): R 0.133 vs the exact 0.0974 (+37 %): the
+// approximation is only for optically thick, high-albedo media.
+TEST(Slab, SimilarityTheoryIsExactOnlyInTheDiffusiveLimit) {
+    SlabParams p;
+    p.albedo = 0.9999;
+    p.tau = 100.0;
+    p.g = 0.9;
+    p.n_rel = 1.345;
+    p.spp = 10000;
+    p.seed = 5;
+    auto exact = estimate_slab(p);
+    p.similarity = true;
+    auto approx = estimate_slab(p);
+    ASSERT_TRUE(exact.ok() && approx.ok());
+    EXPECT_NEAR(approx->reflectance,
+                exact->reflectance,
+                3.0 * std::hypot(exact->reflectance_se, approx->reflectance_se) + 0.01);
+    EXPECT_LT(approx->report.mean_depth(), 0.3 * exact->report.mean_depth());
+    SlabResult thin = slab(0.9, 2.0, 0.75, 1.0, 20000);
+    p = SlabParams{};
+    p.spp = 20000;
+    p.similarity = true;
+    auto thin_approx = estimate_slab(p);
+    ASSERT_TRUE(thin_approx.ok());
+    expect_matches(thin.reflectance, thin.reflectance_se, 0.09739, "R exact");
+    EXPECT_GT(thin_approx->reflectance - 0.09739, 0.02);
+}
+
 TEST(Slab, RejectsBadParameters) {
     SlabParams p;
     p.albedo = 1.5;

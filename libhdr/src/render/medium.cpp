@@ -88,6 +88,17 @@ Medium Medium::grey(float sigma_s, float sigma_a, float g) {
     return std::move(create_hg({550.0f}, {sigma_s}, {sigma_a}, {g})).value();
 }
 
+Medium Medium::similarity() const {
+    Medium m;
+    m.lambda_ = lambda_;
+    m.sigma_a_ = sigma_a_;
+    for (size_t i = 0; i < lambda_.size(); ++i) {
+        m.sigma_s_.push_back(sigma_s_[i] * (1.0f - g_[i]));
+    }
+    m.g_.assign(lambda_.size(), 0.0f);
+    return m;
+}
+
 void Medium::locate(float lambda_nm, int* index, float* t) const {
     const int n = static_cast<int>(lambda_.size());
     if (n == 1 || lambda_nm <= lambda_.front()) {

@@ -783,8 +783,9 @@ Result<SlabResult> estimate_slab(const SlabParams& p) {
     Scene scene;
     scene.environment = env;
     scene.body.ior = static_cast<float>(p.n_rel);
-    scene.body.medium = std::make_shared<Medium>(Medium::grey(
-        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g)));
+    Medium medium = Medium::grey(
+        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g));
+    scene.body.medium = std::make_shared<Medium>(p.similarity ? medium.similarity() : medium);
     scene.body.shape.kind = ShapeKind::kSlab;
     scene.body.shape.center = Vec3(0.0f, static_cast<float>(-p.tau / 2), 0.0f);
     scene.body.shape.half_extent = Vec3(1.0f, static_cast<float>(p.tau / 2), 1.0f);

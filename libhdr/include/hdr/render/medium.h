@@ -49,6 +49,16 @@ public:
     /// A wavelength-independent medium with HG phase (test media, the slab validation).
     static Medium grey(float sigma_s, float sigma_a, float g);
 
+    /// The similarity-theory approximation of this medium (e.g. Wyman, Patterson & Wilson
+    /// 1989, "Similarity relations for the interaction parameters in radiation transport",
+    /// Appl. Opt. 28: the first-order relation σ_s' = σ_s (1 − g)): at each grid wavelength
+    /// σ_s' = σ_s (1 − g), the same σ_a, and an isotropic phase function. Exact in the
+    /// diffusive limit (optically thick, albedo → 1, where only σ_s (1 − g) and σ_a matter);
+    /// wrong for single scattering, thin layers and the angular detail of reflected light.
+    /// Paths then take ~1/(1 − g) times fewer events (about 12× for whole milk). An explicit
+    /// approximation: hdr-render uses it only with --similarity.
+    Medium similarity() const;
+
     size_t size() const { return lambda_.size(); }
 
     const std::vector<float>& lambda_nm() const { return lambda_; }

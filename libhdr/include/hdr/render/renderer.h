@@ -105,6 +105,9 @@ struct SlabParams {
     int64_t spp = 100000;   ///< paths per quantity, >= 1
     uint64_t seed = 1;
     int threads = 0;
+    /// Render the similarity-theory medium instead (Medium::similarity: σ_s (1 − g),
+    /// isotropic) to measure that approximation's error against the exact result.
+    bool similarity = false;
 
     Result<void> validate() const;
 };
