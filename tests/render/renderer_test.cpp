@@ -368,6 +368,37 @@ ChannelMeans image_means(const Scene& s, RenderParams p, int seeds) {
     return out;
 }
 
+TEST(Render, ChromaticMediumConvergesToSingleWavelengthRendering) {
+    // σ_t varies 6× over the spectrum and the albedo with it (absorbing in the red, like a
+    // dye), behind a dielectric boundary under the built-in sky: the hero-wavelength spectral
+    // MIS estimate and plain single-wavelength rendering (each path one wavelength, its own
+    // pdf) must agree, whether hero wavelengths are stratified over a pixel's samples or not.
+    Scene s = furnace_scene(ShapeKind::kCylinder, 1.33f);
+    s.environment = std::make_shared<LightProbe>(builtin_sky());
+    auto m = Medium::create_hg(
+        {400.0f, 550.0f, 700.0f}, {24.0f, 10.0f, 4.0f}, {0.05f, 0.2f, 1.0f}, {0.8f, 0.6f, 0.3f});
+    ASSERT_TRUE(m.ok());
+    s.body.medium = std::make_shared<Medium>(*m);
+    RenderParams p;
+    p.width = 12;
+    p.height = 12;
+    p.spp = 96;
+    ChannelMeans hero = image_means(s, p, 6);
+    p.stratify_wavelengths = false;
+    ChannelMeans random_hero = image_means(s, p, 6);
+    p.stratify_wavelengths = true;
+    p.single_wavelength = true;
+    ChannelMeans single = image_means(s, p, 6);
+    for (int c = 0; c < 3; ++c) {
+        for (const ChannelMeans* other : {&hero, &random_hero}) {
+            double tol = 4.0 * std::hypot(other->se[c], single.se[c]) + 1e-3 * single.mean[c];
+            EXPECT_NEAR(other->mean[c], single.mean[c], tol)
+                << "channel " << c << ": spectral MIS " << other->mean[c] << " ± " << other->se[c]
+                << ", single wavelength " << single.mean[c] << " ± " << single.se[c];
+        }
+    }
+}
+
 TEST(Render, RefractiveNeeIsUnbiased) {
     // A dense medium behind a smooth n = 1.4 boundary under the built-in sky (small bright key
     // light): next-event estimation through the boundary (planar faces, cylinder side) and

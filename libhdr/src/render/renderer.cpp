@@ -696,10 +696,16 @@ Result<RenderResult> render(const Scene& scene,
                                 double u_lambda =
                                     lambda_offset + 0.6180339887498949 * static_cast<double>(index);
                                 u_lambda -= std::floor(u_lambda);
+                                if (!params.stratify_wavelengths) {
+                                    u_lambda = rng.uniform_double();
+                                }
                                 const float hero =
                                     sample_wavelength_pdf(static_cast<float>(u_lambda));
                                 Spectrum lambdas = sample_wavelengths(std::min(
                                     (hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
+                                if (params.single_wavelength) {
+                                    lambdas = Spectrum::Constant(lambdas[0]);
+                                }
                                 const float hero_pdf = wavelength_pdf(lambdas[0]);
                                 Spectrum r_init;
                                 for (int i = 0; i < kN; ++i) {

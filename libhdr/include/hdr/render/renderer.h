@@ -60,6 +60,12 @@ struct RenderParams {
     /// Next-event estimation through the smooth dielectric boundary (refractive NEE, see
     /// above). Unbiased either way; off only to measure what it buys.
     bool refractive_nee = true;
+    /// Each path carries only its hero wavelength (no spectral MIS): the plain single-
+    /// wavelength estimator, for tests and noise comparisons. Unbiased either way.
+    bool single_wavelength = false;
+    /// Hero wavelengths stratified over each pixel's samples (see render's comment); false
+    /// draws them independently per sample. Unbiased either way.
+    bool stratify_wavelengths = true;
 
     Result<void> validate() const;
 };
