@@ -8,6 +8,7 @@
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -116,24 +117,33 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 // for 512² at 2 % luminance noise: t · (512² / SIZE²) · (noise / 0.02)² (noise ∝ 1/√spp).
 struct Variant {
     const char* name;
-    bool refractive_nee;
+    bool refractive_nee, stratify, single, similarity;
 };
 
 int run_noise(int size, int spp) {
     auto medium = milk(true);
     auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
-    Variant variants[] = {{"phase sampling only", false}, {"+ refractive NEE", true}};
+    const Variant variants[] = {
+        {"no refractive NEE", false, true, false, false},
+        {"default", true, true, false, false},
+        {"random hero", true, false, false, false},
+        {"single wavelength", true, true, true, false},
+        {"similarity (approx.)", true, true, false, true},
+    };
+    auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     std::printf("noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant\n",
                 size,
                 size,
                 spp);
     for (const Variant& v : variants) {
         auto scene = hdr::render::make_builtin_scene(
-            hdr::render::SceneKind::kMilkGlass, medium, 1.345f, env, 1.0f);
+            hdr::render::SceneKind::kMilkGlass, v.similarity ? similar : medium, 1.345f, env, 1.0f);
         hdr::render::RenderParams p;
         p.width = p.height = size;
         p.spp = spp;
         p.refractive_nee = v.refractive_nee;
+        p.stratify_wavelengths = v.stratify;
+        p.single_wavelength = v.single;
         std::vector<hdr::Image> im;
         double seconds = 0, cpu = 0, depth = 0;
         for (uint64_t seed : {1, 2}) {
@@ -152,6 +162,7 @@ int run_noise(int size, int spp) {
         Eigen::Vector3f up = rt.cross(fw);
         float th = std::tan(cam.vfov_deg * 3.14159265f / 360.0f);
         double sum_y = 0, sum_d2 = 0, sum_c2 = 0;
+        std::vector<double> rel_pixel;  // per pixel |Y1 − Y2| / (√2 mean): its median
         int n = 0;
         for (int y = 0; y < size; ++y) {
             for (int x = 0; x < size; ++x) {
@@ -172,6 +183,8 @@ int run_noise(int size, int spp) {
                     c[k][1] = g / s;
                 }
                 sum_y += 0.5 * (yy[0] + yy[1]);
+                rel_pixel.push_back(std::abs(yy[0] - yy[1]) / std::sqrt(2.0) /
+                                    std::max(0.5 * (yy[0] + yy[1]), 1e-9));
                 sum_d2 += 0.5 * (yy[0] - yy[1]) * (yy[0] - yy[1]);
                 sum_c2 += 0.5 * ((c[0][0] - c[1][0]) * (c[0][0] - c[1][0]) +
                                  (c[0][1] - c[1][1]) * (c[0][1] - c[1][1]));
@@ -179,14 +192,17 @@ int run_noise(int size, int spp) {
             }
         }
         double mean_y = sum_y / n;
+        std::nth_element(rel_pixel.begin(), rel_pixel.begin() + n / 2, rel_pixel.end());
+        // For a normal error, the median of |e| is 0.674 σ: report it as a σ equivalent.
+        double median_rel = rel_pixel[n / 2] / 0.674;
         double rel = std::sqrt(sum_d2 / n) / mean_y;
         double chroma = std::sqrt(sum_c2 / n);
         double t = seconds / 2;
         double t512 = t * (512.0 * 512.0) / (size * size) * (rel / 0.02) * (rel / 0.02);
         std::printf(
             "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
-            "± %.4f, luminance noise %.3f, chroma noise %.4f; 512² at 2 %% noise: %.0f spp, "
-            "%.1f min on this machine\n",
+            "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512² at 2 %% "
+            "noise: %.0f spp, %.1f min on this machine\n",
             v.name,
             t,
             cpu / 2,
@@ -195,6 +211,7 @@ int run_noise(int size, int spp) {
             mean_y,
             std::sqrt(sum_d2 / n / n / 2),
             rel,
+            median_rel,
             chroma,
             spp * (rel / 0.02) * (rel / 0.02),
             t512 / 60);

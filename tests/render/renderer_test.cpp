@@ -188,6 +188,29 @@ TEST(Render, WhiteFurnace) {
     }
 }
 
+TEST(Render, WhiteFurnaceWithRefractiveNee) {
+    // A dense conservative medium (paths of hundreds of events, many vertices within the
+    // refractive-NEE reach of the cylinder's side and caps and the box's faces) behind n = 1.5:
+    // NEE through the boundary plus phase sampling, MIS-weighted, must still give exactly 1
+    // (a wrong Jacobian or MIS weight would show as lost or invented energy).
+    for (ShapeKind kind : {ShapeKind::kCylinder, ShapeKind::kBox}) {
+        Scene s = furnace_scene(kind, 1.5f);
+        s.body.medium = std::make_shared<Medium>(Medium::grey(60.0f, 0.0f, 0.3f));
+        RenderParams p;
+        p.width = 10;
+        p.height = 10;
+        p.spp = 1024;  // NEE adds per-path variance: SE ≈ 0.003 here (measured over seeds)
+        auto r = render(s, p);
+        ASSERT_TRUE(r.ok());
+        double sum = 0;
+        for (float v : r->image.data()) {
+            sum += v;
+        }
+        EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01) << static_cast<int>(kind);
+        EXPECT_GT(r->report.mean_depth(), 20.0);
+    }
+}
+
 TEST(Render, DeterministicForSeedWhateverTheThreadCount) {
     Scene s = furnace_scene(ShapeKind::kSphere, 1.33f);
     s.body.medium = std::make_shared<Medium>(Medium::grey(3.0f, 0.3f, 0.5f));
@@ -382,13 +405,13 @@ TEST(Render, ChromaticMediumConvergesToSingleWavelengthRendering) {
     RenderParams p;
     p.width = 12;
     p.height = 12;
-    p.spp = 96;
-    ChannelMeans hero = image_means(s, p, 6);
+    p.spp = 48;
+    ChannelMeans hero = image_means(s, p, 12);
     p.stratify_wavelengths = false;
-    ChannelMeans random_hero = image_means(s, p, 6);
+    ChannelMeans random_hero = image_means(s, p, 12);
     p.stratify_wavelengths = true;
     p.single_wavelength = true;
-    ChannelMeans single = image_means(s, p, 6);
+    ChannelMeans single = image_means(s, p, 12);
     for (int c = 0; c < 3; ++c) {
         for (const ChannelMeans* other : {&hero, &random_hero}) {
             double tol = 4.0 * std::hypot(other->se[c], single.se[c]) + 1e-3 * single.mean[c];

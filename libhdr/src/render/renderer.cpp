@@ -169,6 +169,7 @@ public:
         }
         float sigma_min = pm_.sigma_t.minCoeff();
         nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
+        inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
         refractive_nee_ =
             ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
     }
@@ -210,11 +211,16 @@ public:
 
     /// `r_init`: the ratios p_λ(λ_j) / p_λ(λ_hero) of the wavelength-selection pdfs, which
     /// start the path-pdf ratios (ones for uniform λ sampling).
+    /// `split_first`: at the ray's first hit of a refracting body, follow both the reflected
+    /// (weight F, traced as its own path) and the refracted branch (weight 1 − F) instead of
+    /// choosing one with probability F: the highlights of bright probe regions on the glass
+    /// (F ≈ 0.03–0.1 of a light 25× brighter than the milk) then carry no Fresnel-choice noise.
     Spectrum trace(Vec3 o,
                    Vec3 d,
                    Rng& rng,
                    uint64_t* vertices,
-                   const Spectrum& r_init = Spectrum::Ones()) const {
+                   const Spectrum& r_init = Spectrum::Ones(),
+                   bool split_first = false) const {
         const Body& body = c_.scene->body;
         Spectrum beta = Spectrum::Ones();
         Spectrum r = r_init;
@@ -277,7 +283,7 @@ public:
                     d = nd;
                     renormalise(&beta, &r, &pre_r_mean);
                     // Roulette after NEE, on the weight the continued path carries.
-                    if (!roulette(&beta, r, rng)) {
+                    if (!roulette(&beta, r, inside_scale_, rng)) {
                         break;
                     }
                 } else {
@@ -328,6 +334,22 @@ public:
                 o += t_body * d;
                 if (c_.matched) {
                     inside = true;
+                } else if (split_first) {
+                    split_first = false;
+                    Vec3 nn = d.dot(n0) < 0.0f ? n0 : Vec3(-n0);
+                    float cos_i = std::min(1.0f, -d.dot(nn));
+                    float cos_t;
+                    const float eta = body.ior;
+                    float f = fresnel_dielectric(cos_i, eta, &cos_t);
+                    Vec3 refl = (d + 2.0f * cos_i * nn).normalized();
+                    radiance += beta * f * trace(o, refl, rng, vertices, r);
+                    if (!(f < 1.0f)) {
+                        break;
+                    }
+                    d = (d / eta + (cos_i / eta - cos_t) * nn).normalized();
+                    beta *= (1.0f - f) / (eta * eta);
+                    inside = true;
+                    mis = false;
                 } else {
                     boundary(n0, &o, &d, &beta, &inside, rng);
                     mis = false;
@@ -352,7 +374,7 @@ public:
             pre_r_mean = r.mean();
             seg_pdf0 = cos_t / kPi;
             mis = true;
-            if (!(cos_t > 0.0f) || !roulette(&beta, r, rng)) {
+            if (!(cos_t > 0.0f) || !roulette(&beta, r, 1.0f, rng)) {
                 break;
             }
         }
@@ -360,8 +382,12 @@ public:
     }
 
 private:
-    static bool roulette(Spectrum* beta, const Spectrum& r, Rng& rng) {
-        float q = std::min(1.0f, (*beta).maxCoeff() / r.mean());
+    // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of
+    // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
+    // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
+    // would face a 45 % kill at its first vertex, a pure variance cost.
+    static bool roulette(Spectrum* beta, const Spectrum& r, float eta_scale, Rng& rng) {
+        float q = std::min(1.0f, (*beta).maxCoeff() * eta_scale / r.mean());
         if (q < 1.0f) {
             if (!(q > 0.0f) || rng.uniform_float() >= q) {
                 return false;
@@ -584,6 +610,7 @@ private:
     Spectrum floor_albedo_ = Spectrum::Zero();
     float nee_delta_max_ = 0.0f;
     bool refractive_nee_ = false;
+    float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
 };
 
 float scene_epsilon(const Scene& s) {
@@ -719,7 +746,7 @@ Result<RenderResult> render(const Scene& scene,
                                      (2.0f * py - 1.0f) * tan_half * up)
                                         .normalized();
                                 Spectrum l =
-                                    tracer.trace(cam.eye, dir, rng, &local_vertices, r_init);
+                                    tracer.trace(cam.eye, dir, rng, &local_vertices, r_init, true);
                                 auto rgb = spectrum_to_rgb(l, lambdas, hero_pdf);
                                 for (int c = 0; c < 3; ++c) {
                                     acc[c] += rgb[c];
