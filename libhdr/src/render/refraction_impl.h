@@ -12,7 +12,7 @@
 //   refractive media with triangle mesh boundaries", SIGGRAPH, eq. 5 for the planar case).
 // - Cylinder side (vertical axis): the exit normal depends on y, so y's azimuth φ solves a 1-D
 //   equation (the specular constraint of Hanika et al. 2015, "Manifold next event estimation",
-//   reduced to one unknown), solved by safeguarded regula falsi inside a window around x's own
+//   reduced to one unknown), solved by a secant iteration inside a window around x's own
 //   azimuth where the solution is unique (see connect_through_cylinder_side); |dw/dd| includes
 //   the curvature term and is computed by forward-mode differentiation of the exact map d → w.
 //
@@ -154,13 +154,13 @@ inline double cylinder_side_jacobian(
 // inside at horizontal distance rho = |x_h − c| from the axis. The exit azimuth φ must satisfy
 // F(φ) = (x_h + s(φ) d_h(φ)) · t(φ) = 0, where n(φ) = (cos φ, 0, sin φ), t(φ) = (−sin φ, 0,
 // cos φ), d(φ) = refract_in(w, n(φ)) and s(φ) = (radius − x_h · n) / (d · n). It is searched
-// in |φ − α| <= window, α = x's azimuth (clipped to the azimuths whose face w leaves through). For
+// in |φ − α| <= window, α = x's azimuth. For
 // radius − rho <= 0.03 radius and window <= 0.1, F' <= −rho cos(window) + O((radius − rho) + rho
 // window) < 0 there (the second term is at most the tangent component of d / cos θ_i <= 1 / (eta
-// cos θ_c) times those lengths), so the root is unique and the search finds it whenever it exists.
-// The caller re-runs this same search to decide whether a path found by phase sampling could also
-// have been found here (for MIS), so the window is part of the technique's definition, not an
-// approximation.
+// cos θ_c) times those lengths), so a root there is unique. The search (secant from α) is a
+// deterministic function of (x, w); the caller re-runs it to decide whether a path found by phase
+// sampling could also have been found here (for MIS), so the window and the rare non-converging
+// case are part of the technique's definition, not an approximation.
 inline bool connect_through_cylinder_side(const Vec3d& x,
                                           double cx,
                                           double cz,
@@ -179,55 +179,35 @@ inline bool connect_through_cylinder_side(const Vec3d& x,
         *s = (radius - (px * n.x() + pz * n.z())) / *cos_i;
         return (px + *s * d->x()) * -n.z() + (pz + *s * d->z()) * n.x();
     };
+    // Secant iteration from φ = α, first step with F' ≈ −rho (exact as x approaches the wall).
+    // Deterministic in (x, w), which is all MIS needs (the caller re-runs it); the window
+    // check makes a converged root the unique one.
     Vec3d d;
     double cos_i = 0.0, s = 0.0;
-    double lo = alpha - window, hi = alpha + window;
-    // Only where w leaves through the face, w · n(φ) = |w_h| cos(φ − β) > 0: clip the window
-    // to that arc (slightly inside it, so that refract_in succeeds at the ends).
-    const double wh = std::hypot(w.x(), w.z());
-    if (!(wh > 1e-5)) {
+    const double rho = std::sqrt(px * px + pz * pz);
+    double phi0 = alpha;
+    double f0 = f(phi0, &d, &cos_i, &s);
+    if (!std::isfinite(f0) || !(rho > 0.0)) {
         return false;
     }
-    const double beta = std::atan2(w.z(), w.x());
-    const double half_arc = std::acos(std::min(1.0, 2e-6 / wh));
-    double rel = std::remainder(alpha - beta, 2.0 * std::numbers::pi);  // α − β in [−π, π]
-    lo = std::max(lo, alpha - rel - half_arc);
-    hi = std::min(hi, alpha - rel + half_arc);
-    if (!(lo < hi)) {
-        return false;
-    }
-    double f_lo = f(lo, &d, &cos_i, &s);
-    double f_hi = f(hi, &d, &cos_i, &s);
-    if (!(f_lo > 0.0 && f_hi < 0.0)) {  // F decreases through its root; NaN fails too
-        return false;
-    }
-    // Illinois regula falsi (bracketed, superlinear).
-    double phi = alpha;
-    int side = 0;
-    for (int it = 0; it < 60; ++it) {
-        phi = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-        double fp = f(phi, &d, &cos_i, &s);
-        if (!std::isfinite(fp)) {
+    double phi = alpha + f0 / rho;
+    double fp = f0;
+    const double tol = 1e-12 * radius;
+    for (int it = 0; it < 16; ++it) {
+        fp = f(phi, &d, &cos_i, &s);
+        if (!std::isfinite(fp) || std::abs(phi - alpha) > window) {
             return false;
         }
-        if (std::abs(fp) < 1e-12 * radius || hi - lo < 1e-13) {
+        if (std::abs(fp) <= tol || fp == f0) {
             break;
         }
-        if (fp > 0.0) {
-            lo = phi;
-            f_lo = fp;
-            if (side == -1) {
-                f_hi *= 0.5;
-            }
-            side = -1;
-        } else {
-            hi = phi;
-            f_hi = fp;
-            if (side == 1) {
-                f_lo *= 0.5;
-            }
-            side = 1;
-        }
+        double next = phi - fp * (phi - phi0) / (fp - f0);
+        phi0 = phi;
+        f0 = fp;
+        phi = next;
+    }
+    if (!(std::abs(fp) <= 1e-9 * radius)) {
+        return false;
     }
     if (!(s > 0.0)) {
         return false;

@@ -156,8 +156,8 @@ struct Context {
 };
 
 // Refractive NEE connects only from vertices within this many mean free paths (at the path's
-// least extinguished wavelength) of the boundary: the transmittance beyond is < e^-12.
-constexpr float kRefractiveNeeDepth = 12.0f;
+// least extinguished wavelength) of the boundary: the transmittance beyond is < e^-8 (3e-4).
+constexpr float kRefractiveNeeDepth = 8.0f;
 
 class PathTracer {
 public:
@@ -442,7 +442,19 @@ private:
     // false when x is further than nee_delta_max_ (or 3 % of the radius, for the side).
     bool nee_patch(const Vec3& x, detail::Vec3d* n, double* delta, bool* side) const {
         const Shape& sh = c_.scene->body.shape;
-        const detail::Vec3d q = (x - sh.center).cast<double>();
+        // Cheap float pre-check (every medium vertex comes here): nearest-patch distance.
+        const Vec3 qf = x - sh.center;
+        float near = sh.kind == ShapeKind::kSlab     ? sh.half_extent.y() - std::abs(qf.y())
+                     : sh.kind == ShapeKind::kSphere ? kInf
+                                                     : (sh.half_extent - qf.cwiseAbs()).minCoeff();
+        if (sh.kind == ShapeKind::kCylinder) {
+            near = std::min(sh.half_extent.y() - std::abs(qf.y()),
+                            sh.radius - std::sqrt(qf.x() * qf.x() + qf.z() * qf.z()));
+        }
+        if (!(near <= 1.001f * nee_delta_max_)) {
+            return false;
+        }
+        const detail::Vec3d q = qf.cast<double>();
         const detail::Vec3d he = sh.half_extent.cast<double>();
         *side = false;
         auto face = [&](int axis) {
@@ -468,7 +480,7 @@ private:
                 break;
             case ShapeKind::kCylinder: {
                 face(1);
-                double side_delta = sh.radius - std::hypot(q.x(), q.z());
+                double side_delta = sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z());
                 if (side_delta < *delta) {
                     *delta = side_delta;
                     *side = true;
