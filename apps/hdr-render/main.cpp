@@ -44,7 +44,8 @@ struct Options {
     int64_t spp = 64, first_sample = 0;
     uint64_t seed = 1;
     int threads = 0;
-    bool json = false, quiet = false, similarity = false, no_refractive_nee = false;
+    bool json = false, quiet = false, similarity = false, no_refractive_nee = false,
+         single_wavelength = false;
 };
 
 void print_json(const hdr::render::SlabResult& r) {
@@ -189,6 +190,7 @@ int run(const Options& o) {
     rp.seed = o.seed;
     rp.threads = o.threads;
     rp.refractive_nee = !o.no_refractive_nee;
+    rp.single_wavelength = o.single_wavelength;
     if (o.spp > (1 << 30)) {
         rp.spp = 0;  // rejected by validate()
     }
@@ -298,6 +300,10 @@ int main(int argc, char** argv) {
     app.add_flag("--no-refractive-nee",
                  o.no_refractive_nee,
                  "no next-event estimation through the smooth boundary (to compare noise)");
+    app.add_flag("--single-wavelength",
+                 o.single_wavelength,
+                 "one wavelength per path instead of hero-wavelength spectral MIS (unbiased; "
+                 "cheaper per sample in dense chromatic media such as milk)");
     app.add_flag("-q,--quiet", o.quiet, "no progress or statistics on stderr");
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {

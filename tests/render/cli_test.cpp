@@ -58,6 +58,23 @@ TEST(RenderCli, SlabJsonMatchesVanDeHulst) {
     EXPECT_LE(std::abs(trans - 0.66096), 3 * trans_se + 0.002);
 }
 
+TEST(RenderCli, SimilarityFlagIsTheApproximation) {
+    // --similarity on the thin van de Hulst slab: visibly off the exact R (0.09739), as the
+    // library test documents (≈ 0.133).
+    CliRun r = run("--scene slab --albedo 0.9 --tau 2 --g 0.75 --spp 20000 --json --similarity");
+    ASSERT_EQ(r.code, 0) << r.out;
+    double refl = 0;
+    ASSERT_EQ(std::sscanf(r.out.c_str(), "{\"reflectance\": %lf", &refl), 1) << r.out;
+    EXPECT_GT(refl, 0.12);
+    hdr::test::TempDir dir;
+    CliRun img =
+        run("--scene box --medium hg --sigma-s 2 --sigma-a 0.05 --size 8x8 --spp 2 "
+            "--similarity --single-wavelength --no-refractive-nee -q -o " +
+            dir.file("s.exr"));
+    EXPECT_EQ(img.code, 0) << img.out;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("s.exr")));
+}
+
 TEST(RenderCli, RendersAndCombinesSplitSamples) {
     hdr::test::TempDir dir;
     const std::string common =

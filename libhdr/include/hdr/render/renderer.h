@@ -18,17 +18,41 @@
 ///   r_j = p_j / p_hero are tracked along the path, as pbrt-v4's `r_u`), so chromatic σ_t is
 ///   handled without bias and the weights stay bounded by kPathWavelengths · Π albedo.
 /// - Free-flight sampling: exact (delta-tracking is unnecessary in a homogeneous medium),
-///   t = −ln(1 − ξ) / σ_t,hero.
+///   t = −ln(1 − ξ) / σ_t,hero, and the exit intersection is computed only when the sampled
+///   point lies outside the (convex) body. Mie phase functions sharing a μ grid are looked up
+///   once per vertex for all of a path's wavelengths and sampled with alias tables
+///   (PhaseTableSet).
+/// - Hero wavelengths are stratified over a pixel's samples (below). In dense chromatic media
+///   (whole milk: σ_t 26–104 mm⁻¹ over the spectrum, ~1500 events) the spectral MIS weights
+///   collapse onto one wavelength per path whatever the estimator; `single_wavelength` then
+///   gives the same mean at a lower cost per sample (bench_render --noise measures both).
 /// - Next-event estimation to the probe from medium and table vertices where the connection
 ///   crosses no refracting boundary (index-matched bodies), with the transmittance along it;
 ///   combined with phase/BRDF sampling by the balance heuristic (Veach 1997, §9.2), extended to
 ///   the spectral pdfs so that the (technique, hero) weights sum to one.
+/// - Refractive next-event estimation through a smooth boundary (`refractive_nee`): from a
+///   scattering vertex within 8 mean free paths of a planar face (box, slab, cylinder cap) or
+///   of a cylinder's side (and within 3 % of its radius), a probe direction w is sampled and the
+///   inside direction that refracts exactly into w is solved for (closed form for a plane; a
+///   1-D specular constraint on the exit azimuth for the side, cf. Hanika et al. 2015,
+///   "Manifold next event estimation"); the pdf is converted to inside solid angle with the
+///   exact |dw/dd| (η² cos θ_i / cos θ_o for a plane, Walter et al. 2009; with the curvature
+///   term for the side), and the Fresnel transmission, η² radiance scaling and transmittance
+///   are applied. Phase-sampled paths that leave straight through the same patch get the
+///   balance-heuristic weight against it (the connection is re-solved for their direction),
+///   so the estimator stays unbiased; spheres use phase sampling only. Without it, light from
+///   a small bright probe region reaches milk behind glass only when a leaving path happens to
+///   point at it.
+/// - Splitting at the camera ray's first hit of a refracting body: the reflected (weight F)
+///   and refracted (1 − F) branches are both followed, so highlights carry no Fresnel-choice
+///   noise.
 /// - Smooth dielectric boundaries: unpolarised Fresnel reflectance (Born & Wolf §1.5.3),
 ///   total internal reflection, reflect-or-refract chosen with probability F, and the n²
 ///   radiance scaling on refraction (radiance/n² is invariant, Veach 1997 §5.2).
 /// - Russian roulette after every vertex with survival probability min(1, max_i w_i), w_i the
-///   current spectral weight: unbiased, and in a high-albedo medium the kill probability per
-///   vertex is ≈ 1 − albedo, so thousand-event paths survive. There is no depth cap unless
+///   current spectral weight with the boundary's η² radiance scaling divided out (pbrt-v4's
+///   `etaScale`): unbiased, and in a high-albedo medium the kill probability per vertex is
+///   ≈ 1 − albedo, so thousand-event paths survive. There is no depth cap unless
 ///   `RenderParams::max_depth` is set.
 /// - Determinism: sample s of pixel (x, y) uses Rng(hash(seed, x, y), s), so an image is
 ///   bit-identical for a given seed whatever the thread count, and sample ranges can be
