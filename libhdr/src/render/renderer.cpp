@@ -262,7 +262,7 @@ public:
                     }
                     if (c_.matched) {
                         radiance += nee_medium(o, d, beta, r, rng);
-                    } else if (refractive_nee_) {
+                    } else if (refractive_nee_ && near_boundary(o)) {
                         radiance += nee_refractive(o, d, beta, r, rng);
                     }
                     last_scatter = o;
@@ -437,23 +437,38 @@ private:
         return true;
     }
 
+    // Cheap float pre-check of nee_patch (every medium vertex comes here): is x within the
+    // reach of refractive NEE of the body's nearest face?
+    bool near_boundary(const Vec3& x) const {
+        const Shape& sh = c_.scene->body.shape;
+        const Vec3 q = x - sh.center;
+        float near = kInf;
+        switch (sh.kind) {
+            case ShapeKind::kSphere:
+                return false;
+            case ShapeKind::kSlab:
+                near = sh.half_extent.y() - std::abs(q.y());
+                break;
+            case ShapeKind::kBox:
+                near = (sh.half_extent - q.cwiseAbs()).minCoeff();
+                break;
+            case ShapeKind::kCylinder:
+                near = std::min(sh.half_extent.y() - std::abs(q.y()),
+                                sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z()));
+                break;
+        }
+        return near <= 1.001f * nee_delta_max_;
+    }
+
     // The boundary patch refractive NEE connects through from x: the nearest face (a plane:
     // box and slab faces, cylinder caps) or the cylinder's side, and x's distance to it;
     // false when x is further than nee_delta_max_ (or 3 % of the radius, for the side).
     bool nee_patch(const Vec3& x, detail::Vec3d* n, double* delta, bool* side) const {
         const Shape& sh = c_.scene->body.shape;
-        // Cheap float pre-check (every medium vertex comes here): nearest-patch distance.
-        const Vec3 qf = x - sh.center;
-        float near = sh.kind == ShapeKind::kSlab     ? sh.half_extent.y() - std::abs(qf.y())
-                     : sh.kind == ShapeKind::kSphere ? kInf
-                                                     : (sh.half_extent - qf.cwiseAbs()).minCoeff();
-        if (sh.kind == ShapeKind::kCylinder) {
-            near = std::min(sh.half_extent.y() - std::abs(qf.y()),
-                            sh.radius - std::sqrt(qf.x() * qf.x() + qf.z() * qf.z()));
-        }
-        if (!(near <= 1.001f * nee_delta_max_)) {
+        if (!near_boundary(x)) {
             return false;
         }
+        const Vec3 qf = x - sh.center;
         const detail::Vec3d q = qf.cast<double>();
         const detail::Vec3d he = sh.half_extent.cast<double>();
         *side = false;
@@ -533,12 +548,6 @@ private:
         const Vec3& x, const Vec3& d, const Spectrum& beta, const Spectrum& r, Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
-        detail::Vec3d n;
-        double delta;
-        bool side;
-        if (!nee_patch(x, &n, &delta, &side)) {
-            return Spectrum::Zero();  // same as refractive_connect failing; saves the sample
-        }
         LightProbe::Sample ls = c_.env->sample(u1, u2);
         detail::RefractiveConnection con;
         if (!(ls.pdf > 0.0f) || !refractive_connect(x, ls.direction, &con)) {
