@@ -229,6 +229,14 @@ TEST(PhaseTableSet, EvalMatchesTablesAndSamplingMatchesEval) {
             float u2 = r.uniform_float();
             in_peak += set->sample(k, u1, u2, r.uniform_float()) >= mu_j ? 1 : 0;
         }
+        // The location sample() reports is the sample's own (no second lookup needed).
+        for (int i = 0; i < 1000; ++i) {
+            PhaseTableSet::Location loc;
+            float u1 = r.uniform_float();
+            float u2 = r.uniform_float();
+            float mu = set->sample(k, u1, u2, r.uniform_float(), &loc);
+            ASSERT_NEAR(set->eval(k, loc) / set->eval(k, set->locate(mu)), 1.0, 1e-3) << mu;
+        }
         const double expected = mies[k].cdf()[j];
         EXPECT_NEAR(static_cast<double>(in_peak) / n,
                     expected,

@@ -282,7 +282,7 @@ PhaseTableSet::Location PhaseTableSet::locate(float mu_f) const {
     return loc;
 }
 
-float PhaseTableSet::sample(int table, float u1, float u2, float u3) const {
+float PhaseTableSet::sample(int table, float u1, float u2, float u3, Location* loc) const {
     const size_t intervals = mu_.size() - 1;
     size_t j = std::min(static_cast<size_t>(u1 * static_cast<float>(intervals)), intervals - 1);
     const AliasSlot& slot = alias_[static_cast<size_t>(table) * intervals + j];
@@ -298,7 +298,12 @@ float PhaseTableSet::sample(int table, float u1, float u2, float u3) const {
     const double a = 0.5 * (p1 - p0) / h;
     const double den = p0 + std::sqrt(std::max(p0 * p0 + 4.0 * a * target, 0.0));
     const double s = den > 0.0 ? 2.0 * target / den : static_cast<double>(u3) * h;
-    return static_cast<float>(std::clamp(mu_[j] + std::clamp(s, 0.0, h), -1.0, 1.0));
+    const double sc = std::clamp(s, 0.0, h);
+    if (loc != nullptr) {
+        loc->i = static_cast<int>(j);
+        loc->f = static_cast<float>(sc / h);
+    }
+    return static_cast<float>(std::clamp(mu_[j] + sc, -1.0, 1.0));
 }
 
 void orthonormal_basis(const Eigen::Vector3f& n, Eigen::Vector3f* t, Eigen::Vector3f* b) {

@@ -93,18 +93,7 @@ struct PathMedium {
         Spectrum p;
         if (set != nullptr) {
             // One interval lookup for all the path's wavelengths (shared μ grid).
-            const PhaseTableSet::Location loc = set->locate(mu);
-            auto at = [&](int i) {
-                float a = set->eval(table[i], loc);
-                return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
-            };
-            if (grey_phase) {
-                return Spectrum::Constant(at(0));
-            }
-            for (int i = 0; i < kN; ++i) {
-                p[i] = at(i);
-            }
-            return p;
+            return eval_set(set->locate(mu));
         }
         p[0] = eval_table(0, mu);
         for (int i = 1; i < kN; ++i) {
@@ -113,19 +102,43 @@ struct PathMedium {
         return p;
     }
 
+    // All wavelengths' phase values at a located μ (PhaseTableSet media).
+    Spectrum eval_set(const PhaseTableSet::Location& loc) const {
+        auto at = [&](int i) {
+            float a = set->eval(table[i], loc);
+            return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
+        };
+        if (grey_phase) {
+            return Spectrum::Constant(at(0));
+        }
+        Spectrum p;
+        for (int i = 0; i < kN; ++i) {
+            p[i] = at(i);
+        }
+        return p;
+    }
+
     // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
     // mixture weight, then sample that table.
-    float sample_hero(Rng& rng) const {
+    // `ph` receives the phase values of all wavelengths at the sampled μ.
+    float sample_hero(Rng& rng, Spectrum* ph) const {
         if (!medium->tabulated()) {
-            return HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
+            float mu = HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
+            *ph = eval_all(mu);
+            return mu;
         }
         int k = rng.uniform_float() < mix[0] ? table[0] + 1 : table[0];
         if (set != nullptr) {
             float u1 = rng.uniform_float();
             float u2 = rng.uniform_float();
-            return set->sample(k, u1, u2, rng.uniform_float());
+            PhaseTableSet::Location loc;
+            float mu = set->sample(k, u1, u2, rng.uniform_float(), &loc);
+            *ph = eval_set(loc);
+            return mu;
         }
-        return medium->phase_tables()[k].sample(rng.uniform_float());
+        float mu = medium->phase_tables()[k].sample(rng.uniform_float());
+        *ph = eval_all(mu);
+        return mu;
     }
 };
 
@@ -267,10 +280,10 @@ public:
                     }
                     last_scatter = o;
                     from_scatter = true;
-                    float mu = pm_.sample_hero(rng);
+                    Spectrum ph;
+                    float mu = pm_.sample_hero(rng, &ph);
                     Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
                     nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
-                    Spectrum ph = pm_.eval_all(mu);
                     float ph0 = ph[0];
                     pre_r_mean = r.mean();
                     if (!pm_.grey_phase) {

@@ -111,7 +111,9 @@ public:
     }
 
     /// μ with density 2π eval(table, locate(μ)); u1, u2, u3 independent uniforms in [0, 1).
-    float sample(int table, float u1, float u2, float u3) const;
+    /// `loc` (optional) receives the sample's interval and weight, computed from the sample in
+    /// double precision before it is rounded to float (so no second lookup is needed).
+    float sample(int table, float u1, float u2, float u3, Location* loc = nullptr) const;
 
     size_t tables() const { return tables_; }
 
