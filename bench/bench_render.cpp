@@ -114,7 +114,8 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 // relative noise of one render, sqrt(mean (Y1 − Y2)² / 2) / mean Y (luminance), chroma noise
 // sqrt(mean |c1 − c2|² / 2) of the chromaticity c = (R, G) / (R + G + B), the mean Y with its
 // standard error (the variants must agree), the seconds per render, and the extrapolated time
-// for 512² at 2 % luminance noise: t · (512² / SIZE²) · (noise / 0.02)² (noise ∝ 1/√spp).
+// for 512² at 2 % (and 5 %) luminance noise on two free cores: (CPU-s per render / 2) ·
+// (512² / SIZE²) · (noise / target)² (noise ∝ 1/√spp, cost ∝ pixels · spp).
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
@@ -197,14 +198,15 @@ int run_noise(int size, int spp) {
         double median_rel = rel_pixel[n / 2] / 0.674;
         double rel = std::sqrt(sum_d2 / n) / mean_y;
         double chroma = std::sqrt(sum_c2 / n);
-        double t = seconds / 2;
-        double t512 = t * (512.0 * 512.0) / (size * size) * (rel / 0.02) * (rel / 0.02);
+        // Extrapolated from CPU time (meaningful on a loaded machine) to two free cores.
+        double cpu512 = cpu / 2 * (512.0 * 512.0) / (size * size) / 2.0;
+        auto minutes = [&](double target) { return cpu512 * (rel / target) * (rel / target) / 60; };
         std::printf(
             "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
-            "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512² at 2 %% "
-            "noise: %.0f spp, %.1f min on this machine\n",
+            "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512²: %.0f spp "
+            "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min)\n",
             v.name,
-            t,
+            seconds / 2,
             cpu / 2,
             depth,
             n,
@@ -214,7 +216,9 @@ int run_noise(int size, int spp) {
             median_rel,
             chroma,
             spp * (rel / 0.02) * (rel / 0.02),
-            t512 / 60);
+            minutes(0.02),
+            spp * (rel / 0.05) * (rel / 0.05),
+            minutes(0.05));
     }
     return 0;
 }
