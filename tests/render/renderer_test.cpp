@@ -134,6 +134,23 @@ TEST(Slab, SimilarityTheoryIsExactOnlyInTheDiffusiveLimit) {
     EXPECT_GT(thin_approx->reflectance - 0.09739, 0.02);
 }
 
+TEST(Medium, SimilarityKeepsTheReducedScatteringAndAbsorption) {
+    std::vector<double> mu = {-1.0, 0.0, 0.9, 1.0};
+    std::vector<double> p = {0.1, 0.5, 4.0, 20.0};
+    auto t = TabulatedPhase::from_cosines(mu, p);
+    ASSERT_TRUE(t.ok());
+    auto m = Medium::create_tabulated({450.0f, 650.0f}, {40.0f, 20.0f}, {0.01f, 0.02f}, {*t, *t});
+    ASSERT_TRUE(m.ok());
+    Medium s = m->similarity();
+    EXPECT_FALSE(s.tabulated());
+    for (size_t i = 0; i < 2; ++i) {
+        EXPECT_FLOAT_EQ(s.sigma_s()[i], m->sigma_s()[i] * (1.0f - m->g()[i]));
+        EXPECT_FLOAT_EQ(s.sigma_a()[i], m->sigma_a()[i]);
+        EXPECT_EQ(s.g()[i], 0.0f);
+    }
+    EXPECT_GT(m->g()[0], 0.5f);  // the table is forward-peaked, so σ_s shrinks a lot
+}
+
 TEST(Slab, RejectsBadParameters) {
     SlabParams p;
     p.albedo = 1.5;
