@@ -233,14 +233,18 @@ LightProbe builtin_sky() {
                 float t = std::min(1.0f, -d.y() * 4.0f);
                 c = {0.9f - 0.6f * t, 0.85f - 0.6f * t, 0.8f - 0.6f * t};
             }
-            // Soft area lights: smooth caps of ~18° (key) and ~12° (rim) radius.
+            // Soft area lights: smooth caps of ~31° (key) and ~21° (rim) radius. (They were
+            // 18° and 12° at 3× the radiance, the same power: a light that small is reached
+            // from inside milk behind glass mostly by rare phase-sampled exits through Mie's
+            // forward peak, which refractive NEE cannot help; the larger caps cut the render
+            // noise ~25 % at equal cost, bench_render --noise.)
             auto cap = [&](const Eigen::Vector3f& axis, float cos_radius) {
                 float m = d.dot(axis);
                 float e = (m - cos_radius) / (1.0f - cos_radius);
                 return std::clamp(e * 3.0f, 0.0f, 1.0f);
             };
-            float k = 25.0f * cap(key, std::cos(0.31f));
-            float r = 8.0f * cap(rim, std::cos(0.21f));
+            float k = 8.1f * cap(key, std::cos(0.55f));
+            float r = 2.7f * cap(rim, std::cos(0.36f));
             c[0] += k * 1.0f + r * 0.9f;
             c[1] += k * 0.95f + r * 0.95f;
             c[2] += k * 0.88f + r * 1.0f;

@@ -119,7 +119,8 @@ Scene make_builtin_scene(SceneKind kind,
 
 /// The built-in environment used when no probe is given: an analytic sky (a lat-long map,
 /// 256 × 128): a blue-to-white gradient sky, a warm-grey ground, and a large soft key light
-/// up and to the left of the camera. Radiance in [0.05, ~25].
+/// up and to the left of the camera (a ~31° cap), a weaker rim light behind on the right.
+/// Radiance in [0.05, ~9].
 LightProbe builtin_sky();
 
 }  // namespace hdr::render
