@@ -8,12 +8,19 @@
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
+#include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include "hdr/media/milk.h"
 #include "hdr/render/renderer.h"
@@ -47,7 +54,7 @@ std::shared_ptr<const hdr::render::Medium> milk(bool mie) {
 }
 
 struct Rates {
-    double wall = 0, cpu = 0, depth = 0;
+    double wall = 0, cpu = 0, depth = 0, busy = 0;  // busy: process CPU s per wall s
 };
 
 std::map<std::string, Rates> g_rates;
@@ -66,6 +73,7 @@ void run(benchmark::State& state, bool mie) {
     p.width = 32;
     p.height = 32;
     p.spp = 2;
+    p.tile_size = 8;  // 16 tiles: enough to balance 2 threads
     p.threads = static_cast<int>(state.range(0));
     uint64_t vertices = 0, paths = 0;
     double wall = 0, cpu = 0;
@@ -83,6 +91,7 @@ void run(benchmark::State& state, bool mie) {
     rt.wall = vertices / wall;
     rt.cpu = vertices / cpu;
     rt.depth = static_cast<double>(vertices) / paths;
+    rt.busy = cpu / wall;
     state.counters["Mvert/s"] = rt.wall / 1e6;
     state.counters["Mvert/cpu-s"] = rt.cpu / 1e6;
     state.counters["mean_depth"] = rt.depth;
@@ -99,18 +108,145 @@ void BM_MilkGlassMie(benchmark::State& s) {
 BENCHMARK(BM_MilkGlassHg)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// --noise [SIZE] [SPP]: the milk-glass scene as hdr-render draws it (default camera, whole
+// milk with Mie tables, built-in sky) at SIZE² pixels and SPP samples, rendered twice with
+// different seeds per estimator variant. Over the pixels whose centre ray hits the glass:
+// relative noise of one render, sqrt(mean (Y1 − Y2)² / 2) / mean Y (luminance), chroma noise
+// sqrt(mean |c1 − c2|² / 2) of the chromaticity c = (R, G) / (R + G + B), the mean Y with its
+// standard error (the variants must agree), the seconds per render, and the extrapolated time
+// for 512² at 2 % (and 5 %) luminance noise on two free cores: (CPU-s per render / 2) ·
+// (512² / SIZE²) · (noise / target)² (noise ∝ 1/√spp, cost ∝ pixels · spp).
+struct Variant {
+    const char* name;
+    bool refractive_nee, stratify, single, similarity;
+};
+
+int run_noise(int size, int spp) {
+    auto medium = milk(true);
+    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    const Variant variants[] = {
+        {"no refractive NEE", false, true, false, false},
+        {"default", true, true, false, false},
+        {"random hero", true, false, false, false},
+        {"single wavelength", true, true, true, false},
+        {"similarity (approx.)", true, true, false, true},
+    };
+    auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
+    std::printf("noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant\n",
+                size,
+                size,
+                spp);
+    for (const Variant& v : variants) {
+        auto scene = hdr::render::make_builtin_scene(
+            hdr::render::SceneKind::kMilkGlass, v.similarity ? similar : medium, 1.345f, env, 1.0f);
+        hdr::render::RenderParams p;
+        p.width = p.height = size;
+        p.spp = spp;
+        p.refractive_nee = v.refractive_nee;
+        p.stratify_wavelengths = v.stratify;
+        p.single_wavelength = v.single;
+        std::vector<hdr::Image> im;
+        double seconds = 0, cpu = 0, depth = 0;
+        for (uint64_t seed : {1, 2}) {
+            p.seed = seed;
+            double c0 = cpu_seconds();
+            auto r = hdr::render::render(scene, p);
+            cpu += cpu_seconds() - c0;
+            seconds += r->report.seconds;
+            depth = r->report.mean_depth();
+            im.push_back(std::move(r->image));
+        }
+        // Mask: pixel-centre rays that hit the glass (the camera model of render()).
+        const auto& cam = scene.camera;
+        Eigen::Vector3f fw = (cam.target - cam.eye).normalized();
+        Eigen::Vector3f rt = fw.cross(cam.up).normalized();
+        Eigen::Vector3f up = rt.cross(fw);
+        float th = std::tan(cam.vfov_deg * 3.14159265f / 360.0f);
+        double sum_y = 0, sum_d2 = 0, sum_c2 = 0;
+        std::vector<double> rel_pixel;  // per pixel |Y1 − Y2| / (√2 mean): its median
+        int n = 0;
+        for (int y = 0; y < size; ++y) {
+            for (int x = 0; x < size; ++x) {
+                float px = (x + 0.5f) / size, py = (y + 0.5f) / size;
+                Eigen::Vector3f d =
+                    (fw + (2 * px - 1) * th * rt - (2 * py - 1) * th * up).normalized();
+                float t0, t1;
+                Eigen::Vector3f n0, n1;
+                if (!scene.body.shape.intersect(cam.eye, d, &t0, &t1, &n0, &n1) || t0 <= 0) {
+                    continue;
+                }
+                double yy[2], c[2][2];
+                for (int k = 0; k < 2; ++k) {
+                    double r = im[k].at(x, y, 0), g = im[k].at(x, y, 1), b = im[k].at(x, y, 2);
+                    yy[k] = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+                    double s = std::max(r + g + b, 1e-9);
+                    c[k][0] = r / s;
+                    c[k][1] = g / s;
+                }
+                sum_y += 0.5 * (yy[0] + yy[1]);
+                rel_pixel.push_back(std::abs(yy[0] - yy[1]) / std::sqrt(2.0) /
+                                    std::max(0.5 * (yy[0] + yy[1]), 1e-9));
+                sum_d2 += 0.5 * (yy[0] - yy[1]) * (yy[0] - yy[1]);
+                sum_c2 += 0.5 * ((c[0][0] - c[1][0]) * (c[0][0] - c[1][0]) +
+                                 (c[0][1] - c[1][1]) * (c[0][1] - c[1][1]));
+                ++n;
+            }
+        }
+        double mean_y = sum_y / n;
+        std::nth_element(rel_pixel.begin(), rel_pixel.begin() + n / 2, rel_pixel.end());
+        // For a normal error, the median of |e| is 0.674 σ: report it as a σ equivalent.
+        double median_rel = rel_pixel[n / 2] / 0.674;
+        double rel = std::sqrt(sum_d2 / n) / mean_y;
+        double chroma = std::sqrt(sum_c2 / n);
+        // Extrapolated from CPU time (meaningful on a loaded machine) to two free cores.
+        double cpu512 = cpu / 2 * (512.0 * 512.0) / (size * size) / 2.0;
+        auto minutes = [&](double target) { return cpu512 * (rel / target) * (rel / target) / 60; };
+        std::printf(
+            "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
+            "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512²: %.0f spp "
+            "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min)\n",
+            v.name,
+            seconds / 2,
+            cpu / 2,
+            depth,
+            n,
+            mean_y,
+            std::sqrt(sum_d2 / n / n / 2),
+            rel,
+            median_rel,
+            chroma,
+            spp * (rel / 0.02) * (rel / 0.02),
+            minutes(0.02),
+            spp * (rel / 0.05) * (rel / 0.05),
+            minutes(0.05));
+    }
+    return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    if (argc >= 2 && std::string(argv[1]) == "--noise") {
+        return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64, argc >= 4 ? std::atoi(argv[3]) : 16);
+    }
     benchmark::RunSpecifiedBenchmarks();
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) > 0) {
+        std::printf(
+            "load average %.2f %.2f %.2f on %ld CPUs (the other processes' share of the "
+            "cores shows as 2-thread busy < 2)\n",
+            load[0],
+            load[1],
+            load[2],
+            sysconf(_SC_NPROCESSORS_ONLN));
+    }
     for (const char* k : {"hg", "mie"}) {
         const Rates& one = g_rates[std::string(k) + "1"];
         const Rates& two = g_rates[std::string(k) + "2"];
         std::printf(
             "%s phase: 1 thread %.2f M vertices/s (%.2f per CPU-s, %.2fx the 3 M/s target), "
             "mean depth %.0f; 2 threads %.2f M vertices/s: scaling 2T/1T = %.2f (wall), "
-            "per-CPU-s ratio %.2f\n",
+            "per-CPU-s ratio %.2f, CPUs busy %.2f\n",
             k,
             one.wall / 1e6,
             one.cpu / 1e6,
@@ -118,7 +254,8 @@ int main(int argc, char** argv) {
             one.depth,
             two.wall / 1e6,
             two.wall / one.wall,
-            two.cpu / one.cpu);
+            two.cpu / one.cpu,
+            two.busy);
     }
     return 0;
 }

@@ -102,6 +102,55 @@ TEST(Slab, LongPathsInADenseConservativeSlabAreNotCut) {
     EXPECT_GT(r.report.mean_depth(), 50.0);  // measured ≈ 88 (most light is reflected early)
 }
 
+// Similarity theory (σ_s (1 − g), isotropic; the --similarity approximation) against the exact
+// HG transport, same estimator. Measured (seed 5): a diffusive milk-like slab, a = 0.9999,
+// τ = 100, g = 0.9, n = 1.345: R 0.7807 ± 0.011 exact, 0.7815 ± 0.011 similarity, T 0.183 ±
+// 0.006 vs 0.198 ± 0.007 (1e4 paths; at τ = 200, 2e4 paths: R 0.8409 vs 0.8408); the thin
+// van de Hulst case (a = 0.9, τ = 2, g = 0.75): R 0.133 vs the exact 0.0974 (+37 %): the
+// approximation is only for optically thick, high-albedo media.
+TEST(Slab, SimilarityTheoryIsExactOnlyInTheDiffusiveLimit) {
+    SlabParams p;
+    p.albedo = 0.9999;
+    p.tau = 100.0;
+    p.g = 0.9;
+    p.n_rel = 1.345;
+    p.spp = 10000;
+    p.seed = 5;
+    auto exact = estimate_slab(p);
+    p.similarity = true;
+    auto approx = estimate_slab(p);
+    ASSERT_TRUE(exact.ok() && approx.ok());
+    EXPECT_NEAR(approx->reflectance,
+                exact->reflectance,
+                3.0 * std::hypot(exact->reflectance_se, approx->reflectance_se) + 0.01);
+    EXPECT_LT(approx->report.mean_depth(), 0.3 * exact->report.mean_depth());
+    SlabResult thin = slab(0.9, 2.0, 0.75, 1.0, 20000);
+    p = SlabParams{};
+    p.spp = 20000;
+    p.similarity = true;
+    auto thin_approx = estimate_slab(p);
+    ASSERT_TRUE(thin_approx.ok());
+    expect_matches(thin.reflectance, thin.reflectance_se, 0.09739, "R exact");
+    EXPECT_GT(thin_approx->reflectance - 0.09739, 0.02);
+}
+
+TEST(Medium, SimilarityKeepsTheReducedScatteringAndAbsorption) {
+    std::vector<double> mu = {-1.0, 0.0, 0.9, 1.0};
+    std::vector<double> p = {0.1, 0.5, 4.0, 20.0};
+    auto t = TabulatedPhase::from_cosines(mu, p);
+    ASSERT_TRUE(t.ok());
+    auto m = Medium::create_tabulated({450.0f, 650.0f}, {40.0f, 20.0f}, {0.01f, 0.02f}, {*t, *t});
+    ASSERT_TRUE(m.ok());
+    Medium s = m->similarity();
+    EXPECT_FALSE(s.tabulated());
+    for (size_t i = 0; i < 2; ++i) {
+        EXPECT_FLOAT_EQ(s.sigma_s()[i], m->sigma_s()[i] * (1.0f - m->g()[i]));
+        EXPECT_FLOAT_EQ(s.sigma_a()[i], m->sigma_a()[i]);
+        EXPECT_EQ(s.g()[i], 0.0f);
+    }
+    EXPECT_GT(m->g()[0], 0.5f);  // the table is forward-peaked, so σ_s shrinks a lot
+}
+
 TEST(Slab, RejectsBadParameters) {
     SlabParams p;
     p.albedo = 1.5;
@@ -153,6 +202,29 @@ TEST(Render, WhiteFurnace) {
             }
             EXPECT_GT(r->report.mean_depth(), 0.5);
         }
+    }
+}
+
+TEST(Render, WhiteFurnaceWithRefractiveNee) {
+    // A dense conservative medium (paths of hundreds of events, many vertices within the
+    // refractive-NEE reach of the cylinder's side and caps and the box's faces) behind n = 1.5:
+    // NEE through the boundary plus phase sampling, MIS-weighted, must still give exactly 1
+    // (a wrong Jacobian or MIS weight would show as lost or invented energy).
+    for (ShapeKind kind : {ShapeKind::kCylinder, ShapeKind::kBox}) {
+        Scene s = furnace_scene(kind, 1.5f);
+        s.body.medium = std::make_shared<Medium>(Medium::grey(60.0f, 0.0f, 0.3f));
+        RenderParams p;
+        p.width = 10;
+        p.height = 10;
+        p.spp = 1024;  // NEE adds per-path variance: SE ≈ 0.003 here (measured over seeds)
+        auto r = render(s, p);
+        ASSERT_TRUE(r.ok());
+        double sum = 0;
+        for (float v : r->image.data()) {
+            sum += v;
+        }
+        EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01) << static_cast<int>(kind);
+        EXPECT_GT(r->report.mean_depth(), 20.0);
     }
 }
 
@@ -294,6 +366,102 @@ TEST(Render, ChromaticMediumStaysUnbiased) {
         sum += v;
     }
     EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01);
+}
+
+}  // namespace
+}  // namespace hdr::render
+
+namespace hdr::render {
+namespace {
+
+// Per-channel image means of `seeds` independent renders: their mean and standard error.
+struct ChannelMeans {
+    double mean[3] = {}, se[3] = {};
+};
+
+ChannelMeans image_means(const Scene& s, RenderParams p, int seeds) {
+    std::vector<std::array<double, 3>> m;
+    for (int k = 0; k < seeds; ++k) {
+        p.seed = 100 + k;
+        auto r = render(s, p);
+        EXPECT_TRUE(r.ok());
+        std::array<double, 3> acc{};
+        for (int y = 0; y < p.height; ++y) {
+            for (int x = 0; x < p.width; ++x) {
+                for (int c = 0; c < 3; ++c) {
+                    acc[c] += r->image.at(x, y, c) / (p.width * p.height);
+                }
+            }
+        }
+        m.push_back(acc);
+    }
+    ChannelMeans out;
+    for (int c = 0; c < 3; ++c) {
+        double s1 = 0, s2 = 0;
+        for (const auto& v : m) {
+            s1 += v[c];
+            s2 += v[c] * v[c];
+        }
+        out.mean[c] = s1 / seeds;
+        out.se[c] = std::sqrt(std::max(0.0, s2 / seeds - out.mean[c] * out.mean[c]) / (seeds - 1));
+    }
+    return out;
+}
+
+TEST(Render, ChromaticMediumConvergesToSingleWavelengthRendering) {
+    // σ_t varies 6× over the spectrum and the albedo with it (absorbing in the red, like a
+    // dye), behind a dielectric boundary under the built-in sky: the hero-wavelength spectral
+    // MIS estimate and plain single-wavelength rendering (each path one wavelength, its own
+    // pdf) must agree, whether hero wavelengths are stratified over a pixel's samples or not.
+    Scene s = furnace_scene(ShapeKind::kCylinder, 1.33f);
+    s.environment = std::make_shared<LightProbe>(builtin_sky());
+    auto m = Medium::create_hg(
+        {400.0f, 550.0f, 700.0f}, {24.0f, 10.0f, 4.0f}, {0.05f, 0.2f, 1.0f}, {0.8f, 0.6f, 0.3f});
+    ASSERT_TRUE(m.ok());
+    s.body.medium = std::make_shared<Medium>(*m);
+    RenderParams p;
+    p.width = 12;
+    p.height = 12;
+    p.spp = 48;
+    ChannelMeans hero = image_means(s, p, 12);
+    p.stratify_wavelengths = false;
+    ChannelMeans random_hero = image_means(s, p, 12);
+    p.stratify_wavelengths = true;
+    p.single_wavelength = true;
+    ChannelMeans single = image_means(s, p, 12);
+    for (int c = 0; c < 3; ++c) {
+        for (const ChannelMeans* other : {&hero, &random_hero}) {
+            double tol = 4.0 * std::hypot(other->se[c], single.se[c]) + 1e-3 * single.mean[c];
+            EXPECT_NEAR(other->mean[c], single.mean[c], tol)
+                << "channel " << c << ": spectral MIS " << other->mean[c] << " ± " << other->se[c]
+                << ", single wavelength " << single.mean[c] << " ± " << single.se[c];
+        }
+    }
+}
+
+TEST(Render, RefractiveNeeIsUnbiased) {
+    // A dense medium behind a smooth n = 1.4 boundary under the built-in sky (small bright key
+    // light): next-event estimation through the boundary (planar faces, cylinder side) and
+    // phase sampling alone must converge to the same image.
+    for (ShapeKind kind : {ShapeKind::kCylinder, ShapeKind::kBox}) {
+        Scene s = furnace_scene(kind, 1.4f);
+        s.environment = std::make_shared<LightProbe>(builtin_sky());
+        s.body.medium = std::make_shared<Medium>(Medium::grey(150.0f, 1.5f, 0.3f));
+        RenderParams p;
+        p.width = 12;
+        p.height = 12;
+        p.spp = 64;
+        p.refractive_nee = true;
+        ChannelMeans on = image_means(s, p, 6);
+        p.refractive_nee = false;
+        ChannelMeans off = image_means(s, p, 6);
+        for (int c = 0; c < 3; ++c) {
+            double tol = 4.0 * std::hypot(on.se[c], off.se[c]) + 1e-3 * off.mean[c];
+            EXPECT_NEAR(on.mean[c], off.mean[c], tol)
+                << "shape " << static_cast<int>(kind) << " channel " << c << ": NEE " << on.mean[c]
+                << " ± " << on.se[c] << ", phase sampling " << off.mean[c] << " ± " << off.se[c];
+        }
+    }
 }
 
 }  // namespace

@@ -62,6 +62,9 @@ Result<Medium> Medium::create_tabulated(std::vector<float> lambda_nm,
         m.g_.push_back(static_cast<float>(p.mean_cosine()));
     }
     m.phase_ = std::move(phase);
+    if (auto set = PhaseTableSet::create(m.phase_); set.ok()) {
+        m.phase_set_ = std::make_shared<const PhaseTableSet>(std::move(*set));
+    }
     return m;
 }
 
@@ -83,6 +86,17 @@ Result<Medium> Medium::create_mie(std::vector<float> lambda_nm,
 
 Medium Medium::grey(float sigma_s, float sigma_a, float g) {
     return std::move(create_hg({550.0f}, {sigma_s}, {sigma_a}, {g})).value();
+}
+
+Medium Medium::similarity() const {
+    Medium m;
+    m.lambda_ = lambda_;
+    m.sigma_a_ = sigma_a_;
+    for (size_t i = 0; i < lambda_.size(); ++i) {
+        m.sigma_s_.push_back(sigma_s_[i] * (1.0f - g_[i]));
+    }
+    m.g_.assign(lambda_.size(), 0.0f);
+    return m;
 }
 
 void Medium::locate(float lambda_nm, int* index, float* t) const {

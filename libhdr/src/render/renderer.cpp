@@ -17,6 +17,8 @@
 
 #include "hdr/core/rng.h"
 
+#include "refraction_impl.h"
+
 namespace hdr::render {
 namespace {
 
@@ -41,9 +43,14 @@ struct PathMedium {
     std::array<int, kN> table{};
     Spectrum mix;
     const Medium* medium = nullptr;
+    const PhaseTableSet* set = nullptr;
     bool grey_phase = true;
+    // For the free-flight update without divisions: σ_s / σ_t,0, σ_t / σ_t,0, σ_t − σ_t,0
+    // (then σ_s,i T_i / (σ_t,0 T_0) = (σ_s,i / σ_t,0) e^{−(σ_t,i − σ_t,0) t}).
+    float inv_sigma_t0 = 0.0f;
+    Spectrum ss_ratio = Spectrum::Zero(), st_ratio = Spectrum::Zero(), dsig = Spectrum::Zero();
 
-    PathMedium(const Medium& m, const Spectrum& lambdas) : medium(&m) {
+    PathMedium(const Medium& m, const Spectrum& lambdas) : medium(&m), set(m.phase_set()) {
         for (int i = 0; i < kN; ++i) {
             int k;
             float t;
@@ -56,6 +63,12 @@ struct PathMedium {
             g[i] = m.g()[k] + t * (m.g()[k1] - m.g()[k]);
             table[i] = k;
             mix[i] = k1 == k ? 0.0f : t;
+        }
+        if (sigma_t[0] > 0.0f) {
+            inv_sigma_t0 = 1.0f / sigma_t[0];
+            ss_ratio = sigma_s * inv_sigma_t0;
+            st_ratio = sigma_t * inv_sigma_t0;
+            dsig = sigma_t - sigma_t[0];
         }
         for (int i = 1; i < kN; ++i) {
             grey_phase = grey_phase &&
@@ -78,6 +91,10 @@ struct PathMedium {
             return (0.25f / kPi) * (1.0f - g * g) / (d * d.sqrt());
         }
         Spectrum p;
+        if (set != nullptr) {
+            // One interval lookup for all the path's wavelengths (shared μ grid).
+            return eval_set(set->locate(mu));
+        }
         p[0] = eval_table(0, mu);
         for (int i = 1; i < kN; ++i) {
             p[i] = grey_phase ? p[0] : eval_table(i, mu);
@@ -85,14 +102,43 @@ struct PathMedium {
         return p;
     }
 
-    // μ for the hero wavelength.
-    float sample_hero(float u1, float u2) const {
-        if (!medium->tabulated()) {
-            return HenyeyGreenstein{g[0]}.sample(u1);
+    // All wavelengths' phase values at a located μ (PhaseTableSet media).
+    Spectrum eval_set(const PhaseTableSet::Location& loc) const {
+        auto at = [&](int i) {
+            float a = set->eval(table[i], loc);
+            return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
+        };
+        if (grey_phase) {
+            return Spectrum::Constant(at(0));
         }
-        const auto& tabs = medium->phase_tables();
-        int k = u2 < mix[0] ? table[0] + 1 : table[0];
-        return tabs[k].sample(u1);
+        Spectrum p;
+        for (int i = 0; i < kN; ++i) {
+            p[i] = at(i);
+        }
+        return p;
+    }
+
+    // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
+    // mixture weight, then sample that table.
+    // `ph` receives the phase values of all wavelengths at the sampled μ.
+    float sample_hero(Rng& rng, Spectrum* ph) const {
+        if (!medium->tabulated()) {
+            float mu = HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
+            *ph = eval_all(mu);
+            return mu;
+        }
+        int k = rng.uniform_float() < mix[0] ? table[0] + 1 : table[0];
+        if (set != nullptr) {
+            float u1 = rng.uniform_float();
+            float u2 = rng.uniform_float();
+            PhaseTableSet::Location loc;
+            float mu = set->sample(k, u1, u2, rng.uniform_float(), &loc);
+            *ph = eval_set(loc);
+            return mu;
+        }
+        float mu = medium->phase_tables()[k].sample(rng.uniform_float());
+        *ph = eval_all(mu);
+        return mu;
     }
 };
 
@@ -119,7 +165,12 @@ struct Context {
     bool flat_spectrum = false;  // environment radiance = luminance at every λ (slab mode)
     int64_t max_depth = 0;
     float eps = 1e-4f;
+    bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
 };
+
+// Refractive NEE connects only from vertices within this many mean free paths (at the path's
+// least extinguished wavelength) of the boundary: the transmittance beyond is < e^-8 (3e-4).
+constexpr float kRefractiveNeeDepth = 8.0f;
 
 class PathTracer {
 public:
@@ -129,6 +180,11 @@ public:
             const auto& a = ctx.scene->floor->albedo;
             floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
         }
+        float sigma_min = pm_.sigma_t.minCoeff();
+        nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
+        inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
+        refractive_nee_ =
+            ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
     }
 
     Spectrum env_radiance(const std::array<float, 3>& rgb) const {
@@ -168,11 +224,16 @@ public:
 
     /// `r_init`: the ratios p_λ(λ_j) / p_λ(λ_hero) of the wavelength-selection pdfs, which
     /// start the path-pdf ratios (ones for uniform λ sampling).
+    /// `split_first`: at the ray's first hit of a refracting body, follow both the reflected
+    /// (weight F, traced as its own path) and the refracted branch (weight 1 − F) instead of
+    /// choosing one with probability F: the highlights of bright probe regions on the glass
+    /// (F ≈ 0.03–0.1 of a light 25× brighter than the milk) then carry no Fresnel-choice noise.
     Spectrum trace(Vec3 o,
                    Vec3 d,
                    Rng& rng,
                    uint64_t* vertices,
-                   const Spectrum& r_init = Spectrum::Ones()) const {
+                   const Spectrum& r_init = Spectrum::Ones(),
+                   bool split_first = false) const {
         const Body& body = c_.scene->body;
         Spectrum beta = Spectrum::Ones();
         Spectrum r = r_init;
@@ -181,22 +242,32 @@ public:
         bool mis = false;  // the last vertex did NEE and the path since can be reached by it
         float pre_r_mean = 1.0f;
         float seg_pdf0 = 1.0f;
+        float rnee_pdf = 0.0f;      // refractive-NEE pdf of the last exit (0: not reachable)
+        bool from_scatter = false;  // the current segment starts at a scattering vertex
+        Vec3 last_scatter = Vec3::Zero();
         int64_t depth = 0;
 
         for (;;) {
             if (inside) {
+                float u = rng.uniform_float();
+                // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
+                float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
+                // A flight that ends strictly inside the (convex) body cannot have crossed
+                // its boundary, so the exit intersection is only needed otherwise.
                 float t0, t1;
                 Vec3 n0, n1;
-                bool hit = body.shape.intersect(o, d, &t0, &t1, &n0, &n1);
-                float tb = hit ? std::max(t1, 0.0f) : 0.0f;
-                float u = rng.uniform_float();
-                float t = pm_.sigma_t[0] > 0.0f ? -std::log1p(-u) / pm_.sigma_t[0] : kInf;
-                if (t < tb) {
+                float tb = 0.0f;
+                bool scatter = t < kInf && body.shape.contains(o + t * d);
+                if (!scatter) {
+                    bool hit = body.shape.intersect(o, d, &t0, &t1, &n0, &n1);
+                    tb = hit ? std::max(t1, 0.0f) : 0.0f;
+                    scatter = t < tb;
+                }
+                if (scatter) {
                     // Scattering vertex: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0.
-                    Spectrum tr = (-pm_.sigma_t * t).exp();
-                    float p0 = pm_.sigma_t[0] * tr[0];
-                    beta *= pm_.sigma_s * tr / p0;
-                    r *= pm_.sigma_t * tr / p0;
+                    Spectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
+                    beta *= pm_.ss_ratio * e;
+                    r *= pm_.st_ratio * e;
                     o += t * d;
                     ++*vertices;
                     if (c_.max_depth > 0 && ++depth > c_.max_depth) {
@@ -204,22 +275,28 @@ public:
                     }
                     if (c_.matched) {
                         radiance += nee_medium(o, d, beta, r, rng);
+                    } else if (refractive_nee_ && near_boundary(o)) {
+                        radiance += nee_refractive(o, d, beta, r, rng);
                     }
-                    float mu = pm_.sample_hero(rng.uniform_float(), rng.uniform_float());
-                    Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float()).normalized();
-                    Spectrum ph = pm_.eval_all(mu);
+                    last_scatter = o;
+                    from_scatter = true;
+                    Spectrum ph;
+                    float mu = pm_.sample_hero(rng, &ph);
+                    Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
+                    nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
                     float ph0 = ph[0];
                     pre_r_mean = r.mean();
                     if (!pm_.grey_phase) {
-                        beta *= ph / ph0;
-                        r *= ph / ph0;
+                        Spectrum q = ph * (1.0f / ph0);
+                        beta *= q;
+                        r *= q;
                     }
                     seg_pdf0 = ph0;
                     mis = c_.matched;
                     d = nd;
-                    renormalise(&beta, &r);
+                    renormalise(&beta, &r, &pre_r_mean);
                     // Roulette after NEE, on the weight the continued path carries.
-                    if (!roulette(&beta, r, rng)) {
+                    if (!roulette(&beta, r, inside_scale_, rng)) {
                         break;
                     }
                 } else {
@@ -231,8 +308,17 @@ public:
                     if (c_.matched) {
                         inside = false;
                     } else {
-                        boundary(n1, &o, &d, &beta, &inside, rng);
+                        float f = 0.0f;
+                        bool refracted = boundary(n1, &o, &d, &beta, &inside, rng, &f);
                         mis = false;
+                        // A path that left straight from a scattering vertex through the
+                        // boundary could also have come from refractive NEE there: its pdf
+                        // (per inside direction) enters the MIS weight at the environment.
+                        rnee_pdf = 0.0f;
+                        if (refracted && from_scatter && refractive_nee_) {
+                            rnee_pdf = refractive_nee_pdf(last_scatter, o, d) / (1.0f - f);
+                        }
+                        from_scatter = false;
                     }
                 }
                 continue;
@@ -250,14 +336,33 @@ public:
                 float denom = r.mean();
                 if (mis) {
                     denom += c_.env->pdf(d) * pre_r_mean / seg_pdf0;
+                } else if (rnee_pdf > 0.0f) {
+                    denom += rnee_pdf * pre_r_mean / seg_pdf0;
                 }
                 radiance += beta * le / denom;
                 break;
             }
+            rnee_pdf = 0.0f;
             if (t_body < t_floor) {
                 o += t_body * d;
                 if (c_.matched) {
                     inside = true;
+                } else if (split_first) {
+                    split_first = false;
+                    Vec3 nn = d.dot(n0) < 0.0f ? n0 : Vec3(-n0);
+                    float cos_i = std::min(1.0f, -d.dot(nn));
+                    float cos_t;
+                    const float eta = body.ior;
+                    float f = fresnel_dielectric(cos_i, eta, &cos_t);
+                    Vec3 refl = (d + 2.0f * cos_i * nn).normalized();
+                    radiance += beta * f * trace(o, refl, rng, vertices, r);
+                    if (!(f < 1.0f)) {
+                        break;
+                    }
+                    d = (d / eta + (cos_i / eta - cos_t) * nn).normalized();
+                    beta *= (1.0f - f) / (eta * eta);
+                    inside = true;
+                    mis = false;
                 } else {
                     boundary(n0, &o, &d, &beta, &inside, rng);
                     mis = false;
@@ -282,7 +387,7 @@ public:
             pre_r_mean = r.mean();
             seg_pdf0 = cos_t / kPi;
             mis = true;
-            if (!(cos_t > 0.0f) || !roulette(&beta, r, rng)) {
+            if (!(cos_t > 0.0f) || !roulette(&beta, r, 1.0f, rng)) {
                 break;
             }
         }
@@ -290,8 +395,12 @@ public:
     }
 
 private:
-    static bool roulette(Spectrum* beta, const Spectrum& r, Rng& rng) {
-        float q = std::min(1.0f, (*beta).maxCoeff() / r.mean());
+    // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of
+    // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
+    // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
+    // would face a 45 % kill at its first vertex, a pure variance cost.
+    static bool roulette(Spectrum* beta, const Spectrum& r, float eta_scale, Rng& rng) {
+        float q = std::min(1.0f, (*beta).maxCoeff() * eta_scale / r.mean());
         if (q < 1.0f) {
             if (!(q > 0.0f) || rng.uniform_float() >= q) {
                 return false;
@@ -301,17 +410,24 @@ private:
         return true;
     }
 
-    static void renormalise(Spectrum* beta, Spectrum* r) {
+    static void renormalise(Spectrum* beta, Spectrum* r, float* pre_r_mean) {
         float m = r->maxCoeff();
         if (m > 1e16f) {
             *beta /= m;
             *r /= m;
+            *pre_r_mean /= m;
         }
     }
 
     // Smooth dielectric boundary with outward normal n at o: reflect with probability F,
     // else refract (radiance scales by (η_from / η_to)² along the camera path).
-    void boundary(const Vec3& n, Vec3* o, Vec3* d, Spectrum* beta, bool* inside, Rng& rng) const {
+    bool boundary(const Vec3& n,
+                  Vec3* o,
+                  Vec3* d,
+                  Spectrum* beta,
+                  bool* inside,
+                  Rng& rng,
+                  float* fresnel = nullptr) const {
         float eta_from = *inside ? c_.scene->body.ior : 1.0f;
         float eta_to = *inside ? 1.0f : c_.scene->body.ior;
         Vec3 nn = d->dot(n) < 0.0f ? n : Vec3(-n);  // faces against d
@@ -319,15 +435,165 @@ private:
         float eta = eta_to / eta_from;
         float cos_t;
         float f = fresnel_dielectric(cos_i, eta, &cos_t);
-        if (rng.uniform_float() < f) {
-            *d = (*d + 2.0f * cos_i * nn).normalized();
-        } else {
-            *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
-            float s = eta_from / eta_to;
-            *beta *= s * s;
-            *inside = !*inside;
+        if (fresnel != nullptr) {
+            *fresnel = f;
         }
         (void)o;
+        if (rng.uniform_float() < f) {
+            *d = (*d + 2.0f * cos_i * nn).normalized();
+            return false;
+        }
+        *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
+        float s = eta_from / eta_to;
+        *beta *= s * s;
+        *inside = !*inside;
+        return true;
+    }
+
+    // Cheap float pre-check of nee_patch (every medium vertex comes here): is x within the
+    // reach of refractive NEE of the body's nearest face?
+    bool near_boundary(const Vec3& x) const {
+        const Shape& sh = c_.scene->body.shape;
+        const Vec3 q = x - sh.center;
+        float near = kInf;
+        switch (sh.kind) {
+            case ShapeKind::kSphere:
+                return false;
+            case ShapeKind::kSlab:
+                near = sh.half_extent.y() - std::abs(q.y());
+                break;
+            case ShapeKind::kBox:
+                near = (sh.half_extent - q.cwiseAbs()).minCoeff();
+                break;
+            case ShapeKind::kCylinder:
+                near = std::min(sh.half_extent.y() - std::abs(q.y()),
+                                sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z()));
+                break;
+        }
+        return near <= 1.001f * nee_delta_max_;
+    }
+
+    // The boundary patch refractive NEE connects through from x: the nearest face (a plane:
+    // box and slab faces, cylinder caps) or the cylinder's side, and x's distance to it;
+    // false when x is further than nee_delta_max_ (or 3 % of the radius, for the side).
+    bool nee_patch(const Vec3& x, detail::Vec3d* n, double* delta, bool* side) const {
+        const Shape& sh = c_.scene->body.shape;
+        if (!near_boundary(x)) {
+            return false;
+        }
+        const Vec3 qf = x - sh.center;
+        const detail::Vec3d q = qf.cast<double>();
+        const detail::Vec3d he = sh.half_extent.cast<double>();
+        *side = false;
+        auto face = [&](int axis) {
+            double up = he[axis] - q[axis], down = he[axis] + q[axis];
+            double dist = std::min(up, down);
+            if (dist < *delta) {
+                *delta = dist;
+                *n = detail::Vec3d::Zero();
+                (*n)[axis] = up <= down ? 1.0 : -1.0;
+            }
+        };
+        *delta = std::numeric_limits<double>::infinity();
+        switch (sh.kind) {
+            case ShapeKind::kSphere:
+                return false;
+            case ShapeKind::kSlab:
+                face(1);
+                break;
+            case ShapeKind::kBox:
+                face(0);
+                face(1);
+                face(2);
+                break;
+            case ShapeKind::kCylinder: {
+                face(1);
+                double side_delta = sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z());
+                if (side_delta < *delta) {
+                    *delta = side_delta;
+                    *side = true;
+                    if (side_delta > 0.03 * sh.radius) {
+                        return false;
+                    }
+                }
+                break;
+            }
+        }
+        return *delta > 0.0 && *delta <= nee_delta_max_;
+    }
+
+    // The refractive connection from x to direction w (see refraction_impl.h), checked to
+    // leave the body through the patch it was solved for. A deterministic function of
+    // (x, w): the MIS weight of a phase-sampled exit re-runs it.
+    bool refractive_connect(const Vec3& x, const Vec3& w, detail::RefractiveConnection* c) const {
+        detail::Vec3d n;
+        double delta;
+        bool side;
+        if (!nee_patch(x, &n, &delta, &side)) {
+            return false;
+        }
+        const Shape& sh = c_.scene->body.shape;
+        const double eta = c_.scene->body.ior;
+        const detail::Vec3d xd = x.cast<double>();
+        const detail::Vec3d wd = w.cast<double>();
+        bool ok = side ? detail::connect_through_cylinder_side(
+                             xd, sh.center.x(), sh.center.z(), sh.radius, wd, eta, 0.1, c)
+                       : detail::connect_through_plane(xd, n, delta, wd, eta, c);
+        if (!ok) {
+            return false;
+        }
+        if (side) {
+            n = detail::Vec3d(c->y.x() - sh.center.x(), 0.0, c->y.z() - sh.center.z()) / sh.radius;
+        }
+        float t0, t1;
+        Vec3 n0, n1;
+        if (!sh.intersect(x, c->d.cast<float>(), &t0, &t1, &n0, &n1)) {
+            return false;
+        }
+        return std::abs(t1 - c->s) <= 1e-3 * c->s + 10.0 * c_.eps && n1.cast<double>().dot(n) > 0.5;
+    }
+
+    // Refractive NEE from scattering vertex x (direction of arrival d): a probe direction w,
+    // the inside direction that refracts into it, Fresnel transmission, the n² radiance
+    // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
+    // must then choose refraction, probability 1 − F), spectral as nee_medium.
+    Spectrum nee_refractive(
+        const Vec3& x, const Vec3& d, const Spectrum& beta, const Spectrum& r, Rng& rng) const {
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        LightProbe::Sample ls = c_.env->sample(u1, u2);
+        detail::RefractiveConnection con;
+        if (!(ls.pdf > 0.0f) || !refractive_connect(x, ls.direction, &con)) {
+            return Spectrum::Zero();
+        }
+        Vec3 y = con.y.cast<float>();
+        if (floor_distance(y, ls.direction) < kInf) {
+            return Spectrum::Zero();
+        }
+        const float eta = c_.scene->body.ior;
+        float cos_t;
+        float ft = 1.0f - fresnel_dielectric(static_cast<float>(con.cos_i), 1.0f / eta, &cos_t);
+        Spectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
+        Spectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
+        float p_nee = ls.pdf * static_cast<float>(con.jacobian);
+        float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
+        if (!(denom > 0.0f)) {
+            return Spectrum::Zero();
+        }
+        return beta * ph * tr * (ft * eta * eta) * env_radiance(ls.radiance) / denom;
+    }
+
+    // The refractive-NEE pdf (per inside solid angle) of the path that left the body at y in
+    // direction w straight from scattering vertex x, or 0 if NEE could not have made it.
+    float refractive_nee_pdf(const Vec3& x, const Vec3& y, const Vec3& w) const {
+        detail::RefractiveConnection con;
+        if (!refractive_connect(x, w, &con)) {
+            return 0.0f;
+        }
+        if ((con.y - y.cast<double>()).norm() > 1e-3 * con.s + 10.0 * c_.eps) {
+            return 0.0f;  // a different path to the same direction (another face)
+        }
+        return c_.env->pdf(w) * static_cast<float>(con.jacobian);
     }
 
     Spectrum nee_medium(
@@ -376,6 +642,9 @@ private:
     PathMedium pm_;
     SpectralBasis basis_;
     Spectrum floor_albedo_ = Spectrum::Zero();
+    float nee_delta_max_ = 0.0f;
+    bool refractive_nee_ = false;
+    float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
 };
 
 float scene_epsilon(const Scene& s) {
@@ -428,6 +697,7 @@ Result<RenderResult> render(const Scene& scene,
     ctx.matched = scene.body.ior == 1.0f;
     ctx.max_depth = params.max_depth;
     ctx.eps = scene_epsilon(scene);
+    ctx.refractive_nee = params.refractive_nee;
 
     const int w = params.width;
     const int h = params.height;
@@ -487,10 +757,16 @@ Result<RenderResult> render(const Scene& scene,
                                 double u_lambda =
                                     lambda_offset + 0.6180339887498949 * static_cast<double>(index);
                                 u_lambda -= std::floor(u_lambda);
+                                if (!params.stratify_wavelengths) {
+                                    u_lambda = rng.uniform_double();
+                                }
                                 const float hero =
                                     sample_wavelength_pdf(static_cast<float>(u_lambda));
                                 Spectrum lambdas = sample_wavelengths(std::min(
                                     (hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
+                                if (params.single_wavelength) {
+                                    lambdas = Spectrum::Constant(lambdas[0]);
+                                }
                                 const float hero_pdf = wavelength_pdf(lambdas[0]);
                                 Spectrum r_init;
                                 for (int i = 0; i < kN; ++i) {
@@ -504,7 +780,7 @@ Result<RenderResult> render(const Scene& scene,
                                      (2.0f * py - 1.0f) * tan_half * up)
                                         .normalized();
                                 Spectrum l =
-                                    tracer.trace(cam.eye, dir, rng, &local_vertices, r_init);
+                                    tracer.trace(cam.eye, dir, rng, &local_vertices, r_init, true);
                                 auto rgb = spectrum_to_rgb(l, lambdas, hero_pdf);
                                 for (int c = 0; c < 3; ++c) {
                                     acc[c] += rgb[c];
@@ -574,8 +850,9 @@ Result<SlabResult> estimate_slab(const SlabParams& p) {
     Scene scene;
     scene.environment = env;
     scene.body.ior = static_cast<float>(p.n_rel);
-    scene.body.medium = std::make_shared<Medium>(Medium::grey(
-        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g)));
+    Medium medium = Medium::grey(
+        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g));
+    scene.body.medium = std::make_shared<Medium>(p.similarity ? medium.similarity() : medium);
     scene.body.shape.kind = ShapeKind::kSlab;
     scene.body.shape.center = Vec3(0.0f, static_cast<float>(-p.tau / 2), 0.0f);
     scene.body.shape.half_extent = Vec3(1.0f, static_cast<float>(p.tau / 2), 1.0f);

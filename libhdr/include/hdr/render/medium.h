@@ -49,6 +49,16 @@ public:
     /// A wavelength-independent medium with HG phase (test media, the slab validation).
     static Medium grey(float sigma_s, float sigma_a, float g);
 
+    /// The similarity-theory approximation of this medium (e.g. Wyman, Patterson & Wilson
+    /// 1989, "Similarity relations for the interaction parameters in radiation transport",
+    /// Appl. Opt. 28: the first-order relation σ_s' = σ_s (1 − g)): at each grid wavelength
+    /// σ_s' = σ_s (1 − g), the same σ_a, and an isotropic phase function. Exact in the
+    /// diffusive limit (optically thick, albedo → 1, where only σ_s (1 − g) and σ_a matter);
+    /// wrong for single scattering, thin layers and the angular detail of reflected light.
+    /// Paths then take ~1/(1 − g) times fewer events (about 12× for whole milk). An explicit
+    /// approximation: hdr-render uses it only with --similarity.
+    Medium similarity() const;
+
     size_t size() const { return lambda_.size(); }
 
     const std::vector<float>& lambda_nm() const { return lambda_; }
@@ -64,6 +74,10 @@ public:
 
     const std::vector<TabulatedPhase>& phase_tables() const { return phase_; }
 
+    /// The tables as one PhaseTableSet (O(1) lookup and sampling) when they share their μ
+    /// nodes, as the Mie tables of hdr/media do; nullptr otherwise (or for HG media).
+    const PhaseTableSet* phase_set() const { return phase_set_.get(); }
+
     /// Interpolation of grid quantities at `lambda_nm`: the lower grid index and weight of the
     /// upper one.
     void locate(float lambda_nm, int* index, float* t) const;
@@ -78,6 +92,7 @@ private:
 
     std::vector<float> lambda_, sigma_s_, sigma_a_, g_;
     std::vector<TabulatedPhase> phase_;
+    std::shared_ptr<const PhaseTableSet> phase_set_;
 };
 
 inline std::ostream& operator<<(std::ostream& os, const Medium& m) {

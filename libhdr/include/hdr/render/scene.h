@@ -12,6 +12,7 @@
 /// the built-in scenes, matching media coefficients in mm⁻¹).
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,6 +47,24 @@ struct Shape {
                    float* t1,
                    Eigen::Vector3f* n0,
                    Eigen::Vector3f* n1) const;
+
+    /// True if `p` is strictly inside. With convexity this lets the renderer skip the exit
+    /// intersection for a free-flight segment that ends inside (both ends inside).
+    bool contains(const Eigen::Vector3f& p) const {
+        const Eigen::Vector3f q = p - center;
+        switch (kind) {
+            case ShapeKind::kSphere:
+                return q.squaredNorm() < radius * radius;
+            case ShapeKind::kBox:
+                return (q.cwiseAbs().array() < half_extent.array()).all();
+            case ShapeKind::kSlab:
+                return std::abs(q.y()) < half_extent.y();
+            case ShapeKind::kCylinder:
+                return q.x() * q.x() + q.z() * q.z() < radius * radius &&
+                       std::abs(q.y()) < half_extent.y();
+        }
+        return false;
+    }
 };
 
 /// The medium-filled body. `ior` is the medium's refractive index relative to the outside
@@ -100,7 +119,8 @@ Scene make_builtin_scene(SceneKind kind,
 
 /// The built-in environment used when no probe is given: an analytic sky (a lat-long map,
 /// 256 × 128): a blue-to-white gradient sky, a warm-grey ground, and a large soft key light
-/// up and to the left of the camera. Radiance in [0.05, ~25].
+/// up and to the left of the camera (a ~31° cap), a weaker rim light behind on the right.
+/// Radiance in [0.05, ~9].
 LightProbe builtin_sky();
 
 }  // namespace hdr::render
