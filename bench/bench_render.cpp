@@ -41,15 +41,11 @@ std::shared_ptr<const hdr::render::Medium> milk(bool mie) {
         std::fprintf(stderr, "milk: %s\n", p.error().message.c_str());
         std::abort();
     }
-    std::vector<float> l, s, a, g;
-    for (size_t i = 0; i < p->wavelengths_nm.size(); ++i) {
-        l.push_back(static_cast<float>(p->wavelengths_nm[i]));
-        s.push_back(static_cast<float>(p->sigma_s_per_mm[i]));
-        a.push_back(static_cast<float>(p->sigma_a_per_mm[i]));
-        g.push_back(static_cast<float>(p->g[i]));
+    auto m = hdr::render::Medium::from_properties(*p);
+    if (!m.ok()) {
+        std::fprintf(stderr, "milk: %s\n", m.error().message.c_str());
+        std::abort();
     }
-    auto m = mie ? hdr::render::Medium::create_mie(l, s, a, p->phase)
-                 : hdr::render::Medium::create_hg(l, s, a, g);
     return std::make_shared<const hdr::render::Medium>(std::move(*m));
 }
 

@@ -105,21 +105,8 @@ hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Option
     if (!props.ok()) {
         return props.error();
     }
-    std::vector<float> l, ss, sa, g;
-    size_t mid = 0;
-    for (size_t i = 0; i < props->wavelengths_nm.size(); ++i) {
-        l.push_back(static_cast<float>(props->wavelengths_nm[i]));
-        ss.push_back(static_cast<float>(props->sigma_s_per_mm[i]));
-        sa.push_back(static_cast<float>(props->sigma_a_per_mm[i]));
-        g.push_back(static_cast<float>(props->g[i]));
-        if (std::abs(props->wavelengths_nm[i] - 550.0) < std::abs(l[mid] - 550.0)) {
-            mid = i;
-        }
-    }
-    *ior =
-        o.ior > 0 ? static_cast<float>(o.ior) : static_cast<float>(props->bulk_index[mid].real());
-    auto m = mo.phase_tables ? hdr::render::Medium::create_mie(l, ss, sa, props->phase)
-                             : hdr::render::Medium::create_hg(l, ss, sa, g);
+    *ior = o.ior > 0 ? static_cast<float>(o.ior) : static_cast<float>(props->real_index_near(550));
+    auto m = hdr::render::Medium::from_properties(*props);
     if (!m.ok()) {
         return m.error();
     }
@@ -205,15 +192,7 @@ int run(const Options& o) {
         if (auto r = hdr::cli::check_not_input(o.output, {o.probe}); !r.ok()) {
             return hdr::cli::report_error(kTool, r.error());
         }
-        auto im = hdr::io::read_image(o.probe);
-        if (!im.ok()) {
-            return hdr::cli::report_error(kTool, im.error());
-        }
-        auto mapping = hdr::render::probe_mapping_from_shape(*im, o.probe);
-        if (!mapping.ok()) {
-            return hdr::cli::report_error(kTool, mapping.error());
-        }
-        auto p = hdr::render::LightProbe::create(*im, *mapping, o.probe);
+        auto p = hdr::render::LightProbe::load(o.probe);
         if (!p.ok()) {
             return hdr::cli::report_error(kTool, p.error());
         }

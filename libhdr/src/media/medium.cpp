@@ -106,6 +106,19 @@ std::vector<double> MediumOptions::wavelengths_nm() const {
     return out;
 }
 
+double MediumProperties::real_index_near(double nm) const {
+    if (wavelengths_nm.empty() || bulk_index.size() != wavelengths_nm.size()) {
+        return 1.0;
+    }
+    size_t best = 0;
+    for (size_t i = 1; i < wavelengths_nm.size(); ++i) {
+        if (std::abs(wavelengths_nm[i] - nm) < std::abs(wavelengths_nm[best] - nm)) {
+            best = i;
+        }
+    }
+    return bulk_index[best].real();
+}
+
 std::vector<double> MediumProperties::species_sigma_s(const std::string& name) const {
     std::vector<double> out(wavelengths_nm.size(), 0.0);
     for (size_t i = 0; i < species.size() && i < out.size(); ++i) {

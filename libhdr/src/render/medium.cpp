@@ -68,6 +68,22 @@ Result<Medium> Medium::create_tabulated(std::vector<float> lambda_nm,
     return m;
 }
 
+Result<Medium> Medium::from_properties(const media::MediumProperties& properties) {
+    const media::MediumProperties& p = properties;
+    std::vector<float> l, ss, sa, g;
+    for (size_t i = 0; i < p.wavelengths_nm.size(); ++i) {
+        l.push_back(static_cast<float>(p.wavelengths_nm[i]));
+        ss.push_back(static_cast<float>(p.sigma_s_per_mm[i]));
+        sa.push_back(static_cast<float>(p.sigma_a_per_mm[i]));
+        g.push_back(static_cast<float>(p.g[i]));
+    }
+    Result<Medium> m = p.phase.empty() ? create_hg(l, ss, sa, g) : create_mie(l, ss, sa, p.phase);
+    if (!m.ok()) {
+        return m.error().with_context(p.medium);
+    }
+    return m;
+}
+
 Result<Medium> Medium::create_mie(std::vector<float> lambda_nm,
                                   std::vector<float> sigma_s,
                                   std::vector<float> sigma_a,

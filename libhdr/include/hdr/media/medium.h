@@ -90,6 +90,10 @@ struct MediumProperties {
     std::vector<double> species_sigma_s(const std::string& name) const;
     std::vector<double> species_sigma_a(const std::string& name) const;  ///< σ_t,i − σ_s,i
 
+    /// Re of the bulk index at the grid wavelength nearest `nm` (e.g. 550 for a renderer's
+    /// single interface index); 1 if the grid is empty.
+    double real_index_near(double nm) const;
+
     std::string to_string() const;  ///< a human-readable table
 };
 

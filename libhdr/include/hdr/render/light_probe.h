@@ -59,6 +59,10 @@ public:
     static Result<LightProbe> create(const Image& image,
                                      ProbeMapping mapping,
                                      const std::string& name);
+    /// Reads a probe file (any format of hdr/io/image_io.h), tells its mapping from its shape
+    /// (probe_mapping_from_shape) and creates the probe. Errors name the file: the reader's,
+    /// the shape's, or create's.
+    static Result<LightProbe> load(const std::string& path);
     /// A uniform environment of RGB radiance `rgb` (a small lat-long map).
     static LightProbe constant(const std::array<float, 3>& rgb);
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "hdr/core/error.h"
+#include "hdr/media/medium.h"
 #include "hdr/render/phase_function.h"
 #include "hdr/render/spectrum.h"
 
@@ -46,6 +47,11 @@ public:
                                      std::vector<float> sigma_s,
                                      std::vector<float> sigma_a,
                                      std::span<const mie::PhaseTable> phase);
+    /// The medium of a composition model (hdr/media: milk, natural water, ice) on its own
+    /// wavelength grid: σ_s and σ_a per wavelength, and the Mie phase tables when the
+    /// properties carry them (MediumOptions::phase_tables), else Henyey–Greenstein with its g.
+    /// Errors as create_mie / create_hg, prefixed with the medium's name.
+    static Result<Medium> from_properties(const media::MediumProperties& properties);
     /// A wavelength-independent medium with HG phase (test media, the slab validation).
     static Medium grey(float sigma_s, float sigma_a, float g);
 
