@@ -100,6 +100,14 @@ struct Timing {
     double min_cpu = 1e300;
     double min_wall = 1e300;
     int n = 0;
+
+    void add(double wall_s, double cpu_s) {
+        wall += wall_s;
+        cpu += cpu_s;
+        min_cpu = std::min(min_cpu, cpu_s);
+        min_wall = std::min(min_wall, wall_s);
+        ++n;
+    }
 };
 
 constexpr double kPcondCpuSeconds = 1.5;  // the issue: pcond -h, 8-10 MP, lower end
@@ -124,13 +132,7 @@ void timed(benchmark::State& state, const std::string& name, F&& run) {
         run();
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double cpu = process_cpu_seconds() - c0;
-        Timing& t = g_times[name];
-        t.wall += wall;
-        t.cpu += cpu;
-        t.min_cpu = std::min(t.min_cpu, cpu);
-        t.min_wall = std::min(t.min_wall, wall);
-        ++t.n;
+        g_times[name].add(wall, process_cpu_seconds() - c0);
         state.SetIterationTime(wall);
     }
     const Timing& t = g_times[name];
@@ -231,14 +233,9 @@ void BM_Cli_WardHuman(benchmark::State& state) {
             state.SkipWithError("tone-map failed");
             return;
         }
-        Timing& t = g_times["cli"];
         const double cpu = u.ru_utime.tv_sec + u.ru_stime.tv_sec +
                            1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-        t.wall += wall;
-        t.cpu += cpu;
-        t.min_cpu = std::min(t.min_cpu, cpu);
-        t.min_wall = std::min(t.min_wall, wall);
-        ++t.n;
+        g_times["cli"].add(wall, cpu);
         state.SetIterationTime(wall);
     }
 }
