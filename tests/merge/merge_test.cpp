@@ -91,6 +91,38 @@ TEST(Merge, ExposureWeightingWeighsFramesByTheirExposure) {
     EXPECT_NEAR(a10->radiance.at(0, 0), g->radiance.at(0, 0) / 10.0, 1e-7);
 }
 
+TEST(Merge, NearlyClippedCodesOfLongFramesDoNotOutweighWellExposedShortOnes) {
+    // Frame weights 1 and 1/1024: code 250 in the long frame (hat weight 5) would outweigh
+    // code 100 in the short one (100/1024) 50 to 1. At or above the cutoff (0.94 · 255 = 239.7)
+    // it gets weight 0, so the short frame's estimate (100/255)/1 stands.
+    std::vector<CodeImage> frames = {flat_frame(1, 1, 1, 250), flat_frame(1, 1, 1, 100)};
+    std::vector<double> t = {1024.0, 1.0};
+    MergeParams p;
+    EXPECT_DOUBLE_EQ(p.saturation_cutoff, 0.94);
+    auto r = merge_exposures(frames, t, ResponseCurve::linear(256), p);
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_NEAR(r->radiance.at(0, 0), 100.0 / 255.0, 1e-6);
+    p.saturation_cutoff = 1.0;  // no cutoff: the long frame dominates
+    auto uncut = merge_exposures(frames, t, ResponseCurve::linear(256), p);
+    ASSERT_TRUE(uncut.ok());
+    const double w_long = 5.0;
+    const double w_short = 100.0 / 1024.0;
+    EXPECT_NEAR(
+        uncut->radiance.at(0, 0),
+        (w_long * (250.0 / 255.0) / 1024.0 + w_short * (100.0 / 255.0)) / (w_long + w_short),
+        1e-6);
+    // Every frame at or above the cutoff (but none at 255): the clipped rule, the shortest
+    // exposure's value, counted as clipped.
+    std::vector<CodeImage> high = {flat_frame(1, 1, 1, 250), flat_frame(1, 1, 1, 245)};
+    p.saturation_cutoff = 0.94;
+    auto h = merge_exposures(high, t, ResponseCurve::linear(256), p);
+    ASSERT_TRUE(h.ok());
+    EXPECT_NEAR(h->radiance.at(0, 0), 245.0 / 255.0, 1e-6);
+    EXPECT_EQ(h->report.clipped_pixels, 1u);
+    p.saturation_cutoff = 0.5;
+    EXPECT_FALSE(merge_exposures(high, t, ResponseCurve::linear(256), p).ok());
+}
+
 TEST(Merge, PixelsClippedOrBlackEverywhereTakeShortestOrLongestExposure) {
     // Pixel 0: 255 in both frames -> f^-1(255)/t_min = 1/0.25. Pixel 1: 0 in both -> the
     // longest's f^-1(0)/t_max = (0.5/255)/4. Pixel 2: well exposed. Green only clipped in

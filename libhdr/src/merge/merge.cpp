@@ -199,6 +199,9 @@ Result<void> MergeParams::validate() const {
     if (threads < 0) {
         return make_error(ErrorCode::kInvalidArgument, "", "threads must be >= 0");
     }
+    if (!(saturation_cutoff > 0.5 && saturation_cutoff <= 1.0)) {
+        return make_error(ErrorCode::kInvalidArgument, "", "saturation_cutoff must be in (0.5, 1]");
+    }
     if (tile_rows < 0) {
         return make_error(ErrorCode::kInvalidArgument, "", "tile_rows must be >= 0");
     }
@@ -237,6 +240,11 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
     std::vector<WeightedEstimate> lut(static_cast<size_t>(nf) * nc * table_size);
     std::vector<float> estimate(lut.size());
     const double dt_max = *std::max_element(exposures.begin(), exposures.end());
+    // With exposure weights a long frame's nearly clipped code would outweigh a well-exposed
+    // short frame (ratios of 2^10 are common) although the shoulder of the response and the
+    // clipping of noisy values bias it low: such codes get weight 0 (see saturation_cutoff).
+    const double top_cutoff = params.weight_by_exposure ? params.saturation_cutoff * (levels - 1)
+                                                        : std::numeric_limits<double>::infinity();
     for (int k = 0; k < nf; ++k) {
         const double ln_dt = std::log(exposures[static_cast<size_t>(k)]);
         // Photon-noise-optimal frame weight (see MergeParams::weight_by_exposure).
@@ -249,7 +257,8 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
             for (int z = 0; z < levels; ++z) {
                 // Weights scaled to a peak of 1 so the confidence map reads in "frames"; the
                 // scale cancels in the quotient.
-                const double w = frame_w * wt[static_cast<size_t>(z)] / w_peak;
+                const double w =
+                    z >= top_cutoff ? 0.0 : frame_w * wt[static_cast<size_t>(z)] / w_peak;
                 const double ln_e = g_at(g, z, levels) - ln_dt;
                 const double v = log_mean ? w * ln_e : w * std::exp(ln_e);
                 lut[base + z] = {static_cast<float>(w), static_cast<float>(v)};
@@ -369,8 +378,10 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                             px_black = true;
                         } else {
                             const uint16_t zs = code(shortest);
-                            const int pick = zs == levels - 1 ? shortest : longest;
-                            (zs == levels - 1 ? px_clipped : px_black) = true;
+                            // Upper half: clipped (or cut off, see saturation_cutoff).
+                            const bool top = zs > (levels - 1) / 2;
+                            const int pick = top ? shortest : longest;
+                            (top ? px_clipped : px_black) = true;
                             l = estimate[(static_cast<size_t>(pick) * nc + c) * table_size +
                                          code(pick)];
                         }

@@ -22,8 +22,9 @@
 /// OpenCV's MergeDebevec implements); the arithmetic form weights the linear estimates and is
 /// less biased by noise in dark codes, so it is the default.
 ///
-/// Pixels that no frame sees well (Σ_k w = 0: every frame clipped at the top or black at the
-/// bottom for that channel) are never left empty: if the shortest exposure is clipped they
+/// Pixels that no frame sees well (Σ_k w = 0: every frame clipped at the top, or cut off by
+/// saturation_cutoff, or black at the bottom for that channel) are never left empty: if the
+/// shortest exposure is in the upper half of the codes (clipped) they
 /// take its value f⁻¹(Z)/Δt (a lower bound on the true radiance), otherwise the longest
 /// exposure's (an upper bound); MergeReport counts them.
 ///
@@ -87,6 +88,13 @@ struct MergeParams {
     /// eq. (6) weights exactly. With it, the confidence map is Σ_k w(Z_k) Δt_k / max Δt (in
     /// units of the longest frame).
     bool weight_by_exposure = true;
+    /// With weight_by_exposure: codes at or above this fraction of the top code (0.94: 240 of
+    /// 255) get weight 0. Frame weights of up to 2^10 would otherwise let a long frame's
+    /// nearly clipped value, biased low by the response's shoulder and by the clipping of
+    /// noisy values, outweigh a well-exposed shorter frame. Chosen by measurement (the demo
+    /// scene against its truth: log error of radiances 1–100 from 0.146 to 0.062, above 100
+    /// from 3.8 to 1.4; Canon S45 re-exposure 6.7 → 4.9; synthetic stacks +0.001). In (0.5, 1].
+    double saturation_cutoff = 0.94;
     /// Also return the confidence map (see MergeResult::confidence).
     bool confidence = false;
     /// One shift per frame (empty: no shifts). See Shift.
