@@ -83,8 +83,8 @@ struct MergeParams {
     /// and black codes. Long exposures then dominate wherever they are well exposed, and the
     /// noisy dark codes of short frames no longer pull the arithmetic mean (measured in
     /// tests/merge/pipeline_test.cpp: on synthetic stacks with a 4,000 e⁻ full well the
-    /// log-radiance error falls from 0.038–0.051 to 0.026, and on the Memorial stack the
-    /// re-exposure error from 18.9 to 5.8 code values). On by default; false gives D&M's
+    /// log-radiance error falls from 0.038–0.051 to 0.027, and on the Memorial stack the
+    /// re-exposure error from 18.9 to 5.7 code values). On by default; false gives D&M's
     /// eq. (6) weights exactly. With it, the confidence map is Σ_k w(Z_k) Δt_k / max Δt (in
     /// units of the longest frame).
     bool weight_by_exposure = true;
