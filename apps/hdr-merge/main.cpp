@@ -84,17 +84,11 @@ Result<std::vector<double>> parse_times(const std::string& list, size_t count) {
     return t;
 }
 
-/// One stack: images and their exposure values -> `output` (+ optional side outputs).
+/// One stack: images and their exposure values -> o.output (+ optional side outputs). The
+/// outputs' names and formats were checked by run_single.
 Result<void> merge_stack(const Options& o,
                          const std::vector<std::string>& images,
-                         const std::vector<double>& exposures,
-                         const std::string& output) {
-    for (const std::string& out : {output, o.response_out, o.plot, o.weights_out}) {
-        if (!out.empty()) {
-            HDR_RETURN_IF_ERROR(cli::check_not_input(out, images));
-        }
-    }
-    HDR_RETURN_IF_ERROR(io::format_from_extension(output));
+                         const std::vector<double>& exposures) {
     merge::StackMergeParams sp;
     sp.response = o.linear                 ? merge::ResponseSource::kLinear
                   : !o.response_in.empty() ? merge::ResponseSource::kFile
@@ -139,7 +133,7 @@ Result<void> merge_stack(const Options& o,
         HDR_RETURN_IF_ERROR(io::write_image(o.weights_out, r->merged.confidence));
     }
     // Last, so that the output's existence means the stack is done (batch mode relies on it).
-    return io::write_image(output, r->merged.radiance);
+    return io::write_image(o.output, r->merged.radiance);
 }
 
 Outcome run_single(const Options& o) {
@@ -202,7 +196,7 @@ Outcome run_single(const Options& o) {
                 ErrorCode::kInvalidArgument, out, "not an HDR format (use .hdr, .exr or .pfm)"));
         }
     }
-    if (Result<void> r = merge_stack(o, images, exposures, o.output); !r.ok()) {
+    if (Result<void> r = merge_stack(o, images, exposures); !r.ok()) {
         return input(r.error());
     }
     return std::nullopt;
