@@ -20,6 +20,7 @@
 
 #include "hdr/core/rng.h"
 #include "hdr/merge/merge.h"
+#include "hdr/merge/refine.h"
 
 namespace {
 
@@ -129,6 +130,16 @@ int main(int argc, char** argv) {
         }
     }
 
+    // The refinement that merge_stack and hdr-merge run after recovery (refine.h): its cost
+    // beside one merge, on the default point sample of about a million pixels.
+    t0 = std::chrono::steady_clock::now();
+    auto refined = hdr::merge::refine_response(ours, times, curve);
+    const double t_refine = seconds_since(t0);
+    if (!refined.ok()) {
+        std::fprintf(stderr, "refine failed: %s\n", refined.error().message.c_str());
+        return 1;
+    }
+
     std::printf("  hdr::merge (arithmetic mean): %8.3f s\n", t_ours);
     std::printf("  hdr::merge (log mean, equal frame weights): %8.3f s\n", t_ours_log);
     std::printf("  cv::MergeDebevec:             %8.3f s\n", t_cv);
@@ -138,5 +149,10 @@ int main(int argc, char** argv) {
     std::printf(
         "  max |ln(ours_log / OpenCV)|, well-exposed 1/49 subsample: %.3f (weights differ by +1)\n",
         max_log_diff);
+    std::printf("  response refinement (refine_response, default): %.3f s (%s)\n",
+                t_refine,
+                refined->report.to_string().c_str());
+    std::printf("  ratio OpenCV merge / (our refinement + merge): %.1fx\n",
+                t_cv / (t_refine + t_ours));
     return 0;
 }

@@ -55,6 +55,7 @@ struct Options {
     std::string shard, weight = "hat", mean = "arithmetic";
     std::vector<std::string> images;
     bool linear = false, align = false, quiet = false, equal_frame_weights = false;
+    bool no_refine = false;
     int threads = 0;
     response::DebevecParams debevec;
 };
@@ -100,6 +101,7 @@ Result<void> merge_stack(const Options& o,
     sp.merge.weighting = o.debevec.weighting;
     sp.merge.mean = *merge::parse_merge_mean(o.mean);
     sp.merge.weight_by_exposure = !o.equal_frame_weights;
+    sp.refine = !o.no_refine;
     sp.merge.threads = o.threads;
     sp.merge.confidence = !o.weights_out.empty();
     cli::StageProgress progress(o.quiet);
@@ -121,6 +123,9 @@ Result<void> merge_stack(const Options& o,
     }
     if (r->calibration) {
         note(o, "response: " + r->calibration->to_string());
+    }
+    if (r->refinement) {
+        note(o, "response " + r->refinement->to_string());
     }
     note(o, "merged " + std::to_string(images.size()) + " frames: " + r->merged.report.to_string());
     if (!o.response_out.empty()) {
@@ -231,6 +236,9 @@ int main(int argc, char** argv) {
     app.add_flag("--equal-frame-weights",
                  o.equal_frame_weights,
                  "weight frames by w(z) only (D&M eq. 6), not also by exposure (photon noise)");
+    app.add_flag("--no-refine",
+                 o.no_refine,
+                 "keep the Debevec-Malik curve as solved (no forward refit against the frames)");
     app.add_option("--samples", o.debevec.samples.count, "sample pixels for calibration")
         ->check(CLI::PositiveNumber);
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")

@@ -11,6 +11,7 @@
 #include "hdr/io/stack_file.h"
 #include "hdr/merge/align.h"
 #include "hdr/merge/merge.h"
+#include "hdr/merge/refine.h"
 #include "hdr/response/debevec.h"
 
 #include "merge/merge_test_util.h"
@@ -88,11 +89,15 @@ TEST(Pipeline, RecoveredResponseMergeIsCloseToTruthAndBeatsOpenCv) {
         sp.frames = nframes;
         sp.full_well = 10000;  // as in merge_test.cpp
         test::SyntheticStack s = test::make_synthetic_stack(truth, sp);
+        // The default pipeline (merge_stack, hdr-merge): recovery, refinement, merge.
         auto rec = response::recover_response_debevec(s.frames, s.exposure_values);
         ASSERT_TRUE(rec.ok()) << rec.error();
-        auto ours = merge_exposures(s.frames, s.exposure_values, rec->curve);
+        auto refined = refine_response(s.frames, s.exposure_values, rec->curve);
+        ASSERT_TRUE(refined.ok()) << refined.error();
+        auto ours = merge_exposures(s.frames, s.exposure_values, refined->curve);
+        auto unrefined = merge_exposures(s.frames, s.exposure_values, rec->curve);
         auto ideal = merge_exposures(s.frames, s.exposure_values, s.truth);
-        ASSERT_TRUE(ours.ok() && ideal.ok());
+        ASSERT_TRUE(ours.ok() && unrefined.ok() && ideal.ok());
         OpenCvPipeline cv = opencv_pipeline(s.frames, s.exposure_values);
         const double t_min = s.exposure_values.front();
         const double t_max = s.exposure_values.back();
@@ -102,13 +107,17 @@ TEST(Pipeline, RecoveredResponseMergeIsCloseToTruthAndBeatsOpenCv) {
             mask[i] = x > 0 && x * t_max >= 0.01 && x * t_min < 1.0 && cv.radiance.data()[i] > 0;
         }
         const double e_ours = test::log_rms_after_scale(ours->radiance, truth, mask);
+        const double e_unrefined = test::log_rms_after_scale(unrefined->radiance, truth, mask);
         const double e_ideal = test::log_rms_after_scale(ideal->radiance, truth, mask);
         const double e_cv = test::log_rms_after_scale(cv.radiance, truth, mask);
-        std::printf("[ %s ] log-RMS vs truth: recovered %.4f, true response %.4f, OpenCV %.4f\n",
-                    file,
-                    e_ours,
-                    e_ideal,
-                    e_cv);
+        std::printf(
+            "[ %s ] log-RMS vs truth: recovered and refined %.4f (unrefined %.4f), true "
+            "response %.4f, OpenCV %.4f\n",
+            file,
+            e_ours,
+            e_unrefined,
+            e_ideal,
+            e_cv);
         EXPECT_LT(e_ours, 0.04) << file;
         EXPECT_LT(e_ours, e_ideal + 0.01) << file;
         EXPECT_LT(e_ours, e_cv) << file;
@@ -189,9 +198,6 @@ struct RealStack {
     std::vector<double> times;
     int downscale;
     bool align;
-    /// Our error must be below this times OpenCV's: 1 where we beat it; above 1 marks a stack
-    /// where we are known to be weaker (see the report in the test output and README.md).
-    double max_ratio_to_opencv;
 };
 
 class RealStacks : public ::testing::TestWithParam<RealStack> {};
@@ -219,33 +225,42 @@ TEST_P(RealStacks, ReexposureReproducesThePhotographsBetterThanOpenCv) {
             }
         }
     }
+    // Our default pipeline (merge_stack, hdr-merge): recovery, refinement (refine.h), merge
+    // (arithmetic mean, frames weighted by exposure: MergeParams); and for the record the
+    // unrefined curve, the log-domain mean and D&M's equal frame weights.
     auto rec = response::recover_response_debevec(frames, t);
     ASSERT_TRUE(rec.ok()) << rec.error();
-    // Our default merge (arithmetic mean, frames weighted by exposure: MergeParams), and for
-    // the record the log-domain mean and D&M's equal frame weights.
-    auto ours = merge_exposures(frames, t, rec->curve);
+    auto refined = refine_response(frames, t, rec->curve);
+    ASSERT_TRUE(refined.ok()) << refined.error();
+    const ResponseCurve& curve = refined->curve;
+    auto ours = merge_exposures(frames, t, curve);
+    auto unrefined = merge_exposures(frames, t, rec->curve);
     MergeParams log_mean;
     log_mean.mean = MergeMean::kLog;
-    auto ours_log = merge_exposures(frames, t, rec->curve, log_mean);
+    auto ours_log = merge_exposures(frames, t, curve, log_mean);
     MergeParams equal;
     equal.weight_by_exposure = false;
-    auto ours_equal = merge_exposures(frames, t, rec->curve, equal);
-    ASSERT_TRUE(ours.ok() && ours_log.ok() && ours_equal.ok());
+    auto ours_equal = merge_exposures(frames, t, curve, equal);
+    ASSERT_TRUE(ours.ok() && unrefined.ok() && ours_log.ok() && ours_equal.ok());
     OpenCvPipeline cv = opencv_pipeline(frames, t);
-    const double e_ours = reexposure_rms(ours->radiance, rec->curve, frames, t, mask);
-    const double e_log = reexposure_rms(ours_log->radiance, rec->curve, frames, t, mask);
-    const double e_equal = reexposure_rms(ours_equal->radiance, rec->curve, frames, t, mask);
+    const double e_ours = reexposure_rms(ours->radiance, curve, frames, t, mask);
+    const double e_unrefined = reexposure_rms(unrefined->radiance, rec->curve, frames, t, mask);
+    const double e_log = reexposure_rms(ours_log->radiance, curve, frames, t, mask);
+    const double e_equal = reexposure_rms(ours_equal->radiance, curve, frames, t, mask);
     const double e_cv = reexposure_rms(cv.radiance, cv.curve, frames, t, mask);
     std::printf(
-        "[ %s ] re-exposure RMS code-value error: ours %.2f (default), %.2f (log mean), %.2f "
-        "(equal frame weights); OpenCV %.2f; ratio %.2f\n",
+        "[ %s ] re-exposure RMS code-value error: ours %.2f (default), %.2f (unrefined curve), "
+        "%.2f (log mean), %.2f (equal frame weights); OpenCV %.2f; ratio %.2f\n",
         rs.name,
         e_ours,
+        e_unrefined,
         e_log,
         e_equal,
         e_cv,
         e_ours / e_cv);
-    EXPECT_LT(e_ours, rs.max_ratio_to_opencv * e_cv);
+    EXPECT_LT(e_ours, e_cv);
+    // The refinement helps on every real stack.
+    EXPECT_LT(e_ours, e_unrefined);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -261,8 +276,7 @@ INSTANTIATE_TEST_SUITE_P(
                                  "memorial0073.png"},
                                 {32, 8, 2, 0.5, 0.125, 1.0 / 32, 1.0 / 128},
                                 2,
-                                false,
-                                1.0},
+                                false},
                       RealStack{"canon_s45",
                                 {"img01.jpg",
                                  "img03.jpg",
@@ -273,8 +287,7 @@ INSTANTIATE_TEST_SUITE_P(
                                  "img13.jpg"},
                                 {13, 4, 1, 0.3, 1.0 / 60, 1.0 / 320, 1.0 / 1000},
                                 2,
-                                false,
-                                1.0},
+                                false},
                       RealStack{"stlouis_arch",
                                 {"StLouisArchMultExpEV-4.72.jpeg",
                                  "StLouisArchMultExpEV-1.82.jpeg",
@@ -282,18 +295,15 @@ INSTANTIATE_TEST_SUITE_P(
                                  "StLouisArchMultExpEV+4.09.jpeg"},
                                 {1.0 / 30, 0.25, 2.5, 15},
                                 4,
-                                true,
-                                1.0},
+                                true},
                       // t * ISO / N^2 relative to 0011 (f/16 throughout; 0012 duplicates 0011's
-                      // exposure). ISO 2500-6400 JPEGs: the one stack where OpenCV's pipeline
-                      // reproduces the frames better (by ~15%; its curve, and its weights shared by
-                      // the three channels, suit these frames), hence the looser bound.
+                      // exposure). ISO 2500-6400 JPEGs: without the refinement OpenCV's pipeline
+                      // reproduced these frames better (5.19 vs 4.48).
                       RealStack{"nikon_d90_night",
                                 {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
                                 {4.0, 2.56, 1.28, 0.64},
                                 8,
-                                false,
-                                1.25}),
+                                false}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

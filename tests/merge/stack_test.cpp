@@ -57,14 +57,26 @@ TEST(MergeStack, RecoveredResponseMatchesTheInMemoryPipeline) {
     });
     ASSERT_TRUE(r.ok()) << r.error();
     ASSERT_TRUE(r->calibration.has_value());
+    ASSERT_TRUE(r->refinement.has_value());
     EXPECT_FALSE(r->alignment.has_value());
-    EXPECT_EQ(stages, (std::vector<std::string>{"calibrating", "merging"}));
+    EXPECT_EQ(stages, (std::vector<std::string>{"calibrating", "refining", "merging"}));
+    // Recovery, refinement (refine.h), merge: the same curve and map as the in-memory calls.
     auto rec = response::recover_response_debevec(f->stack.frames, f->stack.exposure_values);
     ASSERT_TRUE(rec.ok());
-    EXPECT_EQ(r->curve.g, rec->curve.g);
-    auto m = merge_exposures(f->stack.frames, f->stack.exposure_values, rec->curve);
+    auto refined = refine_response(f->stack.frames, f->stack.exposure_values, rec->curve);
+    ASSERT_TRUE(refined.ok()) << refined.error();
+    EXPECT_EQ(r->curve.g, refined->curve.g);
+    EXPECT_EQ(r->refinement->rms_after, refined->report.rms_after);
+    auto m = merge_exposures(f->stack.frames, f->stack.exposure_values, refined->curve);
     ASSERT_TRUE(m.ok());
     expect_same(r->merged.radiance, m->radiance);
+
+    // Without refinement: the recovered curve as solved.
+    sp.refine = false;
+    auto plain = merge_stack(f->paths, f->stack.exposure_values, sp);
+    ASSERT_TRUE(plain.ok()) << plain.error();
+    EXPECT_FALSE(plain->refinement.has_value());
+    EXPECT_EQ(plain->curve.g, rec->curve.g);
 }
 
 TEST(MergeStack, LinearAndFileResponsesAndAlignment) {

@@ -28,6 +28,13 @@ function(expect_contains text pattern)
   endif()
 endfunction()
 
+function(expect_not_contains text pattern)
+  string(FIND "${text}" "${pattern}" at)
+  if(NOT at EQUAL -1)
+    message(FATAL_ERROR "did not expect '${pattern}' in:\n${text}")
+  endif()
+endfunction()
+
 function(expect_exists path)
   if(NOT EXISTS "${path}")
     message(FATAL_ERROR "expected ${path} to exist")

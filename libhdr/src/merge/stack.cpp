@@ -83,6 +83,22 @@ Result<StackMergeResult> merge_stack(std::span<const std::string> images,
             }
             out.curve = std::move(r->curve);
             out.calibration = std::move(r->report);
+            if (params.refine) {
+                RefineParams rp = params.refinement;
+                rp.merge = mp;
+                rp.merge.shifts.clear();
+                rp.merge.confidence = true;
+                auto refined = refine_response(crops.empty() ? *frames : crops,
+                                               exposures,
+                                               out.curve,
+                                               rp,
+                                               stage(progress, "refining"));
+                if (!refined.ok()) {
+                    return refined.error();
+                }
+                out.curve = std::move(refined->curve);
+                out.refinement = refined->report;
+            }
             break;
         }
     }

@@ -1,0 +1,506 @@
+// SPDX-License-Identifier: MIT
+#include "hdr/merge/refine.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <Eigen/Sparse>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace hdr::merge {
+namespace {
+
+using response::ResponseCurve;
+
+/// Row chunks of the accumulation pass, fixed so that the sums (and so the result) are the
+/// same for any number of threads.
+constexpr int kChunks = 32;
+/// Fit levels at most: 16-bit curves are refitted on 1024 levels and the correction is
+/// interpolated to all 65536, as recovery does (debevec.h, SixteenBitMode::kBinned).
+constexpr int kMaxFitLevels = 1024;
+/// Largest weight of one level relative to the mean in the Whittaker smoother, so that the
+/// few levels holding most of a scene's pixels do not make the smoothing vanish there.
+constexpr double kMaxLevelWeight = 10.0;
+
+/// Confidence-weighted sums of one bin of u = ln L + ln Δt: Σw, Σw·u, Σw·Z, Σw·Z² with Z in
+/// the curve's level coordinate; and count, ΣZ, ΣZ² of its unclipped samples.
+struct Bin {
+    double w = 0.0;
+    double wu = 0.0;
+    double wz = 0.0;
+    double wzz = 0.0;
+    // Unweighted, unclipped samples only (0 < Z < max), for the report.
+    double n = 0.0;
+    double z = 0.0;
+    double zz = 0.0;
+
+    void add(const Bin& o) {
+        w += o.w;
+        wu += o.wu;
+        wz += o.wz;
+        wzz += o.wzz;
+        n += o.n;
+        z += o.z;
+        zz += o.zz;
+    }
+};
+
+struct ChannelBins {
+    double lo = 0.0;     ///< u at the start of bin 0
+    double width = 1.0;  ///< bin width in u
+    std::vector<Bin> bins;
+    size_t samples = 0;  ///< frame samples binned
+};
+
+/// g made non-decreasing (its running maximum), as reexpose() inverts it.
+std::vector<double> running_max(std::vector<double> g) {
+    for (size_t z = 1; z < g.size(); ++z) {
+        g[z] = std::max(g[z], g[z - 1]);
+    }
+    return g;
+}
+
+/// The continuous level position where the non-decreasing `mono` reaches u, clamped to
+/// [0, levels − 1]: f(u) in level units.
+double level_at(const std::vector<double>& mono, double u) {
+    auto it = std::lower_bound(mono.begin(), mono.end(), u);
+    if (it == mono.begin()) {
+        return 0.0;
+    }
+    if (it == mono.end()) {
+        return static_cast<double>(mono.size() - 1);
+    }
+    const auto j = static_cast<size_t>(it - mono.begin());
+    const double a = mono[j - 1];
+    const double b = mono[j];
+    const double s = b > a ? (u - a) / (b - a) : 0.5;
+    return static_cast<double>(j - 1) + s;
+}
+
+/// Step 2 of refine.h: every frame's code at u = ln L + ln Δt_k, weighted by the merge's
+/// confidence, binned in u per channel. Pixels the merge filled by its fallback (confidence
+/// 0) are left out.
+std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
+                                      std::span<const double> exposures,
+                                      const MergeResult& merged,
+                                      const ResponseCurve& curve,
+                                      int nbins,
+                                      tbb::task_arena& arena) {
+    const int nc = frames[0].channels;
+    const int width = frames[0].width;
+    const int height = frames[0].height;
+    // Frame codes to the curve's level coordinate (as g_at in merge.cpp).
+    const int top = frames[0].levels() - 1;
+    const double to_level = static_cast<double>(curve.levels - 1) / static_cast<double>(top);
+    std::array<ChannelBins, 3> out;
+    for (int c = 0; c < nc; ++c) {
+        const std::vector<double>& g = curve.g[static_cast<size_t>(c)];
+        const auto [mn, mx] = std::minmax_element(g.begin(), g.end());
+        ChannelBins& cb = out[static_cast<size_t>(c)];
+        cb.lo = *mn - 0.5;
+        cb.width = (*mx - *mn + 1.0) / nbins;
+        cb.bins.assign(static_cast<size_t>(nbins), {});
+    }
+    std::vector<double> ln_dt(exposures.size());
+    for (size_t k = 0; k < exposures.size(); ++k) {
+        ln_dt[k] = std::log(exposures[k]);
+    }
+    std::vector<std::array<std::vector<Bin>, 3>> partial(kChunks);
+    std::vector<std::array<size_t, 3>> partial_samples(kChunks, {0, 0, 0});
+    arena.execute([&] {
+        tbb::parallel_for(0, kChunks, [&](int chunk) {
+            std::array<std::vector<Bin>, 3>& acc = partial[static_cast<size_t>(chunk)];
+            for (int c = 0; c < nc; ++c) {
+                acc[static_cast<size_t>(c)].assign(static_cast<size_t>(nbins), {});
+            }
+            const int y0 = static_cast<int>(static_cast<int64_t>(height) * chunk / kChunks);
+            const int y1 = static_cast<int>(static_cast<int64_t>(height) * (chunk + 1) / kChunks);
+            for (int y = y0; y < y1; ++y) {
+                const float* rad = merged.radiance.row(y);
+                const float* conf = merged.confidence.row(y);
+                for (int i = 0; i < width * nc; ++i) {
+                    const double w = conf[i];
+                    if (!(w > 0.0) || !(rad[i] > 0.0f)) {
+                        continue;
+                    }
+                    const int c = i % nc;
+                    const ChannelBins& cb = out[static_cast<size_t>(c)];
+                    std::vector<Bin>& bins = acc[static_cast<size_t>(c)];
+                    const double ln_l = std::log(static_cast<double>(rad[i]));
+                    partial_samples[static_cast<size_t>(chunk)][static_cast<size_t>(c)] +=
+                        frames.size();
+                    const size_t offset = static_cast<size_t>(y) * width * nc + i;
+                    for (size_t k = 0; k < frames.size(); ++k) {
+                        const double u = ln_l + ln_dt[k];
+                        const int b = std::clamp(
+                            static_cast<int>(std::floor((u - cb.lo) / cb.width)), 0, nbins - 1);
+                        const int code = frames[k].data[offset];
+                        const double z = code * to_level;
+                        Bin& bin = bins[static_cast<size_t>(b)];
+                        bin.w += w;
+                        bin.wu += w * u;
+                        bin.wz += w * z;
+                        bin.wzz += w * z * z;
+                        if (code > 0 && code < top) {
+                            bin.n += 1.0;
+                            bin.z += z;
+                            bin.zz += z * z;
+                        }
+                    }
+                }
+            }
+        });
+    });
+    for (int c = 0; c < nc; ++c) {
+        std::vector<Bin>& total = out[static_cast<size_t>(c)].bins;
+        for (const auto& n : partial_samples) {
+            out[static_cast<size_t>(c)].samples += n[static_cast<size_t>(c)];
+        }
+        for (const auto& part : partial) {
+            for (size_t b = 0; b < total.size(); ++b) {
+                total[b].add(part[static_cast<size_t>(c)][b]);
+            }
+        }
+    }
+    return out;
+}
+
+/// Σ (Z − f(u))² and the count over the unclipped samples, f the inverse of `curve` at each
+/// bin's mean u, in squared level units.
+std::pair<double, double> residual(const ChannelBins& cb, const std::vector<double>& g) {
+    const std::vector<double> mono = running_max(g);
+    double sse = 0.0;
+    double count = 0.0;
+    for (const Bin& b : cb.bins) {
+        if (b.n <= 0.0) {
+            continue;
+        }
+        const double p = level_at(mono, b.wu / b.w);
+        sse += std::max(0.0, b.zz - 2.0 * p * b.z + p * p * b.n);
+        count += b.n;
+    }
+    return {sse, count};
+}
+
+/// Steps 3–5 of refine.h for one channel.
+std::vector<double> refit_channel(const ChannelBins& cb,
+                                  const std::vector<double>& g,
+                                  double smoothness) {
+    const int rl = static_cast<int>(g.size());
+    // Bins with data: mean u, mean code (level units), weight.
+    std::vector<double> u;
+    std::vector<double> zm;
+    std::vector<double> w;
+    for (const Bin& b : cb.bins) {
+        if (b.w > 0.0) {
+            u.push_back(b.wu / b.w);
+            zm.push_back(b.wz / b.w);
+            w.push_back(b.w);
+        }
+    }
+    if (u.size() < 2) {
+        return g;
+    }
+
+    // Pool-adjacent-violators: the weighted least-squares non-decreasing fit of z over u.
+    struct Block {
+        double value;
+        double weight;
+        size_t count;
+    };
+
+    std::vector<Block> blocks;
+    for (size_t i = 0; i < zm.size(); ++i) {
+        blocks.push_back({zm[i], w[i], 1});
+        while (blocks.size() > 1 && blocks[blocks.size() - 2].value > blocks.back().value) {
+            const Block top = blocks.back();
+            blocks.pop_back();
+            Block& prev = blocks.back();
+            const double weight = prev.weight + top.weight;
+            prev.value = (prev.value * prev.weight + top.value * top.weight) / weight;
+            prev.weight = weight;
+            prev.count += top.count;
+        }
+    }
+    std::vector<double> fz;
+    fz.reserve(zm.size());
+    for (const Block& b : blocks) {
+        fz.insert(fz.end(), b.count, b.value);
+    }
+
+    // Fit levels (nodes) and the forward estimate ĝ at each node the fit spans.
+    const int n = std::min(rl, kMaxFitLevels);
+    const double node_step = static_cast<double>(rl - 1) / (n - 1);
+    auto g_at_node = [&](int j) {
+        const double x = j * node_step;
+        const int i0 = std::min(static_cast<int>(x), rl - 2);
+        const double t = x - i0;
+        return (1.0 - t) * g[static_cast<size_t>(i0)] + t * g[static_cast<size_t>(i0) + 1];
+    };
+    std::vector<double> weight(static_cast<size_t>(n), 0.0);
+    for (size_t i = 0; i < fz.size(); ++i) {
+        const auto j =
+            static_cast<size_t>(std::clamp<long>(std::lround(fz[i] / node_step), 0, n - 1));
+        weight[j] += w[i];
+    }
+    std::vector<double> delta_hat(static_cast<size_t>(n), 0.0);
+    double mean_weight = 0.0;
+    int with_data = 0;
+    for (int j = 0; j < n; ++j) {
+        const double x = j * node_step;
+        if (!(x > fz.front() && x < fz.back())) {
+            weight[static_cast<size_t>(j)] = 0.0;
+            continue;
+        }
+        // fz[k − 1] <= x < fz[k]: interpolate u between the two bins' means.
+        const auto k = static_cast<size_t>(std::upper_bound(fz.begin(), fz.end(), x) - fz.begin());
+        const double s = (x - fz[k - 1]) / (fz[k] - fz[k - 1]);
+        delta_hat[static_cast<size_t>(j)] = u[k - 1] + s * (u[k] - u[k - 1]) - g_at_node(j);
+        if (weight[static_cast<size_t>(j)] > 0.0) {
+            mean_weight += weight[static_cast<size_t>(j)];
+            ++with_data;
+        }
+    }
+    if (with_data == 0) {
+        return g;
+    }
+    mean_weight /= with_data;
+
+    // Whittaker smoother (Eilers 2003, eq. 3): minimise Σ_j c_j (δ_j − δ̂_j)² + μ Σ (Δ²δ)_j²,
+    // i.e. solve (C + μ DᵀD) δ = C δ̂, D the second-difference matrix; a tiny ridge keeps the
+    // system definite where no level has data (there δ continues linearly).
+    const double mu = smoothness * std::pow(static_cast<double>(n) / 256.0, 4.0);
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+    for (int j = 0; j < n; ++j) {
+        const double c = std::min(weight[static_cast<size_t>(j)] / mean_weight, kMaxLevelWeight);
+        entries.emplace_back(j, j, c + 1e-9);
+        rhs(j) = c * delta_hat[static_cast<size_t>(j)];
+    }
+    if (mu > 0.0) {
+        const double d[3] = {1.0, -2.0, 1.0};
+        for (int j = 1; j + 1 < n; ++j) {
+            for (int a = 0; a < 3; ++a) {
+                for (int b = 0; b < 3; ++b) {
+                    entries.emplace_back(j - 1 + a, j - 1 + b, mu * d[a] * d[b]);
+                }
+            }
+        }
+    }
+    Eigen::SparseMatrix<double> system(n, n);
+    system.setFromTriplets(entries.begin(), entries.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(system);
+    if (solver.info() != Eigen::Success) {
+        return g;
+    }
+    Eigen::VectorXd delta = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !delta.allFinite()) {
+        return g;
+    }
+    // Beyond the levels the data reach, keep the correction constant (the recovered curve's
+    // own shape, offset): extrapolating it linearly would bend the ends by guesswork, and the
+    // fallback for clipped pixels (merge.h) reads g at the top level.
+    int first = 0;
+    while (weight[static_cast<size_t>(first)] <= 0.0) {
+        ++first;
+    }
+    int last = n - 1;
+    while (weight[static_cast<size_t>(last)] <= 0.0) {
+        --last;
+    }
+    for (int j = 0; j < first; ++j) {
+        delta(j) = delta(first);
+    }
+    for (int j = last + 1; j < n; ++j) {
+        delta(j) = delta(last);
+    }
+
+    // δ to every level, g + δ non-decreasing, the anchor level unchanged.
+    std::vector<double> out(static_cast<size_t>(rl));
+    for (int z = 0; z < rl; ++z) {
+        const double x = z / node_step;
+        const int j0 = std::min(static_cast<int>(x), n - 2);
+        const double t = x - j0;
+        out[static_cast<size_t>(z)] =
+            g[static_cast<size_t>(z)] + (1.0 - t) * delta(j0) + t * delta(j0 + 1);
+    }
+    out = running_max(std::move(out));
+    const double shift = out[static_cast<size_t>(rl / 2)] - g[static_cast<size_t>(rl / 2)];
+    for (double& v : out) {
+        v -= shift;
+    }
+    return out;
+}
+
+/// Every `step`-th pixel of each frame in x and y, starting at (step / 2, step / 2).
+std::vector<CodeImage> point_sample(std::span<const CodeImage> frames, int step) {
+    std::vector<CodeImage> out;
+    out.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        CodeImage s;
+        s.channels = f.channels;
+        s.bits = f.bits;
+        s.width = (f.width - step / 2 + step - 1) / step;
+        s.height = (f.height - step / 2 + step - 1) / step;
+        s.data.reserve(static_cast<size_t>(s.width) * s.height * s.channels);
+        for (int y = step / 2; y < f.height; y += step) {
+            for (int x = step / 2; x < f.width; x += step) {
+                for (int c = 0; c < f.channels; ++c) {
+                    s.data.push_back(f.at(x, y, c));
+                }
+            }
+        }
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+}  // namespace
+
+Result<void> RefineParams::validate() const {
+    if (iterations < 1) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          "refine iterations must be >= 1, got " + std::to_string(iterations));
+    }
+    if (!(smoothness >= 0.0) || !std::isfinite(smoothness)) {
+        return make_error(
+            ErrorCode::kInvalidArgument,
+            "",
+            "refine smoothness must be finite and >= 0, got " + std::to_string(smoothness));
+    }
+    if (exposure_bins < 64) {
+        return make_error(
+            ErrorCode::kInvalidArgument,
+            "",
+            "refine exposure_bins must be >= 64, got " + std::to_string(exposure_bins));
+    }
+    if (!merge.shifts.empty()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          "refine takes aligned crops: merge shifts must be empty");
+    }
+    return merge.validate();
+}
+
+std::string RefineReport::to_string() const {
+    char step[48] = "";
+    if (pixel_step > 1) {
+        std::snprintf(step, sizeof step, " on every %d-th pixel", pixel_step);
+    }
+    char buf[200];
+    std::snprintf(buf,
+                  sizeof buf,
+                  "refined in %d rounds: frames vs re-exposed map %.2f -> %.2f code values RMS "
+                  "(%zu samples%s, %.2f s)",
+                  iterations,
+                  rms_before,
+                  rms_after,
+                  observations,
+                  step,
+                  seconds);
+    return buf;
+}
+
+Result<RefineResult> refine_response(std::span<const CodeImage> frames,
+                                     std::span<const double> exposures,
+                                     const response::ResponseCurve& initial,
+                                     const RefineParams& params,
+                                     const ProgressFn& progress) {
+    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
+    HDR_RETURN_IF_ERROR(params.validate());
+    const auto start = std::chrono::steady_clock::now();
+    MergeParams mp = params.merge;
+    mp.confidence = true;
+    const int concurrency = mp.threads > 0 ? mp.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(concurrency);
+
+    // Big frames: fit on a regular point sample (RefineParams::max_pixels). Mismatched
+    // frames are not sampled, so that the first merge reports them.
+    const bool alike = std::all_of(frames.begin(), frames.end(), [&](const CodeImage& f) {
+        return f.width == frames[0].width && f.height == frames[0].height &&
+               f.channels == frames[0].channels && f.bits == frames[0].bits &&
+               f.data.size() == frames[0].data.size();
+    });
+    int step = 1;
+    if (alike && !frames.empty() && params.max_pixels > 0 &&
+        frames[0].pixel_count() > params.max_pixels) {
+        step = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(frames[0].pixel_count()) /
+                                                    static_cast<double>(params.max_pixels))));
+    }
+    std::vector<CodeImage> sampled;
+    if (step > 1) {
+        sampled = point_sample(frames, step);
+        frames = sampled;
+    }
+
+    RefineResult out;
+    out.curve = initial;
+    out.report.pixel_step = step;
+    const int rounds = params.iterations + 1;  // the last one only measures
+    for (int round = 0; round < rounds; ++round) {
+        Result<MergeResult> m = merge_exposures(frames, exposures, out.curve, mp);
+        if (!m.ok()) {
+            return m.error();
+        }
+        const int nc = frames[0].channels;
+        const std::array<ChannelBins, 3> bins =
+            accumulate(frames, exposures, *m, out.curve, params.exposure_bins, arena);
+        double sse = 0.0;
+        double sw = 0.0;
+        size_t observations = 0;
+        for (int c = 0; c < nc; ++c) {
+            const auto [s, w] =
+                residual(bins[static_cast<size_t>(c)], out.curve.g[static_cast<size_t>(c)]);
+            if (!(w > 0.0) || !(bins[static_cast<size_t>(c)].samples > 0)) {
+                return make_error(ErrorCode::kInvalidArgument,
+                                  "",
+                                  "cannot refine the response: no well-exposed sample in "
+                                  "channel " +
+                                      std::to_string(c));
+            }
+            sse += s;
+            sw += w;
+            observations += bins[static_cast<size_t>(c)].samples;
+        }
+        // Level units to the frames' code values.
+        const double to_code =
+            static_cast<double>(frames[0].levels() - 1) / static_cast<double>(out.curve.levels - 1);
+        const double rms = std::sqrt(sse / sw) * to_code;
+        if (round == 0) {
+            out.report.rms_before = rms;
+        }
+        if (round + 1 == rounds) {
+            out.report.rms_after = rms;
+            out.report.observations = observations;
+            break;
+        }
+        for (int c = 0; c < nc; ++c) {
+            out.curve.g[static_cast<size_t>(c)] = refit_channel(bins[static_cast<size_t>(c)],
+                                                                out.curve.g[static_cast<size_t>(c)],
+                                                                params.smoothness);
+        }
+        if (nc == 1) {
+            // Grey frames use the first channel (merge.h); keep the curve's channels equal.
+            out.curve.g[1] = out.curve.g[0];
+            out.curve.g[2] = out.curve.g[0];
+        }
+        if (progress) {
+            progress(static_cast<double>(round + 1) / rounds);
+        }
+    }
+    out.report.iterations = params.iterations;
+    out.report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (progress) {
+        progress(1.0);
+    }
+    return out;
+}
+
+}  // namespace hdr::merge
