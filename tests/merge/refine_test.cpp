@@ -55,6 +55,20 @@ bool non_decreasing(const ResponseCurve& c) {
     return true;
 }
 
+/// `truth` with a smooth bump of 0.15 in ln exposure over the shadows and mid-tones (codes
+/// 50..110 of 255: a 16% error in f^-1 there, the kind noise leaves in an inverse fit).
+ResponseCurve bent_curve(const ResponseCurve& truth) {
+    ResponseCurve bent = truth;
+    const double per_code = (truth.levels - 1) / 255.0;
+    for (auto& g : bent.g) {
+        for (size_t z = 0; z < g.size(); ++z) {
+            const double z8 = static_cast<double>(z) / per_code;
+            g[z] += 0.15 * std::exp(-std::pow((z8 - 80) / 30.0, 2));
+        }
+    }
+    return bent;
+}
+
 struct Uffizi {
     Image truth;
     test::SyntheticStack stack;
@@ -74,14 +88,7 @@ Uffizi uffizi_stack(int bits = 8) {
 TEST(Refine, PullsAPerturbedCurveBackToTheTruth) {
     Uffizi u = uffizi_stack();
     ASSERT_FALSE(u.truth.empty());
-    // The true response with a smooth bump of 0.15 in ln exposure over the shadows and
-    // mid-tones (a 16% error in f^-1 there, the kind noise leaves in an inverse fit).
-    ResponseCurve bent = u.stack.truth;
-    for (auto& g : bent.g) {
-        for (int z = 0; z < 256; ++z) {
-            g[static_cast<size_t>(z)] += 0.15 * std::exp(-std::pow((z - 80) / 30.0, 2));
-        }
-    }
+    const ResponseCurve bent = bent_curve(u.stack.truth);
     auto r = refine_response(u.stack.frames, u.stack.exposure_values, bent);
     ASSERT_TRUE(r.ok()) << r.error();
     const double before = worst_channel_error(bent, u.stack.truth);
@@ -145,12 +152,7 @@ TEST(Refine, AfterRecoveryTheMergeStaysAsAccurate) {
 TEST(Refine, SixteenBitAndGreyFrames) {
     // 16-bit: a 65536-level curve refitted on 1024 levels; the bent curve is pulled back.
     Uffizi u = uffizi_stack(16);
-    ResponseCurve bent = u.stack.truth;
-    for (auto& g : bent.g) {
-        for (size_t z = 0; z < g.size(); ++z) {
-            g[z] += 0.15 * std::exp(-std::pow((static_cast<double>(z) / 257.0 - 80) / 30.0, 2));
-        }
-    }
+    const ResponseCurve bent = bent_curve(u.stack.truth);
     auto r = refine_response(u.stack.frames, u.stack.exposure_values, bent);
     ASSERT_TRUE(r.ok()) << r.error();
     EXPECT_EQ(r->curve.levels, 65536);
@@ -230,12 +232,7 @@ TEST(Refine, RealHighIsoStackIsPredictedBetterAndTheCurveStaysSmooth) {
 
 TEST(Refine, PointSampledBigFramesGiveTheSameCurve) {
     Uffizi u = uffizi_stack();
-    ResponseCurve bent = u.stack.truth;
-    for (auto& g : bent.g) {
-        for (int z = 0; z < 256; ++z) {
-            g[static_cast<size_t>(z)] += 0.15 * std::exp(-std::pow((z - 80) / 30.0, 2));
-        }
-    }
+    const ResponseCurve bent = bent_curve(u.stack.truth);
     RefineParams all;
     all.max_pixels = 0;
     RefineParams sampled;
