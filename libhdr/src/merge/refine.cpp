@@ -23,6 +23,15 @@ constexpr int kChunks = 32;
 /// Fit levels at most: 16-bit curves are refitted on 1024 levels and the correction is
 /// interpolated to all 65536, as recovery does (debevec.h, SixteenBitMode::kBinned).
 constexpr int kMaxFitLevels = 1024;
+/// Levels within this fraction of either end (codes 0–10 and 245–255 of 8-bit) are not
+/// fitted: there the mean code is biased by the clipping of noisy values at 0 and at the top
+/// (a censored mean, not f), and the correction is carried in constant from the fitted levels,
+/// keeping the recovered curve's own shape at the ends. Measured against 0 (no margin): the
+/// true curve moves 0.0046 instead of 0.0070 under refinement, the demo's lamp (clipped in
+/// every frame, so read at the top level) log error 1.50 instead of 1.75, and a kink of
+/// 2 ln units at codes 0–8 of the demo's curve is gone; the real stacks' re-exposure errors
+/// change by < 0.05.
+constexpr double kClipMargin = 0.04;
 /// Largest weight of one level relative to the mean in the Whittaker smoother, so that the
 /// few levels holding most of a scene's pixels do not make the smoothing vanish there.
 constexpr double kMaxLevelWeight = 10.0;
@@ -253,7 +262,8 @@ std::vector<double> refit_channel(const ChannelBins& cb,
     int with_data = 0;
     for (int j = 0; j < n; ++j) {
         const double x = j * node_step;
-        if (!(x > fz.front() && x < fz.back())) {
+        if (!(x > fz.front() && x < fz.back()) || x < kClipMargin * (rl - 1) ||
+            x > (1.0 - kClipMargin) * (rl - 1)) {
             weight[static_cast<size_t>(j)] = 0.0;
             continue;
         }
@@ -302,9 +312,9 @@ std::vector<double> refit_channel(const ChannelBins& cb,
     if (solver.info() != Eigen::Success || !delta.allFinite()) {
         return g;
     }
-    // Beyond the levels the data reach, keep the correction constant (the recovered curve's
-    // own shape, offset): extrapolating it linearly would bend the ends by guesswork, and the
-    // fallback for clipped pixels (merge.h) reads g at the top level.
+    // Beyond the fitted levels (the data's reach and kClipMargin), keep the correction
+    // constant (the recovered curve's own shape, offset): extrapolating it linearly would bend
+    // the ends by guesswork, and the fallback for clipped pixels (merge.h) reads g at the top.
     int first = 0;
     while (weight[static_cast<size_t>(first)] <= 0.0) {
         ++first;

@@ -91,9 +91,10 @@ struct MergeParams {
     /// With weight_by_exposure: codes at or above this fraction of the top code (0.94: 240 of
     /// 255) get weight 0. Frame weights of up to 2^10 would otherwise let a long frame's
     /// nearly clipped value, biased low by the response's shoulder and by the clipping of
-    /// noisy values, outweigh a well-exposed shorter frame. Chosen by measurement (the demo
-    /// scene against its truth: log error of radiances 1–100 from 0.146 to 0.062, above 100
-    /// from 3.8 to 1.4; Canon S45 re-exposure 6.7 → 4.9; synthetic stacks +0.001). In (0.5, 1].
+    /// noisy values, outweigh a well-exposed shorter frame. Chosen by measurement with the
+    /// unrefined curve (the demo scene against its truth: log error of radiances 1–100 from
+    /// 0.146 to 0.062, above 100 from 3.8 to 1.4; Canon S45 re-exposure 6.7 → 4.9; synthetic
+    /// stacks +0.001). In (0.5, 1].
     double saturation_cutoff = 0.94;
     /// Also return the confidence map (see MergeResult::confidence).
     bool confidence = false;

@@ -30,12 +30,13 @@
 ///     each level: the forward estimate ĝ(z);
 ///  4. smooth the correction δ = ĝ − g with a Whittaker smoother (second differences, weights
 ///     from the data behind each level; Eilers, "A perfect smoother", Anal. Chem. 75, 2003),
-///     which also carries it linearly into levels the data do not reach;
+///     over the levels the data reach except the outer 4% at each end, where clipping biases
+///     the mean code; δ is held constant beyond them;
 ///  5. g ← g + δ, made non-decreasing, with g at the anchor level (levels/2) unchanged.
 ///
 /// Measured (tests/merge/pipeline_test.cpp, tests/merge/refine_test.cpp): on the four real
-/// stacks the re-exposure error falls (RMS code values: Nikon D90 5.19 → 4.33, below OpenCV's
-/// 4.48; Memorial 5.70 → 5.19; St. Louis 6.85 → 6.22; Canon S45 4.91 → 4.84); on synthetic
+/// stacks the re-exposure error falls (RMS code values: Nikon D90 5.19 → 4.34, below OpenCV's
+/// 4.48; Memorial 5.70 → 5.19; St. Louis 6.85 → 6.21; Canon S45 4.91 → 4.79); on synthetic
 /// stacks, whose response is exactly pointwise, the merged radiance changes by < 0.001 in log
 /// RMS, and a curve given a 0.15 bump in the shadows is pulled back to within 0.011 of the
 /// truth (from 0.049).
