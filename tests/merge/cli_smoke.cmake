@@ -35,13 +35,13 @@ elseif(CASE STREQUAL "recover")
   run(EXPECT_RC 0 ARGS --stack "${STACK}" --samples 500 --response-out r.csv --plot r.png
       --weights-out w.exr -o out.exr)
   expect_contains("${ERR}" "merged 6 frames")
-  expect_contains("${ERR}" "response refined in 2 rounds")
+  expect_contains("${ERR}" "re-exposed map")  # refined, or kept as given
   expect_dir_holds(out.exr r.csv r.png w.exr)
   run(EXPECT_RC 0 ARGS --stack "${STACK}" --no-refine -o plain.exr)
-  expect_not_contains("${ERR}" "refined")
+  expect_not_contains("${ERR}" "re-exposed map")
   expect_exists("${WORK}/plain.exr")
   run(EXPECT_RC 0 ARGS --stack "${STACK}" --response-in r.csv --threads 1 -o again.hdr)
-  expect_not_contains("${ERR}" "refined")
+  expect_not_contains("${ERR}" "re-exposed map")
   expect_exists("${WORK}/again.hdr")
 
 elseif(CASE STREQUAL "exif_align")

@@ -304,7 +304,7 @@ INSTANTIATE_TEST_SUITE_P(
                                 {4.0, 2.56, 1.28, 0.64},
                                 8,
                                 false}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace hdr::merge

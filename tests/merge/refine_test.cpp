@@ -242,7 +242,7 @@ TEST(Refine, PointSampledBigFramesGiveTheSameCurve) {
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_EQ(a->report.pixel_step, 1);
     EXPECT_EQ(b->report.pixel_step, 2);
-    EXPECT_NE(b->report.to_string().find("every 2-th pixel"), std::string::npos);
+    EXPECT_NE(b->report.to_string().find("pixel grid step 2"), std::string::npos);
     EXPECT_LT(b->report.observations, a->report.observations / 3);
     const double apart = worst_channel_error(a->curve, b->curve);
     std::printf("every 2nd pixel vs all: curves %.4f apart; error vs truth %.4f / %.4f\n",
@@ -253,6 +253,46 @@ TEST(Refine, PointSampledBigFramesGiveTheSameCurve) {
     EXPECT_LT(apart, 0.01);
     EXPECT_LT(worst_channel_error(b->curve, u.stack.truth),
               worst_channel_error(a->curve, u.stack.truth) + 0.003);
+}
+
+TEST(Refine, ARefitThatDoesNotHelpIsUndone) {
+    // Noise-free frames through the true response: nothing to correct, and the regression on
+    // the quantised merged map would only add error, so the curve comes back as given.
+    Image truth = test::load_radiance_hdr(test::shared_data("hdr/uffizi.hdr"));
+    test::SyntheticStackParams sp;
+    sp.frames = 5;
+    sp.full_well = 0;
+    sp.read_noise = 0;
+    test::SyntheticStack s = test::make_synthetic_stack(truth, sp);
+    auto r = refine_response(s.frames, s.exposure_values, s.truth);
+    ASSERT_TRUE(r.ok()) << r.error();
+    std::printf("noise-free, true curve: %s\n", r->report.to_string().c_str());
+    EXPECT_EQ(r->report.iterations, 0);
+    EXPECT_EQ(r->curve.g, s.truth.g);
+    EXPECT_EQ(r->report.rms_after, r->report.rms_before);
+    EXPECT_NE(r->report.to_string().find("kept as given"), std::string::npos);
+
+    // Two frames of a noisy stack: whatever the rounds do, the result is never worse than
+    // the curve it started from.
+    Uffizi u = uffizi_stack();
+    const std::vector<CodeImage> two = {u.stack.frames[2], u.stack.frames[3]};
+    const std::vector<double> t = {u.stack.exposure_values[2], u.stack.exposure_values[3]};
+    for (const ResponseCurve& start : {u.stack.truth, bent_curve(u.stack.truth)}) {
+        RefineParams p;
+        p.iterations = 4;
+        auto r2 = refine_response(two, t, start, p);
+        ASSERT_TRUE(r2.ok()) << r2.error();
+        std::printf("two frames: %s\n", r2->report.to_string().c_str());
+        EXPECT_LE(r2->report.rms_after, r2->report.rms_before);
+        EXPECT_LE(r2->report.iterations, 4);
+    }
+    // From the bent curve the rounds do help: back to what the true curve gives.
+    auto from_bent = refine_response(two, t, bent_curve(u.stack.truth));
+    auto from_truth = refine_response(two, t, u.stack.truth);
+    ASSERT_TRUE(from_bent.ok() && from_truth.ok());
+    EXPECT_GE(from_bent->report.iterations, 1);
+    EXPECT_LT(from_bent->report.rms_after, 0.5 * from_bent->report.rms_before);
+    EXPECT_LT(from_bent->report.rms_after, from_truth->report.rms_after + 0.05);
 }
 
 TEST(Refine, SameCurveForAnyThreadCount) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Sparse>
@@ -23,27 +24,36 @@ constexpr int kChunks = 32;
 /// Fit levels at most: 16-bit curves are refitted on 1024 levels and the correction is
 /// interpolated to all 65536, as recovery does (debevec.h, SixteenBitMode::kBinned).
 constexpr int kMaxFitLevels = 1024;
-/// Levels within this fraction of either end (codes 0–10 and 245–255 of 8-bit) are not
-/// fitted: there the mean code is biased by the clipping of noisy values at 0 and at the top
-/// (a censored mean, not f), and the correction is carried in constant from the fitted levels,
-/// keeping the recovered curve's own shape at the ends. Measured against 0 (no margin): the
-/// true curve moves 0.0046 instead of 0.0070 under refinement, the demo's lamp (clipped in
-/// every frame, so read at the top level) log error 1.50 instead of 1.75, and a kink of
-/// 2 ln units at codes 0–8 of the demo's curve is gone; the real stacks' re-exposure errors
-/// change by < 0.05.
+/// Codes within this fraction of either end (0–9 and 246–255 of 8-bit) are not fitted, and
+/// not counted in the residual that decides whether a refit is kept: there the mean code is
+/// biased by the clipping of noisy values at 0 and at the top (a censored mean, not f), and
+/// the correction is carried in constant from the fitted levels, keeping the recovered
+/// curve's own shape at the ends. Measured against no margin (before refits were kept only
+/// when they help, step 6 of refine.h): the true curve moves 0.0046
+/// instead of 0.0070 under refinement, the demo's lamp (clipped in every frame, so read at
+/// the top level) has log error 1.50 instead of 1.75, and a kink of 2 ln units at codes 0–8 of
+/// the demo's curve is gone; the real stacks' re-exposure errors change by < 0.05. The range
+/// kept, 10–245 of 8-bit, is the one tests/merge/pipeline_test.cpp measures re-exposure on.
 constexpr double kClipMargin = 0.04;
+
+/// The codes [first, last] of `levels` that the fit and the residual use (kClipMargin).
+std::pair<int, int> fitted_codes(int levels) {
+    const auto margin = static_cast<int>(std::lround(kClipMargin * (levels - 1)));
+    return {margin, levels - 1 - margin};
+}
+
 /// Largest weight of one level relative to the mean in the Whittaker smoother, so that the
 /// few levels holding most of a scene's pixels do not make the smoothing vanish there.
 constexpr double kMaxLevelWeight = 10.0;
 
 /// Confidence-weighted sums of one bin of u = ln L + ln Δt: Σw, Σw·u, Σw·Z, Σw·Z² with Z in
-/// the curve's level coordinate; and count, ΣZ, ΣZ² of its unclipped samples.
+/// the curve's level coordinate; and count, ΣZ, ΣZ² of its samples in the fitted code range.
 struct Bin {
     double w = 0.0;
     double wu = 0.0;
     double wz = 0.0;
     double wzz = 0.0;
-    // Unweighted, unclipped samples only (0 < Z < max), for the report.
+    // Unweighted, samples in the fitted code range only (fitted_codes), for the residual.
     double n = 0.0;
     double z = 0.0;
     double zz = 0.0;
@@ -105,6 +115,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     const int height = frames[0].height;
     // Frame codes to the curve's level coordinate (as g_at in merge.cpp).
     const int top = frames[0].levels() - 1;
+    const auto [first_code, last_code] = fitted_codes(frames[0].levels());
     const double to_level = static_cast<double>(curve.levels - 1) / static_cast<double>(top);
     std::array<ChannelBins, 3> out;
     for (int c = 0; c < nc; ++c) {
@@ -155,7 +166,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
                         bin.wu += w * u;
                         bin.wz += w * z;
                         bin.wzz += w * z * z;
-                        if (code > 0 && code < top) {
+                        if (code >= first_code && code <= last_code) {
                             bin.n += 1.0;
                             bin.z += z;
                             bin.zz += z * z;
@@ -179,8 +190,8 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     return out;
 }
 
-/// Σ (Z − f(u))² and the count over the unclipped samples, f the inverse of `curve` at each
-/// bin's mean u, in squared level units.
+/// Σ (Z − f(u))² and the count over the samples in the fitted code range, f the inverse of `curve`
+/// at each bin's mean u, in squared level units.
 std::pair<double, double> residual(const ChannelBins& cb, const std::vector<double>& g) {
     const std::vector<double> mono = running_max(g);
     double sse = 0.0;
@@ -257,13 +268,15 @@ std::vector<double> refit_channel(const ChannelBins& cb,
             static_cast<size_t>(std::clamp<long>(std::lround(fz[i] / node_step), 0, n - 1));
         weight[j] += w[i];
     }
+    const auto [first_fit, last_fit] = fitted_codes(rl);
+    const double first_level = first_fit;
+    const double last_level = last_fit;
     std::vector<double> delta_hat(static_cast<size_t>(n), 0.0);
     double mean_weight = 0.0;
     int with_data = 0;
     for (int j = 0; j < n; ++j) {
         const double x = j * node_step;
-        if (!(x > fz.front() && x < fz.back()) || x < kClipMargin * (rl - 1) ||
-            x > (1.0 - kClipMargin) * (rl - 1)) {
+        if (!(x > fz.front() && x < fz.back()) || x < first_level || x > last_level) {
             weight[static_cast<size_t>(j)] = 0.0;
             continue;
         }
@@ -401,19 +414,31 @@ Result<void> RefineParams::validate() const {
 std::string RefineReport::to_string() const {
     char step[48] = "";
     if (pixel_step > 1) {
-        std::snprintf(step, sizeof step, " on every %d-th pixel", pixel_step);
+        std::snprintf(step, sizeof step, ", pixel grid step %d", pixel_step);
     }
-    char buf[200];
-    std::snprintf(buf,
-                  sizeof buf,
-                  "refined in %d rounds: frames vs re-exposed map %.2f -> %.2f code values RMS "
-                  "(%zu samples%s, %.2f s)",
-                  iterations,
-                  rms_before,
-                  rms_after,
-                  observations,
-                  step,
-                  seconds);
+    char buf[240];
+    if (iterations == 0) {
+        std::snprintf(buf,
+                      sizeof buf,
+                      "kept as given: refitting did not lower the error of the re-exposed map "
+                      "(%.2f code values RMS; %zu samples%s, %.2f s)",
+                      rms_before,
+                      observations,
+                      step,
+                      seconds);
+    } else {
+        std::snprintf(buf,
+                      sizeof buf,
+                      "refined in %d round%s: frames vs re-exposed map %.2f -> %.2f code values "
+                      "RMS (%zu samples%s, %.2f s)",
+                      iterations,
+                      iterations == 1 ? "" : "s",
+                      rms_before,
+                      rms_after,
+                      observations,
+                      step,
+                      seconds);
+    }
     return buf;
 }
 
@@ -452,7 +477,12 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
     RefineResult out;
     out.curve = initial;
     out.report.pixel_step = step;
+    // Each round measures the current curve, then refits it. A refit is kept only if it
+    // lowers the residual (the fit is a regression on a noisy merged map, not a descent on the
+    // residual, and with few frames it can overshoot): otherwise the previous curve stays.
     const int rounds = params.iterations + 1;  // the last one only measures
+    ResponseCurve kept = initial;
+    double kept_rms = std::numeric_limits<double>::infinity();
     for (int round = 0; round < rounds; ++round) {
         Result<MergeResult> m = merge_exposures(frames, exposures, out.curve, mp);
         if (!m.ok()) {
@@ -484,10 +514,16 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
         const double rms = std::sqrt(sse / sw) * to_code;
         if (round == 0) {
             out.report.rms_before = rms;
+        } else if (!(rms < kept_rms)) {
+            out.curve = kept;
+            break;
+        } else {
+            out.report.iterations = round;
         }
+        kept = out.curve;
+        kept_rms = rms;
+        out.report.observations = observations;
         if (round + 1 == rounds) {
-            out.report.rms_after = rms;
-            out.report.observations = observations;
             break;
         }
         for (int c = 0; c < nc; ++c) {
@@ -504,7 +540,7 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
             progress(static_cast<double>(round + 1) / rounds);
         }
     }
-    out.report.iterations = params.iterations;
+    out.report.rms_after = kept_rms;
     out.report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (progress) {

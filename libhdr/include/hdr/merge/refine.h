@@ -32,14 +32,16 @@
 ///     from the data behind each level; Eilers, "A perfect smoother", Anal. Chem. 75, 2003),
 ///     over the levels the data reach except the outer 4% at each end, where clipping biases
 ///     the mean code; δ is held constant beyond them;
-///  5. g ← g + δ, made non-decreasing, with g at the anchor level (levels/2) unchanged.
+///  5. g ← g + δ, made non-decreasing, with g at the anchor level (levels/2) unchanged;
+///  6. keep the new curve only if its map predicts the frames better (RefineReport::rms_after
+///     below the previous round's), else return the previous one.
 ///
 /// Measured (tests/merge/pipeline_test.cpp, tests/merge/refine_test.cpp): on the four real
 /// stacks the re-exposure error falls (RMS code values: Nikon D90 5.19 → 4.34, below OpenCV's
-/// 4.48; Memorial 5.70 → 5.19; St. Louis 6.85 → 6.21; Canon S45 4.91 → 4.79); on synthetic
+/// 4.48; Memorial 5.70 → 5.17; St. Louis 6.85 → 6.21; Canon S45 4.91 → 4.79); on synthetic
 /// stacks, whose response is exactly pointwise, the merged radiance changes by < 0.001 in log
-/// RMS, and a curve given a 0.15 bump in the shadows is pulled back to within 0.011 of the
-/// truth (from 0.049).
+/// RMS (or the recovered curve is kept, step 6), and a curve given a 0.15 bump in the shadows
+/// is pulled back to within 0.011 of the truth (from 0.049).
 ///
 /// Cost: per round one merge and one pass over the frames (2 rounds and a final residual
 /// pass by default), on at most RefineParams::max_pixels pixels; multithreaded with oneTBB,
@@ -58,8 +60,8 @@
 namespace hdr::merge {
 
 struct RefineParams {
-    /// Merge-and-refit rounds (>= 1). Two reach the fixed point within 0.05 code values on
-    /// the real stacks of the tests; more change little.
+    /// Merge-and-refit rounds at most (>= 1). Two reach the fixed point within 0.05 code
+    /// values on the real stacks of the tests; more change little.
     int iterations = 2;
     /// Whittaker smoothness μ (>= 0) on the second differences of the correction, for a
     /// 256-level curve whose level weights average 1 (scaled by (N/256)⁴ for N fit levels,
@@ -83,10 +85,13 @@ struct RefineParams {
 };
 
 struct RefineReport {
+    /// Rounds whose refit was kept: a refit that does not lower rms_after's measure is undone
+    /// and ends the refinement (0: the initial curve is returned unchanged).
     int iterations = 0;
-    /// RMS of Z − f(L·Δt) in code values over the frames' unclipped samples (0 < Z < max) of
-    /// merged pixels, with the initial curve and with the refined one (each with its own
-    /// merge): how well the map predicts the photographs.
+    /// RMS of Z − f(L·Δt) in code values over the frames' samples of merged pixels with codes
+    /// in 4–96% of the range (10–245 of 8-bit: not clipped, nor nearly), with the initial curve
+    /// and with the returned one (each with its own merge): how well the map predicts the
+    /// photographs.
     double rms_before = 0.0;
     double rms_after = 0.0;
     /// Frame samples that entered the fit in the last round (all channels).
