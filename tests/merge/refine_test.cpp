@@ -342,14 +342,20 @@ TEST(RefineBadInput, ParamsFramesAndStacksWithNothingToFit) {
     EXPECT_FALSE(refine_response(odd, t, u.stack.truth).ok());
     EXPECT_FALSE(refine_response(f, t, ResponseCurve::linear(512)).ok());
 
-    // Every frame clipped white: no merged sample to fit.
-    std::vector<CodeImage> white(f.begin(), f.end());
-    for (CodeImage& w : white) {
-        std::fill(w.data.begin(), w.data.end(), uint16_t{255});
+    // Every frame clipped white, or nearly black: nothing to fit, so not an error (merging
+    // such a stack works, with its fallbacks): the curve comes back as given.
+    for (uint16_t code : {uint16_t{255}, uint16_t{4}}) {
+        std::vector<CodeImage> flat(f.begin(), f.end());
+        for (CodeImage& w : flat) {
+            std::fill(w.data.begin(), w.data.end(), code);
+        }
+        auto r = refine_response(flat, t, u.stack.truth);
+        ASSERT_TRUE(r.ok()) << r.error();
+        EXPECT_EQ(r->curve.g, u.stack.truth.g);
+        EXPECT_EQ(r->report.iterations, 0);
+        EXPECT_EQ(r->report.observations, 0u);
+        EXPECT_NE(r->report.to_string().find("no sample"), std::string::npos);
     }
-    auto r = refine_response(white, t, u.stack.truth);
-    ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find("no well-exposed sample"), std::string::npos) << r.error();
 }
 
 }  // namespace

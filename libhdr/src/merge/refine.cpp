@@ -190,8 +190,8 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     return out;
 }
 
-/// Σ (Z − f(u))² and the count over the samples in the fitted code range, f the inverse of `curve`
-/// at each bin's mean u, in squared level units.
+/// Σ (Z − f(u))² and the count over the samples in the fitted code range, f the inverse of
+/// `curve` at each bin's mean u, in squared level units.
 std::pair<double, double> residual(const ChannelBins& cb, const std::vector<double>& g) {
     const std::vector<double> mono = running_max(g);
     double sse = 0.0;
@@ -296,7 +296,7 @@ std::vector<double> refit_channel(const ChannelBins& cb,
 
     // Whittaker smoother (Eilers 2003, eq. 3): minimise Σ_j c_j (δ_j − δ̂_j)² + μ Σ (Δ²δ)_j²,
     // i.e. solve (C + μ DᵀD) δ = C δ̂, D the second-difference matrix; a tiny ridge keeps the
-    // system definite where no level has data (there δ continues linearly).
+    // system definite where no level has data (δ there is replaced below).
     const double mu = smoothness * std::pow(static_cast<double>(n) / 256.0, 4.0);
     std::vector<Eigen::Triplet<double>> entries;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
@@ -417,6 +417,9 @@ std::string RefineReport::to_string() const {
         std::snprintf(step, sizeof step, ", pixel grid step %d", pixel_step);
     }
     char buf[240];
+    if (observations == 0) {
+        return "kept as given: no sample with codes in 4-96% of the range to fit";
+    }
     if (iterations == 0) {
         std::snprintf(buf,
                       sizeof buf,
@@ -497,12 +500,13 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
         for (int c = 0; c < nc; ++c) {
             const auto [s, w] =
                 residual(bins[static_cast<size_t>(c)], out.curve.g[static_cast<size_t>(c)]);
-            if (!(w > 0.0) || !(bins[static_cast<size_t>(c)].samples > 0)) {
-                return make_error(ErrorCode::kInvalidArgument,
-                                  "",
-                                  "cannot refine the response: no well-exposed sample in "
-                                  "channel " +
-                                      std::to_string(c));
+            if (!(w > 0.0)) {
+                // Nothing in the fitted code range (a stack clipped or black everywhere in
+                // this channel): nothing to refit against, so the curve stays as given.
+                out.curve = initial;
+                out.report = {};
+                out.report.pixel_step = step;
+                return out;
             }
             sse += s;
             sw += w;

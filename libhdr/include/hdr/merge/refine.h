@@ -112,8 +112,9 @@ struct RefineResult {
 ///
 /// Preconditions (HDR_CHECK): frames.size() == exposures.size().
 /// Errors (kInvalidArgument): whatever merge_exposures rejects (sizes, exposure values, a
-/// response that does not fit the frames); invalid params (naming the field); a stack with no
-/// merged sample in some channel.
+/// response that does not fit the frames); invalid params (naming the field). A stack with no
+/// sample to fit in some channel (clipped or black everywhere) is not an error: the curve is
+/// returned as given, with observations 0 in the report.
 /// Thread-safety: reentrant; frames are only read. `progress` gets fractions in [0, 1].
 Result<RefineResult> refine_response(std::span<const CodeImage> frames,
                                      std::span<const double> exposures,
