@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
         return 3;
     }
     std::printf("response: %s\n", merged->calibration->to_string().c_str());
+    if (merged->refinement) {
+        std::printf("response %s\n", merged->refinement->to_string().c_str());
+    }
     std::printf("merge: %s\n", merged->merged.report.to_string().c_str());
     // g(z) = ln f^-1(z): relative exposure at mid-grey and near white, green channel.
     const auto& g = merged->curve.g[1];
