@@ -73,9 +73,9 @@ struct RefineParams {
     int exposure_bins = 4096;
     /// Fit on at most about this many pixels (>= 0; 0 = all): larger frames are point-sampled
     /// on a regular grid (every s-th pixel in x and y, which keeps each pixel's noise, unlike
-    /// averaging). A million pixels give each of the 4096 bins hundreds of samples; the whole
-    /// of a 12-megapixel stack would cost ~5 s for the same curve (measured on the Nikon D90
-    /// stack: see hdr-merge's README).
+    /// averaging). A million pixels give each of the 4096 bins hundreds of samples. Measured
+    /// on the 12-megapixel, 4-frame Nikon D90 stack: 0.33 s instead of 4.8 s for all pixels,
+    /// for the same fit (residual 6.28 → 5.58 vs 6.30 → 5.59 code values).
     size_t max_pixels = size_t{1} << 20;
     /// How each round merges (weighting, frame weights, threads). `confidence` is forced on;
     /// `shifts` must be empty (refine on aligned crops).
