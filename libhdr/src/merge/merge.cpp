@@ -13,9 +13,12 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "merge/curve_impl.h"
+
 namespace hdr::merge {
 namespace {
 
+using detail::g_at;
 using response::ResponseCurve;
 
 /// One lookup-table entry: the weight and the weighted estimate of one code value in one
@@ -24,20 +27,6 @@ struct WeightedEstimate {
     float w;
     float v;  ///< w·f⁻¹(z)/Δt (arithmetic) or w·(g(z) − ln Δt) (log)
 };
-
-/// g at frame code z when the response has fewer levels than the frames have codes (16-bit
-/// frames, 1024-level response): linear interpolation between the two nearest response
-/// levels, which is what a smooth recovered curve implies.
-double g_at(const std::vector<double>& g, int z, int frame_levels) {
-    const int rl = static_cast<int>(g.size());
-    if (rl == frame_levels) {
-        return g[static_cast<size_t>(z)];
-    }
-    const double u = static_cast<double>(z) * (rl - 1) / (frame_levels - 1);
-    const int i0 = std::min(static_cast<int>(u), rl - 2);
-    const double t = u - i0;
-    return (1.0 - t) * g[static_cast<size_t>(i0)] + t * g[static_cast<size_t>(i0) + 1];
-}
 
 bool is_power_of_two(int n) {
     return n > 0 && (n & (n - 1)) == 0;
@@ -442,12 +431,7 @@ CodeImage reexpose(const Image& radiance,
     // make the inverse well defined (the nearest level in ln exposure).
     std::array<std::vector<double>, 3> mono;
     for (int c = 0; c < 3; ++c) {
-        mono[static_cast<size_t>(c)] = response.g[static_cast<size_t>(c)];
-        for (int z = 1; z < rl; ++z) {
-            auto& m = mono[static_cast<size_t>(c)];
-            m[static_cast<size_t>(z)] =
-                std::max(m[static_cast<size_t>(z)], m[static_cast<size_t>(z) - 1]);
-        }
+        mono[static_cast<size_t>(c)] = detail::running_max(response.g[static_cast<size_t>(c)]);
     }
     CodeImage out;
     out.width = radiance.width();

@@ -13,9 +13,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "merge/curve_impl.h"
+
 namespace hdr::merge {
 namespace {
 
+using detail::g_at;
+using detail::running_max;
 using response::ResponseCurve;
 
 /// Row chunks of the accumulation pass, fixed so that the sums (and so the result) are the
@@ -76,14 +80,6 @@ struct ChannelBins {
     size_t samples = 0;  ///< frame samples binned
 };
 
-/// g made non-decreasing (its running maximum), as reexpose() inverts it.
-std::vector<double> running_max(std::vector<double> g) {
-    for (size_t z = 1; z < g.size(); ++z) {
-        g[z] = std::max(g[z], g[z - 1]);
-    }
-    return g;
-}
-
 /// The continuous level position where the non-decreasing `mono` reaches u, clamped to
 /// [0, levels − 1]: f(u) in level units.
 double level_at(const std::vector<double>& mono, double u) {
@@ -113,7 +109,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     const int nc = frames[0].channels;
     const int width = frames[0].width;
     const int height = frames[0].height;
-    // Frame codes to the curve's level coordinate (as g_at in merge.cpp).
+    // Frame codes to the curve's level coordinate (as detail::g_at).
     const int top = frames[0].levels() - 1;
     const auto [first_code, last_code] = fitted_codes(frames[0].levels());
     const double to_level = static_cast<double>(curve.levels - 1) / static_cast<double>(top);
@@ -256,12 +252,6 @@ std::vector<double> refit_channel(const ChannelBins& cb,
     // Fit levels (nodes) and the forward estimate ĝ at each node the fit spans.
     const int n = std::min(rl, kMaxFitLevels);
     const double node_step = static_cast<double>(rl - 1) / (n - 1);
-    auto g_at_node = [&](int j) {
-        const double x = j * node_step;
-        const int i0 = std::min(static_cast<int>(x), rl - 2);
-        const double t = x - i0;
-        return (1.0 - t) * g[static_cast<size_t>(i0)] + t * g[static_cast<size_t>(i0) + 1];
-    };
     std::vector<double> weight(static_cast<size_t>(n), 0.0);
     for (size_t i = 0; i < fz.size(); ++i) {
         const auto j =
@@ -283,7 +273,7 @@ std::vector<double> refit_channel(const ChannelBins& cb,
         // fz[k − 1] <= x < fz[k]: interpolate u between the two bins' means.
         const auto k = static_cast<size_t>(std::upper_bound(fz.begin(), fz.end(), x) - fz.begin());
         const double s = (x - fz[k - 1]) / (fz[k] - fz[k - 1]);
-        delta_hat[static_cast<size_t>(j)] = u[k - 1] + s * (u[k] - u[k - 1]) - g_at_node(j);
+        delta_hat[static_cast<size_t>(j)] = u[k - 1] + s * (u[k] - u[k - 1]) - g_at(g, j, n);
         if (weight[static_cast<size_t>(j)] > 0.0) {
             mean_weight += weight[static_cast<size_t>(j)];
             ++with_data;
@@ -344,13 +334,10 @@ std::vector<double> refit_channel(const ChannelBins& cb,
     }
 
     // δ to every level, g + δ non-decreasing, the anchor level unchanged.
+    const std::vector<double> node_delta(delta.data(), delta.data() + n);
     std::vector<double> out(static_cast<size_t>(rl));
     for (int z = 0; z < rl; ++z) {
-        const double x = z / node_step;
-        const int j0 = std::min(static_cast<int>(x), n - 2);
-        const double t = x - j0;
-        out[static_cast<size_t>(z)] =
-            g[static_cast<size_t>(z)] + (1.0 - t) * delta(j0) + t * delta(j0 + 1);
+        out[static_cast<size_t>(z)] = g[static_cast<size_t>(z)] + g_at(node_delta, z, rl);
     }
     out = running_max(std::move(out));
     const double shift = out[static_cast<size_t>(rl / 2)] - g[static_cast<size_t>(rl / 2)];

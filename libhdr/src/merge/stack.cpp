@@ -87,7 +87,6 @@ Result<StackMergeResult> merge_stack(std::span<const std::string> images,
                 RefineParams rp = params.refinement;
                 rp.merge = mp;
                 rp.merge.shifts.clear();
-                rp.merge.confidence = true;
                 auto refined = refine_response(crops.empty() ? *frames : crops,
                                                exposures,
                                                out.curve,
