@@ -371,17 +371,8 @@ TEST_P(MergeAccuracy, TrueResponseMergeIsWithinFourPercentAndBeatsOpenCv) {
     test::SyntheticStack s = test::make_synthetic_stack(truth, sp);
     auto ours = merge_exposures(s.frames, s.exposure_values, s.truth);
     ASSERT_TRUE(ours.ok()) << ours.error();
-    // Compare where the scene is inside the bracket's range (some frame exposes it) and > 0.
-    std::vector<uint8_t> mask(truth.data().size());
-    const double t_min = *std::min_element(s.exposure_values.begin(), s.exposure_values.end());
-    const double t_max = *std::max_element(s.exposure_values.begin(), s.exposure_values.end());
-    // Compare inside the bracket's range, defined physically: the longest exposure collects at
-    // least 1% of the full well (100 e-, SNR >= 10 in some frame) and the shortest does not
-    // clip. Outside it no merge can know the radiance.
-    for (size_t i = 0; i < mask.size(); ++i) {
-        const double x = s.scale * truth.data()[i];
-        mask[i] = x > 0 && x * t_max >= 0.01 && x * t_min < 1.0;
-    }
+    // Compare inside the bracket's range (test::exposed_samples).
+    std::vector<uint8_t> mask = test::exposed_samples(truth, s);
     const double ours_err = test::log_rms_after_scale(ours->radiance, truth, mask);
     EXPECT_LT(ours_err, 0.04) << ac.file;
 
@@ -414,10 +405,10 @@ INSTANTIATE_TEST_SUITE_P(RealRadianceMaps,
                          ::testing::Values(AccuracyCase{"grace.hdr", 9, 2.0},
                                            AccuracyCase{"uffizi.hdr", 5, 2.0},
                                            AccuracyCase{"uffizi.hdr", 7, 1.0}),
-                         [](const auto& info) {
-                             std::string n = info.param.file;
+                         [](const auto& p) {
+                             std::string n = p.param.file;
                              n = n.substr(0, n.find('.'));
-                             return n + "_" + std::to_string(info.param.frames) + "f";
+                             return n + "_" + std::to_string(p.param.frames) + "f";
                          });
 
 }  // namespace

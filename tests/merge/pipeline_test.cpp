@@ -99,12 +99,9 @@ TEST(Pipeline, RecoveredResponseMergeIsCloseToTruthAndBeatsOpenCv) {
         auto ideal = merge_exposures(s.frames, s.exposure_values, s.truth);
         ASSERT_TRUE(ours.ok() && unrefined.ok() && ideal.ok());
         OpenCvPipeline cv = opencv_pipeline(s.frames, s.exposure_values);
-        const double t_min = s.exposure_values.front();
-        const double t_max = s.exposure_values.back();
-        std::vector<uint8_t> mask(truth.data().size());
+        std::vector<uint8_t> mask = test::exposed_samples(truth, s);
         for (size_t i = 0; i < mask.size(); ++i) {
-            const double x = s.scale * truth.data()[i];
-            mask[i] = x > 0 && x * t_max >= 0.01 && x * t_min < 1.0 && cv.radiance.data()[i] > 0;
+            mask[i] = mask[i] && cv.radiance.data()[i] > 0;
         }
         const double e_ours = test::log_rms_after_scale(ours->radiance, truth, mask);
         const double e_unrefined = test::log_rms_after_scale(unrefined->radiance, truth, mask);
@@ -142,12 +139,7 @@ TEST(Pipeline, WithinFourPercentAtSmallSensorNoise) {
         auto ours = merge_exposures(s.frames, s.exposure_values, rec->curve);
         auto plain = merge_exposures(s.frames, s.exposure_values, rec->curve, equal);
         ASSERT_TRUE(ours.ok() && plain.ok());
-        std::vector<uint8_t> mask(truth.data().size());
-        for (size_t i = 0; i < mask.size(); ++i) {
-            const double x = s.scale * truth.data()[i];
-            mask[i] = x > 0 && x * s.exposure_values.back() >= 0.01 &&
-                      x * s.exposure_values.front() < 1.0;
-        }
+        const std::vector<uint8_t> mask = test::exposed_samples(truth, s);
         const double e = test::log_rms_after_scale(ours->radiance, truth, mask);
         const double e_plain = test::log_rms_after_scale(plain->radiance, truth, mask);
         std::printf("[ %s, 4000 e- ] log-RMS vs truth: %.4f (equal frame weights %.4f)\n",
@@ -180,12 +172,7 @@ TEST(Pipeline, SixteenBitTiffStackThroughFilesRecoveryAndMerge) {
     ASSERT_TRUE(rec.ok()) << rec.error();
     auto merged = merge_exposures(*frames, s.exposure_values, rec->curve);
     ASSERT_TRUE(merged.ok()) << merged.error();
-    std::vector<uint8_t> mask(truth.data().size());
-    for (size_t i = 0; i < mask.size(); ++i) {
-        const double x = s.scale * truth.data()[i];
-        mask[i] =
-            x > 0 && x * s.exposure_values.back() >= 0.01 && x * s.exposure_values.front() < 1.0;
-    }
+    const std::vector<uint8_t> mask = test::exposed_samples(truth, s);
     const double err = test::log_rms_after_scale(merged->radiance, truth, mask);
     std::printf(
         "[ 16-bit uffizi ] log-RMS vs truth: %.4f (response levels %d)\n", err, rec->curve.levels);

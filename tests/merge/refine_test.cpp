@@ -31,17 +31,11 @@ double worst_channel_error(const ResponseCurve& a, const ResponseCurve& truth) {
 }
 
 /// Log-radiance RMS of the merge through `curve` against the scene, over the samples that
-/// some frame exposes (as in pipeline_test.cpp).
+/// some frame exposes (test::exposed_samples).
 double merge_error(const test::SyntheticStack& s, const Image& truth, const ResponseCurve& curve) {
     auto m = merge_exposures(s.frames, s.exposure_values, curve);
     EXPECT_TRUE(m.ok());
-    std::vector<uint8_t> mask(truth.data().size());
-    for (size_t i = 0; i < mask.size(); ++i) {
-        const double x = s.scale * truth.data()[i];
-        mask[i] =
-            x > 0 && x * s.exposure_values.back() >= 0.01 && x * s.exposure_values.front() < 1.0;
-    }
-    return test::log_rms_after_scale(m->radiance, truth, mask);
+    return test::log_rms_after_scale(m->radiance, truth, test::exposed_samples(truth, s));
 }
 
 bool non_decreasing(const ResponseCurve& c) {

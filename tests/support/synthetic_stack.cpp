@@ -219,4 +219,15 @@ Image make_procedural_radiance(int width, int height, double decades, uint64_t s
     return im;
 }
 
+std::vector<uint8_t> exposed_samples(const Image& radiance, const SyntheticStack& stack) {
+    const auto [t_min, t_max] =
+        std::minmax_element(stack.exposure_values.begin(), stack.exposure_values.end());
+    std::vector<uint8_t> mask(radiance.data().size());
+    for (size_t i = 0; i < mask.size(); ++i) {
+        const double x = stack.scale * radiance.data()[i];
+        mask[i] = x > 0 && x * *t_max >= 0.01 && x * *t_min < 1.0;
+    }
+    return mask;
+}
+
 }  // namespace hdr::test

@@ -74,6 +74,12 @@ struct SyntheticStack {
 /// valid parameters.
 SyntheticStack make_synthetic_stack(const Image& radiance, const SyntheticStackParams& params);
 
+/// Per sample of `radiance` (the map `stack` was made from): 1 where the bracket's range holds
+/// it, defined physically: > 0, the longest exposure collects at least 1% of the full well
+/// (SNR >= 10 in some frame) and the shortest does not clip. Outside it no merge can know the
+/// radiance, so accuracy tests compare only there.
+std::vector<uint8_t> exposed_samples(const Image& radiance, const SyntheticStack& stack);
+
 /// A procedural radiance map for tests that cannot read files: a smooth horizontal log ramp
 /// over `decades` decades, a vertical colour tint, soft Gaussian blobs (light sources and
 /// shadows) and flat patches with sharp edges. Deterministic given `seed`; values > 0.
