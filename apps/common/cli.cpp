@@ -18,6 +18,7 @@ int exit_code_for(const Error& e) {
         case ErrorCode::kNotConverged:
             return kExitAlgorithm;
         case ErrorCode::kIoError:
+        case ErrorCode::kInvalidData:
         case ErrorCode::kCorruptData:
         case ErrorCode::kUnsupported:
         case ErrorCode::kInternal:

@@ -7,6 +7,8 @@ const char* to_string(ErrorCode code) {
     switch (code) {
         case ErrorCode::kInvalidArgument:
             return "invalid argument";
+        case ErrorCode::kInvalidData:
+            return "invalid data";
         case ErrorCode::kIoError:
             return "I/O error";
         case ErrorCode::kCorruptData:

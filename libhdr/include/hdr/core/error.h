@@ -21,12 +21,17 @@ namespace hdr {
 
 /// What went wrong, coarse enough for a CLI to map to an exit code and for tests to assert on.
 enum class ErrorCode {
-    kInvalidArgument,  ///< a parameter is out of its documented range
-    kIoError,          ///< a file could not be opened, read, written or renamed
-    kCorruptData,      ///< a file's content contradicts its format
-    kUnsupported,      ///< a valid file or request that libhdr does not handle
-    kNotConverged,     ///< an iterative method failed in a way that leaves no usable result
-    kInternal,         ///< a third-party library failed unexpectedly
+    kInvalidArgument,  ///< a parameter is out of its documented range (the caller's choice)
+    /// The data handed in cannot be processed though every parameter is valid: frames of
+    /// different sizes, duplicate or all-equal exposures, a response whose level count does
+    /// not fit the frames. Distinct from kInvalidArgument so that a CLI can tell a bad flag
+    /// (usage) from bad input (data) without re-mapping codes.
+    kInvalidData,
+    kIoError,       ///< a file could not be opened, read, written or renamed
+    kCorruptData,   ///< a file's content contradicts its format
+    kUnsupported,   ///< a valid file or request that libhdr does not handle
+    kNotConverged,  ///< an iterative method failed in a way that leaves no usable result
+    kInternal,      ///< a third-party library failed unexpectedly
 };
 
 /// Name of an error code, e.g. "corrupt data".
@@ -174,6 +179,23 @@ private:
 #else
 #define HDR_DCHECK(cond) HDR_CHECK(cond)
 #endif
+
+#define HDR_CONCAT_IMPL_(a, b) a##b
+#define HDR_CONCAT_(a, b) HDR_CONCAT_IMPL_(a, b)
+
+/// `HDR_ASSIGN_OR_RETURN(lhs, expr)`: evaluates `expr` (a `Result<T>`); on error returns the
+/// error from the enclosing function, else move-assigns the value to `lhs`, which may be a
+/// declaration (`HDR_ASSIGN_OR_RETURN(Image img, read_image(path));`) or an lvalue. The
+/// Abseil/Arrow idiom; expands to two statements, so do not use it as the body of an
+/// unbraced if/else.
+#define HDR_ASSIGN_OR_RETURN(lhs, expr) \
+    HDR_ASSIGN_OR_RETURN_IMPL_(HDR_CONCAT_(hdr_result_, __LINE__), lhs, expr)
+#define HDR_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
+    auto tmp = (expr);                             \
+    if (!tmp.ok()) {                               \
+        return tmp.error();                        \
+    }                                              \
+    lhs = std::move(tmp).value()
 
 /// Evaluates `expr` (a Result) and returns its error from the enclosing function if it failed.
 #define HDR_RETURN_IF_ERROR(expr)       \
