@@ -4,9 +4,7 @@
 #include <cstdint>
 #include <sstream>
 
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
+#include "core/huge_pages_impl.h"
 
 namespace hdr {
 
@@ -21,25 +19,8 @@ Image::Image(int width, int height, int channels, float fill)
 }
 
 void Image::advise_huge_pages(void* data, size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    // Large images: ask for transparent huge pages before the first touch. On virtual machines
-    // 4 KB first-touch page faults cost about 3 ms per MB (0.4 s of CPU for one 10-megapixel
-    // RGB image on the 2-core build VM); 2 MB pages make that 512 times fewer faults. Only the
-    // 2 MB-aligned interior can be advised; a failure just leaves ordinary pages.
-    constexpr uintptr_t kHuge = uintptr_t{2} << 20;
-    if (bytes < 2 * kHuge) {
-        return;
-    }
-    const auto begin = reinterpret_cast<uintptr_t>(data);
-    const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
-    const uintptr_t last = (begin + bytes) & ~(kHuge - 1);
-    if (last > first) {
-        ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-    }
-#else
-    (void)data;
-    (void)bytes;
-#endif
+    // Large images: transparent huge pages before the first touch (see core/huge_pages_impl.h).
+    detail::advise_huge_pages(data, bytes);
 }
 
 Image Image::from_view(ImageView<const float> v) {

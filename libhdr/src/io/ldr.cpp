@@ -23,9 +23,7 @@
 
 #include "hdr/io/atomic_file.h"
 
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
+#include "core/huge_pages_impl.h"
 
 namespace hdr::io {
 namespace {
@@ -192,25 +190,6 @@ Result<void> encode_and_write(const std::string& path,
     });
 }
 
-/// Asks for transparent huge pages on a fresh buffer before its first touch, as core's Image
-/// does for its pixels (Image::advise_huge_pages is private): 4 KB first-touch faults cost
-/// about 3 ms per MB on virtual machines, and a 10-megapixel 8-bit frame is 30 MB. Only the
-/// 2 MB-aligned interior can be advised; a failure just leaves ordinary pages.
-void advise_huge_pages(void* data, size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr uintptr_t kHuge = uintptr_t{2} << 20;
-    const auto begin = reinterpret_cast<uintptr_t>(data);
-    const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
-    const uintptr_t last = (begin + bytes) & ~(kHuge - 1);
-    if (bytes >= 2 * kHuge && last > first) {
-        ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-    }
-#else
-    (void)data;
-    (void)bytes;
-#endif
-}
-
 /// OpenCV's channel position of our channel c (RGB -> BGR, RGBA -> BGRA, grey stays).
 inline int bgr_index(int channels, int c) {
     return channels >= 3 && c < 3 ? 2 - c : c;
@@ -353,7 +332,7 @@ Result<void> write_ldr_impl(
         return encode_and_write(path, *ext, mat, jpeg_quality);
     }
     cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
-    advise_huge_pages(mat.data, mat.total() * mat.elemSize());
+    hdr::detail::advise_huge_pages(mat.data, mat.total() * mat.elemSize());
     if (bits == 8) {
         quantise_to_bgr<uint8_t>(image, &mat);
     } else {
