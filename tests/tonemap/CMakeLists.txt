@@ -1,6 +1,13 @@
 # SPDX-License-Identifier: MIT
-# CLI smoke tests for tone-map: each case runs tests/tonemap/cli_smoke.cmake in a fresh
-# directory of its own and checks exit codes, messages and the files written.
+# Extras of hdr_tonemap_tests, and the CLI smoke tests for tone-map: each case runs
+# tests/tonemap/cli_smoke.cmake in a fresh directory of its own and checks exit codes, messages
+# and the files written.
+
+# The O(n²) reference veils of the glare tests (test code, not shipped in libhdr).
+if(TARGET hdr_tonemap_tests)
+  target_sources(hdr_tonemap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/veil_oracles.cpp)
+endif()
+
 if(NOT TARGET tone-map)
   return()
 endif()

@@ -11,6 +11,7 @@
 #include "hdr/tonemap/ward_histogram.h"
 
 #include "tonemap/ward_impl.h"
+#include "veil_oracles.h"
 
 namespace hdr::tonemap {
 namespace {
@@ -164,7 +165,7 @@ TEST(WardGlare, FftVeilMatchesDirectSum) {
     }
     fov.at<cv::Vec3f>(3, 4) = cv::Vec3f(1e5f, 1e5f, 1e5f);  // a source
     cv::Mat fast = detail::compute_veil(fov);
-    cv::Mat slow = detail::compute_veil_direct(fov);
+    cv::Mat slow = test::compute_veil_direct(fov);
     double worst = 0.0;
     for (int y = 0; y < fov.rows; ++y) {
         for (int x = 0; x < fov.cols; ++x) {
@@ -198,7 +199,7 @@ TEST(WardGlare, FftVeilAgreesWithPcondVeil) {
         fov_img.at<cv::Vec3f>(sy, sx) = cv::Vec3f(1e6f, 1e6f, 1e6f);
         fov_img.at<cv::Vec3f>(sy, sx + 1) = cv::Vec3f(1e6f, 1e6f, 1e6f);
         cv::Mat ours = detail::compute_veil(fov_img);
-        cv::Mat pcond = detail::compute_veil_pcond(fov_img, *g);
+        cv::Mat pcond = test::compute_veil_pcond(fov_img, *g);
         double worst = 0.0;
         double mean = 0.0;
         for (int y = 0; y < fov_img.rows; ++y) {

@@ -9,8 +9,6 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
-#include "hdr/core/metadata.h"
-
 #include "tonemap/tonemap_impl.h"
 
 namespace hdr::tonemap {
@@ -55,35 +53,21 @@ double luminance_percentile(const Image& im, double p) {
     return lum[rank];
 }
 
-}  // namespace
-
-namespace {
-
 // `owned` non-null: the caller gave up `input` (== *owned), so its buffer may be sanitised in
 // place and reused for the output (each output pixel depends only on the same input pixel
-// once the foveal image, histogram and pyramid have been computed).
+// once the white point has been found).
 Result<LinearResult> tonemap_linear_impl(const Image& input,
                                          Image* owned,
                                          const LinearParams& params) {
     HDR_RETURN_IF_ERROR(params.validate());
+    HDR_RETURN_IF_ERROR(detail::check_operator_input(input));
     const int nc = input.channels();
-    if (input.empty() || !(nc == 1 || nc == 3 || nc == 4)) {
-        return make_error(ErrorCode::kUnsupported,
-                          "",
-                          "tone mapping needs a non-empty image with 1, 3 or 4 channels, got " +
-                              input.to_string());
-    }
     LinearResult result;
     LinearReport& rep = result.report;
     detail::run_in_arena(params.threads, [&] {
         rep.faults = detail::scan_faults(input);
         Image clean;
-        if (rep.faults.total() > 0 && owned != nullptr) {
-            detail::sanitize_in_place(owned);
-        } else if (rep.faults.total() > 0) {
-            clean = detail::sanitized_copy(input);
-        }
-        const Image& im = rep.faults.total() > 0 && owned == nullptr ? clean : input;
+        const Image& im = detail::sanitised_input(input, owned, rep.faults, &clean);
 
         const int cc = std::min(nc, 3);
         rep.max_value = tbb::parallel_reduce(
@@ -127,11 +111,8 @@ Result<LinearResult> tonemap_linear_impl(const Image& input,
         }
 
         const int oc = nc == 1 ? 1 : 3;
-        const bool in_place = owned != nullptr && oc == nc;
-        if (!in_place) {
-            result.image = Image(im.width(), im.height(), oc);
-        }
-        float* const out_base = in_place ? owned->data().data() : result.image.data().data();
+        detail::OutputImage out(im, owned, oc);
+        float* const out_base = out.data();
         const detail::Encoder encode(params.display);
         const float s = static_cast<float>(rep.scale);
         std::atomic<size_t> clipped{0};
@@ -158,10 +139,7 @@ Result<LinearResult> tonemap_linear_impl(const Image& input,
                               clipped += local_clipped;
                           });
         rep.clipped_pixels = clipped.load();
-        if (in_place) {
-            result.image = std::move(*owned);
-            result.image.metadata() = Metadata{};
-        }
+        result.image = out.take();
     });
     return result;
 }

@@ -1,16 +1,19 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Private helpers shared by the tone-mapping operators: fault scanning, table-driven
-// transfer functions, gamut fitting and TBB arena handling.
+// Private helpers shared by the tone-mapping operators: input checks, fault scanning and
+// sanitising, the output buffer, table-driven transfer functions, gamut fitting and TBB arena
+// handling.
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
+#include "hdr/core/error.h"
 #include "hdr/core/image.h"
 #include "hdr/tonemap/display.h"
 
@@ -25,6 +28,66 @@ Image sanitized_copy(const Image& image);
 
 /// The same in place.
 void sanitize_in_place(Image* image);
+
+/// What every operator takes: kUnsupported unless `image` is non-empty with 1, 3 or 4 channels.
+inline Result<void> check_operator_input(const Image& image) {
+    const int nc = image.channels();
+    if (image.empty() || !(nc == 1 || nc == 3 || nc == 4)) {
+        return make_error(ErrorCode::kUnsupported,
+                          "",
+                          "tone mapping needs a non-empty image with 1, 3 or 4 channels, got " +
+                              image.to_string());
+    }
+    return {};
+}
+
+/// The picture an operator reads, with its bad pixels (`faults`, from scan_faults) replaced by
+/// 0: `input` itself when it is clean or when the caller gave it up (`owned` == &input, then
+/// sanitised in place), else a sanitised copy kept in `*clean`.
+inline const Image& sanitised_input(const Image& input,
+                                    Image* owned,
+                                    const InputFaults& faults,
+                                    Image* clean) {
+    if (faults.total() == 0) {
+        return input;
+    }
+    if (owned != nullptr) {
+        sanitize_in_place(owned);
+        return input;
+    }
+    *clean = sanitized_copy(input);
+    return *clean;
+}
+
+/// The display image an operator writes: the buffer of the input the caller gave up (`owned`
+/// non-null) when it has the output's channel count, which saves a full-size allocation (each
+/// output pixel depends only on the same input pixel once the operator's statistics are
+/// computed), else a fresh image of the input's size.
+class OutputImage {
+public:
+    OutputImage(const Image& input, Image* owned, int channels)
+        : owned_(owned != nullptr && owned->channels() == channels ? owned : nullptr) {
+        if (owned_ == nullptr) {
+            image_ = Image(input.width(), input.height(), channels);
+        }
+    }
+
+    /// The interleaved pixels to write.
+    float* data() { return owned_ != nullptr ? owned_->data().data() : image_.data().data(); }
+
+    /// The finished image (without the input's metadata when it reuses the input's buffer).
+    Image take() {
+        if (owned_ != nullptr) {
+            image_ = std::move(*owned_);
+            image_.metadata() = Metadata{};
+        }
+        return std::move(image_);
+    }
+
+private:
+    Image* owned_;
+    Image image_;
+};
 
 /// Runs `fn` in a TBB arena of `threads` workers (0 = default).
 void run_in_arena(int threads, const std::function<void()>& fn);

@@ -10,21 +10,19 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
-#include <cstdlib>
+#include <functional>
 #include <limits>
-#include <memory>
 #include <numbers>
 #include <sstream>
-#include <type_traits>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <sys/mman.h>
 #include <tbb/parallel_for.h>
 
 #include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
 
+#include "core/huge_pages_impl.h"
 #include "tonemap/tonemap_impl.h"
 #include "tonemap/ward_impl.h"
 
@@ -695,24 +693,518 @@ double pixels_per_degree(const ViewGeometry& g, int w, int h, double fx, double 
     return kDeg / std::sqrt(omega);
 }
 
-// A cv::Mat over fresh memory advised for transparent huge pages. First-touch page faults
-// dominate the cost of large scratch buffers on virtual machines (about 3 ms per MB with 4 KB
-// pages on the 2-core VM we measured, i.e. 0.1 s for a 10-megapixel pyramid level); 2 MB
-// pages cut their number 512-fold. Without Linux THP this is an ordinary allocation.
+// A cv::Mat over fresh memory advised for transparent huge pages (core/huge_pages_impl.h: at
+// 4 KB a page, first-touch faults cost about 0.1 s for a 10-megapixel pyramid level).
 cv::Mat huge_page_mat(int rows,
                       int cols,
                       int type,
-                      std::vector<std::unique_ptr<void, void (*)(void*)>>* owner) {
-    constexpr size_t kHuge = size_t{2} << 20;
+                      std::vector<hdr::detail::HugePageBuffer>* owner) {
     const size_t bytes = static_cast<size_t>(rows) * cols * CV_ELEM_SIZE(type);
-    const size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
-    void* p = std::aligned_alloc(kHuge, std::max(rounded, kHuge));
-    HDR_CHECK(p != nullptr) << "out of memory for " << bytes << " bytes";
-#ifdef MADV_HUGEPAGE
-    ::madvise(p, std::max(rounded, kHuge), MADV_HUGEPAGE);
-#endif
-    owner->emplace_back(p, &std::free);
-    return cv::Mat(rows, cols, type, p);
+    owner->push_back(hdr::detail::allocate_huge_pages(bytes));
+    return cv::Mat(rows, cols, type, owner->back().get());
+}
+
+// Step 3: the histogram of the foveal luminances and of the point samples, recorded in `rep`.
+BrightnessHistogram sample_histogram(
+    const Image& im, const cv::Mat& foveal, double scale, uint64_t seed, WardReport* rep) {
+    std::vector<float> fov_lum;
+    fov_lum.reserve(foveal.total());
+    for (int y = 0; y < foveal.rows; ++y) {
+        const cv::Vec3f* d = foveal.ptr<cv::Vec3f>(y);
+        for (int x = 0; x < foveal.cols; ++x) {
+            fov_lum.push_back(static_cast<float>(scale * luma(&d[x][0])));
+        }
+    }
+    const size_t npoints = std::min(fov_lum.size() * 16, im.pixel_count());
+    rep->point_samples = npoints;
+    BrightnessHistogram hist = build_histogram(fov_lum, point_samples(im, npoints, scale, seed));
+    rep->world_min = hist.lw_min;
+    rep->world_max = hist.lw_max;
+    rep->histogram.log_min = hist.bw_min;
+    rep->histogram.log_max = hist.bw_max;
+    rep->histogram.counts = hist.bins;
+    rep->log_average = std::exp(hist.bw_avg);
+    return hist;
+}
+
+// Luminance (cd/m²) at the centre of the bin that holds the 5th percentile of the histogram.
+double darkest_5_percent(const BrightnessHistogram& hist) {
+    double sum = hist.total * 0.05;
+    size_t i5 = 0;
+    for (; i5 + 1 < hist.bins.size(); ++i5) {
+        if ((sum -= hist.bins[i5]) <= 0.0) {
+            break;
+        }
+    }
+    return std::exp(hist.bw_min +
+                    (static_cast<double>(i5) + 0.5) * (hist.bw_max - hist.bw_min) / kHistogramBins);
+}
+
+// pcond.c check2do: what is worth doing on this scene. Marks a black scene (nothing visible)
+// and a scene whose range fits the display (the linear fallback of step 5) in `rep`, and
+// returns the requested human parts (step 6) less those that would change nothing, each with
+// a note.
+HumanVisibility worth_doing(const WardParams& params,
+                            const BrightnessHistogram& hist,
+                            const ViewGeometry& g,
+                            int w,
+                            int h,
+                            bool grey,
+                            WardReport* rep) {
+    HumanVisibility use = params.human;
+    if (hist.empty) {
+        rep->curve.black = true;
+        rep->linear_fallback = true;
+        rep->fallback_reason = "no pixel reaches the visibility floor of 1e-7 cd/m2";
+        return {};
+    }
+    if (hist.bw_max - hist.bw_min <= std::log(params.ld_max) - std::log(params.ld_min)) {
+        rep->linear_fallback = true;
+        rep->fallback_reason = "the scene's dynamic range fits the display";
+    }
+    if (use.glare && hist.bw_max - hist.bw_min < kVeilMinRange) {
+        use.glare = false;
+        rep->notes.push_back("glare skipped: scene range below e^4.5 (insignificant veil)");
+    }
+    const double l5 = darkest_5_percent(hist);
+    if (use.acuity && visual_acuity(l5) >= pixels_per_degree(g, w, h, 0.5, 0.5)) {
+        use.acuity = false;
+        rep->notes.push_back("acuity skipped: even the darkest 5% resolve finer than a pixel");
+    }
+    if (use.color_loss && (l5 >= kTopMesopic || grey)) {
+        use.color_loss = false;
+        rep->notes.push_back(grey ? "colour loss skipped: grey input"
+                                  : "colour loss skipped: the darkest 5% are photopic");
+    }
+    return use;
+}
+
+// Step 5's linear fallback Ld = s Lw: s = sqrt(Ld_min Ld_max) / Lwa, or with `contrast`
+// ΔLt(sqrt(Ld_min Ld_max)) / ΔLt(Lwa) (Ward 1994, pcond.c mapimage), clamped as the header
+// describes (a deviation from pcond: the sampled range stays on the display).
+double linear_fallback_scale(const BrightnessHistogram& hist,
+                             const WardParams& params,
+                             double lwa) {
+    const double lda = std::exp(0.5 * (std::log(params.ld_min) + std::log(params.ld_max)));
+    const bool contrast = params.human.contrast;
+    double s = contrast ? threshold_vs_intensity(lda) / threshold_vs_intensity(lwa) : lda / lwa;
+    const double hi = params.ld_max / hist.lw_max;
+    const double lo = hist.lw_min > kLumMin ? params.ld_min / hist.lw_min : hi;
+    if (contrast) {
+        s = std::min(s, hi);
+    } else if (lo <= hi) {
+        s = std::clamp(s, lo, hi);
+    } else {
+        s = std::min(s, hi);
+    }
+    return s;
+}
+
+// Steps 4-5: the mapping into `rep->curve`, by the ceiling-trimmed histogram or else linear,
+// and the curve at the bin centres. A black scene keeps its black curve.
+void find_mapping(const BrightnessHistogram& hist, const WardParams& params, WardReport* rep) {
+    if (hist.empty) {
+        return;
+    }
+    WardCurve& curve = rep->curve;
+    if (!rep->linear_fallback &&
+        !apply_ceiling(
+            hist, params.human.contrast, &curve, &rep->adjusted, &rep->ceiling_iterations)) {
+        rep->linear_fallback = true;
+        rep->fallback_reason = "ceiling trimming removed almost the whole histogram";
+    }
+    if (rep->linear_fallback) {
+        curve.linear = true;
+        curve.linear_scale = linear_fallback_scale(hist, params, rep->log_average);
+        curve.cdf.clear();
+        curve.bw_min = hist.bw_min;
+        curve.bw_max = hist.bw_max;
+    }
+    const double db = (hist.bw_max - hist.bw_min) / kHistogramBins;
+    for (int i = 0; i < kHistogramBins; ++i) {
+        const double lw = std::exp(hist.bw_min + (i + 0.5) * db);
+        rep->curve_points.push_back({lw, curve.display_value(lw), curve.display_luminance(lw)});
+    }
+}
+
+// Acuity (pcond4.c initacuity): the sample rate on the foveal grid and the MIP pyramid that the
+// per-pixel pass resamples from.
+struct AcuityPyramid {
+    std::vector<hdr::detail::HugePageBuffer> scratch;  // owns the level buffers
+    std::vector<cv::Mat> levels;       // level k has spacing 2^k source pixels; [0], [1] unused
+    std::vector<cv::Size> level_size;  // columns x rows of each level (empty: no acuity)
+    cv::Mat rate;                      // source pixels per resolvable cycle, per foveal sample
+};
+
+// The rate map of AcuityPyramid (pixels per degree over the acuity at the foveal luminance);
+// `*max_rate` becomes its largest value, at least 1.
+cv::Mat sample_rate_map(
+    const cv::Mat& foveal, const ViewGeometry& g, int w, int h, double scale, double* max_rate) {
+    cv::Mat rate(g.fvy, g.fvx, CV_32F);
+    *max_rate = 1.0;
+    for (int y = 0; y < g.fvy; ++y) {
+        for (int x = 0; x < g.fvx; ++x) {
+            const double ppd = pixels_per_degree(g, w, h, (x + 0.5) / g.fvx, (y + 0.5) / g.fvy);
+            const double la = scale * luma(&foveal.at<cv::Vec3f>(y, x)[0]);
+            const double r = ppd / visual_acuity(la);
+            rate.at<float>(y, x) = static_cast<float>(r);
+            *max_rate = std::max(*max_rate, r);
+        }
+    }
+    return rate;
+}
+
+AcuityPyramid build_acuity_pyramid(const Image& im,
+                                   const cv::Mat& foveal,
+                                   const ViewGeometry& g,
+                                   double scale) {
+    const int w = im.width();
+    const int h = im.height();
+    AcuityPyramid p;
+    double max_rate = 1.0;
+    p.rate = sample_rate_map(foveal, g, w, h, scale, &max_rate);
+    // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which resize
+    // does not care about.
+    const cv::Mat src(h, w, CV_32FC(im.channels()), const_cast<float*>(im.data().data()));
+    // Level k has spacing 2^k. Level 1 is never stored: its rows are made on the fly in the
+    // per-pixel pass (a 30 MB buffer less at 10 MP, whose first-touch page faults cost more
+    // than the averaging). Level 2 comes straight from the picture, higher levels from the one
+    // below. Exact 2x2 (4x4) box averages, an odd last row/column dropped as pcond does: the
+    // integer-ratio INTER_AREA path of OpenCV.
+    p.levels.push_back(src);
+    p.level_size.push_back(cv::Size(w, h));
+    while ((1 << (p.level_size.size() - 1)) < max_rate && p.level_size.back().width > 1 &&
+           p.level_size.back().height > 1) {
+        const cv::Size next(p.level_size.back().width / 2, p.level_size.back().height / 2);
+        p.level_size.push_back(next);
+        if (p.level_size.size() == 2) {
+            p.levels.emplace_back();  // level 1: made per row
+            continue;
+        }
+        const bool from_picture = p.level_size.size() == 3;
+        const cv::Mat& from = from_picture ? src : p.levels.back();
+        const int f = from_picture ? 4 : 2;
+        const cv::Mat crop = from(cv::Rect(0, 0, next.width * f, next.height * f));
+        cv::Mat m = huge_page_mat(next.height, next.width, from.type(), &p.scratch);
+        cv::resize(crop, m, m.size(), 0, 0, cv::INTER_AREA);
+        p.levels.push_back(m);
+    }
+    return p;
+}
+
+// Planar scratch rows of one band of the per-pixel pass: R, G, B, the sample rate and the veil
+// (3 planes), the foveal maps interpolated to the current row, and the pyramid rows
+// interpolated vertically to it (level k: cols_k * nc floats).
+struct BandRows {
+    BandRows(int w, int fvx, const AcuityPyramid& acuity, int nc)
+        : buf(static_cast<size_t>(w) * 7) {
+        const auto wz = static_cast<size_t>(w);
+        pr = buf.data();
+        pg = pr + wz;
+        pb = pg + wz;
+        srate = pb + wz;
+        vr = srate + wz;
+        vg = vr + wz;
+        vb = vg + wz;
+        veil_row.resize(static_cast<size_t>(fvx) * 3);
+        rate_row.resize(static_cast<size_t>(fvx));
+        level_row.resize(acuity.levels.size());
+        for (size_t k = 1; k < acuity.level_size.size(); ++k) {
+            level_row[k].resize(static_cast<size_t>(acuity.level_size[k].width) * nc);
+        }
+    }
+
+    std::vector<float> buf;
+    float* pr;
+    float* pg;
+    float* pb;
+    float* srate;
+    float* vr;
+    float* vg;
+    float* vb;
+    std::vector<float> veil_row;
+    std::vector<float> rate_row;
+    std::vector<std::vector<float>> level_row;
+};
+
+// Vertical linear interpolation between two rows of a foveal map.
+struct FovealRow {
+    int y0 = 0;
+    int y1 = 0;
+    float t = 0.0f;
+};
+
+// The per-pixel pass: acuity resampling, veil, colour loss, mapping, gamut, encoding, into
+// `out` (which may be the picture itself: each output pixel depends only on the same input
+// pixel and on what was prepared before). Each row goes through a few short loops over planar
+// row buffers (structure of arrays) instead of one loop over interleaved pixels: the arithmetic
+// loops then vectorise, and only the table look-ups and the acuity gathers stay scalar. This
+// halved the pass on 10-megapixel images (bench_tonemap).
+class PixelPass {
+public:
+    PixelPass(const Image& im,
+              const ViewGeometry& g,
+              const HumanVisibility& use,
+              const AcuityPyramid& acuity,
+              const cv::Mat& veil,
+              const WardCurve& curve,
+              const WardParams& params,
+              double scale,
+              float* out);
+
+    /// Maps rows [y0, y1), in order (the level-1 rows rely on it, see Level1Source); returns
+    /// how many pixels were fitted into the gamut.
+    size_t band(int y0, int y1) const;
+
+private:
+    FovealRow foveal_row(int y) const;
+    void resample_acuity(int y, const FovealRow& fr, Level1Rows* l1, BandRows* s) const;
+    void add_veil(const FovealRow& fr, BandRows* s) const;
+    size_t display_row(BandRows* s, float* o) const;
+
+    const Image& im_;
+    const ViewGeometry& g_;
+    const HumanVisibility use_;
+    const AcuityPyramid& acuity_;
+    const cv::Mat& veil_;
+    const WardCurve& curve_;
+    const int w_;
+    const int h_;
+    const int nc_;
+    const bool grey_;
+    const int cstep_;  // channel stride inside a pixel (grey: R = G = B)
+    const int oc_;
+    float* const out_;
+    const Axis fx_;
+    const std::vector<Segment> fx_segments_;
+    std::vector<Axis> level_x_;
+    const int top_;
+    Level1Source level1_;
+    const float keep_;
+    const float fscale_;
+    bool use_table_ = false;
+    OctaveTable table_;
+    float lin_a_ = 0.0f;  // linear fallback: v = a Y + b, clamped
+    float lin_b_ = 0.0f;
+    const Encoder encode_;
+};
+
+PixelPass::PixelPass(const Image& im,
+                     const ViewGeometry& g,
+                     const HumanVisibility& use,
+                     const AcuityPyramid& acuity,
+                     const cv::Mat& veil,
+                     const WardCurve& curve,
+                     const WardParams& params,
+                     double scale,
+                     float* out)
+    : im_(im),
+      g_(g),
+      use_(use),
+      acuity_(acuity),
+      veil_(veil),
+      curve_(curve),
+      w_(im.width()),
+      h_(im.height()),
+      nc_(im.channels()),
+      grey_(nc_ == 1),
+      cstep_(grey_ ? 0 : 1),
+      oc_(grey_ ? 1 : 3),
+      out_(out),
+      fx_(make_axis(w_, g.fvx)),
+      fx_segments_(make_segments(fx_)),
+      top_(static_cast<int>(acuity.level_size.size()) - 1),
+      keep_(use.glare ? static_cast<float>(1.0 - kVeilFraction) : 1.0f),
+      fscale_(static_cast<float>(scale)),
+      encode_(params.display) {
+    for (size_t k = 0; k < acuity.level_size.size(); ++k) {
+        level_x_.push_back(make_axis_scaled(
+            w_, acuity.level_size[k].width, std::ldexp(1.0, -static_cast<int>(k))));
+    }
+    // Made before the pass overwrites the picture (see Level1Source).
+    if (acuity.level_size.size() > 1) {
+        level1_ =
+            Level1Source(im, acuity.level_size[1].width, acuity.level_size[1].height, kBandRows);
+    }
+    use_table_ = !curve.black && !curve.linear;
+    if (use_table_) {
+        const int lo_exp = static_cast<int>(std::floor(std::log2(std::exp(curve.bw_min) / scale)));
+        const int hi_exp = static_cast<int>(std::ceil(std::log2(std::exp(curve.bw_max) / scale)));
+        table_.build(std::max(lo_exp, -120),
+                     std::min(std::max(hi_exp, lo_exp + 1), 120),
+                     [&](double y) { return curve.display_value(scale * y); });
+    }
+    lin_a_ = static_cast<float>(curve.linear_scale * scale / (params.ld_max - params.ld_min));
+    lin_b_ = static_cast<float>(-params.ld_min / (params.ld_max - params.ld_min));
+}
+
+size_t PixelPass::band(int y0, int y1) const {
+    BandRows s(w_, g_.fvx, acuity_, nc_);
+    Level1Rows l1(level1_, y0, y1);
+    size_t clipped = 0;
+    for (int y = y0; y < y1; ++y) {
+        const FovealRow fr = foveal_row(y);
+        // The input pixel, planar.
+        deinterleave_row(im_.row(y), nc_, s.pr, s.pg, s.pb, w_);
+        if (use_.acuity) {
+            resample_acuity(y, fr, &l1, &s);
+        }
+        if (use_.glare) {
+            add_veil(fr, &s);
+        }
+        if (use_.color_loss) {
+            colour_loss_row(s.pr, s.pg, s.pb, fscale_, w_);
+        }
+        clipped += display_row(&s, out_ + static_cast<size_t>(y) * w_ * oc_);
+    }
+    return clipped;
+}
+
+// Vertical interpolation of the foveal maps for row y, once per row.
+FovealRow PixelPass::foveal_row(int y) const {
+    double v = (y + 0.5) * g_.fvy / h_ - 0.5;
+    v = std::clamp(v, 0.0, static_cast<double>(g_.fvy - 1));
+    FovealRow fr;
+    fr.y0 = std::min(static_cast<int>(v), std::max(0, g_.fvy - 2));
+    fr.y1 = std::min(fr.y0 + 1, g_.fvy - 1);
+    fr.t = static_cast<float>(v - fr.y0);
+    return fr;
+}
+
+// Acuity (pcond4.c acusample): each pixel of the planar row resampled from the pyramid at the
+// level whose spacing matches its sample rate.
+void PixelPass::resample_acuity(int y, const FovealRow& fr, Level1Rows* l1, BandRows* s) const {
+    lerp_rows(acuity_.rate.ptr<float>(fr.y0),
+              acuity_.rate.ptr<float>(fr.y1),
+              fr.t,
+              s->rate_row.data(),
+              s->rate_row.size());
+    upsample(fx_segments_, fx_, s->rate_row.data(), 1, s->srate);
+    for (size_t k = 1; k < acuity_.level_size.size(); ++k) {
+        const int rows_k = acuity_.level_size[k].height;
+        double u = (y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5;
+        u = std::clamp(u, 0.0, static_cast<double>(rows_k - 1));
+        const int ly = std::min(static_cast<int>(u), std::max(0, rows_k - 2));
+        const int ly1 = std::min(ly + 1, rows_k - 1);
+        const float* a = k == 1 ? l1->row(ly, y) : acuity_.levels[k].ptr<float>(ly);
+        const float* b = k == 1 ? l1->row(ly1, y) : acuity_.levels[k].ptr<float>(ly1);
+        lerp_rows(a, b, static_cast<float>(u - ly), s->level_row[k].data(), s->level_row[k].size());
+    }
+    // Blend the two pyramid levels whose spacing brackets the sample rate (k = floor(log2 sr),
+    // read from the float's exponent); sr <= 1 keeps the pixel.
+    float* const pr = s->pr;
+    float* const pg = s->pg;
+    float* const pb = s->pb;
+    const float* const srate = s->srate;
+    const int nc = nc_;
+    const int cstep = cstep_;
+    const int top = top_;
+    for (int x = 0; x < w_; ++x) {
+        const float sr = srate[x];
+        if (!(sr > 1.0f)) {
+            continue;
+        }
+        const int k =
+            std::min(static_cast<int>((std::bit_cast<uint32_t>(sr) >> 23) & 0xff) - 127, top);
+        const auto xi = static_cast<size_t>(x);
+        auto sample = [&](int level, float* out) {
+            const Axis& ax = level_x_[static_cast<size_t>(level)];
+            const float* row = s->level_row[static_cast<size_t>(level)].data();
+            const float* a = row + static_cast<size_t>(ax.i0[xi]) * nc;
+            const float* b = row + static_cast<size_t>(ax.i1[xi]) * nc;
+            const float t = ax.t[xi];
+            for (int c = 0; c < 3; ++c) {
+                const float a0 = a[c * cstep];
+                out[c] = a0 + t * (b[c * cstep] - a0);
+            }
+        };
+        float coarse[3];
+        if (k >= top) {
+            sample(top, coarse);
+            pr[x] = coarse[0], pg[x] = coarse[1], pb[x] = coarse[2];
+            continue;
+        }
+        float fine[3] = {pr[x], pg[x], pb[x]};
+        if (k > 0) {
+            sample(k, fine);
+        }
+        sample(k + 1, coarse);
+        const float s0 = std::bit_cast<float>(static_cast<uint32_t>(k + 127) << 23);  // 2^k
+        const float d = (2.0f * s0 - sr) / s0;  // weight of the finer level
+        pr[x] = d * fine[0] + (1.0f - d) * coarse[0];
+        pg[x] = d * fine[1] + (1.0f - d) * coarse[1];
+        pb[x] = d * fine[2] + (1.0f - d) * coarse[2];
+    }
+}
+
+// Glare (pcond4.c addveil): the picture becomes keep L + veil, the veil bilinearly
+// interpolated from the foveal grid.
+void PixelPass::add_veil(const FovealRow& fr, BandRows* s) const {
+    lerp_rows(veil_.ptr<float>(fr.y0),
+              veil_.ptr<float>(fr.y1),
+              fr.t,
+              s->veil_row.data(),
+              s->veil_row.size());
+    upsample(fx_segments_, fx_, s->veil_row.data() + 0, 3, s->vr);
+    upsample(fx_segments_, fx_, s->veil_row.data() + 1, 3, s->vg);
+    upsample(fx_segments_, fx_, s->veil_row.data() + 2, 3, s->vb);
+    add_veil_row(s->pr, s->vr, keep_, w_);
+    add_veil_row(s->pg, s->vg, keep_, w_);
+    add_veil_row(s->pb, s->vb, keep_, w_);
+}
+
+// Step 7 for one planar row into output row `o`: luminance (into the veil's first plane, no
+// longer needed) and its display value (into the sample-rate plane); then the colour scaled
+// by v / Y, fitted into the gamut and encoded. Returns how many pixels were fitted.
+size_t PixelPass::display_row(BandRows* s, float* o) const {
+    const int w = w_;
+    float* const lum = s->vr;
+    float* const dv = s->srate;
+    luma_row(s->pr, s->pg, s->pb, lum, w);
+    if (use_table_) {
+        for (int x = 0; x < w; ++x) {
+            dv[x] = table_(lum[x]);
+        }
+    } else if (curve_.black) {
+        std::fill(dv, dv + w, 0.0f);
+    } else {
+        const float lin_a = lin_a_;
+        const float lin_b = lin_b_;
+        for (int x = 0; x < w; ++x) {
+            dv[x] = std::min(1.0f, std::max(0.0f, lin_a * lum[x] + lin_b));
+        }
+    }
+    if (grey_) {
+        for (int x = 0; x < w; ++x) {
+            o[x] = encode_(dv[x]);
+        }
+        return 0;
+    }
+    scale_row(s->pr, s->pg, s->pb, lum, dv, w);
+    const size_t clipped = fit_gamut_row(s->pr, s->pg, s->pb, dv, lum, w);
+    encode_.encode_rgb(s->pr, s->pg, s->pb, o, w);
+    return clipped;
+}
+
+// Runs the pass over static bands of kBandRows rows (one task each, rows in order inside a
+// band: the level-1 rows rely on it, see Level1Source), in 8 groups so that progress is
+// reported from the calling thread between them (from 0.3 to 1). Returns the clipped pixels.
+size_t run_pass(const PixelPass& pass, int h, const ProgressFn& progress) {
+    std::atomic<size_t> clipped{0};
+    const int nbands = (h + kBandRows - 1) / kBandRows;
+    constexpr int kGroups = 8;
+    for (int gi = 0; gi < kGroups; ++gi) {
+        const int b0 = nbands * gi / kGroups;
+        const int b1 = nbands * (gi + 1) / kGroups;
+        tbb::parallel_for(
+            tbb::blocked_range<int>(b0, b1, 1), [&](const tbb::blocked_range<int>& br) {
+                for (int b = br.begin(); b < br.end(); ++b) {
+                    clipped += pass.band(b * kBandRows, std::min(h, (b + 1) * kBandRows));
+                }
+            });
+        progress(0.3 + 0.7 * (gi + 1) / kGroups);
+    }
+    return clipped.load();
 }
 
 }  // namespace
@@ -724,24 +1216,16 @@ namespace {
 // `owned` non-null: the caller gave up `input` (== *owned), so its buffer may be sanitised in
 // place and reused for the output (each output pixel depends only on the same input pixel
 // once the foveal image, histogram and pyramid have been computed).
+// The steps of ward_histogram.h, in order.
 Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const WardParams& params) {
     using namespace detail;
     HDR_RETURN_IF_ERROR(params.validate());
-    const int nc = input.channels();
-    if (input.empty() || !(nc == 1 || nc == 3 || nc == 4)) {
-        return make_error(ErrorCode::kUnsupported,
-                          "",
-                          "tone mapping needs a non-empty image with 1, 3 or 4 channels, got " +
-                              input.to_string());
-    }
+    HDR_RETURN_IF_ERROR(check_operator_input(input));
     const int w = input.width();
     const int h = input.height();
-    auto geometry = view_geometry(w, h, input.metadata().find(kMetaView), params.fov_degrees);
-    if (!geometry.ok()) {
-        return geometry.error();
-    }
-    const ViewGeometry g = *geometry;
-    auto progress = [&](double f) {
+    HDR_ASSIGN_OR_RETURN(const ViewGeometry g,
+                         view_geometry(w, h, input.metadata().find(kMetaView), params.fov_degrees));
+    const ProgressFn progress = [&](double f) {
         if (params.progress) {
             params.progress(f);
         }
@@ -755,386 +1239,36 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
     rep.fov_source = g.source;
     rep.foveal_width = g.fvx;
     rep.foveal_height = g.fvy;
-    WardCurve& curve = rep.curve;
-    curve.ld_min = params.ld_min;
-    curve.ld_max = params.ld_max;
+    rep.curve.ld_min = params.ld_min;
+    rep.curve.ld_max = params.ld_max;
     const double scale = rep.scale;
-    const bool grey = nc == 1;
+    const bool grey = input.channels() == 1;
 
     run_in_arena(params.threads, [&] {
-        // Steps 2 (the foveal image) and the fault scan, one pass.
-        FovealScan scan = foveal_scan(input, g.fvx, g.fvy);
+        // Steps 1-2: the foveal image and the scan for bad pixels, one pass.
+        const FovealScan scan = foveal_scan(input, g.fvx, g.fvy);
         rep.faults = scan.faults;
         Image clean;
-        if (rep.faults.total() > 0 && owned != nullptr) {
-            detail::sanitize_in_place(owned);
-        } else if (rep.faults.total() > 0) {
-            clean = sanitized_copy(input);
-        }
-        const Image& im = rep.faults.total() > 0 && owned == nullptr ? clean : input;
-        // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which
-        // resize does not care about.
-        const cv::Mat src(h, w, CV_32FC(nc), const_cast<float*>(im.data().data()));
-        const cv::Mat foveal = scan.foveal;
-        std::vector<float> fov_lum;
-        fov_lum.reserve(static_cast<size_t>(g.fvx) * g.fvy);
-        for (int y = 0; y < g.fvy; ++y) {
-            const cv::Vec3f* d = foveal.ptr<cv::Vec3f>(y);
-            for (int x = 0; x < g.fvx; ++x) {
-                fov_lum.push_back(static_cast<float>(scale * luma(&d[x][0])));
-            }
-        }
+        const Image& im = sanitised_input(input, owned, rep.faults, &clean);
         progress(0.1);
-
-        // Step 3: the histogram.
-        const size_t npoints = std::min(fov_lum.size() * 16, im.pixel_count());
-        rep.point_samples = npoints;
+        // Step 3: the histogram; what of step 6 is worth doing; glare's veil on the foveal grid.
         const BrightnessHistogram hist =
-            build_histogram(fov_lum, point_samples(im, npoints, scale, params.seed));
-        rep.world_min = hist.lw_min;
-        rep.world_max = hist.lw_max;
-        rep.histogram.log_min = hist.bw_min;
-        rep.histogram.log_max = hist.bw_max;
-        rep.histogram.counts = hist.bins;
-        rep.log_average = std::exp(hist.bw_avg);
-
-        HumanVisibility use = params.human;
-        const double bld_min = std::log(params.ld_min);
-        const double bld_max = std::log(params.ld_max);
-        if (hist.empty) {
-            curve.black = true;
-            rep.linear_fallback = true;
-            rep.fallback_reason = "no pixel reaches the visibility floor of 1e-7 cd/m2";
-            use = {};
-        } else {
-            // pcond's check of what is worth doing.
-            if (hist.bw_max - hist.bw_min <= bld_max - bld_min) {
-                rep.linear_fallback = true;
-                rep.fallback_reason = "the scene's dynamic range fits the display";
-            }
-            if (use.glare && hist.bw_max - hist.bw_min < kVeilMinRange) {
-                use.glare = false;
-                rep.notes.push_back("glare skipped: scene range below e^4.5 (insignificant veil)");
-            }
-            double sum = hist.total * 0.05;
-            size_t i5 = 0;
-            for (; i5 + 1 < hist.bins.size(); ++i5) {
-                if ((sum -= hist.bins[i5]) <= 0.0) {
-                    break;
-                }
-            }
-            const double l5 =
-                std::exp(hist.bw_min + (static_cast<double>(i5) + 0.5) *
-                                           (hist.bw_max - hist.bw_min) / kHistogramBins);
-            const double ppd_centre = pixels_per_degree(g, w, h, 0.5, 0.5);
-            if (use.acuity && visual_acuity(l5) >= ppd_centre) {
-                use.acuity = false;
-                rep.notes.push_back(
-                    "acuity skipped: even the darkest 5% resolve finer than a pixel");
-            }
-            if (use.color_loss && (l5 >= kTopMesopic || grey)) {
-                use.color_loss = false;
-                rep.notes.push_back(grey ? "colour loss skipped: grey input"
-                                         : "colour loss skipped: the darkest 5% are photopic");
-            }
-        }
-        rep.applied = use;
-
-        // Glare (pcond4.c compveil): veil on the foveal grid.
-        cv::Mat veil;
-        if (use.glare) {
-            veil = compute_veil(foveal);
-        }
+            sample_histogram(im, scan.foveal, scale, params.seed, &rep);
+        rep.applied = worth_doing(params, hist, g, w, h, grey, &rep);
+        const HumanVisibility use = rep.applied;
+        const cv::Mat veil = use.glare ? compute_veil(scan.foveal) : cv::Mat();
         progress(0.2);
-
         // Steps 4-5: the mapping.
-        if (!hist.empty && !rep.linear_fallback) {
-            if (!apply_ceiling(
-                    hist, params.human.contrast, &curve, &rep.adjusted, &rep.ceiling_iterations)) {
-                rep.linear_fallback = true;
-                rep.fallback_reason = "ceiling trimming removed almost the whole histogram";
-            }
-        }
-        if (!hist.empty && rep.linear_fallback) {
-            const double lda = std::exp(0.5 * (bld_min + bld_max));
-            const double lwa = rep.log_average;
-            double s = params.human.contrast
-                           ? threshold_vs_intensity(lda) / threshold_vs_intensity(lwa)
-                           : lda / lwa;
-            // Deviation from pcond (see header): keep the sampled range on the display.
-            const double hi = params.ld_max / hist.lw_max;
-            const double lo = hist.lw_min > kLumMin ? params.ld_min / hist.lw_min : hi;
-            if (params.human.contrast) {
-                s = std::min(s, hi);
-            } else if (lo <= hi) {
-                s = std::clamp(s, lo, hi);
-            } else {
-                s = std::min(s, hi);
-            }
-            curve.linear = true;
-            curve.linear_scale = s;
-            curve.cdf.clear();
-            curve.bw_min = hist.bw_min;
-            curve.bw_max = hist.bw_max;
-        }
-        if (!hist.empty) {
-            const double db = (hist.bw_max - hist.bw_min) / kHistogramBins;
-            for (int i = 0; i < kHistogramBins; ++i) {
-                const double lw = std::exp(hist.bw_min + (i + 0.5) * db);
-                rep.curve_points.push_back(
-                    {lw, curve.display_value(lw), curve.display_luminance(lw)});
-            }
-        }
-
-        // Acuity (pcond4.c initacuity): sample rate map on the foveal grid and the MIP pyramid.
-        std::vector<std::unique_ptr<void, void (*)(void*)>> scratch;  // owns the level buffers
-        std::vector<cv::Mat> pyramid;      // level k has spacing 2^k source pixels; [0], [1] unused
-        std::vector<cv::Size> level_size;  // columns x rows of each level
-        cv::Mat rate;                      // source pixels per resolvable cycle, per foveal sample
-        if (use.acuity) {
-            rate.create(g.fvy, g.fvx, CV_32F);
-            double max_rate = 1.0;
-            for (int y = 0; y < g.fvy; ++y) {
-                for (int x = 0; x < g.fvx; ++x) {
-                    const double ppd =
-                        pixels_per_degree(g, w, h, (x + 0.5) / g.fvx, (y + 0.5) / g.fvy);
-                    const double la = scale * luma(&foveal.at<cv::Vec3f>(y, x)[0]);
-                    const double r = ppd / visual_acuity(la);
-                    rate.at<float>(y, x) = static_cast<float>(r);
-                    max_rate = std::max(max_rate, r);
-                }
-            }
-            // Level k has spacing 2^k. Level 1 is never stored: its rows are made on the fly
-            // in the per-pixel pass (a 30 MB buffer less at 10 MP, whose first-touch page
-            // faults cost more than the averaging). Level 2 comes straight from the picture,
-            // higher levels from the one below. Exact 2x2 (4x4) box averages, an odd last
-            // row/column dropped as pcond does: the integer-ratio INTER_AREA path of OpenCV.
-            pyramid.push_back(src);
-            level_size.push_back(cv::Size(w, h));
-            while ((1 << (level_size.size() - 1)) < max_rate && level_size.back().width > 1 &&
-                   level_size.back().height > 1) {
-                const cv::Size next(level_size.back().width / 2, level_size.back().height / 2);
-                level_size.push_back(next);
-                if (level_size.size() == 2) {
-                    pyramid.emplace_back();  // level 1: made per row
-                    continue;
-                }
-                const bool from_picture = level_size.size() == 3;
-                const cv::Mat& from = from_picture ? src : pyramid.back();
-                const int f = from_picture ? 4 : 2;
-                const cv::Mat crop = from(cv::Rect(0, 0, next.width * f, next.height * f));
-                cv::Mat m = huge_page_mat(next.height, next.width, from.type(), &scratch);
-                cv::resize(crop, m, m.size(), 0, 0, cv::INTER_AREA);
-                pyramid.push_back(m);
-            }
-        }
+        find_mapping(hist, params, &rep);
+        // Step 6's acuity: the sample rates and the pyramid.
+        const AcuityPyramid acuity =
+            use.acuity ? build_acuity_pyramid(im, scan.foveal, g, scale) : AcuityPyramid();
         progress(0.3);
-
-        // The per-pixel pass: acuity resampling, veil, colour loss, mapping, gamut, encoding.
-        // Each row goes through a few short loops over planar row buffers (structure of
-        // arrays) instead of one loop over interleaved pixels: the arithmetic loops then
-        // vectorise, and only the table look-ups and the acuity gathers stay scalar. This
-        // halved the pass on 10-megapixel images (bench_tonemap).
-        const Axis fx = make_axis(w, g.fvx);
-        const std::vector<Segment> fx_segments = make_segments(fx);
-        std::vector<Axis> level_x;
-        for (size_t k = 0; k < level_size.size(); ++k) {
-            level_x.push_back(
-                make_axis_scaled(w, level_size[k].width, std::ldexp(1.0, -static_cast<int>(k))));
-        }
-        const int top = static_cast<int>(level_size.size()) - 1;
-        OctaveTable table;
-        const bool use_table = !curve.black && !curve.linear;
-        if (use_table) {
-            const int lo_exp =
-                static_cast<int>(std::floor(std::log2(std::exp(curve.bw_min) / scale)));
-            const int hi_exp =
-                static_cast<int>(std::ceil(std::log2(std::exp(curve.bw_max) / scale)));
-            table.build(std::max(lo_exp, -120),
-                        std::min(std::max(hi_exp, lo_exp + 1), 120),
-                        [&](double y) { return curve.display_value(scale * y); });
-        }
-        // Linear fallback: v = a Y + b, clamped.
-        const float lin_a =
-            static_cast<float>(curve.linear_scale * scale / (params.ld_max - params.ld_min));
-        const float lin_b = static_cast<float>(-params.ld_min / (params.ld_max - params.ld_min));
-        const Encoder encode(params.display);
-        const int oc = grey ? 1 : 3;
-        const bool in_place = owned != nullptr && oc == nc;
-        if (!in_place) {
-            result.image = Image(w, h, oc);
-        }
-        float* const out_base = in_place ? owned->data().data() : result.image.data().data();
-        std::atomic<size_t> clipped{0};
-        const float keep = use.glare ? static_cast<float>(1.0 - kVeilFraction) : 1.0f;
-        const float fscale = static_cast<float>(scale);
-        const int cstep = grey ? 0 : 1;  // channel stride inside a pixel (grey: R = G = B)
-        const auto wz = static_cast<size_t>(w);
-
-        const Level1Source level1 =
-            level_size.size() > 1
-                ? Level1Source(im, level_size[1].width, level_size[1].height, kBandRows)
-                : Level1Source();
-        auto rows = [&](const tbb::blocked_range<int>& r) {
-            // Planar scratch rows: R, G, B, the sample rate and the veil (3 planes).
-            std::vector<float> buf(wz * 7);
-            float* const pr = buf.data();
-            float* const pg = pr + wz;
-            float* const pb = pg + wz;
-            float* const srate = pb + wz;
-            float* const vr = srate + wz;
-            float* const vg = vr + wz;
-            float* const vb = vg + wz;
-            std::vector<float> veil_row(static_cast<size_t>(g.fvx) * 3);
-            std::vector<float> rate_row(static_cast<size_t>(g.fvx));
-            // Pyramid rows interpolated vertically to this row (level k: cols_k * nc floats).
-            std::vector<std::vector<float>> level_row(pyramid.size());
-            for (size_t k = 1; k < level_size.size(); ++k) {
-                level_row[k].resize(static_cast<size_t>(level_size[k].width) * nc);
-            }
-            Level1Rows l1(level1, r.begin(), r.end());
-            size_t local_clipped = 0;
-            for (int y = r.begin(); y < r.end(); ++y) {
-                const float* p = im.row(y);
-                float* o = out_base + static_cast<size_t>(y) * w * oc;
-                // Vertical interpolation of the foveal maps for this row, once.
-                double v = (y + 0.5) * g.fvy / h - 0.5;
-                v = std::clamp(v, 0.0, static_cast<double>(g.fvy - 1));
-                const int vy0 = std::min(static_cast<int>(v), std::max(0, g.fvy - 2));
-                const int vy1 = std::min(vy0 + 1, g.fvy - 1);
-                const float ty = static_cast<float>(v - vy0);
-                // The input pixel, planar.
-                deinterleave_row(p, nc, pr, pg, pb, w);
-                if (use.acuity) {
-                    lerp_rows(rate.ptr<float>(vy0),
-                              rate.ptr<float>(vy1),
-                              ty,
-                              rate_row.data(),
-                              rate_row.size());
-                    upsample(fx_segments, fx, rate_row.data(), 1, srate);
-                    for (size_t k = 1; k < level_size.size(); ++k) {
-                        const int rows_k = level_size[k].height;
-                        double u = (y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5;
-                        u = std::clamp(u, 0.0, static_cast<double>(rows_k - 1));
-                        const int ly = std::min(static_cast<int>(u), std::max(0, rows_k - 2));
-                        const int ly1 = std::min(ly + 1, rows_k - 1);
-                        const float* a = k == 1 ? l1.row(ly, y) : pyramid[k].ptr<float>(ly);
-                        const float* b = k == 1 ? l1.row(ly1, y) : pyramid[k].ptr<float>(ly1);
-                        lerp_rows(a,
-                                  b,
-                                  static_cast<float>(u - ly),
-                                  level_row[k].data(),
-                                  level_row[k].size());
-                    }
-                    // Blend the two pyramid levels whose spacing brackets the sample rate
-                    // (k = floor(log2 sr), read from the float's exponent); sr <= 1 keeps
-                    // the pixel.
-                    for (int x = 0; x < w; ++x) {
-                        const float sr = srate[x];
-                        if (!(sr > 1.0f)) {
-                            continue;
-                        }
-                        const int k = std::min(
-                            static_cast<int>((std::bit_cast<uint32_t>(sr) >> 23) & 0xff) - 127,
-                            top);
-                        const auto xi = static_cast<size_t>(x);
-                        auto sample = [&](int level, float* out) {
-                            const Axis& ax = level_x[static_cast<size_t>(level)];
-                            const float* row = level_row[static_cast<size_t>(level)].data();
-                            const float* a = row + static_cast<size_t>(ax.i0[xi]) * nc;
-                            const float* b = row + static_cast<size_t>(ax.i1[xi]) * nc;
-                            const float t = ax.t[xi];
-                            for (int c = 0; c < 3; ++c) {
-                                const float a0 = a[c * cstep];
-                                out[c] = a0 + t * (b[c * cstep] - a0);
-                            }
-                        };
-                        float coarse[3];
-                        if (k >= top) {
-                            sample(top, coarse);
-                            pr[x] = coarse[0], pg[x] = coarse[1], pb[x] = coarse[2];
-                            continue;
-                        }
-                        float fine[3] = {pr[x], pg[x], pb[x]};
-                        if (k > 0) {
-                            sample(k, fine);
-                        }
-                        sample(k + 1, coarse);
-                        const float s0 =
-                            std::bit_cast<float>(static_cast<uint32_t>(k + 127) << 23);  // 2^k
-                        const float d = (2.0f * s0 - sr) / s0;  // weight of the finer level
-                        pr[x] = d * fine[0] + (1.0f - d) * coarse[0];
-                        pg[x] = d * fine[1] + (1.0f - d) * coarse[1];
-                        pb[x] = d * fine[2] + (1.0f - d) * coarse[2];
-                    }
-                }
-                if (use.glare) {
-                    lerp_rows(veil.ptr<float>(vy0),
-                              veil.ptr<float>(vy1),
-                              ty,
-                              veil_row.data(),
-                              veil_row.size());
-                    upsample(fx_segments, fx, veil_row.data() + 0, 3, vr);
-                    upsample(fx_segments, fx, veil_row.data() + 1, 3, vg);
-                    upsample(fx_segments, fx, veil_row.data() + 2, 3, vb);
-                    add_veil_row(pr, vr, keep, w);
-                    add_veil_row(pg, vg, keep, w);
-                    add_veil_row(pb, vb, keep, w);
-                }
-                if (use.color_loss) {
-                    colour_loss_row(pr, pg, pb, fscale, w);
-                }
-                // Luminance (into the veil's first plane, no longer needed) and its display
-                // value (into the sample-rate plane); then the colour scaled by v / Y and
-                // fitted into the gamut.
-                float* const lum = vr;
-                float* const dv = srate;
-                luma_row(pr, pg, pb, lum, w);
-                if (use_table) {
-                    for (int x = 0; x < w; ++x) {
-                        dv[x] = table(lum[x]);
-                    }
-                } else if (curve.black) {
-                    std::fill(dv, dv + w, 0.0f);
-                } else {
-                    for (int x = 0; x < w; ++x) {
-                        dv[x] = std::min(1.0f, std::max(0.0f, lin_a * lum[x] + lin_b));
-                    }
-                }
-                if (grey) {
-                    for (int x = 0; x < w; ++x) {
-                        o[x] = encode(dv[x]);
-                    }
-                    continue;
-                }
-                scale_row(pr, pg, pb, lum, dv, w);
-                local_clipped += fit_gamut_row(pr, pg, pb, dv, lum, w);
-                encode.encode_rgb(pr, pg, pb, o, w);
-            }
-            clipped += local_clipped;
-        };
-        // Static bands of kBandRows rows (one task each, rows in order inside a band: the
-        // level-1 rows rely on it, see Level1Source), in 8 groups so that progress is
-        // reported from the calling thread between them.
-        const int nbands = (h + kBandRows - 1) / kBandRows;
-        constexpr int kGroups = 8;
-        for (int gi = 0; gi < kGroups; ++gi) {
-            const int b0 = nbands * gi / kGroups;
-            const int b1 = nbands * (gi + 1) / kGroups;
-            tbb::parallel_for(tbb::blocked_range<int>(b0, b1, 1),
-                              [&](const tbb::blocked_range<int>& br) {
-                                  for (int b = br.begin(); b < br.end(); ++b) {
-                                      rows(tbb::blocked_range<int>(
-                                          b * kBandRows, std::min(h, (b + 1) * kBandRows)));
-                                  }
-                              });
-            progress(0.3 + 0.7 * (gi + 1) / kGroups);
-        }
-        rep.clipped_pixels = clipped.load();
-        if (in_place) {
-            result.image = std::move(*owned);
-            result.image.metadata() = Metadata{};
-        }
+        // Steps 6-7 per pixel.
+        OutputImage out(input, owned, grey ? 1 : 3);
+        const PixelPass pass(im, g, use, acuity, veil, rep.curve, params, scale, out.data());
+        rep.clipped_pixels = run_pass(pass, h, progress);
+        result.image = out.take();
     });
     return result;
 }

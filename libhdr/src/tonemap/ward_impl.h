@@ -67,16 +67,6 @@ Result<ViewGeometry> view_geometry(int width,
 /// Σ_j w_ij with w_ij = 1 / |p_i - p_j|² on the foveal grid (j ≠ i), by FFT convolution.
 cv::Mat compute_veil(const cv::Mat& foveal);
 
-/// The same by the direct O(n²) double sum (reference for tests).
-cv::Mat compute_veil_direct(const cv::Mat& foveal);
-
-/// pcond's own veil (pcond4.c compveil), O(n²), as the reference our approximation is checked
-/// against: weights 0.5 / (1 - cos θ_ij) (≈ 1/θ² for small θ) from the true angle between the
-/// view directions of foveal samples i and j, pairs 90° or more apart left out, normalised by
-/// the sum of the weights, times kVeilFraction. Directions: the perspective view of `g`, or
-/// for other views an equal-angle (longitude/latitude) grid.
-cv::Mat compute_veil_pcond(const cv::Mat& foveal, const ViewGeometry& g);
-
 /// Brightness histogram and limits as in step 3 of ward_histogram.h.
 struct BrightnessHistogram {
     double bw_min = 0.0;
