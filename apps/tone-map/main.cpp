@@ -8,6 +8,8 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hdr/io/image_io.h"
 #include "hdr/tonemap/histogram_plot.h"
@@ -18,31 +20,25 @@
 
 namespace {
 
+using namespace hdr;
+
 constexpr const char* kTool = "tone-map";
 
 enum class Op { kLinear, kWard };
 
-int usage_error(const std::string& msg) {
-    std::cerr << kTool << ": error: " << msg << "\n";
-    return hdr::cli::kExitUsage;
-}
-
-}  // namespace
-
-int main(int argc, char** argv) {
-    using namespace hdr;
-    CLI::App app{"Map a high dynamic range image to a display image (PNG, JPEG or TIFF)."};
-    cli::init_app(app, kTool);
-
+// The command line as given.
+struct Options {
     std::string input;
     std::string output;
     std::string op_name = "ward";
+    bool op_given = false;  // --op was on the command line
     std::optional<double> range;
     std::optional<double> percentile;
     std::optional<double> exposure;
     bool human = false;
     tonemap::HumanVisibility parts;
-    tonemap::WardParams ward;
+    tonemap::WardParams ward;  // --ld-max, --ld-min
+    bool ld_given = false;     // --ld-max or --ld-min was on the command line
     std::optional<double> fov;
     std::optional<double> scale;
     std::optional<double> gamma;
@@ -50,80 +46,101 @@ int main(int argc, char** argv) {
     std::string histogram_out;
     int threads = 0;
     bool quiet = false;
+};
 
-    app.add_option("input", input, "input radiance map (.hdr, .exr, .pfm)")->required();
-    app.add_option("-o,--output", output, "output display image (.png, .jpg, .tif)")->required();
-    auto* op_opt = app.add_option("--op", op_name, "operator: linear or ward");
+// What an operator produced: the display image, the input's faults, the histogram plot's data.
+struct Mapped {
+    Image image;
+    tonemap::InputFaults faults;
+    tonemap::HistogramPlotData plot;
+};
+
+int usage_error(const std::string& msg) {
+    std::cerr << kTool << ": error: " << msg << "\n";
+    return cli::kExitUsage;
+}
+
+// Declares the flags, bound to `o`; returns the --op option (to tell it from its default).
+CLI::Option* add_options(CLI::App& app, Options* o) {
+    app.add_option("input", o->input, "input radiance map (.hdr, .exr, .pfm)")->required();
+    app.add_option("-o,--output", o->output, "output display image (.png, .jpg, .tif)")->required();
+    auto* op_opt = app.add_option("--op", o->op_name, "operator: linear or ward");
     auto* range_opt = app.add_option(
         "--range",
-        range,
+        o->range,
         "linear: map the lower fraction F of [0, max luminance] linearly, clip the rest");
     auto* pct_opt = app.add_option(
-        "--percentile", percentile, "linear: map the P-th luminance percentile to white");
-    app.add_option("--exposure", exposure, "linear: exposure adjustment in stops");
-    app.add_flag("--human", human, "ward: the whole human visibility model (all four below)");
-    app.add_flag("--contrast", parts.contrast, "ward: human contrast sensitivity (tvi ceiling)");
-    app.add_flag("--glare", parts.glare, "ward: veiling glare from bright sources");
-    app.add_flag("--color-loss", parts.color_loss, "ward: scotopic loss of colour in the dark");
-    app.add_flag("--acuity", parts.acuity, "ward: loss of visual acuity in the dark");
-    app.add_option("--ld-max", ward.ld_max, "ward: display white luminance, cd/m2");
-    app.add_option("--ld-min", ward.ld_min, "ward: darkest usable display luminance, cd/m2");
+        "--percentile", o->percentile, "linear: map the P-th luminance percentile to white");
+    app.add_option("--exposure", o->exposure, "linear: exposure adjustment in stops");
+    app.add_flag("--human", o->human, "ward: the whole human visibility model (all four below)");
+    app.add_flag("--contrast", o->parts.contrast, "ward: human contrast sensitivity (tvi ceiling)");
+    app.add_flag("--glare", o->parts.glare, "ward: veiling glare from bright sources");
+    app.add_flag("--color-loss", o->parts.color_loss, "ward: scotopic loss of colour in the dark");
+    app.add_flag("--acuity", o->parts.acuity, "ward: loss of visual acuity in the dark");
+    app.add_option("--ld-max", o->ward.ld_max, "ward: display white luminance, cd/m2");
+    app.add_option("--ld-min", o->ward.ld_min, "ward: darkest usable display luminance, cd/m2");
     app.add_option(
-        "--fov", fov, "ward: horizontal field of view, degrees (default: VIEW, else 40)");
-    app.add_option("--scale", scale, "ward: cd/m2 per unit pixel luminance (default 179)");
-    app.add_option("--gamma", gamma, "encode with a pure power 1/G instead of sRGB");
-    app.add_option("--bits", bits, "bits per channel of the output: 8 or 16");
+        "--fov", o->fov, "ward: horizontal field of view, degrees (default: VIEW, else 40)");
+    app.add_option("--scale", o->scale, "ward: cd/m2 per unit pixel luminance (default 179)");
+    app.add_option("--gamma", o->gamma, "encode with a pure power 1/G instead of sRGB");
+    app.add_option("--bits", o->bits, "bits per channel of the output: 8 or 16");
     app.add_option("--histogram-out",
-                   histogram_out,
+                   o->histogram_out,
                    "also write a PNG of the luminance histogram and the mapping curve");
-    app.add_option("--threads", threads, "worker threads (0 = all)");
-    app.add_flag("-q,--quiet", quiet, "no progress output");
+    app.add_option("--threads", o->threads, "worker threads (0 = all)");
+    app.add_flag("-q,--quiet", o->quiet, "no progress output");
     range_opt->excludes(pct_opt);
-    int rc = 0;
-    if (!cli::parse(app, argc, argv, &rc)) {
-        return rc;
-    }
+    return op_opt;
+}
 
+// The operator named by --op, or implied by the flags; a usage error for flags of the other
+// operator. Returns kExitOk or the exit code.
+int choose_operator(const Options& o, Op* op) {
     const cli::EnumTable<Op> ops("operator", {{"linear", Op::kLinear}, {"ward", Op::kWard}});
-    auto op_lookup = ops.lookup(op_name);
+    auto op_lookup = ops.lookup(o.op_name);
     if (!op_lookup.ok()) {
         return usage_error(op_lookup.error().message);
     }
-    Op op = *op_lookup;
-    const bool linear_opts = range || percentile || exposure;
-    const bool ward_opts = human || parts.any() || fov || scale || app.count("--ld-max") > 0 ||
-                           app.count("--ld-min") > 0;
-    if (linear_opts && op_opt->count() == 0) {
-        op = Op::kLinear;  // as pcond -e: an exposure or range implies the linear operator
+    *op = *op_lookup;
+    const bool linear_opts = o.range || o.percentile || o.exposure;
+    const bool ward_opts = o.human || o.parts.any() || o.fov || o.scale || o.ld_given;
+    if (linear_opts && !o.op_given) {
+        *op = Op::kLinear;  // as pcond -e: an exposure or range implies the linear operator
     }
-    if (op == Op::kWard && linear_opts) {
+    if (*op == Op::kWard && linear_opts) {
         return usage_error("--range, --percentile and --exposure need --op linear");
     }
-    if (op == Op::kLinear && ward_opts) {
+    if (*op == Op::kLinear && ward_opts) {
         return usage_error(
             "--human, --contrast, --glare, --color-loss, --acuity, --ld-*, --fov "
             "and --scale need --op ward");
     }
-    auto in_format = io::format_from_extension(input);
+    return cli::kExitOk;
+}
+
+// The file names and formats: readable radiance in, a display format out, never over the
+// input. Returns kExitOk or the exit code.
+int check_files(const Options& o) {
+    auto in_format = io::format_from_extension(o.input);
     if (!in_format.ok() ||
         !(*in_format == io::FileFormat::kRgbe || *in_format == io::FileFormat::kExr ||
           *in_format == io::FileFormat::kPfm)) {
-        return usage_error(input + ": input must be .hdr, .pic, .exr or .pfm");
+        return usage_error(o.input + ": input must be .hdr, .pic, .exr or .pfm");
     }
-    auto out_format = io::format_from_extension(output);
+    auto out_format = io::format_from_extension(o.output);
     if (!out_format.ok() ||
         !(*out_format == io::FileFormat::kPng || *out_format == io::FileFormat::kJpeg ||
           *out_format == io::FileFormat::kTiff)) {
-        return usage_error(output + ": output must be .png, .jpg or .tif");
+        return usage_error(o.output + ": output must be .png, .jpg or .tif");
     }
-    if (bits != 8 && bits != 16) {
+    if (o.bits != 8 && o.bits != 16) {
         return usage_error("--bits must be 8 or 16");
     }
-    if (bits == 16 && *out_format == io::FileFormat::kJpeg) {
-        return usage_error(output + ": JPEG holds 8 bits only");
+    if (o.bits == 16 && *out_format == io::FileFormat::kJpeg) {
+        return usage_error(o.output + ": JPEG holds 8 bits only");
     }
-    std::vector<std::string> inputs{input};
-    for (const std::string& out : {output, histogram_out}) {
+    std::vector<std::string> inputs{o.input};
+    for (const std::string& out : {o.output, o.histogram_out}) {
         if (out.empty()) {
             continue;
         }
@@ -131,87 +148,127 @@ int main(int argc, char** argv) {
             return cli::report_error(kTool, chk.error());
         }
     }
-    if (!histogram_out.empty() && histogram_out == output) {
+    if (!o.histogram_out.empty() && o.histogram_out == o.output) {
         return usage_error("--histogram-out must differ from --output");
     }
+    return cli::kExitOk;
+}
 
+tonemap::DisplayParams display_params(const Options& o) {
     tonemap::DisplayParams display;
-    if (gamma) {
+    if (o.gamma) {
         display.transfer = tonemap::TransferFunction::kGamma;
-        display.gamma = *gamma;
+        display.gamma = *o.gamma;
     }
+    return display;
+}
 
-    auto image = io::read_image(input);
-    if (!image.ok()) {
-        return cli::report_error(kTool, image.error());
+// --op linear. Returns kExitOk or the exit code.
+int run_linear(const Options& o, Image&& image, Mapped* m) {
+    tonemap::LinearParams lp;
+    lp.mode = o.range        ? tonemap::LinearMode::kLowerRange
+              : o.percentile ? tonemap::LinearMode::kPercentile
+              : o.exposure   ? tonemap::LinearMode::kExposure
+                             : tonemap::LinearMode::kWholeRange;
+    lp.range_fraction = o.range.value_or(1.0);
+    lp.percentile = o.percentile.value_or(99.0);
+    lp.exposure_stops = o.exposure.value_or(0.0);
+    lp.display = display_params(o);
+    lp.threads = o.threads;
+    auto r = tonemap::tonemap_linear(std::move(image), lp);
+    if (!r.ok()) {
+        return cli::report_error(kTool, r.error().with_context(o.input));
     }
+    m->image = std::move(r->image);
+    m->faults = r->report.faults;
+    m->plot.histogram = r->report.histogram;
+    m->plot.curve = r->report.curve;
+    m->plot.world_unit = "input units";
+    return cli::kExitOk;
+}
 
-    Image mapped;
-    tonemap::InputFaults faults;
-    tonemap::HistogramPlotData plot;
-    if (op == Op::kLinear) {
-        tonemap::LinearParams lp;
-        lp.mode = range        ? tonemap::LinearMode::kLowerRange
-                  : percentile ? tonemap::LinearMode::kPercentile
-                  : exposure   ? tonemap::LinearMode::kExposure
-                               : tonemap::LinearMode::kWholeRange;
-        lp.range_fraction = range.value_or(1.0);
-        lp.percentile = percentile.value_or(99.0);
-        lp.exposure_stops = exposure.value_or(0.0);
-        lp.display = display;
-        lp.threads = threads;
-        auto r = tonemap::tonemap_linear(std::move(*image), lp);
-        if (!r.ok()) {
-            return cli::report_error(kTool, r.error().with_context(input));
-        }
-        mapped = std::move(r->image);
-        faults = r->report.faults;
-        plot.histogram = r->report.histogram;
-        plot.curve = r->report.curve;
-        plot.world_unit = "input units";
-    } else {
-        ward.human = human ? tonemap::HumanVisibility::all() : parts;
-        ward.fov_degrees = fov;
-        ward.scale = scale;
-        ward.display = display;
-        ward.threads = threads;
-        cli::ProgressPrinter progress("tone-map", quiet);
-        ward.progress = progress.callback();
-        auto r = tonemap::tonemap_ward(std::move(*image), ward);
-        progress.finish();
-        if (!r.ok()) {
-            return cli::report_error(kTool, r.error().with_context(input));
-        }
-        mapped = std::move(r->image);
-        faults = r->report.faults;
-        for (const std::string& note : r->report.notes) {
-            std::cerr << kTool << ": note: " << note << "\n";
-        }
-        if (r->report.linear_fallback && !quiet) {
-            std::cerr << kTool << ": note: linear mapping: " << r->report.fallback_reason << "\n";
-        }
-        plot.histogram = r->report.histogram;
-        plot.adjusted = r->report.adjusted;
-        plot.curve = r->report.curve_points;
+// --op ward, with a progress line and the operator's notes on stderr. Returns kExitOk or the
+// exit code.
+int run_ward(const Options& o, Image&& image, Mapped* m) {
+    tonemap::WardParams ward = o.ward;
+    ward.human = o.human ? tonemap::HumanVisibility::all() : o.parts;
+    ward.fov_degrees = o.fov;
+    ward.scale = o.scale;
+    ward.display = display_params(o);
+    ward.threads = o.threads;
+    cli::ProgressPrinter progress("tone-map", o.quiet);
+    ward.progress = progress.callback();
+    auto r = tonemap::tonemap_ward(std::move(image), ward);
+    progress.finish();
+    if (!r.ok()) {
+        return cli::report_error(kTool, r.error().with_context(o.input));
     }
-    if (faults.total() > 0) {
-        std::cerr << kTool << ": warning: " << input << ": " << faults.total()
-                  << " bad pixels replaced by 0 (" << faults.to_string() << ")\n";
+    m->image = std::move(r->image);
+    m->faults = r->report.faults;
+    for (const std::string& note : r->report.notes) {
+        std::cerr << kTool << ": note: " << note << "\n";
     }
+    if (r->report.linear_fallback && !o.quiet) {
+        std::cerr << kTool << ": note: linear mapping: " << r->report.fallback_reason << "\n";
+    }
+    m->plot.histogram = r->report.histogram;
+    m->plot.adjusted = r->report.adjusted;
+    m->plot.curve = r->report.curve_points;
+    return cli::kExitOk;
+}
 
+// The display image, then the histogram plot if asked for. Returns the exit code.
+int write_outputs(const Options& o, Mapped&& m) {
     io::WriteOptions wo;
-    wo.bits = bits;
-    if (auto w = io::write_image(output, std::move(mapped), wo); !w.ok()) {
+    wo.bits = o.bits;
+    if (auto w = io::write_image(o.output, std::move(m.image), wo); !w.ok()) {
         return cli::report_error(kTool, w.error());
     }
-    if (!histogram_out.empty()) {
-        auto picture = tonemap::draw_histogram_plot(plot);
+    if (!o.histogram_out.empty()) {
+        auto picture = tonemap::draw_histogram_plot(m.plot);
         if (!picture.ok()) {
-            return cli::report_error(kTool, picture.error().with_context(histogram_out));
+            return cli::report_error(kTool, picture.error().with_context(o.histogram_out));
         }
-        if (auto w = io::write_image(histogram_out, *picture); !w.ok()) {
+        if (auto w = io::write_image(o.histogram_out, *picture); !w.ok()) {
             return cli::report_error(kTool, w.error());
         }
     }
     return cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Map a high dynamic range image to a display image (PNG, JPEG or TIFF)."};
+    cli::init_app(app, kTool);
+    Options o;
+    const CLI::Option* op_opt = add_options(app, &o);
+    int rc = 0;
+    if (!cli::parse(app, argc, argv, &rc)) {
+        return rc;
+    }
+    o.op_given = op_opt->count() > 0;
+    o.ld_given = app.count("--ld-max") > 0 || app.count("--ld-min") > 0;
+    Op op = Op::kWard;
+    if (rc = choose_operator(o, &op); rc != cli::kExitOk) {
+        return rc;
+    }
+    if (rc = check_files(o); rc != cli::kExitOk) {
+        return rc;
+    }
+    auto image = io::read_image(o.input);
+    if (!image.ok()) {
+        return cli::report_error(kTool, image.error());
+    }
+    Mapped m;
+    rc = op == Op::kLinear ? run_linear(o, std::move(*image), &m)
+                           : run_ward(o, std::move(*image), &m);
+    if (rc != cli::kExitOk) {
+        return rc;
+    }
+    if (m.faults.total() > 0) {
+        std::cerr << kTool << ": warning: " << o.input << ": " << m.faults.total()
+                  << " bad pixels replaced by 0 (" << m.faults.to_string() << ")\n";
+    }
+    return write_outputs(o, std::move(m));
 }
