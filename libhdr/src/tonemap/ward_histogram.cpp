@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Ward Larson, Rushmeier & Piatko 1997, histogram adjustment (steps 2-5 of ward_histogram.h)
 // and the per-pixel pass that applies the human visibility model (step 6). See the header for
-// the steps, their constants and the pcond routines they follow.
+// the steps, their constants and the pcond routines they follow. tonemap_ward_impl (at the end)
+// runs them in order: foveal_scan (steps 1-2), sample_histogram (3), worth_doing (pcond's
+// check2do), compute_veil (glare, in ward_human.cpp), find_mapping with apply_ceiling (4-5),
+// build_acuity_pyramid (acuity), then PixelPass over bands of rows (6-7 per pixel).
 
 #include "hdr/tonemap/ward_histogram.h"
 
