@@ -149,7 +149,7 @@ TEST(WardView, BadViewStringIsAnError) {
     const std::string bad = "-vtv -vh wide";
     auto g = detail::view_geometry(10, 10, &bad, std::nullopt);
     ASSERT_FALSE(g.ok());
-    EXPECT_EQ(g.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(g.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(g.error().message.find("-vh"), std::string::npos);
 }
 

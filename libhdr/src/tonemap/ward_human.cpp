@@ -134,7 +134,7 @@ Result<ViewGeometry> view_geometry(int width,
                 std::string val;
                 double d = 0.0;
                 if (!(is >> val) || !parse_number(val, &d)) {
-                    return make_error(ErrorCode::kInvalidArgument,
+                    return make_error(ErrorCode::kInvalidData,
                                       "",
                                       "VIEW '" + *view + "': " + tok + " needs a number");
                 }

@@ -56,8 +56,8 @@ struct ViewGeometry {
 /// The view of a `width` x `height` picture: `fov_degrees` if set (perspective below 180°,
 /// equal-angle above), else the Radiance view string `*view` ("-vtv -vh 45 -vv 30 ...", other
 /// options ignored), else pcond's default. A view without usable angles (parallel, or angles
-/// of 5° or less) falls back to the default as in pcond. Errors: kInvalidArgument for a view
-/// string whose -vh/-vv values do not parse.
+/// of 5° or less) falls back to the default as in pcond. Errors: kInvalidData for a view
+/// string (the image's metadata) whose -vh/-vv values do not parse.
 Result<ViewGeometry> view_geometry(int width,
                                    int height,
                                    const std::string* view,

@@ -174,8 +174,8 @@ struct WardResult {
 
 /// Tone-maps `image` (1, 3 or 4 channels of radiance, RGB Rec.709; alpha is dropped) by
 /// histogram adjustment. Uses the image's VIEW metadata for the field of view (see WardParams).
-/// Errors: kInvalidArgument for invalid params or an unparsable VIEW, kUnsupported for other
-/// channel counts or an empty image. Thread-safe (no shared state).
+/// Errors: kInvalidArgument for invalid params, kInvalidData for an unparsable VIEW, kUnsupported
+/// for other channel counts or an empty image. Thread-safe (no shared state).
 ///
 /// Glare without the O(n²) blow-up: the veil at sample i is k Σ_j w_ij L_j / Σ_j w_ij with
 /// w_ij = 1/θ_ij². With the foveal grid at about 1° per sample, θ_ij is approximated by the
