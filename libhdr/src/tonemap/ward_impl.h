@@ -56,8 +56,8 @@ struct ViewGeometry {
 /// The view of a `width` x `height` picture: `fov_degrees` if set (perspective below 180°,
 /// equal-angle above), else the Radiance view string `*view` ("-vtv -vh 45 -vv 30 ...", other
 /// options ignored), else pcond's default. A view without usable angles (parallel, or angles
-/// of 5° or less) falls back to the default as in pcond. Errors: kInvalidArgument for a view
-/// string whose -vh/-vv values do not parse.
+/// of 5° or less) falls back to the default as in pcond. Errors: kInvalidData for a view
+/// string (the image's metadata) whose -vh/-vv values do not parse.
 Result<ViewGeometry> view_geometry(int width,
                                    int height,
                                    const std::string* view,
@@ -66,16 +66,6 @@ Result<ViewGeometry> view_geometry(int width,
 /// Veil image (same size/channels as `foveal`, CV_32FC3): kVeilFraction · Σ_j w_ij L_j /
 /// Σ_j w_ij with w_ij = 1 / |p_i - p_j|² on the foveal grid (j ≠ i), by FFT convolution.
 cv::Mat compute_veil(const cv::Mat& foveal);
-
-/// The same by the direct O(n²) double sum (reference for tests).
-cv::Mat compute_veil_direct(const cv::Mat& foveal);
-
-/// pcond's own veil (pcond4.c compveil), O(n²), as the reference our approximation is checked
-/// against: weights 0.5 / (1 - cos θ_ij) (≈ 1/θ² for small θ) from the true angle between the
-/// view directions of foveal samples i and j, pairs 90° or more apart left out, normalised by
-/// the sum of the weights, times kVeilFraction. Directions: the perspective view of `g`, or
-/// for other views an equal-angle (longitude/latitude) grid.
-cv::Mat compute_veil_pcond(const cv::Mat& foveal, const ViewGeometry& g);
 
 /// Brightness histogram and limits as in step 3 of ward_histogram.h.
 struct BrightnessHistogram {
