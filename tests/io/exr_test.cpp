@@ -215,7 +215,7 @@ TEST(Exr, MalformedPrimariesMetadataIsAnError) {
     const std::string path = dir.file("bad.exr");
     Result<void> r = write_exr(path, im, {});
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(r.error().message.find(path), std::string::npos);
     EXPECT_EQ(dir.entry_count(), 0u);  // nothing left behind
 }

@@ -153,7 +153,7 @@ TEST(Ldr, BadWriteArguments) {
     big.data[3] = 300;
     r = write_ldr(png, big);
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(r.error().message.find("300"), std::string::npos);
     EXPECT_EQ(dir.entry_count(), 0u);
 }

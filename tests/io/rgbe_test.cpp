@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests of the Radiance RGBE reader/writer (libhdr/src/io/rgbe.cpp).
+// Tests of the Radiance RGBE reader/writer (libhdr/src/io/rgbe_read.cpp, rgbe_write.cpp).
 //
 // Synthetic files are built byte by byte here (helpers below) from a known image, so each
 // header form, orientation and scanline kind is checked against values computed
@@ -322,7 +322,7 @@ TEST(RgbeRoundTrip, FailedWriteLeavesTargetUntouched) {
     bad.metadata().set(kMetaPrimaries, "not numbers");
     auto r = write_rgbe(path, bad);
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_EQ(std::filesystem::file_size(path), before);
     EXPECT_EQ(dir.entry_count(), 1u);
     auto missing_dir = write_rgbe(dir.file("no/such/dir/x.hdr"), random_image(9, 3, 8));
@@ -513,12 +513,12 @@ TEST(RgbeHeader, WriterRejectsBadMetadata) {
     im.metadata().add(kMetaHeaderLine, "two\nlines");
     auto r = encode_rgbe(im);
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     Image im2(8, 2, 3, 1.0f);
     im2.metadata().set(kMetaExposure, "-1");
     auto r2 = encode_rgbe(im2);
     ASSERT_FALSE(r2.ok());
-    EXPECT_EQ(r2.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r2.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(r2.error().message.find("exposure"), std::string::npos);
     test::TempDir dir;
     auto r3 = write_rgbe(dir.file("x.hdr"), Image(4, 4, 1));

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 #include <exiv2/exiv2.hpp>
 
@@ -151,14 +152,14 @@ Result<std::vector<double>> relative_exposures(std::span<const std::string> path
     for (size_t k = 0; k < n; ++k) {
         const ExposureInfo& in = infos[k];
         if (!in.exposure_time) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               paths[k],
                               "no exposure time in the metadata (give --times or a stack file)");
         }
         if (in.shutter_speed_apex) {
             const double apex_t = std::exp2(-*in.shutter_speed_apex);
             if (std::abs(std::log2(apex_t / *in.exposure_time)) > kHalfStop) {
-                return make_error(ErrorCode::kInvalidArgument,
+                return make_error(ErrorCode::kInvalidData,
                                   paths[k],
                                   "contradictory metadata: ExposureTime " +
                                       format_seconds(*in.exposure_time) +
@@ -172,7 +173,7 @@ Result<std::vector<double>> relative_exposures(std::span<const std::string> path
                 std::ostringstream msg;
                 msg << "contradictory metadata: FNumber f/" << *in.f_number
                     << " but ApertureValue says f/" << apex_n;
-                return make_error(ErrorCode::kInvalidArgument, paths[k], msg.str());
+                return make_error(ErrorCode::kInvalidData, paths[k], msg.str());
             }
         }
         with_f += in.f_number.has_value();
@@ -181,7 +182,7 @@ Result<std::vector<double>> relative_exposures(std::span<const std::string> path
     auto partial = [&](const char* what, auto has) -> Result<void> {
         for (size_t k = 0; k < n; ++k) {
             if (!has(infos[k])) {
-                return make_error(ErrorCode::kInvalidArgument,
+                return make_error(ErrorCode::kInvalidData,
                                   paths[k],
                                   std::string("no ") + what +
                                       " in the metadata, but other frames have one (give "
@@ -224,11 +225,8 @@ Result<std::vector<double>> exposures_from_exif(std::span<const std::string> pat
                                                 std::vector<std::string>* notes) {
     std::vector<ExposureInfo> infos;
     for (const std::string& p : paths) {
-        Result<ExposureInfo> info = read_exposure_info(p);
-        if (!info.ok()) {
-            return info.error();
-        }
-        infos.push_back(*info);
+        HDR_ASSIGN_OR_RETURN(ExposureInfo info, read_exposure_info(p));
+        infos.push_back(std::move(info));
     }
     return relative_exposures(paths, infos, notes);
 }
@@ -238,16 +236,15 @@ Result<void> check_exposure_values(std::span<const std::string> paths,
     HDR_CHECK(paths.size() == values.size());
     for (size_t k = 0; k < values.size(); ++k) {
         if (!(values[k] > 0.0) || !std::isfinite(values[k])) {
-            return make_error(ErrorCode::kInvalidArgument,
-                              paths[k],
-                              "exposure value must be positive and finite");
+            return make_error(
+                ErrorCode::kInvalidData, paths[k], "exposure value must be positive and finite");
         }
         for (size_t j = 0; j < k; ++j) {
             if (std::abs(values[k] - values[j]) <= 1e-3 * std::max(values[k], values[j])) {
                 std::ostringstream msg;
                 msg << "same exposure value (" << values[k] << ") as " << paths[j]
                     << "; drop one of them or correct the times";
-                return make_error(ErrorCode::kInvalidArgument, paths[k], msg.str());
+                return make_error(ErrorCode::kInvalidData, paths[k], msg.str());
             }
         }
     }

@@ -178,15 +178,12 @@ Result<Image> read_exr_impl(const std::string& path, uintmax_t file_size) {
     if (width <= 0 || height <= 0 || width > INT32_MAX || height > INT32_MAX) {
         return make_error(ErrorCode::kCorruptData, path, "empty or inverted data window");
     }
-    Result<ChannelPlan> plan = plan_channels(path, header.channels());
-    if (!plan.ok()) {
-        return plan.error();
-    }
-    const int channels = static_cast<int>(plan->names.size());
+    HDR_ASSIGN_OR_RETURN(const ChannelPlan plan, plan_channels(path, header.channels()));
+    const int channels = static_cast<int>(plan.names.size());
     HDR_RETURN_IF_ERROR(check_plausible_size(path, width, height, channels, file_size));
 
     Image image(static_cast<int>(width), static_cast<int>(height), channels);
-    if (plan->luminance_chroma) {
+    if (plan.luminance_chroma) {
         // RgbaInputFile reconstructs RGB from luminance and subsampled chroma.
         Imf::RgbaInputFile rgba(path.c_str(), thread_count());
         std::vector<Imf::Rgba> buf(static_cast<size_t>(width) * static_cast<size_t>(height));
@@ -207,7 +204,7 @@ Result<Image> read_exr_impl(const std::string& path, uintmax_t file_size) {
         const size_t ys = xs * static_cast<size_t>(width);
         for (int c = 0; c < channels; ++c) {
             // OpenEXR converts half and uint channels to the FLOAT slice type for us.
-            fb.insert(plan->names[c],
+            fb.insert(plan.names[c],
                       Imf::Slice::Make(Imf::FLOAT, image.data().data() + c, dw, xs, ys));
         }
         file.setFrameBuffer(fb);
@@ -257,7 +254,7 @@ Result<void> write_header_metadata(const std::string& path,
             }
             std::string rest;
             if (s.fail() || (s >> rest)) {
-                return make_error(ErrorCode::kInvalidArgument,
+                return make_error(ErrorCode::kInvalidData,
                                   path,
                                   "metadata 'primaries' is not 8 numbers: '" + value + "'");
             }
@@ -269,7 +266,7 @@ Result<void> write_header_metadata(const std::string& path,
         } else if (key == kMetaPixAspect) {
             const std::optional<double> pa = meta.get_double(kMetaPixAspect);
             if (!pa || !(*pa > 0.0) || !std::isfinite(*pa)) {
-                return make_error(ErrorCode::kInvalidArgument,
+                return make_error(ErrorCode::kInvalidData,
                                   path,
                                   "metadata 'pixaspect' is not a positive number: '" + value + "'");
             }

@@ -16,6 +16,7 @@
 #include "hdr/io/rgbe.h"
 
 #include "io/file_checks_impl.h"
+#include "io/sniff_impl.h"
 
 namespace hdr::io {
 namespace {
@@ -53,10 +54,6 @@ std::string known_extensions() {
         s += std::string(ext);
     }
     return s;
-}
-
-bool starts_with(std::string_view s, std::string_view prefix) {
-    return s.size() >= prefix.size() && s.substr(0, prefix.size()) == prefix;
 }
 
 /// Formats whose files always begin with a fixed signature (RGBE's "#?" line is optional).
@@ -127,27 +124,7 @@ Result<FileFormat> format_from_extension(const std::string& path) {
 }
 
 std::optional<FileFormat> format_from_content(std::string_view head) {
-    if (starts_with(head, "\x89PNG\r\n\x1a\n")) {
-        return FileFormat::kPng;
-    }
-    if (starts_with(head, "\xff\xd8\xff")) {
-        return FileFormat::kJpeg;
-    }
-    if (starts_with(head, std::string_view("II*\0", 4)) ||
-        starts_with(head, std::string_view("MM\0*", 4))) {
-        return FileFormat::kTiff;
-    }
-    if (starts_with(head, "\x76\x2f\x31\x01")) {
-        return FileFormat::kExr;
-    }
-    if ((starts_with(head, "PF") || starts_with(head, "Pf")) && head.size() > 2 &&
-        std::isspace(static_cast<unsigned char>(head[2]))) {
-        return FileFormat::kPfm;
-    }
-    if (starts_with(head, "#?")) {
-        return FileFormat::kRgbe;
-    }
-    return std::nullopt;
+    return detail::sniff_format(head);
 }
 
 Result<ExrCompression> parse_exr_compression(const std::string& name) {
@@ -189,10 +166,7 @@ Result<void> WriteOptions::validate() const {
 }
 
 Result<Image> read_image(const std::string& path) {
-    Result<FileFormat> format = format_from_extension(path);
-    if (!format.ok()) {
-        return format.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const FileFormat format, format_from_extension(path));
     HDR_RETURN_IF_ERROR(detail::check_openable(path));
     // Sniff the first bytes, so that a file whose extension lies gets a clear error instead of
     // a confusing one from the wrong decoder.
@@ -209,19 +183,19 @@ Result<Image> read_image(const std::string& path) {
         return make_error(ErrorCode::kCorruptData, path, "empty file");
     }
     const std::optional<FileFormat> content = format_from_content(head);
-    if (content && *content != *format) {
+    if (content && *content != format) {
         return make_error(ErrorCode::kCorruptData,
                           path,
                           std::string("content looks like ") + to_string(*content) + ", not " +
-                              to_string(*format) + " (wrong file extension?)");
+                              to_string(format) + " (wrong file extension?)");
     }
-    if (!content && has_mandatory_signature(*format)) {
+    if (!content && has_mandatory_signature(format)) {
         return make_error(ErrorCode::kCorruptData,
                           path,
-                          std::string("does not start with the ") + to_string(*format) +
+                          std::string("does not start with the ") + to_string(format) +
                               " signature (corrupt, or another kind of file)");
     }
-    switch (*format) {
+    switch (format) {
         case FileFormat::kRgbe:
             return read_rgbe(path);
         case FileFormat::kExr:
@@ -237,10 +211,7 @@ Result<Image> read_image(const std::string& path) {
 }
 
 Result<void> write_image(const std::string& path, const Image& image, const WriteOptions& options) {
-    Result<FileFormat> format = format_from_extension(path);
-    if (!format.ok()) {
-        return format.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const FileFormat format, format_from_extension(path));
     if (Result<void> v = options.validate(); !v.ok()) {
         return v.error().with_context(path);
     }
@@ -254,7 +225,7 @@ Result<void> write_image(const std::string& path, const Image& image, const Writ
             path,
             "images with " + std::to_string(c) + " channels cannot be written (1, 3 or 4 only)");
     }
-    switch (*format) {
+    switch (format) {
         case FileFormat::kRgbe:
             return c == 3 ? write_rgbe(path, image) : write_rgbe(path, to_rgb(image));
         case FileFormat::kPfm:

@@ -50,19 +50,16 @@ const char* depth_name(int depth) {
 }
 
 Result<LdrImage> decode_ldr(const std::string& path) {
-    Result<std::string> bytes = read_file(path);
-    if (!bytes.ok()) {
-        return bytes.error();
-    }
-    if (bytes->empty()) {
+    HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
+    if (bytes.empty()) {
         return make_error(ErrorCode::kCorruptData, path, "empty file");
     }
     cv::Mat mat;
     try {
         const cv::Mat buf(1,
-                          static_cast<int>(bytes->size()),
+                          static_cast<int>(bytes.size()),
                           CV_8U,
-                          const_cast<char*>(bytes->data()));  // imdecode only reads it
+                          const_cast<char*>(bytes.data()));  // imdecode only reads it
         mat = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception& e) {
         return make_error(ErrorCode::kCorruptData, path, std::string("OpenCV: ") + e.what());
@@ -267,15 +264,12 @@ Result<LdrImage> read_ldr(const std::string& path) {
 }
 
 Result<Image> read_ldr_float(const std::string& path) {
-    Result<LdrImage> codes = decode_ldr(path);
-    if (!codes.ok()) {
-        return codes.error();
-    }
-    Image image(codes->width, codes->height, codes->channels);
-    const float scale = 1.0f / static_cast<float>(codes->levels() - 1);
+    HDR_ASSIGN_OR_RETURN(const LdrImage codes, decode_ldr(path));
+    Image image(codes.width, codes.height, codes.channels);
+    const float scale = 1.0f / static_cast<float>(codes.levels() - 1);
     std::span<float> dst = image.data();
     for (size_t i = 0; i < dst.size(); ++i) {
-        dst[i] = static_cast<float>(codes->data[i]) * scale;
+        dst[i] = static_cast<float>(codes.data[i]) * scale;
     }
     return image;
 }
@@ -330,10 +324,7 @@ cv::Mat quantise_in_place(Image* image) {
 
 Result<void> write_ldr_impl(
     const std::string& path, const Image& image, Image* owned, int bits, int jpeg_quality) {
-    Result<std::string> ext = ldr_extension(path);
-    if (!ext.ok()) {
-        return ext.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const std::string ext, ldr_extension(path));
     if (bits != 8 && bits != 16) {
         return make_error(
             ErrorCode::kInvalidArgument, path, "bits must be 8 or 16, not " + std::to_string(bits));
@@ -350,7 +341,7 @@ Result<void> write_ldr_impl(
     if (owned != nullptr) {
         const cv::Mat mat =
             bits == 8 ? quantise_in_place<uint8_t>(owned) : quantise_in_place<uint16_t>(owned);
-        return encode_and_write(path, *ext, mat, jpeg_quality);
+        return encode_and_write(path, ext, mat, jpeg_quality);
     }
     cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
     advise_huge_pages(mat.data, mat.total() * mat.elemSize());
@@ -359,7 +350,7 @@ Result<void> write_ldr_impl(
     } else {
         quantise_to_bgr<uint16_t>(image, &mat);
     }
-    return encode_and_write(path, *ext, mat, jpeg_quality);
+    return encode_and_write(path, ext, mat, jpeg_quality);
 }
 
 }  // namespace
@@ -374,10 +365,7 @@ Result<void> write_ldr(const std::string& path, Image&& image, int bits, int jpe
 }
 
 Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_quality) {
-    Result<std::string> ext = ldr_extension(path);
-    if (!ext.ok()) {
-        return ext.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const std::string ext, ldr_extension(path));
     if (image.bits != 8 && image.bits != 16) {
         return make_error(ErrorCode::kInvalidArgument,
                           path,
@@ -399,7 +387,7 @@ Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_
     const auto too_big = std::find_if(
         image.data.begin(), image.data.end(), [&](uint16_t v) { return v > max_code; });
     if (too_big != image.data.end()) {
-        return make_error(ErrorCode::kInvalidArgument,
+        return make_error(ErrorCode::kInvalidData,
                           path,
                           "code value " + std::to_string(*too_big) + " does not fit in " +
                               std::to_string(image.bits) + " bits");
@@ -419,7 +407,7 @@ Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_
             }
         }
     }
-    return encode_and_write(path, *ext, mat, jpeg_quality);
+    return encode_and_write(path, ext, mat, jpeg_quality);
 }
 
 }  // namespace hdr::io

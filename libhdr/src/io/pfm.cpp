@@ -61,11 +61,8 @@ uint32_t byte_swap(uint32_t v) {
 }  // namespace
 
 Result<Image> read_pfm(const std::string& path) {
-    Result<std::string> file = read_file(path);
-    if (!file.ok()) {
-        return file.error();
-    }
-    const std::string_view bytes = *file;
+    HDR_ASSIGN_OR_RETURN(const std::string file, read_file(path));
+    const std::string_view bytes = file;
     if (bytes.empty()) {
         return make_error(ErrorCode::kCorruptData, path, "empty file");
     }

@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Private pieces of the RGBE codec, exposed to tests (tests/io/rgbe_test.cpp) and the fuzzer:
-// the per-pixel encode/decode, the resolution line and the header-value parsers.
+// Private pieces of the RGBE codec shared by its reader (rgbe_read.cpp) and writer
+// (rgbe_write.cpp), and exposed to tests (tests/io/rgbe_test.cpp): the per-pixel
+// encode/decode, the resolution line, and the header-value parsers and formatters.
 
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -114,15 +118,60 @@ inline void scanline_to_display(const Resolution& res, int s, int p, int* x, int
     *y = res.y_decreasing ? iy : res.height - 1 - iy;
 }
 
+inline bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n';
+}
+
+/// `s` without leading and trailing spaces, tabs, CRs and LFs.
+inline std::string_view trim(std::string_view s) {
+    while (!s.empty() && is_space(s.front())) {
+        s.remove_prefix(1);
+    }
+    while (!s.empty() && is_space(s.back())) {
+        s.remove_suffix(1);
+    }
+    return s;
+}
+
 /// Matches "KEY = value" (spaces or tabs allowed around '='); returns the value with leading
 /// and trailing whitespace removed, or nullopt if the line is not that key.
 std::optional<std::string_view> match_key(std::string_view line, std::string_view key);
 
 /// Parses exactly `n` whitespace-separated finite doubles from `s`; nothing else may follow.
-bool parse_doubles(std::string_view s, double* out, int n);
+inline bool parse_doubles(std::string_view s, double* out, int n) {
+    // strtod needs a terminated string; header values are short.
+    std::string buf(s);
+    const char* p = buf.c_str();
+    for (int i = 0; i < n; ++i) {
+        char* end = nullptr;
+        errno = 0;
+        out[i] = std::strtod(p, &end);
+        if (end == p || errno == ERANGE || !std::isfinite(out[i])) {
+            return false;
+        }
+        p = end;
+    }
+    return trim(std::string_view(p)).empty();
+}
 
 /// Shortest decimal text that parses back to the same double.
-std::string format_double(double v);
+inline std::string format_double(double v) {
+    char buf[64];
+    auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+    return ec == std::errc() ? std::string(buf, ptr) : std::to_string(v);
+}
+
+/// The eight chromaticities of a PRIMARIES= value, space-separated (format_double each).
+inline std::string primaries_text(const double* p) {
+    std::string s;
+    for (int i = 0; i < 8; ++i) {
+        if (i > 0) {
+            s += ' ';
+        }
+        s += format_double(p[i]);
+    }
+    return s;
+}
 
 /// Checks a chromaticity set "xr yr xg yg xb yb xw yw" (finite, a proper triangle, white inside
 /// the unit square and with y > 0) and computes the XYZ -> RGB matrix that ra_xyze -r uses for

@@ -94,25 +94,22 @@ Result<std::vector<StackEntry>> parse_stack(std::string_view text,
                                             const std::string& name,
                                             const std::string& base_dir) {
     std::vector<StackEntry> entries;
-    Result<void> r = for_each_line(
-        text, name, [&](int line_no, const std::vector<std::string>& f) -> Result<void> {
-            const std::string where = name + ":" + std::to_string(line_no);
-            if (f.size() != 2) {
-                return make_error(
-                    ErrorCode::kCorruptData,
-                    where,
-                    "expected 'IMAGE SECONDS', got " + std::to_string(f.size()) + " fields");
-            }
-            Result<double> t = parse_seconds(f[1]);
-            if (!t.ok()) {
-                return Error{ErrorCode::kCorruptData, where + ": " + t.error().message};
-            }
-            entries.push_back({resolve(f[0], base_dir), *t, line_no});
-            return {};
-        });
-    if (!r.ok()) {
-        return r.error();
-    }
+    auto parse_line = [&](int line_no, const std::vector<std::string>& f) -> Result<void> {
+        const std::string where = name + ":" + std::to_string(line_no);
+        if (f.size() != 2) {
+            return make_error(
+                ErrorCode::kCorruptData,
+                where,
+                "expected 'IMAGE SECONDS', got " + std::to_string(f.size()) + " fields");
+        }
+        Result<double> t = parse_seconds(f[1]);
+        if (!t.ok()) {
+            return Error{ErrorCode::kCorruptData, where + ": " + t.error().message};
+        }
+        entries.push_back({resolve(f[0], base_dir), *t, line_no});
+        return {};
+    };
+    HDR_RETURN_IF_ERROR(for_each_line(text, name, parse_line));
     if (entries.empty()) {
         return make_error(ErrorCode::kCorruptData, name, "no images listed");
     }
@@ -120,11 +117,8 @@ Result<std::vector<StackEntry>> parse_stack(std::string_view text,
 }
 
 Result<std::vector<StackEntry>> read_stack_file(const std::string& path) {
-    Result<std::string> text = read_file(path);
-    if (!text.ok()) {
-        return text.error();
-    }
-    return parse_stack(*text, path, directory_of(path));
+    HDR_ASSIGN_OR_RETURN(const std::string text, read_file(path));
+    return parse_stack(text, path, directory_of(path));
 }
 
 Result<std::vector<CodeImage>> read_stack_images(std::span<const std::string> paths) {
@@ -142,7 +136,7 @@ Result<std::vector<CodeImage>> read_stack_images(std::span<const std::string> pa
         const CodeImage& f0 = frames.front();
         auto mismatch = [&](const std::string& what, const std::string& first) {
             return make_error(
-                ErrorCode::kInvalidArgument, paths[k], what + ", but " + paths[0] + " is " + first);
+                ErrorCode::kInvalidData, paths[k], what + ", but " + paths[0] + " is " + first);
         };
         if (f.width != f0.width || f.height != f0.height) {
             return mismatch(std::to_string(f.width) + "x" + std::to_string(f.height),
@@ -165,40 +159,36 @@ Result<std::vector<ManifestEntry>> parse_manifest(std::string_view text,
                                                   const std::string& base_dir) {
     std::vector<ManifestEntry> entries;
     std::set<std::string> outputs;
-    Result<void> r = for_each_line(
-        text, name, [&](int line_no, const std::vector<std::string>& f) -> Result<void> {
-            const std::string where = name + ":" + std::to_string(line_no);
-            if (f.size() < 2) {
-                return make_error(ErrorCode::kCorruptData,
-                                  where,
-                                  "expected 'OUTPUT STACKFILE' or 'OUTPUT IMAGE...'");
-            }
-            ManifestEntry e;
-            e.line = line_no;
-            e.output = resolve(f[0], base_dir);
-            if (!outputs.insert(e.output).second) {
-                return make_error(
-                    ErrorCode::kCorruptData, where, "output '" + f[0] + "' is listed twice");
-            }
-            for (size_t i = 1; i < f.size(); ++i) {
-                if (is_stack_name(f[i])) {
-                    if (f.size() != 2) {
-                        return make_error(
-                            ErrorCode::kCorruptData,
-                            where,
-                            "a stack file ('" + f[i] + "') must be the only input of its line");
-                    }
-                    e.stack = resolve(f[i], base_dir);
-                } else {
-                    e.images.push_back(resolve(f[i], base_dir));
+    auto parse_line = [&](int line_no, const std::vector<std::string>& f) -> Result<void> {
+        const std::string where = name + ":" + std::to_string(line_no);
+        if (f.size() < 2) {
+            return make_error(
+                ErrorCode::kCorruptData, where, "expected 'OUTPUT STACKFILE' or 'OUTPUT IMAGE...'");
+        }
+        ManifestEntry e;
+        e.line = line_no;
+        e.output = resolve(f[0], base_dir);
+        if (!outputs.insert(e.output).second) {
+            return make_error(
+                ErrorCode::kCorruptData, where, "output '" + f[0] + "' is listed twice");
+        }
+        for (size_t i = 1; i < f.size(); ++i) {
+            if (is_stack_name(f[i])) {
+                if (f.size() != 2) {
+                    return make_error(
+                        ErrorCode::kCorruptData,
+                        where,
+                        "a stack file ('" + f[i] + "') must be the only input of its line");
                 }
+                e.stack = resolve(f[i], base_dir);
+            } else {
+                e.images.push_back(resolve(f[i], base_dir));
             }
-            entries.push_back(std::move(e));
-            return {};
-        });
-    if (!r.ok()) {
-        return r.error();
-    }
+        }
+        entries.push_back(std::move(e));
+        return {};
+    };
+    HDR_RETURN_IF_ERROR(for_each_line(text, name, parse_line));
     if (entries.empty()) {
         return make_error(ErrorCode::kCorruptData, name, "no stacks listed");
     }
@@ -206,11 +196,8 @@ Result<std::vector<ManifestEntry>> parse_manifest(std::string_view text,
 }
 
 Result<std::vector<ManifestEntry>> read_manifest(const std::string& path) {
-    Result<std::string> text = read_file(path);
-    if (!text.ok()) {
-        return text.error();
-    }
-    return parse_manifest(*text, path, directory_of(path));
+    HDR_ASSIGN_OR_RETURN(const std::string text, read_file(path));
+    return parse_manifest(text, path, directory_of(path));
 }
 
 Result<Shard> parse_shard(const std::string& text) {

@@ -51,7 +51,7 @@ Result<ExposureInfo> read_exposure_info(const std::string& path);
 /// Relative exposure values e_k (see the file comment) for frames `paths` with metadata
 /// `infos` (same length, ≥ 1).
 /// Rules, never a silent guess:
-///  - every frame needs an ExposureTime, else kInvalidArgument naming the file;
+///  - every frame needs an ExposureTime, else kInvalidData naming the file;
 ///  - FNumber and ISO must be present in all frames or in none; absent in all means "held
 ///    constant" (factor 1, and a line is added to `notes` if given); present in some only is
 ///    an error naming the first file without it;
@@ -70,8 +70,8 @@ Result<std::vector<double>> exposures_from_exif(std::span<const std::string> pat
 
 /// Checks exposure values from any source: positive, finite, and pairwise distinct (two
 /// frames within 0.1% of each other are duplicates: they add no range and usually mean a
-/// wrong time or an ISO change cancelling a shutter change). Errors (kInvalidArgument) name
-/// the file, and for duplicates both files.
+/// wrong time or an ISO change cancelling a shutter change). Errors (kInvalidData) name the
+/// file, and for duplicates both files.
 Result<void> check_exposure_values(std::span<const std::string> paths,
                                    std::span<const double> values);
 

@@ -32,6 +32,8 @@ Result<Image> read_exr(const std::string& path);
 
 /// Writes 1, 3 or 4 channels (Y, RGB, RGBA) as half (`options.half`, rounded to nearest) or
 /// float with `options.exr_compression`, atomically. Data window = display window = the image.
+/// Metadata that cannot become its attribute (kMetaPrimaries not 8 numbers, kMetaPixAspect not
+/// a positive number) is kInvalidData, and nothing is written.
 Result<void> write_exr(const std::string& path, const Image& image, const WriteOptions& options);
 
 }  // namespace hdr::io

@@ -41,7 +41,7 @@ Result<void> write_ldr(const std::string& path, const Image& image, int bits, in
 Result<void> write_ldr(const std::string& path, Image&& image, int bits, int jpeg_quality);
 
 /// Writes code values as stored, atomically (1 or 3 channels; a value that does not fit in
-/// `image.bits` is kInvalidArgument). Precondition: data.size() == width * height * channels.
+/// `image.bits` is kInvalidData). Precondition: data.size() == width * height * channels.
 Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_quality = 95);
 
 }  // namespace hdr::io

@@ -32,7 +32,7 @@
 ///   apart per scanline as Radiance's reader does, so files that mix them read.
 /// - XYZE: converted to RGB radiance like `ra_xyze -r -p <primaries>` with the file's
 ///   PRIMARIES (else Radiance's standard ones), including its gamut clip, and divided by the
-///   luminous efficacy 179 lm/W (see rgbe.cpp). kMetaPrimaries then names the RGB primaries.
+///   luminous efficacy 179 lm/W (see rgbe_read.cpp). kMetaPrimaries then names the RGB primaries.
 ///
 /// Failure modes (never a crash, never an allocation on the header's word): kIoError (cannot
 /// open/read), kCorruptData (empty file, not a Radiance file, missing header end, bad
@@ -83,8 +83,9 @@ Result<Image> read_rgbe(const std::string& path, const RgbeReadOptions& options 
 /// EXPOSURE= (from kMetaExposure; the pixels are multiplied by it before encoding, so that
 /// read -> write -> read gives the same pixel values and the same exposure), COLORCORR=,
 /// PRIMARIES=, PIXASPECT=, VIEW= from their keys, and `FORMAT=32-bit_rle_rgbe`.
-/// Errors (kInvalidArgument): not 3 channels, empty image, a header line holding a newline,
-/// a kept key whose value does not parse (e.g. exposure "abc" or <= 0).
+/// Errors: kInvalidArgument for an image that is not 3 channels or is empty; kInvalidData for
+/// metadata that cannot go into a Radiance header (a header line holding a newline, a kept key
+/// whose value does not parse, e.g. exposure "abc" or <= 0).
 Result<std::string> encode_rgbe(const Image& image);
 
 /// Writes a Radiance file atomically (io::write_atomically): on failure no file is left and an

@@ -54,7 +54,7 @@ Result<std::vector<StackEntry>> read_stack_file(const std::string& path);
 
 /// Reads the frames of a stack with read_ldr (8/16-bit PNG, JPEG, TIFF), in parallel. All
 /// must share size, channel count and bit depth. Errors name the file: read_ldr's errors, or
-/// kInvalidArgument "b.jpg: 640x480, but a.jpg is 1024x768" (likewise channels, depth).
+/// kInvalidData "b.jpg: 640x480, but a.jpg is 1024x768" (likewise channels, depth).
 Result<std::vector<CodeImage>> read_stack_images(std::span<const std::string> paths);
 
 struct ManifestEntry {

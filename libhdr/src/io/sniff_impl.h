@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Private to libhdr/src/io: the one table of file signatures. io::format_from_content (the
+// dispatcher's check that an extension does not lie) and the RGBE reader (which names what a
+// file that is not a Radiance picture is) both use it. Header-only so that the RGBE fuzz
+// target, built from the RGBE sources alone, gets it too.
+
+#include <cctype>
+#include <optional>
+#include <string_view>
+
+#include "hdr/io/image_io.h"
+
+namespace hdr::io::detail {
+
+/// The format whose signature starts `head` (the first bytes of a file; 8 are enough), or
+/// nullopt. Signatures: PNG 89 'PNG' 0d 0a 1a 0a, JPEG ff d8 ff, TIFF "II*\0" or "MM\0*",
+/// OpenEXR 76 2f 31 01, PFM "PF" or "Pf" followed by whitespace, Radiance "#?".
+inline std::optional<FileFormat> sniff_format(std::string_view head) {
+    auto starts = [&](std::string_view magic) { return head.substr(0, magic.size()) == magic; };
+    // Lengths spelled out: a literal holding a NUL would otherwise be cut there.
+    if (starts(std::string_view("\x89PNG\r\n\x1a\n", 8))) {
+        return FileFormat::kPng;
+    }
+    if (starts(std::string_view("\xff\xd8\xff", 3))) {
+        return FileFormat::kJpeg;
+    }
+    if (starts(std::string_view("II*\0", 4)) || starts(std::string_view("MM\0*", 4))) {
+        return FileFormat::kTiff;
+    }
+    if (starts(std::string_view("\x76\x2f\x31\x01", 4))) {
+        return FileFormat::kExr;
+    }
+    if ((starts("PF") || starts("Pf")) && head.size() > 2 &&
+        std::isspace(static_cast<unsigned char>(head[2]))) {
+        return FileFormat::kPfm;
+    }
+    if (starts("#?")) {
+        return FileFormat::kRgbe;
+    }
+    return std::nullopt;
+}
+
+}  // namespace hdr::io::detail
