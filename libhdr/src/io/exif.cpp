@@ -50,13 +50,11 @@ std::optional<double> tag_double(const Exiv2::ExifData& exif, const char* key) {
     return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
 }
 
+/// A tag's value when positive (times, f-numbers, ISO); APEX values may be negative and are
+/// read with tag_double.
 std::optional<double> tag_value(const Exiv2::ExifData& exif, const char* key) {
     auto v = tag_double(exif, key);
     return v ? positive(*v) : std::nullopt;
-}
-
-std::optional<double> tag_apex(const Exiv2::ExifData& exif, const char* key) {
-    return tag_double(exif, key);
 }
 
 std::optional<double> parse_number(const std::string& s) {
@@ -108,8 +106,8 @@ Result<ExposureInfo> read_exposure_info(const std::string& path) {
         if (!info.f_number) {
             info.f_number = tag_value(exif, "Exif.Image.FNumber");
         }
-        info.shutter_speed_apex = tag_apex(exif, "Exif.Photo.ShutterSpeedValue");
-        info.aperture_apex = tag_apex(exif, "Exif.Photo.ApertureValue");
+        info.shutter_speed_apex = tag_double(exif, "Exif.Photo.ShutterSpeedValue");
+        info.aperture_apex = tag_double(exif, "Exif.Photo.ApertureValue");
         for (const char* key : {"Exif.Photo.ISOSpeedRatings", "Exif.Image.ISOSpeedRatings"}) {
             if (auto v = tag_value(exif, key)) {
                 info.iso = v;

@@ -457,6 +457,8 @@ Result<void> parse_resolution_line(const HeaderLines& lines, const std::string& 
     return {};
 }
 
+// The header in the format's order: the first bytes, the variable lines (after an optional
+// "#?PROGRAM" line) up to an empty line, then the resolution string.
 Result<Header> parse_header(std::span<const uint8_t> bytes, const std::string& name) {
     HDR_RETURN_IF_ERROR(check_signature(bytes, name));
     HeaderLines lines{reinterpret_cast<const char*>(bytes.data()), bytes.size()};

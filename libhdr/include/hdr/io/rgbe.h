@@ -68,7 +68,8 @@ Result<Image> decode_rgbe(std::span<const uint8_t> bytes,
                           const std::string& name,
                           const RgbeReadOptions& options = {});
 
-/// Reads a Radiance file from disk (the whole file in one read, then decode_rgbe).
+/// Reads a Radiance file from disk: the whole file mapped at once (mmap), or read in one go
+/// where it cannot be mapped (a pipe, an empty file), then decode_rgbe.
 Result<Image> read_rgbe(const std::string& path, const RgbeReadOptions& options = {});
 
 /// Encodes a 3-channel image (RGB radiance) as RGBE with new-style RLE where the width allows
