@@ -10,7 +10,7 @@
 
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
-#include "hdr/merge/stack.h"
+#include "hdr/pipeline/stack.h"
 
 int main(int argc, char** argv) {
     if (argc != 3) {
@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
         seconds.push_back(e.seconds);
     }
 
-    hdr::merge::StackMergeParams params;  // recover the response; hat weights; arithmetic mean
-    params.merge.confidence = true;       // also the per-pixel weight sum
-    auto merged = hdr::merge::merge_stack(images, seconds, params);
+    hdr::pipeline::StackParams params;  // recover the response; hat weights; arithmetic mean
+    params.merge.confidence = true;     // also the per-pixel weight sum
+    auto merged = hdr::pipeline::merge_stack(images, seconds, params);
     if (!merged.ok()) {
         std::fprintf(stderr, "%s\n", merged.error().message.c_str());
         return 3;

@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
     }
     const std::string out = argv[2];
     std::filesystem::create_directories(out);
-    // A probe from a file would be: read_image(path), probe_mapping_from_shape, LightProbe::create.
+    // A probe from a file would be hdr::pipeline::read_light_probe(path)
+    // (hdr/pipeline/light_probe.h).
     const hdr::render::LightProbe probe = hdr::render::builtin_sky();
 
     const Eigen::Vector3f up(0, 1, 0), forward(0, 0, -1), down(0, -1, 0);

@@ -11,8 +11,9 @@
 #include "hdr/io/exif.h"
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
-#include "hdr/merge/stack.h"
-#include "hdr/response/response_plot.h"
+#include "hdr/pipeline/response_csv.h"
+#include "hdr/pipeline/stack.h"
+#include "hdr/plot/response_plot.h"
 
 #include "common/cli.h"
 
@@ -90,9 +91,9 @@ Result<std::vector<double>> parse_times(const std::string& list, size_t count) {
 Result<void> merge_stack(const Options& o,
                          const std::vector<std::string>& images,
                          const std::vector<double>& exposures) {
-    merge::StackMergeParams sp;
+    pipeline::StackParams sp;
     sp.response = o.linear                 ? merge::ResponseSource::kLinear
-                  : !o.response_in.empty() ? merge::ResponseSource::kFile
+                  : !o.response_in.empty() ? merge::ResponseSource::kGiven
                                            : merge::ResponseSource::kRecover;
     sp.response_file = o.response_in;
     sp.align = o.align;
@@ -106,7 +107,7 @@ Result<void> merge_stack(const Options& o,
     sp.merge.confidence = !o.weights_out.empty();
     cli::StageProgress progress(o.quiet);
     Result<merge::StackMergeResult> r =
-        merge::merge_stack(images, exposures, sp, progress.callback());
+        pipeline::merge_stack(images, exposures, sp, progress.callback());
     progress.finish();
     if (!r.ok()) {
         return r.error();
@@ -129,10 +130,14 @@ Result<void> merge_stack(const Options& o,
     }
     note(o, "merged " + std::to_string(images.size()) + " frames: " + r->merged.report.to_string());
     if (!o.response_out.empty()) {
-        HDR_RETURN_IF_ERROR(response::write_response_csv(o.response_out, r->curve));
+        HDR_RETURN_IF_ERROR(pipeline::write_response_csv(o.response_out, r->curve));
     }
     if (!o.plot.empty()) {
-        HDR_RETURN_IF_ERROR(response::write_response_plot(o.plot, r->curve));
+        Result<Image> picture = plot::draw_response_plot(r->curve);
+        if (!picture.ok()) {
+            return picture.error().with_context(o.plot);
+        }
+        HDR_RETURN_IF_ERROR(io::write_image(o.plot, *picture));
     }
     if (sp.merge.confidence) {
         HDR_RETURN_IF_ERROR(io::write_image(o.weights_out, r->merged.confidence));

@@ -19,6 +19,7 @@
 #include "hdr/media/ice.h"
 #include "hdr/media/milk.h"
 #include "hdr/media/natural_water.h"
+#include "hdr/pipeline/light_probe.h"
 #include "hdr/render/renderer.h"
 
 #include "common/cli.h"
@@ -192,7 +193,7 @@ int run(const Options& o) {
         if (auto r = hdr::cli::check_not_input(o.output, {o.probe}); !r.ok()) {
             return hdr::cli::report_error(kTool, r.error());
         }
-        auto p = hdr::render::LightProbe::load(o.probe);
+        auto p = hdr::pipeline::read_light_probe(o.probe);
         if (!p.ok()) {
             return hdr::cli::report_error(kTool, p.error());
         }

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "hdr/io/image_io.h"
-#include "hdr/tonemap/histogram_plot.h"
+#include "hdr/plot/histogram_plot.h"
 #include "hdr/tonemap/linear.h"
 #include "hdr/tonemap/ward_histogram.h"
 
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
 
     Image mapped;
     tonemap::InputFaults faults;
-    tonemap::HistogramPlotData plot;
+    plot::HistogramPlotData plot;
     if (op == Op::kLinear) {
         tonemap::LinearParams lp;
         lp.mode = range        ? tonemap::LinearMode::kLowerRange
@@ -205,7 +205,7 @@ int main(int argc, char** argv) {
         return cli::report_error(kTool, w.error());
     }
     if (!histogram_out.empty()) {
-        auto picture = tonemap::draw_histogram_plot(plot);
+        auto picture = plot::draw_histogram_plot(plot);
         if (!picture.ok()) {
             return cli::report_error(kTool, picture.error().with_context(histogram_out));
         }

@@ -39,11 +39,14 @@ std::vector<CodeImage> shifted_stack(const Image& scene,
     return frames;
 }
 
-void expect_relative_shifts(const AlignReport& r, const std::vector<Shift>& truth) {
+void expect_relative_shifts(const AlignResult& a, const std::vector<Shift>& truth) {
+    const AlignReport& r = a.report;
+    ASSERT_EQ(a.shifts.size(), truth.size());
     const Shift ref = truth[static_cast<size_t>(r.reference)];
     for (size_t k = 0; k < truth.size(); ++k) {
         const Shift want{truth[k].dx - ref.dx, truth[k].dy - ref.dy};
         EXPECT_EQ(r.frames[k].shift, want) << "frame " << k << "\n" << r.to_string();
+        EXPECT_EQ(a.shifts[k], want) << "frame " << k;
         EXPECT_TRUE(r.frames[k].trusted) << r.to_string();
     }
 }
@@ -78,9 +81,9 @@ TEST(Align, ZeroShiftsForAlignedFramesAndExplicitReference) {
     p.reference = 0;
     auto r = align_translation(s.frames, s.exposure_values, p);
     ASSERT_TRUE(r.ok()) << r.error();
-    EXPECT_EQ(r->reference, 0);
-    for (const FrameAlignment& f : r->frames) {
-        EXPECT_EQ(f.shift, Shift{}) << r->to_string();
+    EXPECT_EQ(r->report.reference, 0);
+    for (const FrameAlignment& f : r->report.frames) {
+        EXPECT_EQ(f.shift, Shift{}) << r->report.to_string();
     }
 }
 
@@ -102,15 +105,15 @@ TEST(Align, StLouisArchNeedsAboutEightPixels) {
     p.reference = 2;
     auto r = align_translation(frames, times, p);
     ASSERT_TRUE(r.ok()) << r.error();
-    std::printf("%s\n", r->to_string().c_str());
+    std::printf("%s\n", r->report.to_string().c_str());
     for (int k : {0, 1}) {
-        const Shift s = r->frames[static_cast<size_t>(k)].shift;
+        const Shift s = r->report.frames[static_cast<size_t>(k)].shift;
         const double mag = std::hypot(s.dx, s.dy);
-        EXPECT_TRUE(r->frames[static_cast<size_t>(k)].trusted);
+        EXPECT_TRUE(r->report.frames[static_cast<size_t>(k)].trusted);
         EXPECT_GE(mag, 5.0) << "frame " << k;
         EXPECT_LE(mag, 11.0) << "frame " << k;
     }
-    const Shift s3 = r->frames[3].shift;
+    const Shift s3 = r->report.frames[3].shift;
     EXPECT_LE(std::abs(s3.dx) + std::abs(s3.dy), 3);
 }
 
@@ -129,9 +132,9 @@ TEST(Align, NearBlackFramesOfTripodStackDoNotGetBogusShifts) {
     }
     auto r = align_translation(frames, times);
     ASSERT_TRUE(r.ok()) << r.error();
-    std::printf("%s\n", r->to_string().c_str());
+    std::printf("%s\n", r->report.to_string().c_str());
     for (size_t k = 0; k < frames.size(); ++k) {
-        const Shift s = r->frames[k].shift;
+        const Shift s = r->report.frames[k].shift;
         EXPECT_LE(std::abs(s.dx), 1) << "frame " << k;
         EXPECT_LE(std::abs(s.dy), 1) << "frame " << k;
     }
@@ -142,12 +145,14 @@ TEST(AlignBadInput, MismatchedFramesAndParams) {
     test::SyntheticStack s = test::make_synthetic_stack(scene, {});
     std::vector<CodeImage> one = {s.frames[0]};
     std::vector<double> t1 = {1.0};
-    EXPECT_EQ(align_translation(one, t1).error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(align_translation(one, t1).error().code, ErrorCode::kInvalidData);
+    EXPECT_EQ(align_translation(s.frames, t1).error().code, ErrorCode::kInvalidArgument);
     std::vector<CodeImage> two = {s.frames[0], s.frames[1]};
     two[1].width = 20;
     std::vector<double> t2 = {1.0, 2.0};
     auto r = align_translation(two, t2);
     ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_EQ(r.error().message.rfind("frame 1", 0), 0u) << r.error().message;
     AlignParams p;
     p.max_bits = 0;

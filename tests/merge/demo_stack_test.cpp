@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The demo's bundled bracket (samples/data: six JPEGs of scene.hdr two stops apart through a
-// known response, 4000 e- photon noise) merged with merge_stack against the scene it was made
-// from: the truth for every pixel, from deep shadow to the lamp. Checks the frame weighting
-// and the saturation cutoff of MergeParams by brightness band.
+// known response, 4000 e- photon noise) merged with pipeline::merge_stack against the scene it
+// was made from: the truth for every pixel, from deep shadow to the lamp. Checks the frame
+// weighting and the saturation cutoff of MergeParams by brightness band.
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
-#include "hdr/merge/stack.h"
+#include "hdr/pipeline/stack.h"
 
 #include "support/test_support.h"
 
@@ -63,10 +63,10 @@ TEST(DemoStack, MergeFollowsTheSceneFromShadowToLamp) {
     }
     Bands by_mode[3];
     for (int mode = 0; mode < 3; ++mode) {
-        StackMergeParams p;
+        pipeline::StackParams p;
         p.merge.weight_by_exposure = mode != 0;
         p.merge.saturation_cutoff = mode == 1 ? 1.0 : 0.94;
-        auto r = merge_stack(images, seconds, p);
+        auto r = pipeline::merge_stack(images, seconds, p);
         ASSERT_TRUE(r.ok()) << r.error();
         by_mode[mode] = log_error_by_band(r->merged.radiance, *truth);
         const Bands& e = by_mode[mode];

@@ -201,7 +201,7 @@ TEST_P(RealStacks, ReexposureReproducesThePhotographsBetterThanOpenCv) {
     if (rs.align) {
         auto a = align_translation(frames, t);
         ASSERT_TRUE(a.ok());
-        frames = aligned_crops(frames, a->shifts());
+        frames = aligned_crops(frames, a->shifts);
     }
     // Memorial's frames are padded with pure blue (0, 0, 255): not part of the scene.
     std::vector<uint8_t> mask(frames[0].pixel_count(), 1);

@@ -1,17 +1,14 @@
 // SPDX-License-Identifier: MIT
-// merge_stack (hdr/merge/stack.h): files in, the same radiance map as the in-memory calls,
-// with each response source, and the bad-input errors naming the file.
+// merge_frames (hdr/merge/stack.h): frames in memory, the same radiance map as the calls it
+// chains (align_translation, recover_response_debevec, refine_response, merge_exposures), with
+// each response source, and the bad-input errors.
 
 #include "hdr/merge/stack.h"
 
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-
-#include "hdr/io/ldr.h"
-#include "hdr/response/response_curve.h"
 
 #include "support/synthetic_stack.h"
 #include "support/test_support.h"
@@ -19,22 +16,10 @@
 namespace hdr::merge {
 namespace {
 
-struct Files {
-    test::TempDir dir;
-    test::SyntheticStack stack;
-    std::vector<std::string> paths;
-};
-
-std::unique_ptr<Files> write_stack(int frames = 4) {
-    auto f = std::make_unique<Files>();
+test::SyntheticStack make_stack(int frames = 4) {
     test::SyntheticStackParams p;
     p.frames = frames;
-    f->stack = test::make_synthetic_stack(test::make_procedural_radiance(96, 64), p);
-    for (size_t k = 0; k < f->stack.frames.size(); ++k) {
-        f->paths.push_back(f->dir.file("f" + std::to_string(k) + ".png"));
-        EXPECT_TRUE(io::write_ldr(f->paths.back(), f->stack.frames[k]).ok());
-    }
-    return f;
+    return test::make_synthetic_stack(test::make_procedural_radiance(96, 64), p);
 }
 
 void expect_same(const Image& a, const Image& b) {
@@ -46,13 +31,13 @@ void expect_same(const Image& a, const Image& b) {
     }
 }
 
-TEST(MergeStack, RecoveredResponseMatchesTheInMemoryPipeline) {
-    auto f = write_stack();
+TEST(MergeFrames, RecoveredResponseMatchesTheCallsItChains) {
+    const test::SyntheticStack s = make_stack();
     std::vector<std::string> stages;
     StackMergeParams sp;
-    auto r = merge_stack(f->paths, f->stack.exposure_values, sp, [&](std::string_view s, double) {
-        if (stages.empty() || stages.back() != s) {
-            stages.emplace_back(s);
+    auto r = merge_frames(s.frames, s.exposure_values, sp, [&](std::string_view st, double) {
+        if (stages.empty() || stages.back() != st) {
+            stages.emplace_back(st);
         }
     });
     ASSERT_TRUE(r.ok()) << r.error();
@@ -60,91 +45,78 @@ TEST(MergeStack, RecoveredResponseMatchesTheInMemoryPipeline) {
     ASSERT_TRUE(r->refinement.has_value());
     EXPECT_FALSE(r->alignment.has_value());
     EXPECT_EQ(stages, (std::vector<std::string>{"calibrating", "refining", "merging"}));
-    // Recovery, refinement (refine.h), merge: the same curve and map as the in-memory calls.
-    auto rec = response::recover_response_debevec(f->stack.frames, f->stack.exposure_values);
+    auto rec = response::recover_response_debevec(s.frames, s.exposure_values);
     ASSERT_TRUE(rec.ok());
-    auto refined = refine_response(f->stack.frames, f->stack.exposure_values, rec->curve);
+    auto refined = refine_response(s.frames, s.exposure_values, rec->curve);
     ASSERT_TRUE(refined.ok()) << refined.error();
     EXPECT_EQ(r->curve.g, refined->curve.g);
     EXPECT_EQ(r->refinement->rms_after, refined->report.rms_after);
-    auto m = merge_exposures(f->stack.frames, f->stack.exposure_values, refined->curve);
+    auto m = merge_exposures(s.frames, s.exposure_values, refined->curve);
     ASSERT_TRUE(m.ok());
     expect_same(r->merged.radiance, m->radiance);
 
-    // Without refinement: the recovered curve as solved.
     sp.refine = false;
-    auto plain = merge_stack(f->paths, f->stack.exposure_values, sp);
+    auto plain = merge_frames(s.frames, s.exposure_values, sp);
     ASSERT_TRUE(plain.ok()) << plain.error();
     EXPECT_FALSE(plain->refinement.has_value());
     EXPECT_EQ(plain->curve.g, rec->curve.g);
 }
 
-TEST(MergeStack, LinearAndFileResponsesAndAlignment) {
-    auto f = write_stack();
+TEST(MergeFrames, LinearWithAlignmentAndAGivenResponse) {
+    const test::SyntheticStack s = make_stack();
     StackMergeParams sp;
     sp.response = ResponseSource::kLinear;
     sp.align = true;
     sp.merge.confidence = true;
-    auto lin = merge_stack(f->paths, f->stack.exposure_values, sp);
+    auto lin = merge_frames(s.frames, s.exposure_values, sp);
     ASSERT_TRUE(lin.ok()) << lin.error();
     EXPECT_FALSE(lin->calibration.has_value());
     ASSERT_TRUE(lin->alignment.has_value());
-    for (const FrameAlignment& a : lin->alignment->frames) {
-        EXPECT_EQ(a.shift, (Shift{0, 0}));  // synthetic frames are registered
-    }
-    EXPECT_EQ(lin->merged.confidence.width(), 96);
-    auto m = merge_exposures(
-        f->stack.frames, f->stack.exposure_values, response::ResponseCurve::linear(256), sp.merge);
+    auto a = align_translation(s.frames, s.exposure_values);
+    ASSERT_TRUE(a.ok());
+    EXPECT_EQ(a->shifts, (std::vector<Shift>(4, Shift{0, 0})));  // synthetic frames line up
+    MergeParams mp = sp.merge;
+    mp.shifts = a->shifts;
+    auto m = merge_exposures(s.frames, s.exposure_values, response::ResponseCurve::linear(256), mp);
     ASSERT_TRUE(m.ok());
     expect_same(lin->merged.radiance, m->radiance);
+    expect_same(lin->merged.confidence, m->confidence);
 
-    const std::string csv = f->dir.file("truth.csv");
-    ASSERT_TRUE(response::write_response_csv(csv, f->stack.truth).ok());
-    StackMergeParams fp;
-    fp.response = ResponseSource::kFile;
-    fp.response_file = csv;
-    auto from_file = merge_stack(f->paths, f->stack.exposure_values, fp);
-    ASSERT_TRUE(from_file.ok()) << from_file.error();
-    auto csv_back = response::read_response_csv(csv);
-    ASSERT_TRUE(csv_back.ok());
-    auto ideal = merge_exposures(f->stack.frames, f->stack.exposure_values, *csv_back);
+    StackMergeParams gp;
+    gp.response = ResponseSource::kGiven;
+    gp.response_curve = s.truth;
+    auto given = merge_frames(s.frames, s.exposure_values, gp);
+    ASSERT_TRUE(given.ok()) << given.error();
+    EXPECT_EQ(given->curve.g, s.truth.g);
+    auto ideal = merge_exposures(s.frames, s.exposure_values, s.truth);
     ASSERT_TRUE(ideal.ok());
-    expect_same(from_file->merged.radiance, ideal->radiance);
+    expect_same(given->merged.radiance, ideal->radiance);
 }
 
-TEST(MergeStack, BadInputNamesTheFile) {
-    auto f = write_stack(3);
-    const std::vector<double>& t = f->stack.exposure_values;
-    // One image.
-    auto one = merge_stack(std::span(f->paths).first(1), std::span(t).first(1));
+TEST(MergeFrames, BadInput) {
+    const test::SyntheticStack s = make_stack(3);
+    const std::vector<double>& t = s.exposure_values;
+    auto one = merge_frames(std::span(s.frames).first(1), std::span(t).first(1));
     ASSERT_FALSE(one.ok());
-    EXPECT_NE(one.error().message.find(f->paths[0]), std::string::npos) << one.error();
-    // Counts differ.
-    EXPECT_FALSE(merge_stack(f->paths, std::span(t).first(2)).ok());
-    // Duplicate exposure values name both files.
+    EXPECT_EQ(one.error().code, ErrorCode::kInvalidData);
+    EXPECT_NE(one.error().message.find("at least two"), std::string::npos) << one.error();
+    auto counts = merge_frames(s.frames, std::span(t).first(2));
+    ASSERT_FALSE(counts.ok());
+    EXPECT_EQ(counts.error().code, ErrorCode::kInvalidArgument);
+    // A given response with more levels than 8-bit frames have codes.
+    StackMergeParams gp;
+    gp.response = ResponseSource::kGiven;
+    gp.response_curve = response::ResponseCurve::linear(1024);
+    auto misfit = merge_frames(s.frames, t, gp);
+    ASSERT_FALSE(misfit.ok());
+    EXPECT_EQ(misfit.error().code, ErrorCode::kInvalidData);
+    EXPECT_EQ(misfit.error().message.rfind("response: ", 0), 0u) << misfit.error();
+    // Duplicate exposure values: the merge's error, naming the frame.
     std::vector<double> dup = t;
     dup[2] = dup[1];
-    auto d = merge_stack(f->paths, dup);
+    auto d = merge_frames(s.frames, dup);
     ASSERT_FALSE(d.ok());
-    EXPECT_NE(d.error().to_string().find(f->paths[2]), std::string::npos) << d.error();
-    // An unreadable frame.
-    std::vector<std::string> missing = f->paths;
-    missing[1] = f->dir.file("nope.png");
-    auto u = merge_stack(missing, t);
-    ASSERT_FALSE(u.ok());
-    EXPECT_NE(u.error().to_string().find("nope.png"), std::string::npos) << u.error();
-    // A response file with the wrong number of rows.
-    const std::string csv = f->dir.file("short.csv");
-    {
-        std::ofstream out(csv);
-        out << "z,r,g,b\n0,-1,-1,-1\n1,0,0,0\n2,1,1,1\n";
-    }
-    StackMergeParams fp;
-    fp.response = ResponseSource::kFile;
-    fp.response_file = csv;
-    auto bad = merge_stack(f->paths, t, fp);
-    ASSERT_FALSE(bad.ok());
-    EXPECT_NE(bad.error().to_string().find("short.csv"), std::string::npos) << bad.error();
+    EXPECT_NE(d.error().message.find("frame 2"), std::string::npos) << d.error();
 }
 
 }  // namespace

@@ -250,27 +250,24 @@ namespace {
 
 using Eigen::Vector3f;
 
-TEST(LightProbe, LoadTellsTheMappingFromTheFileAndNamesBadFiles) {
-    const std::string path = test::shared_data("probes/grace_probe.hdr");
-    auto loaded = LightProbe::load(path);
-    ASSERT_TRUE(loaded.ok()) << loaded.error();
-    auto im = io::read_image(path);
-    ASSERT_TRUE(im.ok());
-    auto made = LightProbe::create(*im, ProbeMapping::kAngular, path);
-    ASSERT_TRUE(made.ok());
-    EXPECT_EQ(loaded->mean_radiance(), made->mean_radiance());
-    for (const Vector3f d : {Vector3f(0, 1, 0), Vector3f(1, 0, 0), Vector3f(0, 0, -1)}) {
-        EXPECT_EQ(loaded->eval(d), made->eval(d));
+TEST(LightProbe, CreateTellsTheMappingFromTheShape) {
+    Image square(16, 16, 3);
+    Image wide(32, 16, 3);
+    square.at(8, 8, 1) = 1.0f;
+    wide.at(3, 5, 0) = 2.0f;
+    for (const auto& [image, mapping] :
+         {std::pair{square, ProbeMapping::kAngular}, std::pair{wide, ProbeMapping::kLatLong}}) {
+        auto told = LightProbe::create(image, "probe");
+        ASSERT_TRUE(told.ok()) << told.error();
+        EXPECT_EQ(told->mapping(), mapping);
+        auto given = LightProbe::create(image, mapping, "probe");
+        ASSERT_TRUE(given.ok());
+        EXPECT_EQ(told->mean_radiance(), given->mean_radiance());
     }
-    test::TempDir dir;
-    auto missing = LightProbe::load(dir.file("nope.hdr"));
-    ASSERT_FALSE(missing.ok());
-    EXPECT_NE(missing.error().message.find("nope.hdr"), std::string::npos);
-    const std::string strip = dir.file("strip.exr");  // 3:1, neither mapping
-    ASSERT_TRUE(io::write_image(strip, Image(48, 16, 3)).ok());
-    auto bad = LightProbe::load(strip);
-    ASSERT_FALSE(bad.ok());
-    EXPECT_NE(bad.error().message.find("strip.exr"), std::string::npos) << bad.error();
+    auto strip = LightProbe::create(Image(48, 16, 3), "strip");  // 3:1, neither mapping
+    ASSERT_FALSE(strip.ok());
+    EXPECT_EQ(strip.error().code, ErrorCode::kUnsupported);
+    EXPECT_EQ(strip.error().message.rfind("strip: ", 0), 0u) << strip.error();
 }
 
 }  // namespace

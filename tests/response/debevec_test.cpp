@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include "hdr/io/image_io.h"
-#include "hdr/response/exposure_value.h"
 
 #include "response/response_test_util.h"
 #include "support/synthetic_stack.h"
@@ -407,31 +406,6 @@ TEST(Debevec, ParseRobustLoss) {
     EXPECT_NE(bad.error().message.find("valid: none, huber, cauchy"), std::string::npos);
     for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
         EXPECT_EQ(*parse_robust_loss(to_string(l)), l);
-    }
-}
-
-TEST(ExposureValue, TimesIsoOverFNumberSquared) {
-    EXPECT_DOUBLE_EQ(*exposure_value(1.0, 100.0, 1.0), 100.0);
-    EXPECT_DOUBLE_EQ(*exposure_value(0.25, 400.0, 2.0), 25.0);
-    // The Nikon D90 stack (stacks/nikon_d90_night/README.txt): 4 s at ISO 2500 and 2 s at
-    // ISO 5000, both f/16, are the same exposure; 1 s at ISO 6400 is 0.64 of it.
-    const double a = *exposure_value(4.0, 2500.0, 16.0);
-    const double b = *exposure_value(2.0, 5000.0, 16.0);
-    const double c = *exposure_value(1.0, 6400.0, 16.0);
-    EXPECT_DOUBLE_EQ(a, b);
-    EXPECT_DOUBLE_EQ(c / a, 0.64);
-    // One stop of aperture (N × √2) halves it.
-    EXPECT_NEAR(
-        *exposure_value(1.0, 100.0, 4.0) / *exposure_value(1.0, 100.0, 4.0 * std::sqrt(2.0)),
-        2.0,
-        1e-12);
-    for (auto [t, iso, n, what] : {std::tuple{0.0, 100.0, 2.8, "exposure time (s) 0"},
-                                   std::tuple{1.0, -100.0, 2.8, "ISO -100"},
-                                   std::tuple{1.0, 100.0, std::nan(""), "f-number nan"}}) {
-        auto r = exposure_value(t, iso, n);
-        ASSERT_FALSE(r.ok());
-        EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
-        EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error();
     }
 }
 

@@ -12,8 +12,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "hdr/io/exif.h"
 #include "hdr/response/debevec.h"
-#include "hdr/response/exposure_value.h"
 #include "hdr/response/weighting.h"
 
 #include "response/response_test_util.h"
@@ -53,7 +53,7 @@ Stack load_stack(const std::string& name, int reduce) {
         in >> file >> t;
         in >> n >> iso_text;
         const double iso = iso_text == "unknown" ? 100.0 : std::stod(iso_text);
-        s.exposure_values.push_back(*exposure_value(t, iso, n > 0.0 ? n : 1.0));
+        s.exposure_values.push_back(*io::exposure_value(t, iso, n > 0.0 ? n : 1.0));
         const cv::Mat bgr = cv::imread(dir + "/" + file, flag);
         EXPECT_FALSE(bgr.empty()) << file;
         s.frames.push_back(test::codes_from_bgr8(bgr));

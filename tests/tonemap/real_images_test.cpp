@@ -7,7 +7,7 @@
 
 #include "hdr/io/exr.h"
 #include "hdr/io/rgbe.h"
-#include "hdr/tonemap/histogram_plot.h"
+#include "hdr/plot/histogram_plot.h"
 #include "hdr/tonemap/linear.h"
 #include "hdr/tonemap/ward_histogram.h"
 
@@ -68,7 +68,7 @@ TEST_P(RealImages, WardPlainAndHumanGiveValidImages) {
     expect_curve_properties(human->report, false, rel + " human");
     EXPECT_EQ(human->image.width(), im->width());
     EXPECT_EQ(human->image.channels(), 3);
-    auto plot = draw_histogram_plot(
+    auto plot = hdr::plot::draw_histogram_plot(
         {human->report.histogram, human->report.adjusted, human->report.curve_points});
     ASSERT_TRUE(plot.ok()) << plot.error();
     expect_valid_display_image(*plot, rel + " plot");

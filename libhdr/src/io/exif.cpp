@@ -139,6 +139,21 @@ Result<ExposureInfo> read_exposure_info(const std::string& path) {
     }
 }
 
+Result<double> exposure_value(double seconds, double iso, double f_number) {
+    auto check = [](const char* name, double v) -> Result<void> {
+        if (!std::isfinite(v) || v <= 0.0) {
+            std::ostringstream s;
+            s << name << " " << v << " is not finite and positive";
+            return make_error(ErrorCode::kInvalidArgument, "exposure value", s.str());
+        }
+        return {};
+    };
+    HDR_RETURN_IF_ERROR(check("exposure time (s)", seconds));
+    HDR_RETURN_IF_ERROR(check("ISO", iso));
+    HDR_RETURN_IF_ERROR(check("f-number", f_number));
+    return seconds * iso / (f_number * f_number);
+}
+
 Result<std::vector<double>> relative_exposures(std::span<const std::string> paths,
                                                std::span<const ExposureInfo> infos,
                                                std::vector<std::string>* notes) {
@@ -206,15 +221,15 @@ Result<std::vector<double>> relative_exposures(std::span<const std::string> path
     }
     std::vector<double> e(n);
     for (size_t k = 0; k < n; ++k) {
-        double v = *infos[k].exposure_time;
-        if (with_iso == n) {
-            v *= *infos[k].iso / *infos[0].iso;
+        // e_k = t_k · (ISO_k / ISO_0) · (N_0 / N_k)²: H with ISO and N relative to frame 0's
+        // (exactly t_k when they do not change).
+        const double iso = with_iso == n ? *infos[k].iso / *infos[0].iso : 1.0;
+        const double f_number = with_f == n ? *infos[k].f_number / *infos[0].f_number : 1.0;
+        Result<double> v = exposure_value(*infos[k].exposure_time, iso, f_number);
+        if (!v.ok()) {
+            return v.error().with_context(paths[k]);
         }
-        if (with_f == n) {
-            const double r = *infos[0].f_number / *infos[k].f_number;
-            v *= r * r;
-        }
-        e[k] = v;
+        e[k] = *v;
     }
     HDR_RETURN_IF_ERROR(check_exposure_values(paths, e));
     return e;

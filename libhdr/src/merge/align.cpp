@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -214,14 +215,6 @@ Result<void> AlignParams::validate() const {
     return {};
 }
 
-std::vector<Shift> AlignReport::shifts() const {
-    std::vector<Shift> s;
-    for (const FrameAlignment& f : frames) {
-        s.push_back(f.shift);
-    }
-    return s;
-}
-
 std::string AlignReport::to_string() const {
     std::ostringstream s;
     s << "reference frame " << reference;
@@ -239,26 +232,31 @@ std::string AlignReport::to_string() const {
     return s.str();
 }
 
-Result<AlignReport> align_translation(std::span<const CodeImage> frames,
+Result<AlignResult> align_translation(std::span<const CodeImage> frames,
                                       std::span<const double> exposures,
                                       const AlignParams& params) {
     HDR_RETURN_IF_ERROR(params.validate());
-    if (frames.size() < 2 || frames.size() != exposures.size()) {
+    if (frames.size() != exposures.size()) {
         return make_error(ErrorCode::kInvalidArgument,
                           "",
-                          "alignment needs at least two frames, each with an exposure value");
+                          "alignment needs an exposure value for each frame, got " +
+                              std::to_string(exposures.size()) + " for " +
+                              std::to_string(frames.size()) + " frames");
+    }
+    if (frames.size() < 2) {
+        return make_error(ErrorCode::kInvalidData, "", "alignment needs at least two frames");
     }
     for (size_t k = 0; k < frames.size(); ++k) {
         const CodeImage& f = frames[k];
         if (f.width != frames[0].width || f.height != frames[0].height ||
             f.channels != frames[0].channels || (f.channels != 1 && f.channels != 3) ||
             f.bits < 8 || f.bits > 16 || f.data.size() != f.pixel_count() * f.channels) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               "frame " + std::to_string(k),
                               "size, channels or depth differ from frame 0 or are unsupported");
         }
         if (!(exposures[k] > 0.0) || !std::isfinite(exposures[k])) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               "frame " + std::to_string(k),
                               "exposure value must be positive and finite");
         }
@@ -339,7 +337,12 @@ Result<AlignReport> align_translation(std::span<const CodeImage> frames,
     for (int i = ref_pos - 1; i >= 0; --i) {
         place(order[static_cast<size_t>(i)]);
     }
-    return report;
+    AlignResult out;
+    for (const FrameAlignment& f : report.frames) {
+        out.shifts.push_back(f.shift);
+    }
+    out.report = std::move(report);
+    return out;
 }
 
 }  // namespace hdr::merge

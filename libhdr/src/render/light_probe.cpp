@@ -7,8 +7,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include "hdr/io/image_io.h"
-
 namespace hdr::render {
 namespace {
 
@@ -67,18 +65,6 @@ Result<void> check_shape(int w, int h, ProbeMapping m, const std::string& name) 
 
 const char* to_string(ProbeMapping m) {
     return m == ProbeMapping::kAngular ? "angular" : "lat-long";
-}
-
-Result<LightProbe> LightProbe::load(const std::string& path) {
-    Result<Image> image = io::read_image(path);
-    if (!image.ok()) {
-        return image.error();
-    }
-    Result<ProbeMapping> mapping = probe_mapping_from_shape(*image, path);
-    if (!mapping.ok()) {
-        return mapping.error();
-    }
-    return create(*image, *mapping, path);
 }
 
 Result<ProbeMapping> probe_mapping_from_shape(const Image& image, const std::string& name) {
@@ -215,6 +201,11 @@ Result<LightProbe> LightProbe::create(const Image& image,
         }
     }
     return p;
+}
+
+Result<LightProbe> LightProbe::create(const Image& image, const std::string& name) {
+    HDR_ASSIGN_OR_RETURN(const ProbeMapping mapping, probe_mapping_from_shape(image, name));
+    return create(image, mapping, name);
 }
 
 LightProbe LightProbe::constant(const std::array<float, 3>& rgb) {

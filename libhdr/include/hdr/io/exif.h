@@ -48,6 +48,15 @@ struct ExposureInfo {
 /// Note: silences exiv2's process-wide log handler on first use.
 Result<ExposureInfo> read_exposure_info(const std::string& path);
 
+/// H = t · ISO / N², proportional to the sensor exposure (photometric exposure t/N² times the
+/// gain, ISO 12232): doubling t or ISO, or opening the aperture by one stop (N / √2), doubles
+/// it. Units are arbitrary (s · ISO / N²); only ratios between frames matter. The one place
+/// libhdr computes it: relative_exposures below passes ISO and N relative to the first frame's.
+/// `seconds`, `iso` and `f_number` must be finite and > 0; otherwise kInvalidArgument naming
+/// the bad value. When EXIF lacks ISO or aperture, pass the same value for every frame (e.g.
+/// 100 and 1).
+Result<double> exposure_value(double seconds, double iso, double f_number);
+
 /// Relative exposure values e_k (see the file comment) for frames `paths` with metadata
 /// `infos` (same length, ≥ 1).
 /// Rules, never a silent guess:

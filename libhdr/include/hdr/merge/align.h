@@ -63,21 +63,29 @@ struct FrameAlignment {
     std::string note;       ///< why it is not trusted, empty otherwise
 };
 
+/// How the alignment went, frame by frame.
 struct AlignReport {
     int reference = 0;
     std::vector<FrameAlignment> frames;  ///< one per input frame, in input order
 
-    /// The shifts alone, ready for MergeParams::shifts.
-    std::vector<Shift> shifts() const;
     std::string to_string() const;
+};
+
+struct AlignResult {
+    /// One shift per input frame, in input order, ready for MergeParams::shifts (the same
+    /// shifts as report.frames[k].shift).
+    std::vector<Shift> shifts;
+    AlignReport report;
 };
 
 /// Aligns `frames` (same size and channels, 8 or 16 bit; 16-bit codes are reduced to 8 bits
 /// for the bitmaps) taken with `exposures` (used only to order the frames).
-/// Errors (kInvalidArgument): fewer than two frames, mismatched frames, bad params or
-/// exposures. An untrusted pair is not an error (see FrameAlignment::trusted).
+/// Errors: kInvalidArgument for bad params or a count of exposure values that differs from
+/// the frames'; kInvalidData (naming the frame index) for fewer than two frames, frames that
+/// differ from frame 0 in size, channels or depth, and exposure values that are not positive
+/// and finite. An untrusted pair is not an error (see FrameAlignment::trusted).
 /// Deterministic; multithreaded over frames.
-Result<AlignReport> align_translation(std::span<const CodeImage> frames,
+Result<AlignResult> align_translation(std::span<const CodeImage> frames,
                                       std::span<const double> exposures,
                                       const AlignParams& params = {});
 

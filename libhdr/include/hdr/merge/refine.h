@@ -5,9 +5,15 @@
 /// photographs: a forward (code-domain) refit after Debevec & Malik's inverse fit.
 ///
 /// Use this for: real bracketed stacks after recover_response_debevec, before the final
-/// merge (merge_stack and `hdr-merge` do it by default). Not for: a response you trust more
-/// than the data (loaded from a file, or linear), or hand-held stacks before alignment (pass
-/// the aligned crops).
+/// merge (merge_frames, pipeline::merge_stack and `hdr-merge` do it by default). Not for: a
+/// response you trust more than the data (loaded from a file, or linear), or hand-held stacks
+/// before alignment (pass the aligned crops).
+///
+/// Where it lives. It refines a response (and returns a response::ResponseCurve), but every
+/// round is a merge (merge_exposures) of the frames with the current curve, so it belongs to
+/// merge, which uses response; response stays below merge and never includes it. That edge,
+/// merge -> response, is the one STYLE.md §1 lists, and tests/layers/check_layers.py fails if
+/// response includes merge. merge_frames (stack.h) runs it after recovery.
 ///
 /// Why. Debevec & Malik's eq. (3) fits the inverse direction: ln E + ln Δt as a function of
 /// the observed code Z, so the noise of Z sits inside g(Z). Where the codes are noisy (high-ISO

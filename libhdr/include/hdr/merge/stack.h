@@ -1,39 +1,42 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-/// A bracketed stack of image files to one radiance map, as one library call: read the
-/// frames, optionally align them, get the camera response (recovered with Debevec & Malik,
-/// loaded from a CSV, or linear), and merge (merge.h). This is `hdr-merge` without the
-/// command line, for programs that assemble many stacks.
+/// A bracketed stack of frames in memory to one radiance map, as one call: optionally align
+/// the frames, get the camera response (recovered with Debevec & Malik and refined, given by
+/// the caller, or linear), and merge (merge.h). This is `hdr-merge` after reading its inputs.
 ///
-/// Use this for: stacks on disk. Not for: frames already in memory (call align_translation,
-/// recover_response_debevec and merge_exposures directly).
+/// Use this for: frames already decoded (CodeImage), e.g. from a camera SDK or a test.
+/// Not for: stacks on disk (hdr/pipeline/stack.h's merge_stack reads the files, checks their
+/// exposure values and a response CSV, then calls merge_frames), or for one step alone (call
+/// align_translation, recover_response_debevec, refine_response or merge_exposures).
 
 #include <functional>
 #include <optional>
 #include <span>
-#include <string>
 #include <string_view>
-#include <vector>
 
+#include "hdr/core/code_image.h"
 #include "hdr/core/error.h"
 #include "hdr/merge/align.h"
 #include "hdr/merge/merge.h"
 #include "hdr/merge/refine.h"
 #include "hdr/response/debevec.h"
+#include "hdr/response/response_curve.h"
 
 namespace hdr::merge {
 
 /// Where the response comes from.
 enum class ResponseSource {
-    kRecover,  ///< recover_response_debevec on the (aligned) frames
-    kFile,     ///< StackMergeParams::response_file (CSV of response_curve.h)
+    kRecover,  ///< recover_response_debevec on the (aligned) frames, then refine_response
+    kGiven,    ///< StackMergeParams::response_curve (e.g. read from a CSV by the pipeline)
     kLinear,   ///< ResponseCurve::linear
 };
 
 struct StackMergeParams {
     ResponseSource response = ResponseSource::kRecover;
-    std::string response_file;  ///< for kFile
+    /// For kGiven: the response to merge with; its level count must fit the frames
+    /// (check_response).
+    response::ResponseCurve response_curve;
     /// Align the frames by translation first (align.h); the shifts go to the merge, and the
     /// response is recovered on the aligned crops.
     bool align = false;
@@ -61,14 +64,17 @@ struct StackMergeResult {
 /// fraction of it done, in [0, 1]. Serialised, possibly from worker threads.
 using StageProgressFn = std::function<void(std::string_view stage, double fraction)>;
 
-/// Reads `images` (8/16-bit JPEG, PNG, TIFF; io::read_stack_images), taken with relative
-/// exposure values `exposures` (seconds or t·ISO/N²; io::check_exposure_values), and merges
-/// them. Errors name the file at fault: unreadable or mismatched frames, one frame only,
-/// duplicate or invalid exposure values, an unreadable response file or one whose level count
-/// does not fit the frames, or a failed calibration or merge (see the functions above).
-Result<StackMergeResult> merge_stack(std::span<const std::string> images,
-                                     std::span<const double> exposures,
-                                     const StackMergeParams& params = {},
-                                     const StageProgressFn& progress = {});
+/// Merges `frames` (8- or 16-bit, same size and channels), taken with relative exposure values
+/// `exposures` (seconds or t·ISO/N², any order): align (if asked), response, refinement (for
+/// kRecover, if asked), merge, in that order, each as the function of its header.
+/// Errors: kInvalidArgument when the counts differ or a parameter is invalid; kInvalidData for
+/// fewer than two frames, a given response whose level count does not fit the frames
+/// ("response: ..."), and whatever align_translation, recover_response_debevec,
+/// refine_response or merge_exposures reject (frames that differ, bad exposure values; the
+/// messages name the frame index). Deterministic; multithreaded inside each step.
+Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
+                                      std::span<const double> exposures,
+                                      const StackMergeParams& params = {},
+                                      const StageProgressFn& progress = {});
 
 }  // namespace hdr::merge

@@ -6,8 +6,8 @@
 /// two mappings.
 ///
 /// Use this for: lighting a render with an environment (`LightProbe`), or resampling a probe
-/// from one mapping to the other (`convert_probe`). Not for: reading files (that is io; pass
-/// the decoded `Image`).
+/// from one mapping to the other (`convert_probe`). Not for: reading files
+/// (hdr/pipeline/light_probe.h's read_light_probe reads one; here, pass the decoded `Image`).
 ///
 /// World frame (Debevec's light-probe convention): +Y is up, the viewer looks along −Z, +X is
 /// to the right. Image coordinates (s, t) are in [0, 1]², s to the right, t DOWN from the top
@@ -59,10 +59,9 @@ public:
     static Result<LightProbe> create(const Image& image,
                                      ProbeMapping mapping,
                                      const std::string& name);
-    /// Reads a probe file (any format of hdr/io/image_io.h), tells its mapping from its shape
-    /// (probe_mapping_from_shape) and creates the probe. Errors name the file: the reader's,
-    /// the shape's, or create's.
-    static Result<LightProbe> load(const std::string& path);
+    /// The same with the mapping told from the image's shape (probe_mapping_from_shape).
+    /// Errors naming `name`: probe_mapping_from_shape's, or create's.
+    static Result<LightProbe> create(const Image& image, const std::string& name);
     /// A uniform environment of RGB radiance `rgb` (a small lat-long map).
     static LightProbe constant(const std::array<float, 3>& rgb);
 

@@ -4,11 +4,11 @@
 /// A camera response: g(z) = ln f⁻¹(z) per colour channel, the natural log of the relative
 /// exposure that produces code value z (Debevec & Malik 1997, section 2.1).
 ///
-/// Use this for: passing a recovered, loaded or linear response from calibration to merging,
-/// and saving it as CSV (`z,r,g,b` header, one row per code value).
+/// Use this for: passing a recovered, loaded or linear response from calibration to merging.
+/// Not for: files (hdr/pipeline/response_csv.h reads and writes the CSV form, and
+/// hdr/plot/response_plot.h draws it).
 
 #include <array>
-#include <string>
 #include <vector>
 
 #include "hdr/core/error.h"
@@ -25,14 +25,9 @@ struct ResponseCurve {
     /// so it stays finite.
     static ResponseCurve linear(int levels);
 
+    /// kInvalidData when there are fewer than 2 levels, a channel does not have `levels`
+    /// entries, or a value is not finite.
     Result<void> validate() const;
 };
-
-/// Reads a response CSV; errors name the file and line (wrong row count, non-numeric values,
-/// non-finite values, bad header).
-Result<ResponseCurve> read_response_csv(const std::string& path);
-
-/// Writes a response CSV atomically.
-Result<void> write_response_csv(const std::string& path, const ResponseCurve& curve);
 
 }  // namespace hdr::response

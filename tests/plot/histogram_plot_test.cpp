@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "hdr/tonemap/histogram_plot.h"
+#include "hdr/plot/histogram_plot.h"
 
 #include <cmath>
 #include <limits>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-namespace hdr::tonemap {
+namespace hdr::plot {
 namespace {
 
 // Fraction of pixels in the column band [x0, x1) that differ from white.
@@ -86,4 +86,4 @@ TEST(HistogramPlot, AllocationFailureIsAnErrorNotAnException) {
 }
 
 }  // namespace
-}  // namespace hdr::tonemap
+}  // namespace hdr::plot
