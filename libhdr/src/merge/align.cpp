@@ -196,6 +196,58 @@ PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& par
     return r;
 }
 
+/// The checks of align_translation's documented errors.
+Result<void> check_inputs(std::span<const CodeImage> frames,
+                          std::span<const double> exposures,
+                          const AlignParams& params) {
+    HDR_RETURN_IF_ERROR(params.validate());
+    if (frames.size() != exposures.size()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          "alignment needs an exposure value for each frame, got " +
+                              std::to_string(exposures.size()) + " for " +
+                              std::to_string(frames.size()) + " frames");
+    }
+    if (frames.size() < 2) {
+        return make_error(ErrorCode::kInvalidData, "", "alignment needs at least two frames");
+    }
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const CodeImage& f = frames[k];
+        if (f.width != frames[0].width || f.height != frames[0].height ||
+            f.channels != frames[0].channels || (f.channels != 1 && f.channels != 3) ||
+            f.bits < 8 || f.bits > 16 || f.data.size() != f.pixel_count() * f.channels) {
+            return make_error(ErrorCode::kInvalidData,
+                              "frame " + std::to_string(k),
+                              "size, channels or depth differ from frame 0 or are unsupported");
+        }
+        if (!(exposures[k] > 0.0) || !std::isfinite(exposures[k])) {
+            return make_error(ErrorCode::kInvalidData,
+                              "frame " + std::to_string(k),
+                              "exposure value must be positive and finite");
+        }
+    }
+    if (params.reference >= static_cast<int>(frames.size())) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          "reference frame " + std::to_string(params.reference) + " out of range");
+    }
+    return {};
+}
+
+/// The frame whose median grey is closest to 128 (the first of equals).
+int middle_grey_frame(const std::vector<Pyramid>& pyr) {
+    int reference = 0;
+    int best = 256;
+    for (size_t k = 0; k < pyr.size(); ++k) {
+        const int med = percentile_of(cdf_of(pyr[k].levels[0]), 0.5);
+        if (std::abs(med - 128) < best) {
+            best = std::abs(med - 128);
+            reference = static_cast<int>(k);
+        }
+    }
+    return reference;
+}
+
 }  // namespace
 
 Result<void> AlignParams::validate() const {
@@ -235,37 +287,7 @@ std::string AlignReport::to_string() const {
 Result<AlignResult> align_translation(std::span<const CodeImage> frames,
                                       std::span<const double> exposures,
                                       const AlignParams& params) {
-    HDR_RETURN_IF_ERROR(params.validate());
-    if (frames.size() != exposures.size()) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "",
-                          "alignment needs an exposure value for each frame, got " +
-                              std::to_string(exposures.size()) + " for " +
-                              std::to_string(frames.size()) + " frames");
-    }
-    if (frames.size() < 2) {
-        return make_error(ErrorCode::kInvalidData, "", "alignment needs at least two frames");
-    }
-    for (size_t k = 0; k < frames.size(); ++k) {
-        const CodeImage& f = frames[k];
-        if (f.width != frames[0].width || f.height != frames[0].height ||
-            f.channels != frames[0].channels || (f.channels != 1 && f.channels != 3) ||
-            f.bits < 8 || f.bits > 16 || f.data.size() != f.pixel_count() * f.channels) {
-            return make_error(ErrorCode::kInvalidData,
-                              "frame " + std::to_string(k),
-                              "size, channels or depth differ from frame 0 or are unsupported");
-        }
-        if (!(exposures[k] > 0.0) || !std::isfinite(exposures[k])) {
-            return make_error(ErrorCode::kInvalidData,
-                              "frame " + std::to_string(k),
-                              "exposure value must be positive and finite");
-        }
-    }
-    if (params.reference >= static_cast<int>(frames.size())) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "",
-                          "reference frame " + std::to_string(params.reference) + " out of range");
-    }
+    HDR_RETURN_IF_ERROR(check_inputs(frames, exposures, params));
     const int n = static_cast<int>(frames.size());
     std::vector<Pyramid> pyr(static_cast<size_t>(n));
     try {
@@ -279,17 +301,7 @@ Result<AlignResult> align_translation(std::span<const CodeImage> frames,
 
     AlignReport report;
     report.frames.resize(static_cast<size_t>(n));
-    report.reference = params.reference;
-    if (report.reference < 0) {
-        int best = 256;
-        for (int k = 0; k < n; ++k) {
-            const int med = percentile_of(cdf_of(pyr[static_cast<size_t>(k)].levels[0]), 0.5);
-            if (std::abs(med - 128) < best) {
-                best = std::abs(med - 128);
-                report.reference = k;
-            }
-        }
-    }
+    report.reference = params.reference >= 0 ? params.reference : middle_grey_frame(pyr);
     std::vector<int> order(static_cast<size_t>(n));
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) {

@@ -104,7 +104,9 @@ Image draw(const HistogramPlotData& data, int width, int height) {
     cv::rectangle(canvas, area.tl(), area.br(), style.ink, 1);
     std::vector<Tick> xticks;
     draw_data(canvas, data, area, &xticks);
-    detail::draw_axis(canvas, area, Side::kBottom, xticks, style);
+    detail::AxisStyle bottom_style = style;
+    bottom_style.label_gap = 11;  // the decade labels sit lower than the response plot's
+    detail::draw_axis(canvas, area, Side::kBottom, xticks, bottom_style);
     std::vector<Tick> yticks;
     for (int k = 0; k <= 4; ++k) {
         yticks.push_back({top + area.height - area.height * k / 4, std::to_string(k * 25) + "%"});

@@ -135,8 +135,8 @@ struct DebevecResult {
 
 /// Recovers g per channel from `frames` (all the same size, channel count 1 or 3, and bit
 /// depth; one-channel input gives the same curve in R, G and B) taken with relative exposures
-/// `exposure_values` (Δt_j, or t·ISO/N² from exposure_value(); only ratios matter, > 0 and
-/// finite).
+/// `exposure_values` (Δt_j, or t·ISO/N² from io::exposure_value(); only ratios matter, > 0
+/// and finite).
 ///
 /// The free additive constant of g is fixed by g(z_mid) = 0, z_mid = L/2 (128 for 8-bit).
 ///
