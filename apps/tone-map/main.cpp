@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "hdr/io/image_io.h"
-#include "hdr/tonemap/histogram_plot.h"
+#include "hdr/plot/histogram_plot.h"
 #include "hdr/tonemap/linear.h"
 #include "hdr/tonemap/ward_histogram.h"
 
@@ -52,7 +52,7 @@ struct Options {
 struct Mapped {
     Image image;
     tonemap::InputFaults faults;
-    tonemap::HistogramPlotData plot;
+    plot::HistogramPlotData plot;
 };
 
 int usage_error(const std::string& msg) {
@@ -225,7 +225,7 @@ int write_outputs(const Options& o, Mapped&& m) {
         return cli::report_error(kTool, w.error());
     }
     if (!o.histogram_out.empty()) {
-        auto picture = tonemap::draw_histogram_plot(m.plot);
+        auto picture = plot::draw_histogram_plot(m.plot);
         if (!picture.ok()) {
             return cli::report_error(kTool, picture.error().with_context(o.histogram_out));
         }
