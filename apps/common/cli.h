@@ -100,7 +100,7 @@ private:
 };
 
 /// Progress of a multi-stage library call (a `void(stage, fraction)` callback, e.g.
-/// merge::StageProgressFn): one ProgressPrinter line per stage, labelled with the stage name.
+/// hdr::StageProgressFn): one ProgressPrinter line per stage, labelled with the stage name.
 class StageProgress {
 public:
     explicit StageProgress(bool quiet) : quiet_(quiet) {}

@@ -197,8 +197,7 @@ int run_ward(const Options& o, Image&& image, Mapped* m) {
     ward.display = display_params(o);
     ward.threads = o.threads;
     cli::ProgressPrinter progress("tone-map", o.quiet);
-    ward.progress = progress.callback();
-    auto r = tonemap::tonemap_ward(std::move(image), ward);
+    auto r = tonemap::tonemap_ward(std::move(image), ward, progress.callback());
     progress.finish();
     if (!r.ok()) {
         return cli::report_error(kTool, r.error().with_context(o.input));

@@ -13,7 +13,7 @@ namespace hdr::pipeline {
 Result<merge::StackMergeResult> merge_stack(std::span<const std::string> images,
                                             std::span<const double> exposures,
                                             const StackParams& params,
-                                            const merge::StageProgressFn& progress) {
+                                            const StageProgressFn& progress) {
     if (images.size() != exposures.size()) {
         return make_error(ErrorCode::kInvalidArgument,
                           "",

@@ -1220,7 +1220,10 @@ namespace {
 // place and reused for the output (each output pixel depends only on the same input pixel
 // once the foveal image, histogram and pyramid have been computed).
 // The steps of ward_histogram.h, in order.
-Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const WardParams& params) {
+Result<WardResult> tonemap_ward_impl(const Image& input,
+                                     Image* owned,
+                                     const WardParams& params,
+                                     const ProgressFn& report_progress) {
     using namespace detail;
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(check_operator_input(input));
@@ -1229,8 +1232,8 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
     HDR_ASSIGN_OR_RETURN(const ViewGeometry g,
                          view_geometry(w, h, input.metadata().find(kMetaView), params.fov_degrees));
     const ProgressFn progress = [&](double f) {
-        if (params.progress) {
-            params.progress(f);
+        if (report_progress) {
+            report_progress(f);
         }
     };
 
@@ -1278,13 +1281,18 @@ Result<WardResult> tonemap_ward_impl(const Image& input, Image* owned, const War
 
 }  // namespace
 
-Result<WardResult> tonemap_ward(const Image& input, const WardParams& params) {
-    return detail::guard_exceptions([&] { return tonemap_ward_impl(input, nullptr, params); });
+Result<WardResult> tonemap_ward(const Image& input,
+                                const WardParams& params,
+                                const ProgressFn& progress) {
+    return detail::guard_exceptions(
+        [&] { return tonemap_ward_impl(input, nullptr, params, progress); });
 }
 
-Result<WardResult> tonemap_ward(Image&& input, const WardParams& params) {
+Result<WardResult> tonemap_ward(Image&& input,
+                                const WardParams& params,
+                                const ProgressFn& progress) {
     Image own = std::move(input);
-    return detail::guard_exceptions([&] { return tonemap_ward_impl(own, &own, params); });
+    return detail::guard_exceptions([&] { return tonemap_ward_impl(own, &own, params, progress); });
 }
 
 }  // namespace hdr::tonemap

@@ -60,10 +60,6 @@ struct StackMergeResult {
     std::optional<AlignReport> alignment;
 };
 
-/// Progress of a multi-stage call: the stage ("calibrating", "refining", "merging") and the
-/// fraction of it done, in [0, 1]. Serialised, possibly from worker threads.
-using StageProgressFn = std::function<void(std::string_view stage, double fraction)>;
-
 /// Merges `frames` (8- or 16-bit, same size and channels), taken with relative exposure values
 /// `exposures` (seconds or t·ISO/N², any order): align (if asked), response, refinement (for
 /// kRecover, if asked), merge, in that order, each as the function of its header.

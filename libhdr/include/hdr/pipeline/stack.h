@@ -36,6 +36,6 @@ struct StackParams : merge::StackMergeParams {
 Result<merge::StackMergeResult> merge_stack(std::span<const std::string> images,
                                             std::span<const double> exposures,
                                             const StackParams& params = {},
-                                            const merge::StageProgressFn& progress = {});
+                                            const StageProgressFn& progress = {});
 
 }  // namespace hdr::pipeline

@@ -120,8 +120,6 @@ struct WardParams {
     /// Worker threads of our own parallel loops (a TBB arena; 0 = all available). OpenCV calls
     /// inside (the foveal and pyramid resizes, the glare FFT) use OpenCV's own pool.
     int threads = 0;
-    /// Optional progress callback (fraction done), called from the calling thread.
-    ProgressFn progress;
 
     Result<void> validate() const;
 };
@@ -189,12 +187,16 @@ struct WardResult {
 /// Speed (bench/bench_tonemap.cpp, 10 MP, `--human`, .hdr in to .png out on the shared 2-core
 /// project machine): 0.40-0.45 s of CPU in process, 0.27-0.30 of pcond -h's 1.5 s; about
 /// 0.6 s as a tone-map process, of which about 0.15 s is loading its shared libraries.
-Result<WardResult> tonemap_ward(const Image& image, const WardParams& params);
+Result<WardResult> tonemap_ward(const Image& image,
+                                const WardParams& params,
+                                const ProgressFn& progress = {});
 
 /// The same, consuming `image` (e.g. a frame buffer or a freshly read file that is not needed
 /// afterwards): its buffer is sanitised in place and reused for the result when it has 1 or 3
 /// channels, saving a full-size allocation. Results are identical to the const& overload.
-Result<WardResult> tonemap_ward(Image&& image, const WardParams& params);
+Result<WardResult> tonemap_ward(Image&& image,
+                                const WardParams& params,
+                                const ProgressFn& progress = {});
 
 /// The threshold-versus-intensity function ΔLt(La) (cd/m², La in cd/m²) of Ferwerda,
 /// Pattanaik, Shirley & Greenberg 1996 ("A model of visual adaptation for realistic image
