@@ -299,7 +299,7 @@ TEST(MergeBadInput, OneFrame) {
     std::vector<double> t = {1.0};
     auto r = merge_exposures(frames, t, ResponseCurve::linear(256));
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(r.error().message.find("at least two"), std::string::npos);
 }
 
@@ -313,7 +313,7 @@ TEST(MergeBadInput, DifferentSizesChannelsOrDepths) {
     for (const auto& frames : cases) {
         auto r = merge_exposures(frames, t, ResponseCurve::linear(256));
         ASSERT_FALSE(r.ok());
-        EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+        EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
         EXPECT_EQ(r.error().message.rfind("frame 1", 0), 0u) << r.error().message;
     }
 }
@@ -326,7 +326,7 @@ TEST(MergeBadInput, DuplicateOrNonPositiveExposures) {
                                   std::vector<double>{1, 2, NAN}}) {
         auto r = merge_exposures(frames, t, ResponseCurve::linear(256));
         ASSERT_FALSE(r.ok());
-        EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+        EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
         EXPECT_EQ(r.error().message.rfind("frame 2", 0), 0u) << r.error().message;
     }
 }
@@ -336,7 +336,9 @@ TEST(MergeBadInput, ResponseThatDoesNotFitTheFrames) {
     std::vector<double> t = {1.0, 2.0};
     auto r = merge_exposures(frames, t, ResponseCurve::linear(1024));  // 8-bit frames
     ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(r.error().message.find("response"), std::string::npos);
+    EXPECT_EQ(check_response(ResponseCurve::linear(1024), 8).error().code, ErrorCode::kInvalidData);
     ResponseCurve broken = ResponseCurve::linear(256);
     broken.g[1].pop_back();
     r = merge_exposures(frames, t, broken);
@@ -346,6 +348,7 @@ TEST(MergeBadInput, ResponseThatDoesNotFitTheFrames) {
     p.shifts = {{0, 0}};
     r = merge_exposures(frames, t, ResponseCurve::linear(256), p);
     ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);  // a parameter, not the data
 }
 
 // --- Accuracy on stacks synthesised from real radiance maps. ---------------------------------

@@ -2,7 +2,7 @@
 #include "hdr/merge/merge.h"
 
 #include <algorithm>
-#include <atomic>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -11,8 +11,8 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
+#include "core/parallel_impl.h"
 #include "merge/curve_impl.h"
 
 namespace hdr::merge {
@@ -32,14 +32,12 @@ bool is_power_of_two(int n) {
     return n > 0 && (n & (n - 1)) == 0;
 }
 
-Result<void> check_inputs(std::span<const CodeImage> frames,
-                          std::span<const double> exposures,
-                          const ResponseCurve& response,
-                          const MergeParams& params) {
-    HDR_RETURN_IF_ERROR(params.validate());
+/// The frames agree in size, channels and depth, and their exposure values are positive,
+/// finite and distinct (errors are kInvalidData naming the frame).
+Result<void> check_frames(std::span<const CodeImage> frames, std::span<const double> exposures) {
     if (frames.size() < 2) {
         return make_error(
-            ErrorCode::kInvalidArgument,
+            ErrorCode::kInvalidData,
             "",
             "merging needs at least two exposures, got " + std::to_string(frames.size()));
     }
@@ -47,71 +45,294 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
     if (f0.width <= 0 || f0.height <= 0 || (f0.channels != 1 && f0.channels != 3) ||
         (f0.bits != 8 && f0.bits != 16) || f0.data.size() != f0.pixel_count() * f0.channels) {
         return make_error(
-            ErrorCode::kInvalidArgument, "frame 0", "not a valid 1- or 3-channel 8/16-bit image");
+            ErrorCode::kInvalidData, "frame 0", "not a valid 1- or 3-channel 8/16-bit image");
     }
     for (size_t k = 0; k < frames.size(); ++k) {
         const CodeImage& f = frames[k];
         const std::string name = "frame " + std::to_string(k);
         if (f.width != f0.width || f.height != f0.height) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               name,
                               "size " + std::to_string(f.width) + "x" + std::to_string(f.height) +
                                   " differs from frame 0's " + std::to_string(f0.width) + "x" +
                                   std::to_string(f0.height));
         }
         if (f.channels != f0.channels) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               name,
                               std::to_string(f.channels) + " channels, frame 0 has " +
                                   std::to_string(f0.channels));
         }
         if (f.bits != f0.bits) {
             return make_error(
-                ErrorCode::kInvalidArgument,
+                ErrorCode::kInvalidData,
                 name,
                 std::to_string(f.bits) + "-bit, frame 0 is " + std::to_string(f0.bits) + "-bit");
         }
         if (f.data.size() != f.pixel_count() * f.channels) {
-            return make_error(ErrorCode::kInvalidArgument, name, "pixel buffer has the wrong size");
+            return make_error(ErrorCode::kInvalidData, name, "pixel buffer has the wrong size");
         }
         if (!(exposures[k] > 0.0) || !std::isfinite(exposures[k])) {
             return make_error(
-                ErrorCode::kInvalidArgument, name, "exposure value must be positive and finite");
+                ErrorCode::kInvalidData, name, "exposure value must be positive and finite");
         }
         for (size_t j = 0; j < k; ++j) {
             if (exposures[j] == exposures[k]) {
-                return make_error(ErrorCode::kInvalidArgument,
+                return make_error(ErrorCode::kInvalidData,
                                   name,
                                   "has the same exposure value as frame " + std::to_string(j));
             }
         }
     }
-    if (Result<void> v = response.validate(); !v.ok()) {
-        return v.error().with_context("response");
+    return {};
+}
+
+/// One shift per frame (or none), each smaller than the frame (kInvalidArgument).
+Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeImage> frames) {
+    if (shifts.empty()) {
+        return {};
     }
-    if (!is_power_of_two(response.levels) || response.levels > f0.levels()) {
+    if (shifts.size() != frames.size()) {
         return make_error(ErrorCode::kInvalidArgument,
-                          "response",
-                          std::to_string(response.levels) + " levels do not fit " +
-                              std::to_string(f0.bits) + "-bit frames");
+                          "",
+                          std::to_string(shifts.size()) + " shifts for " +
+                              std::to_string(frames.size()) + " frames");
     }
-    if (!params.shifts.empty()) {
-        if (params.shifts.size() != frames.size()) {
+    for (size_t k = 0; k < frames.size(); ++k) {
+        if (std::abs(shifts[k].dx) >= frames[0].width ||
+            std::abs(shifts[k].dy) >= frames[0].height) {
             return make_error(ErrorCode::kInvalidArgument,
-                              "",
-                              std::to_string(params.shifts.size()) + " shifts for " +
-                                  std::to_string(frames.size()) + " frames");
-        }
-        for (size_t k = 0; k < frames.size(); ++k) {
-            const Shift& s = params.shifts[k];
-            if (std::abs(s.dx) >= f0.width || std::abs(s.dy) >= f0.height) {
-                return make_error(ErrorCode::kInvalidArgument,
-                                  "frame " + std::to_string(k),
-                                  "shift is larger than the frame");
-            }
+                              "frame " + std::to_string(k),
+                              "shift is larger than the frame");
         }
     }
     return {};
+}
+
+/// The per-frame lookup tables of merge.h's "Implementation": for frame k, channel c and code
+/// z, at index (k·channels + c)·levels + z, the weight and weighted estimate of D&M eq. (6)
+/// and the unweighted estimate f⁻¹(z)/Δt_k for the fallback of pixels no frame exposes well.
+struct FrameTables {
+    size_t levels = 0;
+    std::vector<WeightedEstimate> lut;
+    std::vector<float> estimate;
+};
+
+FrameTables build_tables(std::span<const double> exposures,
+                         const ResponseCurve& response,
+                         const MergeParams& params,
+                         int channels,
+                         int levels) {
+    const bool log_mean = params.mean == MergeMean::kLog;
+    const std::vector<double> wt = response::weight_table(params.weighting, levels);
+    const double w_peak = *std::max_element(wt.begin(), wt.end());
+    FrameTables t;
+    t.levels = static_cast<size_t>(levels);
+    t.lut.resize(exposures.size() * channels * t.levels);
+    t.estimate.resize(t.lut.size());
+    const double dt_max = *std::max_element(exposures.begin(), exposures.end());
+    // With exposure weights a long frame's nearly clipped code would outweigh a well-exposed
+    // short frame (ratios of 2^10 are common) although the shoulder of the response and the
+    // clipping of noisy values bias it low: such codes get weight 0 (see saturation_cutoff).
+    const double top_cutoff = params.weight_by_exposure ? params.saturation_cutoff * (levels - 1)
+                                                        : std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < exposures.size(); ++k) {
+        const double ln_dt = std::log(exposures[k]);
+        // Photon-noise-optimal frame weight (see MergeParams::weight_by_exposure).
+        const double frame_w = params.weight_by_exposure ? exposures[k] / dt_max : 1.0;
+        for (int c = 0; c < channels; ++c) {
+            // Grey frames use the response's first channel.
+            const std::vector<double>& g = response.g[static_cast<size_t>(c)];
+            const size_t base = (k * channels + c) * t.levels;
+            for (int z = 0; z < levels; ++z) {
+                // Weights scaled to a peak of 1 so the confidence map reads in "frames"; the
+                // scale cancels in the quotient.
+                const double w =
+                    z >= top_cutoff ? 0.0 : frame_w * wt[static_cast<size_t>(z)] / w_peak;
+                const double ln_e = g_at(g, z, levels) - ln_dt;
+                const double v = log_mean ? w * ln_e : w * std::exp(ln_e);
+                t.lut[base + z] = {static_cast<float>(w), static_cast<float>(v)};
+                t.estimate[base + z] = static_cast<float>(std::exp(ln_e));
+            }
+        }
+    }
+    return t;
+}
+
+/// What the rows of one tile add to the MergeReport.
+struct TileStats {
+    size_t clipped = 0;
+    size_t black = 0;
+    float min = std::numeric_limits<float>::infinity();
+    float max = -std::numeric_limits<float>::infinity();
+
+    void add(const TileStats& o) {
+        clipped += o.clipped;
+        black += o.black;
+        min = std::min(min, o.min);
+        max = std::max(max, o.max);
+    }
+};
+
+/// The per-pixel pass of the merge, one row at a time: the sums of D&M eq. (6) over the
+/// frames, then the quotient or, where no frame exposes a channel well, the fallback.
+class RowMerger {
+public:
+    RowMerger(std::span<const CodeImage> frames,
+              std::span<const double> exposures,
+              std::vector<Shift> shifts,
+              const FrameTables& tables,
+              bool log_mean)
+        : frames_(frames),
+          shifts_(std::move(shifts)),
+          tables_(tables),
+          by_exposure_(frames.size()),
+          width_(frames[0].width),
+          height_(frames[0].height),
+          nc_(frames[0].channels),
+          levels_(frames[0].levels()),
+          log_mean_(log_mean) {
+        shifts_.resize(frames.size());
+        // Frames from shortest to longest exposure, for the fallback.
+        std::iota(by_exposure_.begin(), by_exposure_.end(), 0);
+        std::sort(by_exposure_.begin(), by_exposure_.end(), [&](int a, int b) {
+            return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
+        });
+    }
+
+    size_t row_length() const { return static_cast<size_t>(width_) * nc_; }
+
+    /// acc[x·nc + c] = (Σ_k w_k, Σ_k w_k·estimate_k) over the frames that cover (x, y): two
+    /// table reads and two adds per sample. acc has row_length() entries.
+    void accumulate(int y, std::vector<WeightedEstimate>& acc) const {
+        std::fill(acc.begin(), acc.end(), WeightedEstimate{0.0f, 0.0f});
+        const size_t table_size = tables_.levels;
+        for (size_t k = 0; k < frames_.size(); ++k) {
+            const Shift s = shifts_[k];
+            const int sy = y - s.dy;
+            if (sy < 0 || sy >= height_) {
+                continue;
+            }
+            const int x0 = std::max(0, s.dx);
+            const int x1 = std::min(width_, width_ + s.dx);
+            const uint16_t* src =
+                frames_[k].data.data() + (static_cast<size_t>(sy) * width_ + (x0 - s.dx)) * nc_;
+            WeightedEstimate* dst = acc.data() + static_cast<size_t>(x0) * nc_;
+            const size_t n = static_cast<size_t>(x1 - x0) * nc_;
+            const WeightedEstimate* t0 = tables_.lut.data() + k * nc_ * table_size;
+            if (nc_ == 3) {
+                const WeightedEstimate* t1 = t0 + table_size;
+                const WeightedEstimate* t2 = t1 + table_size;
+                for (size_t i = 0; i < n; i += 3) {
+                    const WeightedEstimate a = t0[src[i]];
+                    const WeightedEstimate b = t1[src[i + 1]];
+                    const WeightedEstimate c = t2[src[i + 2]];
+                    dst[i].w += a.w;
+                    dst[i].v += a.v;
+                    dst[i + 1].w += b.w;
+                    dst[i + 1].v += b.v;
+                    dst[i + 2].w += c.w;
+                    dst[i + 2].v += c.v;
+                }
+            } else {
+                for (size_t i = 0; i < n; ++i) {
+                    const WeightedEstimate a = t0[src[i]];
+                    dst[i].w += a.w;
+                    dst[i].v += a.v;
+                }
+            }
+        }
+    }
+
+    /// Row y of the radiance map (and of the confidence map, when `conf` is not null) from
+    /// its sums; counts clipped and black pixels and the value range into `stats`.
+    void resolve(int y,
+                 const std::vector<WeightedEstimate>& acc,
+                 float* out,
+                 float* conf,
+                 TileStats& stats) const {
+        for (int x = 0; x < width_; ++x) {
+            bool px_clipped = false;
+            bool px_black = false;
+            for (int c = 0; c < nc_; ++c) {
+                const size_t i = static_cast<size_t>(x) * nc_ + c;
+                float l;
+                if (acc[i].w > 0.0f) {
+                    const float m = acc[i].v / acc[i].w;
+                    l = log_mean_ ? std::exp(m) : m;
+                } else {
+                    l = fallback(x, y, c, px_clipped, px_black);
+                }
+                out[i] = l;
+                stats.min = std::min(stats.min, l);
+                stats.max = std::max(stats.max, l);
+                if (conf) {
+                    conf[i] = acc[i].w;
+                }
+            }
+            stats.clipped += px_clipped;
+            stats.black += px_black;
+        }
+    }
+
+private:
+    /// Channel c of (x, y) when no frame exposes it well: every covering frame is at code 0 or
+    /// at the top code. Clipped in the shortest covering exposure means brighter than it can
+    /// record: take its value (a lower bound); otherwise the pixel is black, take the
+    /// longest's (an upper bound). Sets `clipped` or `black` accordingly.
+    float fallback(int x, int y, int c, bool& clipped, bool& black) const {
+        int shortest = -1;
+        int longest = -1;
+        for (int k : by_exposure_) {
+            const Shift s = shifts_[static_cast<size_t>(k)];
+            const int sx = x - s.dx;
+            const int sy = y - s.dy;
+            if (sx < 0 || sx >= width_ || sy < 0 || sy >= height_) {
+                continue;
+            }
+            if (shortest < 0) {
+                shortest = k;
+            }
+            longest = k;
+        }
+        if (shortest < 0) {
+            // No frame covers the pixel (possible only when no shift is zero).
+            black = true;
+            return 0.0f;
+        }
+        auto code = [&](int k) {
+            const Shift s = shifts_[static_cast<size_t>(k)];
+            return frames_[static_cast<size_t>(k)].at(x - s.dx, y - s.dy, c);
+        };
+        // Upper half: clipped (or cut off, see saturation_cutoff).
+        const bool top = code(shortest) > (levels_ - 1) / 2;
+        const int pick = top ? shortest : longest;
+        (top ? clipped : black) = true;
+        return tables_
+            .estimate[(static_cast<size_t>(pick) * nc_ + c) * tables_.levels + code(pick)];
+    }
+
+    std::span<const CodeImage> frames_;
+    std::vector<Shift> shifts_;
+    const FrameTables& tables_;
+    std::vector<int> by_exposure_;
+    int width_;
+    int height_;
+    int nc_;
+    int levels_;
+    bool log_mean_;
+};
+
+Result<void> check_inputs(std::span<const CodeImage> frames,
+                          std::span<const double> exposures,
+                          const ResponseCurve& response,
+                          const MergeParams& params) {
+    HDR_RETURN_IF_ERROR(params.validate());
+    HDR_RETURN_IF_ERROR(check_frames(frames, exposures));
+    if (Result<void> fit = check_response(response, frames[0].bits); !fit.ok()) {
+        return fit.error().with_context("response");
+    }
+    return check_shifts(params.shifts, frames);
 }
 
 }  // namespace
@@ -119,7 +340,7 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
 Result<void> check_response(const ResponseCurve& response, int bits) {
     HDR_RETURN_IF_ERROR(response.validate());
     if (!is_power_of_two(response.levels) || response.levels > (1 << bits)) {
-        return make_error(ErrorCode::kInvalidArgument,
+        return make_error(ErrorCode::kInvalidData,
                           "",
                           std::to_string(response.levels) + " levels do not fit " +
                               std::to_string(bits) + "-bit frames (" + std::to_string(1 << bits) +
@@ -212,195 +433,45 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
     HDR_CHECK(frames.size() == exposures.size())
         << frames.size() << " frames, " << exposures.size() << " exposures";
     HDR_RETURN_IF_ERROR(check_inputs(frames, exposures, response, params));
-
-    const int nf = static_cast<int>(frames.size());
     const int width = frames[0].width;
     const int height = frames[0].height;
     const int nc = frames[0].channels;
-    const int levels = frames[0].levels();
-    const bool log_mean = params.mean == MergeMean::kLog;
-
-    // Per-frame, per-channel tables over the frames' code values (Debevec & Malik 1997,
-    // eq. (6) numerator and denominator terms, with the frame weight Δt_k / max Δt), plus the
-    // unweighted estimate f⁻¹(z)/Δt for the fallback of pixels that no frame exposes well.
-    const std::vector<double> wt = response::weight_table(params.weighting, levels);
-    const double w_peak = *std::max_element(wt.begin(), wt.end());
-    const auto table_size = static_cast<size_t>(levels);
-    std::vector<WeightedEstimate> lut(static_cast<size_t>(nf) * nc * table_size);
-    std::vector<float> estimate(lut.size());
-    const double dt_max = *std::max_element(exposures.begin(), exposures.end());
-    // With exposure weights a long frame's nearly clipped code would outweigh a well-exposed
-    // short frame (ratios of 2^10 are common) although the shoulder of the response and the
-    // clipping of noisy values bias it low: such codes get weight 0 (see saturation_cutoff).
-    const double top_cutoff = params.weight_by_exposure ? params.saturation_cutoff * (levels - 1)
-                                                        : std::numeric_limits<double>::infinity();
-    for (int k = 0; k < nf; ++k) {
-        const double ln_dt = std::log(exposures[static_cast<size_t>(k)]);
-        // Photon-noise-optimal frame weight (see MergeParams::weight_by_exposure).
-        const double frame_w =
-            params.weight_by_exposure ? exposures[static_cast<size_t>(k)] / dt_max : 1.0;
-        for (int c = 0; c < nc; ++c) {
-            // Grey frames use the response's first channel.
-            const std::vector<double>& g = response.g[static_cast<size_t>(c)];
-            const size_t base = (static_cast<size_t>(k) * nc + c) * table_size;
-            for (int z = 0; z < levels; ++z) {
-                // Weights scaled to a peak of 1 so the confidence map reads in "frames"; the
-                // scale cancels in the quotient.
-                const double w =
-                    z >= top_cutoff ? 0.0 : frame_w * wt[static_cast<size_t>(z)] / w_peak;
-                const double ln_e = g_at(g, z, levels) - ln_dt;
-                const double v = log_mean ? w * ln_e : w * std::exp(ln_e);
-                lut[base + z] = {static_cast<float>(w), static_cast<float>(v)};
-                estimate[base + z] = static_cast<float>(std::exp(ln_e));
-            }
-        }
-    }
-    // Frames from shortest to longest exposure, for the fallback.
-    std::vector<int> by_exposure(static_cast<size_t>(nf));
-    std::iota(by_exposure.begin(), by_exposure.end(), 0);
-    std::sort(by_exposure.begin(), by_exposure.end(), [&](int a, int b) {
-        return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
-    });
-    std::vector<Shift> shifts = params.shifts;
-    shifts.resize(static_cast<size_t>(nf));
+    const FrameTables tables = build_tables(exposures, response, params, nc, frames[0].levels());
+    const RowMerger merger(
+        frames, exposures, params.shifts, tables, params.mean == MergeMean::kLog);
 
     MergeResult result;
     result.radiance = Image(width, height, nc);
     if (params.confidence) {
         result.confidence = Image(width, height, nc);
     }
-
-    const size_t row_len = static_cast<size_t>(width) * nc;
     const int tile_rows =
         params.tile_rows > 0 ? params.tile_rows : std::max(1, 65536 / std::max(1, width));
     // Accumulators for one row, reused by each thread across tiles (no full-frame temporaries).
     tbb::enumerable_thread_specific<std::vector<WeightedEstimate>> row_acc(
-        [&] { return std::vector<WeightedEstimate>(row_len); });
-
+        [&] { return std::vector<WeightedEstimate>(merger.row_length()); });
     std::mutex report_mutex;
-    size_t clipped = 0;
-    size_t black = 0;
-    float min_l = std::numeric_limits<float>::infinity();
-    float max_l = -std::numeric_limits<float>::infinity();
+    TileStats stats;
     int rows_done = 0;
-
     auto process_rows = [&](int y_begin, int y_end) {
         std::vector<WeightedEstimate>& acc = row_acc.local();
-        size_t tile_clipped = 0;
-        size_t tile_black = 0;
-        float tile_min = std::numeric_limits<float>::infinity();
-        float tile_max = -std::numeric_limits<float>::infinity();
+        TileStats tile;
         for (int y = y_begin; y < y_end; ++y) {
-            std::fill(acc.begin(), acc.end(), WeightedEstimate{0.0f, 0.0f});
-            for (int k = 0; k < nf; ++k) {
-                const Shift s = shifts[static_cast<size_t>(k)];
-                const int sy = y - s.dy;
-                if (sy < 0 || sy >= height) {
-                    continue;
-                }
-                const int x0 = std::max(0, s.dx);
-                const int x1 = std::min(width, width + s.dx);
-                const uint16_t* src = frames[static_cast<size_t>(k)].data.data() +
-                                      (static_cast<size_t>(sy) * width + (x0 - s.dx)) * nc;
-                WeightedEstimate* dst = acc.data() + static_cast<size_t>(x0) * nc;
-                const size_t n = static_cast<size_t>(x1 - x0) * nc;
-                const WeightedEstimate* t0 = lut.data() + static_cast<size_t>(k) * nc * table_size;
-                if (nc == 3) {
-                    const WeightedEstimate* t1 = t0 + table_size;
-                    const WeightedEstimate* t2 = t1 + table_size;
-                    for (size_t i = 0; i < n; i += 3) {
-                        const WeightedEstimate a = t0[src[i]];
-                        const WeightedEstimate b = t1[src[i + 1]];
-                        const WeightedEstimate c = t2[src[i + 2]];
-                        dst[i].w += a.w;
-                        dst[i].v += a.v;
-                        dst[i + 1].w += b.w;
-                        dst[i + 1].v += b.v;
-                        dst[i + 2].w += c.w;
-                        dst[i + 2].v += c.v;
-                    }
-                } else {
-                    for (size_t i = 0; i < n; ++i) {
-                        const WeightedEstimate a = t0[src[i]];
-                        dst[i].w += a.w;
-                        dst[i].v += a.v;
-                    }
-                }
-            }
-            float* out = result.radiance.row(y);
-            float* conf = params.confidence ? result.confidence.row(y) : nullptr;
-            for (int x = 0; x < width; ++x) {
-                bool px_clipped = false;
-                bool px_black = false;
-                for (int c = 0; c < nc; ++c) {
-                    const size_t i = static_cast<size_t>(x) * nc + c;
-                    float l;
-                    if (acc[i].w > 0.0f) {
-                        const float m = acc[i].v / acc[i].w;
-                        l = log_mean ? std::exp(m) : m;
-                    } else {
-                        // No frame exposes this channel well: every covering frame is at code
-                        // 0 or at the top code. Clipped in the shortest covering exposure means
-                        // brighter than it can record: take its value (a lower bound);
-                        // otherwise the pixel is black, take the longest's (an upper bound).
-                        int shortest = -1;
-                        int longest = -1;
-                        for (int k : by_exposure) {
-                            const Shift s = shifts[static_cast<size_t>(k)];
-                            const int sx = x - s.dx;
-                            const int sy = y - s.dy;
-                            if (sx < 0 || sx >= width || sy < 0 || sy >= height) {
-                                continue;
-                            }
-                            if (shortest < 0) {
-                                shortest = k;
-                            }
-                            longest = k;
-                        }
-                        auto code = [&](int k) {
-                            const Shift s = shifts[static_cast<size_t>(k)];
-                            return frames[static_cast<size_t>(k)].at(x - s.dx, y - s.dy, c);
-                        };
-                        if (shortest < 0) {
-                            // No frame covers the pixel (possible only when no shift is zero).
-                            l = 0.0f;
-                            px_black = true;
-                        } else {
-                            const uint16_t zs = code(shortest);
-                            // Upper half: clipped (or cut off, see saturation_cutoff).
-                            const bool top = zs > (levels - 1) / 2;
-                            const int pick = top ? shortest : longest;
-                            (top ? px_clipped : px_black) = true;
-                            l = estimate[(static_cast<size_t>(pick) * nc + c) * table_size +
-                                         code(pick)];
-                        }
-                    }
-                    out[i] = l;
-                    tile_min = std::min(tile_min, l);
-                    tile_max = std::max(tile_max, l);
-                    if (conf) {
-                        conf[i] = acc[i].w;
-                    }
-                }
-                tile_clipped += px_clipped;
-                tile_black += px_black;
-            }
+            merger.accumulate(y, acc);
+            merger.resolve(y,
+                           acc,
+                           result.radiance.row(y),
+                           params.confidence ? result.confidence.row(y) : nullptr,
+                           tile);
         }
         std::lock_guard<std::mutex> lock(report_mutex);
-        clipped += tile_clipped;
-        black += tile_black;
-        min_l = std::min(min_l, tile_min);
-        max_l = std::max(max_l, tile_max);
+        stats.add(tile);
         rows_done += y_end - y_begin;
         if (progress) {
             progress(static_cast<double>(rows_done) / height);
         }
     };
-
-    const int concurrency =
-        params.threads > 0 ? params.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(concurrency);
-    arena.execute([&] {
+    hdr::detail::run_in_arena(params.threads, [&] {
         // Fixed tiles (not TBB's adaptive splitting) so that progress steps are predictable.
         const int tiles = (height + tile_rows - 1) / tile_rows;
         tbb::parallel_for(0, tiles, [&](int t) {
@@ -409,10 +480,10 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
     });
 
     result.report.pixels = static_cast<size_t>(width) * height;
-    result.report.clipped_pixels = clipped;
-    result.report.black_pixels = black;
-    result.report.min_radiance = min_l;
-    result.report.max_radiance = max_l;
+    result.report.clipped_pixels = stats.clipped;
+    result.report.black_pixels = stats.black;
+    result.report.min_radiance = stats.min;
+    result.report.max_radiance = stats.max;
     return result;
 }
 

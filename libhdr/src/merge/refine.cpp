@@ -11,8 +11,8 @@
 
 #include <Eigen/Sparse>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
+#include "core/parallel_impl.h"
 #include "merge/curve_impl.h"
 
 namespace hdr::merge {
@@ -105,7 +105,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
                                       const MergeResult& merged,
                                       const ResponseCurve& curve,
                                       int nbins,
-                                      tbb::task_arena& arena) {
+                                      int threads) {
     const int nc = frames[0].channels;
     const int width = frames[0].width;
     const int height = frames[0].height;
@@ -128,7 +128,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     }
     std::vector<std::array<std::vector<Bin>, 3>> partial(kChunks);
     std::vector<std::array<size_t, 3>> partial_samples(kChunks, {0, 0, 0});
-    arena.execute([&] {
+    hdr::detail::run_in_arena(threads, [&] {
         tbb::parallel_for(0, kChunks, [&](int chunk) {
             std::array<std::vector<Bin>, 3>& acc = partial[static_cast<size_t>(chunk)];
             for (int c = 0; c < nc; ++c) {
@@ -442,8 +442,6 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
     const auto start = std::chrono::steady_clock::now();
     MergeParams mp = params.merge;
     mp.confidence = true;
-    const int concurrency = mp.threads > 0 ? mp.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(concurrency);
 
     // Big frames: fit on a regular point sample (RefineParams::max_pixels). Mismatched
     // frames are not sampled, so that the first merge reports them.
@@ -474,13 +472,11 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
     ResponseCurve kept = initial;
     double kept_rms = std::numeric_limits<double>::infinity();
     for (int round = 0; round < rounds; ++round) {
-        Result<MergeResult> m = merge_exposures(frames, exposures, out.curve, mp);
-        if (!m.ok()) {
-            return m.error();
-        }
+        HDR_ASSIGN_OR_RETURN(const MergeResult m,
+                             merge_exposures(frames, exposures, out.curve, mp));
         const int nc = frames[0].channels;
         const std::array<ChannelBins, 3> bins =
-            accumulate(frames, exposures, *m, out.curve, params.exposure_bins, arena);
+            accumulate(frames, exposures, m, out.curve, params.exposure_bins, mp.threads);
         double sse = 0.0;
         double sw = 0.0;
         size_t observations = 0;

@@ -137,11 +137,11 @@ struct MergeResult {
 ///
 /// Preconditions (HDR_CHECK): frames.size() == exposures.size(); `progress`, when given, is
 /// called with fractions in [0, 1] from worker threads, serialised.
-/// Errors (kInvalidArgument, message naming the frame index): fewer than two frames; frames of
-/// different size, channel count or bit depth; non-positive, non-finite or duplicate exposure
-/// values; a response whose level count does not fit the frames (more levels than the frames
-/// have codes, or not 2^k); a response that fails validate(); shifts of the wrong count or
-/// larger than the frame; invalid params.
+/// Errors, with a message naming the frame index: kInvalidData for the data (fewer than two
+/// frames; frames of different size, channel count or bit depth; non-positive, non-finite or
+/// duplicate exposure values; a response whose level count does not fit the frames, see
+/// check_response); a response that fails validate() (its own code); kInvalidArgument for
+/// shifts of the wrong count or larger than the frame, and invalid params.
 /// Thread-safety: reentrant; frames are only read.
 Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     std::span<const double> exposures,
@@ -150,8 +150,9 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     const ProgressFn& progress = {});
 
 /// Whether `response` can merge frames of `bits` bits: valid, a power-of-two level count, and
-/// no more levels than the frames have codes (fewer is fine: g is interpolated). Errors
-/// (kInvalidArgument) describe the misfit; the caller adds the file name.
+/// no more levels than the frames have codes (fewer is fine: g is interpolated). Errors: the
+/// response's validate() error, or kInvalidData describing the misfit; the caller adds the file
+/// name.
 Result<void> check_response(const response::ResponseCurve& response, int bits);
 
 /// The frames cut to the region every shifted frame covers, each cut at its own offset, so
