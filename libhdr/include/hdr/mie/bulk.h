@@ -32,35 +32,12 @@
 
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
+#include "hdr/mie/complex_spectrum.h"
 #include "hdr/mie/phase_table.h"
 #include "hdr/mie/size_distribution.h"
 #include "hdr/mie/sphere.h"
 
 namespace hdr::mie {
-
-/// A complex refractive index as a function of vacuum wavelength: constant, or a table
-/// interpolated linearly (real and imaginary parts separately). Wavelengths outside a table's
-/// range are an error in at() (no silent extrapolation).
-class ComplexSpectrum {
-public:
-    ComplexSpectrum() = default;
-    /// The same index at every wavelength.
-    static ComplexSpectrum constant(Complex value);
-    /// A table at strictly increasing wavelengths (µm, > 0); finite values, one per
-    /// wavelength, at least one entry (one entry: valid only at that wavelength ± 1e-9 µm).
-    static Result<ComplexSpectrum> table(std::vector<double> wavelength_um,
-                                         std::vector<Complex> values);
-
-    /// Index at λ (µm); error (kInvalidArgument) outside the table's range.
-    Result<Complex> at(double wavelength_um) const;
-
-    bool is_constant() const { return wavelength_um_.empty(); }
-
-private:
-    Complex constant_{1.0, 0.0};
-    std::vector<double> wavelength_um_;
-    std::vector<Complex> values_;
-};
 
 /// One kind of particle in the medium.
 struct ParticleType {
