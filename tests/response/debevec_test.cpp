@@ -294,13 +294,26 @@ protected:
         stack_ = test::make_synthetic_stack(test::make_procedural_radiance(48, 32), sp);
     }
 
+    /// Bad data (kInvalidData) unless `code` says otherwise.
     void expect_error(std::span<const CodeImage> frames,
                       std::span<const double> evs,
                       const std::string& fragment,
-                      const DebevecParams& p = {}) {
-        auto r = recover_response_debevec(frames, evs, p);
+                      ErrorCode code = ErrorCode::kInvalidData) {
+        auto r = recover_response_debevec(frames, evs, {});
+        expect(r, fragment, code);
+    }
+
+    /// A bad parameter (kInvalidArgument) on the good stack.
+    void expect_param_error(const std::string& fragment, const DebevecParams& p) {
+        auto r = recover_response_debevec(stack_.frames, stack_.exposure_values, p);
+        expect(r, fragment, ErrorCode::kInvalidArgument);
+    }
+
+    static void expect(const Result<DebevecResult>& r,
+                       const std::string& fragment,
+                       ErrorCode code) {
         ASSERT_FALSE(r.ok()) << "expected an error containing '" << fragment << "'";
-        EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument) << r.error();
+        EXPECT_EQ(r.error().code, code) << r.error();
         EXPECT_NE(r.error().message.find(fragment), std::string::npos) << r.error();
     }
 
@@ -316,7 +329,10 @@ TEST_F(DebevecBadInput, FewerThanTwoExposures) {
 
 TEST_F(DebevecBadInput, ExposureValues) {
     std::vector<double> ev = stack_.exposure_values;
-    expect_error(stack_.frames, std::span(ev).first(2), "got 2 exposure values for 3 frames");
+    expect_error(stack_.frames,
+                 std::span(ev).first(2),
+                 "got 2 exposure values for 3 frames",
+                 ErrorCode::kInvalidArgument);
     ev = {1.0, 1.0, 1.0};
     expect_error(stack_.frames, ev, "all 3 exposure values are equal (1)");
     ev = {0.5, std::nan(""), 2.0};
@@ -372,29 +388,25 @@ TEST_F(DebevecBadInput, BlackOrClippedFrames) {
 TEST_F(DebevecBadInput, InvalidParams) {
     DebevecParams p;
     p.lambda = std::nan("");
-    expect_error(
-        stack_.frames, stack_.exposure_values, "lambda must be finite and >= 0, got nan", p);
+    expect_param_error("lambda must be finite and >= 0, got nan", p);
     p.lambda = INFINITY;
-    expect_error(
-        stack_.frames, stack_.exposure_values, "lambda must be finite and >= 0, got inf", p);
+    expect_param_error("lambda must be finite and >= 0, got inf", p);
     p = {};
     p.lambda = -1.0;
-    expect_error(
-        stack_.frames, stack_.exposure_values, "lambda must be finite and >= 0, got -1", p);
+    expect_param_error("lambda must be finite and >= 0, got -1", p);
     p = {};
     p.loss = RobustLoss::kHuber;
     p.loss_scale = 0.0;
-    expect_error(
-        stack_.frames, stack_.exposure_values, "robust loss scale must be finite and > 0", p);
+    expect_param_error("robust loss scale must be finite and > 0", p);
     p = {};
     p.levels_16bit = 1000;
-    expect_error(stack_.frames, stack_.exposure_values, "levels_16bit must be a power of two", p);
+    expect_param_error("levels_16bit must be a power of two", p);
     p = {};
     p.samples.count = 0;
-    expect_error(stack_.frames, stack_.exposure_values, "sample count must be >= 1, got 0", p);
+    expect_param_error("sample count must be >= 1, got 0", p);
     p = {};
     p.max_iterations = 0;
-    expect_error(stack_.frames, stack_.exposure_values, "max_iterations must be >= 1", p);
+    expect_param_error("max_iterations must be >= 1", p);
 }
 
 TEST(Debevec, ParseRobustLoss) {

@@ -8,12 +8,11 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 #include <ceres/ceres.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
+#include "core/parallel_impl.h"
 #include "debevec_impl.h"
 
 namespace hdr::response {
@@ -25,7 +24,7 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
                           std::span<const double> exposure_values) {
     if (frames.size() < 2) {
         return make_error(
-            ErrorCode::kInvalidArgument,
+            ErrorCode::kInvalidData,
             "",
             "response recovery needs at least 2 exposures, got " + std::to_string(frames.size()));
     }
@@ -41,7 +40,7 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
         if (!std::isfinite(v) || v <= 0.0) {
             std::ostringstream s;
             s << "exposure value " << v << " is not finite and positive";
-            return make_error(ErrorCode::kInvalidArgument, "frame " + std::to_string(j), s.str());
+            return make_error(ErrorCode::kInvalidData, "frame " + std::to_string(j), s.str());
         }
         all_equal = all_equal && v == exposure_values[0];
     }
@@ -49,7 +48,7 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
         std::ostringstream s;
         s << "all " << frames.size() << " exposure values are equal (" << exposure_values[0]
           << "): the stack says nothing about the response";
-        return make_error(ErrorCode::kInvalidArgument, "", s.str());
+        return make_error(ErrorCode::kInvalidData, "", s.str());
     }
     const CodeImage& f0 = frames[0];
     auto describe = [](const CodeImage& f) {
@@ -57,15 +56,15 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
                std::to_string(f.channels) + " " + std::to_string(f.bits) + "-bit";
     };
     if (f0.width <= 0 || f0.height <= 0) {
-        return make_error(ErrorCode::kInvalidArgument, "frame 0", "empty image");
+        return make_error(ErrorCode::kInvalidData, "frame 0", "empty image");
     }
     if (f0.channels != 1 && f0.channels != 3) {
-        return make_error(ErrorCode::kInvalidArgument,
+        return make_error(ErrorCode::kInvalidData,
                           "frame 0",
                           std::to_string(f0.channels) + " channels; expected 1 or 3");
     }
     if (f0.bits != 8 && f0.bits != 16) {
-        return make_error(ErrorCode::kInvalidArgument,
+        return make_error(ErrorCode::kInvalidData,
                           "frame 0",
                           std::to_string(f0.bits) + " bits per code value; expected 8 or 16");
     }
@@ -74,12 +73,12 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
         const std::string where = "frame " + std::to_string(j);
         if (f.width != f0.width || f.height != f0.height || f.channels != f0.channels ||
             f.bits != f0.bits) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               where,
                               "is " + describe(f) + " but frame 0 is " + describe(f0));
         }
         if (f.data.size() != f.pixel_count() * static_cast<size_t>(f.channels)) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               where,
                               "holds " + std::to_string(f.data.size()) + " values, expected " +
                                   std::to_string(f.pixel_count() * f.channels));
@@ -89,7 +88,7 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
         bool all_clipped = true;
         for (uint16_t z : f.data) {
             if (z > zmax) {
-                return make_error(ErrorCode::kInvalidArgument,
+                return make_error(ErrorCode::kInvalidData,
                                   where,
                                   "code value " + std::to_string(z) + " exceeds the " +
                                       std::to_string(f.bits) + "-bit maximum " +
@@ -100,10 +99,10 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
         }
         if (all_black) {
             return make_error(
-                ErrorCode::kInvalidArgument, where, "is entirely black (every code is 0)");
+                ErrorCode::kInvalidData, where, "is entirely black (every code is 0)");
         }
         if (all_clipped) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               where,
                               "is entirely clipped (every code is " + std::to_string(zmax) + ")");
         }
@@ -515,7 +514,7 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
     std::vector<SamplePixel> samples =
         select_samples(frames, exposure_values, params.samples, &result.report.selection);
     if (samples.empty()) {
-        return make_error(ErrorCode::kInvalidArgument,
+        return make_error(ErrorCode::kInvalidData,
                           "",
                           "no usable sample pixels: every pixel is clipped (code 0 or " +
                               std::to_string(codes - 1) + ") in some channel of every frame");
@@ -546,7 +545,7 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
             cp.used[i] = eqs >= 2 ? 1 : 0;
         }
         if (std::count(cp.used.begin(), cp.used.end(), uint8_t{1}) == 0) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               "",
                               std::string("channel ") + (nch == 1 ? "grey" : kChannelNames[c]) +
                                   ": no sample pixel is unclipped in two or more frames");
@@ -556,12 +555,8 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
     std::vector<ChannelOutcome> outcomes(static_cast<size_t>(nch));
     std::mutex progress_mutex;
     int done = 0;
-    const int threads = params.num_threads > 0
-                            ? params.num_threads
-                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     try {
-        tbb::task_arena arena(threads);
-        arena.execute([&] {
+        hdr::detail::run_in_arena(params.num_threads, [&] {
             tbb::parallel_for(0, nch, [&](int c) {
                 outcomes[static_cast<size_t>(c)] =
                     solve_channel(problems[static_cast<size_t>(c)], params);

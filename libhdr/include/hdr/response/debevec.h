@@ -95,8 +95,8 @@ struct DebevecParams {
     /// [16, 65536]).
     SixteenBitMode sixteen_bit = SixteenBitMode::kBinned;
     int levels_16bit = 1024;
-    /// Ceres limits: trust-region iterations (>= 1) and threads (>= 1; 0 = all hardware
-    /// threads).
+    /// Ceres limits: trust-region iterations (>= 1) and threads (>= 1, the channels are
+    /// solved in parallel; 0 = all cores).
     int max_iterations = 50;
     int num_threads = 0;
 
@@ -140,11 +140,12 @@ struct DebevecResult {
 ///
 /// The free additive constant of g is fixed by g(z_mid) = 0, z_mid = L/2 (128 for 8-bit).
 ///
-/// Errors (kInvalidArgument, message naming the frame): fewer than 2 frames, a different
-/// number of exposure values, non-finite or non-positive exposure values, all exposure
-/// values equal, frames of different size/channels/bits, data of the wrong length or with
-/// codes beyond 2^bits − 1, a frame that is entirely black (code 0) or entirely clipped
-/// (2^bits − 1), invalid params (e.g. non-finite λ), too few usable sample pixels.
+/// Errors, with a message naming the frame: kInvalidData for the data (fewer than 2 frames,
+/// non-finite or non-positive exposure values, all exposure values equal, frames of
+/// different size/channels/bits, data of the wrong length or with codes beyond 2^bits − 1, a
+/// frame that is entirely black (code 0) or entirely clipped (2^bits − 1), too few usable
+/// sample pixels); kInvalidArgument for a different number of exposure values than frames
+/// and for invalid params (e.g. non-finite λ).
 /// kNotConverged if the solver produced a non-finite curve; kInternal if Ceres failed.
 /// The curve is never NaN. `progress` (optional) is called with the fraction done.
 Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames,
