@@ -13,10 +13,10 @@
 #include <Eigen/Geometry>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "hdr/core/rng.h"
 
+#include "core/parallel_impl.h"
 #include "refraction_impl.h"
 
 namespace hdr::render {
@@ -719,12 +719,10 @@ Result<RenderResult> render(const Scene& scene,
     std::atomic<bool> stopped{false};
     std::mutex progress_mutex;
     int tiles_done = 0;
-    const int threads =
-        params.threads > 0 ? params.threads : tbb::this_task_arena::max_concurrency();
+    const int threads = hdr::detail::resolve_threads(params.threads);
     auto start = std::chrono::steady_clock::now();
 
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
+    hdr::detail::run_in_arena(threads, [&] {
         tbb::parallel_for(
             tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
                 for (int tile = range.begin(); tile != range.end(); ++tile) {
@@ -865,7 +863,7 @@ Result<SlabResult> estimate_slab(const SlabParams& p) {
     ctx.eps = 1e-6f * static_cast<float>(std::max(1.0, p.tau));
 
     const float th = static_cast<float>(p.view_deg * std::numbers::pi / 180.0);
-    const int threads = p.threads > 0 ? p.threads : tbb::this_task_arena::max_concurrency();
+    const int threads = hdr::detail::resolve_threads(p.threads);
     constexpr int64_t kChunk = 4096;
     const int64_t chunks = (p.spp + kChunk - 1) / kChunk;
     SlabResult out;
@@ -879,8 +877,7 @@ Result<SlabResult> estimate_slab(const SlabParams& p) {
         Vec3 origin = face - dir;
         std::vector<double> sum(chunks, 0.0), sum2(chunks, 0.0);
         std::vector<uint64_t> verts(chunks, 0);
-        tbb::task_arena arena(threads);
-        arena.execute([&] {
+        hdr::detail::run_in_arena(threads, [&] {
             tbb::parallel_for(int64_t{0}, chunks, [&](int64_t k) {
                 for (int64_t i = k * kChunk; i < std::min(p.spp, (k + 1) * kChunk); ++i) {
                     Rng rng(splitmix64(p.seed * 2 + side), static_cast<uint64_t>(i));

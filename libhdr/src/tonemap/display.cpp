@@ -9,8 +9,8 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <tbb/task_arena.h>
 
+#include "core/parallel_impl.h"
 #include "tonemap/tonemap_impl.h"
 
 namespace hdr::tonemap {
@@ -133,12 +133,7 @@ void sanitize_in_place(Image* image) {
 }
 
 void run_in_arena(int threads, const std::function<void()>& fn) {
-    if (threads <= 0) {
-        fn();
-        return;
-    }
-    tbb::task_arena arena(threads);
-    arena.execute(fn);
+    hdr::detail::run_in_arena(threads, fn);
 }
 
 Encoder::Encoder(const DisplayParams& display) : display_(display) {
