@@ -17,6 +17,7 @@
 
 #include "hdr/io/image_io.h"
 #include "hdr/media/ice.h"
+#include "hdr/media/medium_kind.h"
 #include "hdr/media/milk.h"
 #include "hdr/media/natural_water.h"
 #include "hdr/render/renderer.h"
@@ -31,8 +32,6 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) {
     g_interrupted = true;
 }
-
-enum class MediumKind { kMilk, kWater, kIce, kHg };
 
 struct Options {
     std::string scene = "milk-glass", medium = "milk", probe, output, size = "512x512";
@@ -60,21 +59,21 @@ void print_json(const hdr::render::SlabResult& r) {
 
 // The medium and its refractive index from the flags (composition models from hdr::media).
 hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Options& o, float* ior) {
-    static const hdr::cli::EnumTable<MediumKind> kMedia("medium",
-                                                        {{"milk", MediumKind::kMilk},
-                                                         {"water", MediumKind::kWater},
-                                                         {"ice", MediumKind::kIce},
-                                                         {"hg", MediumKind::kHg}});
-    auto kind = kMedia.lookup(o.medium);
-    if (!kind.ok()) {
-        return kind.error();
+    // "hg": a Henyey-Greenstein medium from the flags; otherwise a model of hdr::media.
+    const bool hg = o.medium == "hg";
+    auto kind = hdr::media::parse_medium_kind(o.medium);
+    if (!hg && !kind.ok()) {
+        return hdr::make_error(hdr::ErrorCode::kInvalidArgument,
+                               "",
+                               "unknown medium '" + o.medium +
+                                   "' (valid: " + hdr::media::medium_kind_names() + ", hg)");
     }
     if (o.phase != "mie" && o.phase != "hg") {
         return hdr::make_error(hdr::ErrorCode::kInvalidArgument,
                                "",
                                "unknown phase '" + o.phase + "' (valid: mie, hg)");
     }
-    if (*kind == MediumKind::kHg) {
+    if (hg) {
         *ior = o.ior > 0 ? static_cast<float>(o.ior) : 1.33f;
         auto m = hdr::render::Medium::create_hg({550.0f},
                                                 {static_cast<float>(o.sigma_s)},
@@ -89,7 +88,7 @@ hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Option
     mo.phase_tables = o.phase == "mie";
     hdr::Result<hdr::media::MediumProperties> props =
         hdr::make_error(hdr::ErrorCode::kInternal, "", "");
-    if (*kind == MediumKind::kMilk) {
+    if (*kind == hdr::media::MediumKind::kMilk) {
         hdr::media::MilkParams mp;
         mp.fat_weight_percent = o.fat;
         mp.protein_weight_percent = o.protein;
@@ -97,7 +96,7 @@ hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Option
             mp.homogenization_mpa = o.homogenization;
         }
         props = hdr::media::compute_milk(mp, mo);
-    } else if (*kind == MediumKind::kWater) {
+    } else if (*kind == hdr::media::MediumKind::kWater) {
         props = hdr::media::compute_water(hdr::media::WaterParams{}, mo);
     } else {
         props = hdr::media::compute_ice(hdr::media::IceParams{}, mo);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hdr/media/ice.h"
+#include "hdr/media/medium_kind.h"
 #include "hdr/media/milk.h"
 #include "hdr/media/natural_water.h"
 
@@ -25,14 +26,7 @@ namespace {
 
 constexpr const char* kTool = "mie-props";
 
-enum class MediumKind { kMilk, kWater, kIce };
-
-const hdr::cli::EnumTable<MediumKind>& medium_table() {
-    static const hdr::cli::EnumTable<MediumKind> table(
-        "medium",
-        {{"milk", MediumKind::kMilk}, {"water", MediumKind::kWater}, {"ice", MediumKind::kIce}});
-    return table;
-}
+using hdr::media::MediumKind;
 
 class MediumMode : public Mode {
 public:
@@ -44,7 +38,7 @@ public:
 
     void add_options(CLI::App& app) override {
         medium_opt_ = app.add_option(
-            "--medium", medium_, "medium from composition: " + medium_table().names());
+            "--medium", medium_, "medium from composition: " + hdr::media::medium_kind_names());
         add(app, "--fat", fat_, "milk: fat, weight-% (default 3.5)");
         add(app, "--protein", protein_, "milk: protein, weight-% (default 3.4)");
         add(app,
@@ -81,10 +75,10 @@ public:
     int run(const CommonArgs& common) override {
         if (medium_opt_->count() == 0) {
             std::cerr << kTool << ": error: composition flags need --medium ("
-                      << medium_table().names() << ")\n";
+                      << hdr::media::medium_kind_names() << ")\n";
             return hdr::cli::kExitUsage;
         }
-        auto kind = medium_table().lookup(medium_);
+        auto kind = hdr::media::parse_medium_kind(medium_);
         if (!kind.ok()) {
             return hdr::cli::report_error(kTool, kind.error());
         }
