@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Sparse>
@@ -97,6 +98,20 @@ double level_at(const std::vector<double>& mono, double u) {
     return static_cast<double>(j - 1) + s;
 }
 
+/// Per channel, `nbins` empty bins of u covering the range of g with half a unit to spare.
+std::array<ChannelBins, 3> empty_bins(const ResponseCurve& curve, int channels, int nbins) {
+    std::array<ChannelBins, 3> out;
+    for (int c = 0; c < channels; ++c) {
+        const std::vector<double>& g = curve.g[static_cast<size_t>(c)];
+        const auto [mn, mx] = std::minmax_element(g.begin(), g.end());
+        ChannelBins& cb = out[static_cast<size_t>(c)];
+        cb.lo = *mn - 0.5;
+        cb.width = (*mx - *mn + 1.0) / nbins;
+        cb.bins.assign(static_cast<size_t>(nbins), {});
+    }
+    return out;
+}
+
 /// Step 2 of refine.h: every frame's code at u = ln L + ln Δt_k, weighted by the merge's
 /// confidence, binned in u per channel. Pixels the merge filled by its fallback (confidence
 /// 0) are left out.
@@ -113,15 +128,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     const int top = frames[0].levels() - 1;
     const auto [first_code, last_code] = fitted_codes(frames[0].levels());
     const double to_level = static_cast<double>(curve.levels - 1) / static_cast<double>(top);
-    std::array<ChannelBins, 3> out;
-    for (int c = 0; c < nc; ++c) {
-        const std::vector<double>& g = curve.g[static_cast<size_t>(c)];
-        const auto [mn, mx] = std::minmax_element(g.begin(), g.end());
-        ChannelBins& cb = out[static_cast<size_t>(c)];
-        cb.lo = *mn - 0.5;
-        cb.width = (*mx - *mn + 1.0) / nbins;
-        cb.bins.assign(static_cast<size_t>(nbins), {});
-    }
+    std::array<ChannelBins, 3> out = empty_bins(curve, nc, nbins);
     std::vector<double> ln_dt(exposures.size());
     for (size_t k = 0; k < exposures.size(); ++k) {
         ln_dt[k] = std::log(exposures[k]);
@@ -172,14 +179,13 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
             }
         });
     });
+    // Summed in chunk order: the same result for any number of threads.
     for (int c = 0; c < nc; ++c) {
         std::vector<Bin>& total = out[static_cast<size_t>(c)].bins;
-        for (const auto& n : partial_samples) {
-            out[static_cast<size_t>(c)].samples += n[static_cast<size_t>(c)];
-        }
-        for (const auto& part : partial) {
+        for (size_t chunk = 0; chunk < partial.size(); ++chunk) {
+            out[static_cast<size_t>(c)].samples += partial_samples[chunk][static_cast<size_t>(c)];
             for (size_t b = 0; b < total.size(); ++b) {
-                total[b].add(part[static_cast<size_t>(c)][b]);
+                total[b].add(partial[chunk][static_cast<size_t>(c)][b]);
             }
         }
     }
@@ -203,27 +209,26 @@ std::pair<double, double> residual(const ChannelBins& cb, const std::vector<doub
     return {sse, count};
 }
 
-/// Steps 3–5 of refine.h for one channel.
-std::vector<double> refit_channel(const ChannelBins& cb,
-                                  const std::vector<double>& g,
-                                  double smoothness) {
-    const int rl = static_cast<int>(g.size());
-    // Bins with data: mean u, mean code (level units), weight.
+/// Step 3 of refine.h, first half: the bins with data as (mean u, mean code in level units,
+/// weight), the mean codes made non-decreasing in u by pool-adjacent-violators (the weighted
+/// least-squares non-decreasing fit).
+struct IsotonicFit {
     std::vector<double> u;
-    std::vector<double> zm;
+    std::vector<double> z;  ///< non-decreasing
     std::vector<double> w;
+};
+
+IsotonicFit isotonic_fit(const ChannelBins& cb) {
+    IsotonicFit fit;
+    std::vector<double> zm;
     for (const Bin& b : cb.bins) {
         if (b.w > 0.0) {
-            u.push_back(b.wu / b.w);
+            fit.u.push_back(b.wu / b.w);
             zm.push_back(b.wz / b.w);
-            w.push_back(b.w);
+            fit.w.push_back(b.w);
         }
     }
-    if (u.size() < 2) {
-        return g;
-    }
 
-    // Pool-adjacent-violators: the weighted least-squares non-decreasing fit of z over u.
     struct Block {
         double value;
         double weight;
@@ -232,7 +237,7 @@ std::vector<double> refit_channel(const ChannelBins& cb,
 
     std::vector<Block> blocks;
     for (size_t i = 0; i < zm.size(); ++i) {
-        blocks.push_back({zm[i], w[i], 1});
+        blocks.push_back({zm[i], fit.w[i], 1});
         while (blocks.size() > 1 && blocks[blocks.size() - 2].value > blocks.back().value) {
             const Block top = blocks.back();
             blocks.pop_back();
@@ -243,57 +248,77 @@ std::vector<double> refit_channel(const ChannelBins& cb,
             prev.count += top.count;
         }
     }
-    std::vector<double> fz;
-    fz.reserve(zm.size());
+    fit.z.reserve(zm.size());
     for (const Block& b : blocks) {
-        fz.insert(fz.end(), b.count, b.value);
+        fit.z.insert(fit.z.end(), b.count, b.value);
     }
+    return fit;
+}
 
-    // Fit levels (nodes) and the forward estimate ĝ at each node the fit spans.
-    const int n = std::min(rl, kMaxFitLevels);
+/// Step 3, second half: at each of the n fit nodes (node j at level j·(rl − 1)/(n − 1) of
+/// the rl-level curve g) that the fit spans within the fitted codes, the forward estimate's
+/// correction δ̂_j = ĝ − g (ĝ by inverting the isotonic fit) and the data weight behind it;
+/// weight 0 elsewhere. `mean_weight` is the mean over nodes with data (0: none).
+struct NodeTargets {
+    std::vector<double> weight;
+    std::vector<double> delta_hat;
+    double mean_weight = 0.0;
+};
+
+NodeTargets node_targets(const IsotonicFit& fit, const std::vector<double>& g, int n) {
+    const int rl = static_cast<int>(g.size());
+    const std::vector<double>& fz = fit.z;
     const double node_step = static_cast<double>(rl - 1) / (n - 1);
-    std::vector<double> weight(static_cast<size_t>(n), 0.0);
+    NodeTargets t;
+    t.weight.assign(static_cast<size_t>(n), 0.0);
     for (size_t i = 0; i < fz.size(); ++i) {
         const auto j =
             static_cast<size_t>(std::clamp<long>(std::lround(fz[i] / node_step), 0, n - 1));
-        weight[j] += w[i];
+        t.weight[j] += fit.w[i];
     }
     const auto [first_fit, last_fit] = fitted_codes(rl);
     const double first_level = first_fit;
     const double last_level = last_fit;
-    std::vector<double> delta_hat(static_cast<size_t>(n), 0.0);
-    double mean_weight = 0.0;
+    t.delta_hat.assign(static_cast<size_t>(n), 0.0);
     int with_data = 0;
     for (int j = 0; j < n; ++j) {
         const double x = j * node_step;
         if (!(x > fz.front() && x < fz.back()) || x < first_level || x > last_level) {
-            weight[static_cast<size_t>(j)] = 0.0;
+            t.weight[static_cast<size_t>(j)] = 0.0;
             continue;
         }
         // fz[k − 1] <= x < fz[k]: interpolate u between the two bins' means.
         const auto k = static_cast<size_t>(std::upper_bound(fz.begin(), fz.end(), x) - fz.begin());
         const double s = (x - fz[k - 1]) / (fz[k] - fz[k - 1]);
-        delta_hat[static_cast<size_t>(j)] = u[k - 1] + s * (u[k] - u[k - 1]) - g_at(g, j, n);
-        if (weight[static_cast<size_t>(j)] > 0.0) {
-            mean_weight += weight[static_cast<size_t>(j)];
+        t.delta_hat[static_cast<size_t>(j)] =
+            fit.u[k - 1] + s * (fit.u[k] - fit.u[k - 1]) - g_at(g, j, n);
+        if (t.weight[static_cast<size_t>(j)] > 0.0) {
+            t.mean_weight += t.weight[static_cast<size_t>(j)];
             ++with_data;
         }
     }
-    if (with_data == 0) {
-        return g;
+    if (with_data > 0) {
+        t.mean_weight /= with_data;
     }
-    mean_weight /= with_data;
+    return t;
+}
 
-    // Whittaker smoother (Eilers 2003, eq. 3): minimise Σ_j c_j (δ_j − δ̂_j)² + μ Σ (Δ²δ)_j²,
-    // i.e. solve (C + μ DᵀD) δ = C δ̂, D the second-difference matrix; a tiny ridge keeps the
-    // system definite where no level has data (δ there is replaced below).
-    const double mu = smoothness * std::pow(static_cast<double>(n) / 256.0, 4.0);
+/// Step 4: the Whittaker smoother (Eilers 2003, eq. 3): minimise
+/// Σ_j c_j (δ_j − δ̂_j)² + μ Σ (Δ²δ)_j², i.e. solve (C + μ DᵀD) δ = C δ̂, D the
+/// second-difference matrix, c_j the node weights relative to their mean (at most
+/// kMaxLevelWeight); a tiny ridge keeps the system definite where no level has data. Beyond
+/// the nodes with data (the data's reach and kClipMargin) δ is held constant: extrapolating
+/// it linearly would bend the ends by guesswork, and the fallback for clipped pixels
+/// (merge.h) reads g at the top. Empty if the solve fails.
+std::vector<double> smooth_correction(const NodeTargets& t, double mu) {
+    const int n = static_cast<int>(t.weight.size());
     std::vector<Eigen::Triplet<double>> entries;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
     for (int j = 0; j < n; ++j) {
-        const double c = std::min(weight[static_cast<size_t>(j)] / mean_weight, kMaxLevelWeight);
+        const double c =
+            std::min(t.weight[static_cast<size_t>(j)] / t.mean_weight, kMaxLevelWeight);
         entries.emplace_back(j, j, c + 1e-9);
-        rhs(j) = c * delta_hat[static_cast<size_t>(j)];
+        rhs(j) = c * t.delta_hat[static_cast<size_t>(j)];
     }
     if (mu > 0.0) {
         const double d[3] = {1.0, -2.0, 1.0};
@@ -309,21 +334,18 @@ std::vector<double> refit_channel(const ChannelBins& cb,
     system.setFromTriplets(entries.begin(), entries.end());
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(system);
     if (solver.info() != Eigen::Success) {
-        return g;
+        return {};
     }
     Eigen::VectorXd delta = solver.solve(rhs);
     if (solver.info() != Eigen::Success || !delta.allFinite()) {
-        return g;
+        return {};
     }
-    // Beyond the fitted levels (the data's reach and kClipMargin), keep the correction
-    // constant (the recovered curve's own shape, offset): extrapolating it linearly would bend
-    // the ends by guesswork, and the fallback for clipped pixels (merge.h) reads g at the top.
     int first = 0;
-    while (weight[static_cast<size_t>(first)] <= 0.0) {
+    while (t.weight[static_cast<size_t>(first)] <= 0.0) {
         ++first;
     }
     int last = n - 1;
-    while (weight[static_cast<size_t>(last)] <= 0.0) {
+    while (t.weight[static_cast<size_t>(last)] <= 0.0) {
         --last;
     }
     for (int j = 0; j < first; ++j) {
@@ -332,9 +354,14 @@ std::vector<double> refit_channel(const ChannelBins& cb,
     for (int j = last + 1; j < n; ++j) {
         delta(j) = delta(last);
     }
+    return std::vector<double>(delta.data(), delta.data() + n);
+}
 
-    // δ to every level, g + δ non-decreasing, the anchor level unchanged.
-    const std::vector<double> node_delta(delta.data(), delta.data() + n);
+/// Step 5: g + δ at every level (δ interpolated from its nodes), made non-decreasing, with
+/// the anchor level rl/2 unchanged.
+std::vector<double> apply_correction(const std::vector<double>& g,
+                                     const std::vector<double>& node_delta) {
+    const int rl = static_cast<int>(g.size());
     std::vector<double> out(static_cast<size_t>(rl));
     for (int z = 0; z < rl; ++z) {
         out[static_cast<size_t>(z)] = g[static_cast<size_t>(z)] + g_at(node_delta, z, rl);
@@ -345,6 +372,76 @@ std::vector<double> refit_channel(const ChannelBins& cb,
         v -= shift;
     }
     return out;
+}
+
+/// Steps 3–5 of refine.h for one channel; g unchanged where there is too little data or the
+/// smoother fails.
+std::vector<double> refit_channel(const ChannelBins& cb,
+                                  const std::vector<double>& g,
+                                  double smoothness) {
+    const IsotonicFit fit = isotonic_fit(cb);
+    if (fit.u.size() < 2) {
+        return g;
+    }
+    // Fit levels (nodes): 16-bit curves are refitted on kMaxFitLevels.
+    const int n = std::min(static_cast<int>(g.size()), kMaxFitLevels);
+    const NodeTargets targets = node_targets(fit, g, n);
+    if (!(targets.mean_weight > 0.0)) {
+        return g;
+    }
+    const double mu = smoothness * std::pow(static_cast<double>(n) / 256.0, 4.0);
+    const std::vector<double> delta = smooth_correction(targets, mu);
+    if (delta.empty()) {
+        return g;
+    }
+    return apply_correction(g, delta);
+}
+
+/// Step 6's measure of a curve: the RMS of residual() over the channels, in the frames' code
+/// values, and the frame samples binned. Empty when a channel has no sample in the fitted
+/// code range.
+struct Residual {
+    double rms = 0.0;
+    size_t observations = 0;
+};
+
+std::optional<Residual> measure(const std::array<ChannelBins, 3>& bins,
+                                const ResponseCurve& curve,
+                                int channels,
+                                int frame_levels) {
+    double sse = 0.0;
+    double sw = 0.0;
+    Residual r;
+    for (int c = 0; c < channels; ++c) {
+        const auto [s, w] = residual(bins[static_cast<size_t>(c)], curve.g[static_cast<size_t>(c)]);
+        if (!(w > 0.0)) {
+            return std::nullopt;
+        }
+        sse += s;
+        sw += w;
+        r.observations += bins[static_cast<size_t>(c)].samples;
+    }
+    // Level units to the frames' code values.
+    const double to_code =
+        static_cast<double>(frame_levels - 1) / static_cast<double>(curve.levels - 1);
+    r.rms = std::sqrt(sse / sw) * to_code;
+    return r;
+}
+
+/// The point-sampling step for RefineParams::max_pixels: the smallest s with
+/// pixels / s² <= max_pixels (1: all pixels). Mismatched frames are not sampled, so that the
+/// first merge reports them.
+int pixel_step(std::span<const CodeImage> frames, size_t max_pixels) {
+    const bool alike = std::all_of(frames.begin(), frames.end(), [&](const CodeImage& f) {
+        return f.width == frames[0].width && f.height == frames[0].height &&
+               f.channels == frames[0].channels && f.bits == frames[0].bits &&
+               f.data.size() == frames[0].data.size();
+    });
+    if (!alike || frames.empty() || max_pixels == 0 || frames[0].pixel_count() <= max_pixels) {
+        return 1;
+    }
+    return static_cast<int>(std::ceil(
+        std::sqrt(static_cast<double>(frames[0].pixel_count()) / static_cast<double>(max_pixels))));
 }
 
 /// Every `step`-th pixel of each frame in x and y, starting at (step / 2, step / 2).
@@ -443,19 +540,8 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
     MergeParams mp = params.merge;
     mp.confidence = true;
 
-    // Big frames: fit on a regular point sample (RefineParams::max_pixels). Mismatched
-    // frames are not sampled, so that the first merge reports them.
-    const bool alike = std::all_of(frames.begin(), frames.end(), [&](const CodeImage& f) {
-        return f.width == frames[0].width && f.height == frames[0].height &&
-               f.channels == frames[0].channels && f.bits == frames[0].bits &&
-               f.data.size() == frames[0].data.size();
-    });
-    int step = 1;
-    if (alike && !frames.empty() && params.max_pixels > 0 &&
-        frames[0].pixel_count() > params.max_pixels) {
-        step = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(frames[0].pixel_count()) /
-                                                    static_cast<double>(params.max_pixels))));
-    }
+    // Big frames: fit on a regular point sample (RefineParams::max_pixels).
+    const int step = pixel_step(frames, params.max_pixels);
     std::vector<CodeImage> sampled;
     if (step > 1) {
         sampled = point_sample(frames, step);
@@ -477,28 +563,17 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
         const int nc = frames[0].channels;
         const std::array<ChannelBins, 3> bins =
             accumulate(frames, exposures, m, out.curve, params.exposure_bins, mp.threads);
-        double sse = 0.0;
-        double sw = 0.0;
-        size_t observations = 0;
-        for (int c = 0; c < nc; ++c) {
-            const auto [s, w] =
-                residual(bins[static_cast<size_t>(c)], out.curve.g[static_cast<size_t>(c)]);
-            if (!(w > 0.0)) {
-                // Nothing in the fitted code range (a stack clipped or black everywhere in
-                // this channel): nothing to refit against, so the curve stays as given.
-                out.curve = initial;
-                out.report = {};
-                out.report.pixel_step = step;
-                return out;
-            }
-            sse += s;
-            sw += w;
-            observations += bins[static_cast<size_t>(c)].samples;
+        const std::optional<Residual> r = measure(bins, out.curve, nc, frames[0].levels());
+        if (!r) {
+            // Nothing in the fitted code range (a stack clipped or black everywhere in a
+            // channel): nothing to refit against, so the curve stays as given.
+            out.curve = initial;
+            out.report = {};
+            out.report.pixel_step = step;
+            return out;
         }
-        // Level units to the frames' code values.
-        const double to_code =
-            static_cast<double>(frames[0].levels() - 1) / static_cast<double>(out.curve.levels - 1);
-        const double rms = std::sqrt(sse / sw) * to_code;
+        const double rms = r->rms;
+        const size_t observations = r->observations;
         if (round == 0) {
             out.report.rms_before = rms;
         } else if (!(rms < kept_rms)) {
