@@ -11,7 +11,7 @@
 #include "hdr/core/error.h"
 #include "hdr/media/materials.h"
 #include "hdr/media/natural_water.h"
-#include "hdr/mie/bulk.h"
+#include "hdr/mie/complex_spectrum.h"
 #include "hdr/mie/size_distribution.h"
 
 namespace hdr::media::detail {

@@ -31,6 +31,7 @@
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
 #include "hdr/mie/bulk.h"
+#include "hdr/mie/complex_spectrum.h"
 #include "hdr/mie/phase_table.h"
 
 namespace hdr::media {

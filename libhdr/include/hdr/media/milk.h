@@ -41,6 +41,7 @@
 #include "hdr/core/progress.h"
 #include "hdr/media/medium.h"
 #include "hdr/mie/bulk.h"
+#include "hdr/mie/complex_spectrum.h"
 
 namespace hdr::media {
 
