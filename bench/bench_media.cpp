@@ -35,7 +35,7 @@ double best_of(int reps, const std::function<void()>& f) {
 
 hdr::media::MediumOptions one_thread() {
     hdr::media::MediumOptions o;
-    o.max_threads = 1;
+    o.threads = 1;
     return o;
 }
 
@@ -66,7 +66,7 @@ int main() {
     const hdr::media::MediumOptions opt = one_thread();
 
     std::printf("hdr::media, one thread, 17 wavelengths 375-775 nm (best of %d)\n", kReps);
-    hdr::media::MediumProperties ours;
+    hdr::media::OpticalProperties ours;
     const double t_milk = best_of(kReps, [&] { ours = *hdr::media::compute_milk(milk, opt); });
     std::printf("  milk 3.5%% fat, 3.4%% protein, 20 MPa (fat + casein)   %8.1f ms\n",
                 t_milk * 1e3);
@@ -126,7 +126,7 @@ int main() {
             hdr::mie::Concentration::volume_fraction(comp.casein_volume_fraction);
     }
     hdr::mie::BulkOptions bulk;
-    bulk.max_threads = 1;
+    bulk.threads = 1;
     std::vector<double> peer_sigma_s;
     const double t_peer = best_of(kReps, [&] {
         peer_sigma_s.clear();

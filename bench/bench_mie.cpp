@@ -161,7 +161,7 @@ int main() {
     int nodes = 0;
     for (int threads : {1, 2}) {
         hdr::mie::BulkOptions o;
-        o.max_threads = threads;
+        o.threads = threads;
         const std::clock_t c0 = std::clock();
         const auto w0 = std::chrono::steady_clock::now();
         const double t = best_of(5, [&] {

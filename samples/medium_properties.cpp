@@ -16,7 +16,7 @@ int main() {
         milk.homogenization_mpa = 20.0;
         hdr::media::MediumOptions options;  // 375..775 nm in 25 nm steps
         options.phase_tables = true;
-        hdr::Result<hdr::media::MediumProperties> p = hdr::media::compute_milk(milk, options);
+        hdr::Result<hdr::media::OpticalProperties> p = hdr::media::compute_milk(milk, options);
         if (!p.ok()) {
             std::fprintf(stderr, "%s\n", p.error().message.c_str());
             return 3;

@@ -98,7 +98,7 @@ Result<void> merge_stack(const Options& o,
     sp.response_file = o.response_in;
     sp.align = o.align;
     sp.debevec = o.debevec;
-    sp.debevec.num_threads = o.threads;
+    sp.debevec.threads = o.threads;
     sp.merge.weighting = o.debevec.weighting;
     sp.merge.mean = *merge::parse_merge_mean(o.mean);
     sp.merge.weight_by_exposure = !o.equal_frame_weights;

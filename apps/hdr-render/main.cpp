@@ -87,7 +87,7 @@ hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Option
     }
     hdr::media::MediumOptions mo;
     mo.phase_tables = o.phase == "mie";
-    hdr::Result<hdr::media::MediumProperties> props =
+    hdr::Result<hdr::media::OpticalProperties> props =
         hdr::make_error(hdr::ErrorCode::kInternal, "", "");
     if (*kind == hdr::media::MediumKind::kMilk) {
         hdr::media::MilkParams mp;

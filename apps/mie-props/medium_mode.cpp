@@ -95,7 +95,7 @@ public:
         options.step_nm = step_nm_.value_or(options.step_nm);
 
         hdr::cli::ProgressPrinter progress(std::string(kTool) + ": " + medium_, quiet_);
-        hdr::Result<hdr::media::MediumProperties> result = hdr::Error{};
+        hdr::Result<hdr::media::OpticalProperties> result = hdr::Error{};
         switch (*kind) {
             case MediumKind::kMilk: {
                 hdr::media::MilkParams p;

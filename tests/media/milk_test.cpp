@@ -23,11 +23,11 @@ using Rgb = std::array<double, 3>;
 
 MediumOptions serial() {
     MediumOptions o;
-    o.max_threads = 1;
+    o.threads = 1;
     return o;
 }
 
-MediumProperties milk(double fat,
+OpticalProperties milk(double fat,
                       double protein,
                       std::optional<double> mpa,
                       const MediumOptions& o = serial()) {
@@ -37,10 +37,10 @@ MediumProperties milk(double fat,
     p.homogenization_mpa = mpa;
     auto m = compute_milk(p, o);
     EXPECT_TRUE(m.ok()) << m.error();
-    return m.ok() ? *m : MediumProperties{};
+    return m.ok() ? *m : OpticalProperties{};
 }
 
-Rgb reduced_scattering(const MediumProperties& m) {
+Rgb reduced_scattering(const OpticalProperties& m) {
     Rgb r;
     for (int k = 0; k < 3; ++k) {
         r[k] = m.rgb_sigma_s[k] * (1.0 - m.rgb_g[k]);
@@ -112,12 +112,12 @@ const MeasuredMilk kJensen[] = {
 };
 
 // The calibrated pressure and the model at it.
-std::pair<double, MediumProperties> calibrate_on_g(const MeasuredMilk& mm) {
+std::pair<double, OpticalProperties> calibrate_on_g(const MeasuredMilk& mm) {
     double best_p = 0.0;
     double best_err = 1e30;
-    MediumProperties best;
+    OpticalProperties best;
     for (double p : kPressures) {
-        MediumProperties m = milk(mm.fat, kProtein, p);
+        OpticalProperties m = milk(mm.fat, kProtein, p);
         double err = 0.0;
         for (int k = 0; k < 3; ++k) {
             err += (m.rgb_g[k] - mm.g[k]) * (m.rgb_g[k] - mm.g[k]);
@@ -143,7 +143,7 @@ TEST(Milk, MatchesNarasimhanWithin1p5) {
 
 TEST(Milk, MatchesJensenWithin2) {
     for (const MeasuredMilk& mm : kJensen) {
-        const MediumProperties m = milk(mm.fat, kProtein, 20.0);
+        const OpticalProperties m = milk(mm.fat, kProtein, 20.0);
         expect_within_factor(reduced_scattering(m), mm.reduced_scattering, 2.0, mm.name);
         expect_within_factor(m.rgb_sigma_a, mm.absorption, 5.0, std::string(mm.name) + " abs");
     }
@@ -170,7 +170,7 @@ TEST(Milk, ReducedScatteringGrowsWithFat) {
 }
 
 TEST(Milk, SkimIsCaseinDominatedAndWholeIsFatDominated) {
-    const MediumProperties skim = milk(0.1, kProtein, 20.0);
+    const OpticalProperties skim = milk(0.1, kProtein, 20.0);
     const auto casein = skim.species_sigma_s("casein");
     const auto fat = skim.species_sigma_s("fat");
     for (size_t i = 0; i < casein.size(); ++i) {
@@ -192,7 +192,7 @@ TEST(Milk, SkimIsCaseinDominatedAndWholeIsFatDominated) {
     EXPECT_GT(skim.rgb_sigma_s[2], 2.5 * skim.rgb_sigma_s[0]);
 
     // Whole milk with Frisvad's default globule sizes (r_vs = 0.475 um).
-    const MediumProperties whole = milk(3.5, kProtein, std::nullopt);
+    const OpticalProperties whole = milk(3.5, kProtein, std::nullopt);
     const auto wf = whole.species_sigma_s("fat");
     const auto wc = whole.species_sigma_s("casein");
     for (size_t i = 0; i < wf.size(); ++i) {
@@ -216,7 +216,7 @@ TEST(Milk, HomogenizationShrinksGlobulesAndLowersG) {
         p.protein_weight_percent = kProtein;
         p.homogenization_mpa = mpa;
         const double r_vs = milk_composition(p)->fat_r_vs_um;
-        const MediumProperties m = milk(3.5, kProtein, mpa);
+        const OpticalProperties m = milk(3.5, kProtein, mpa);
         const double g = m.rgb_g[1];
         // The fat globules' own g at 550 nm (index 7 of the default grid).
         double fat_g = 0.0;
@@ -237,7 +237,7 @@ TEST(Milk, HomogenizationShrinksGlobulesAndLowersG) {
 TEST(Milk, HostAbsorptionIsRiboflavinPlusWater) {
     // references/media-models.md: host absorption 9.82 /m (375 nm), 11.45 (450), 1.375 (550),
     // 1.80 (650), 3.81 (775).
-    const MediumProperties m = milk(0.0, 0.0, std::nullopt);
+    const OpticalProperties m = milk(0.0, 0.0, std::nullopt);
     const std::pair<size_t, double> ref[] = {
         {0, 9.82}, {3, 11.45}, {7, 1.375}, {11, 1.80}, {16, 3.81}};
     for (auto [i, a] : ref) {

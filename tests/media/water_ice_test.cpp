@@ -16,11 +16,11 @@ namespace {
 
 MediumOptions serial() {
     MediumOptions o;
-    o.max_threads = 1;
+    o.threads = 1;
     return o;
 }
 
-size_t index_of(const MediumProperties& m, double wl) {
+size_t index_of(const OpticalProperties& m, double wl) {
     for (size_t i = 0; i < m.wavelengths_nm.size(); ++i) {
         if (std::abs(m.wavelengths_nm[i] - wl) < 1e-6) {
             return i;
@@ -222,7 +222,7 @@ TEST(Json, HasExactlyTheDocumentedKeys) {
 namespace hdr::media {
 namespace {
 
-void expect_converged(const MediumProperties& a, const MediumProperties& b, const char* what) {
+void expect_converged(const OpticalProperties& a, const OpticalProperties& b, const char* what) {
     ASSERT_EQ(b.wavelengths_nm.size(), 2 * a.wavelengths_nm.size() - 1) << what;
     for (size_t i = 0; i < a.wavelengths_nm.size(); ++i) {
         EXPECT_NEAR(b.sigma_s_per_mm[2 * i] / a.sigma_s_per_mm[i], 1.0, 0.005)
@@ -235,7 +235,7 @@ void expect_converged(const MediumProperties& a, const MediumProperties& b, cons
 
 TEST(Convergence, WaterAndIceUnderStepHalving) {
     MediumOptions base;
-    base.max_threads = 1;
+    base.threads = 1;
     MediumOptions fine = base;
     fine.size_step_scale = 0.5;
     fine.step_nm = 12.5;

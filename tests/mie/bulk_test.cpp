@@ -124,8 +124,8 @@ TEST(MieBulk, ThreadCountIndependent) {
         make_type("dust", {1.55, 0.01}, *size, Concentration::number_density(0.1));
     const ComplexSpectrum host = ComplexSpectrum::constant({1.0, 0.0});
     BulkOptions one, two;
-    one.max_threads = 1;
-    two.max_threads = 2;
+    one.threads = 1;
+    two.threads = 2;
     one.phase_table = two.phase_table = true;
     one.phase.n_angles = two.phase.n_angles = 256;
     auto a = compute_bulk(host, {&t, 1}, 0.5, one);
@@ -290,7 +290,7 @@ TEST(MieBulk, BadInputs) {
     ASSERT_FALSE(huge.ok());
     EXPECT_NE(huge.error().message.find("nodes"), std::string::npos);
     BulkOptions o;
-    o.max_threads = -1;
+    o.threads = -1;
     EXPECT_FALSE(compute_bulk(host, {}, 0.5, o).ok());
     WavelengthGrid g;
     g.step_um = 0.0;

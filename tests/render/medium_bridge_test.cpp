@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Medium::from_properties and MediumProperties::real_index_near: a composed medium (hdr/media)
+// Medium::from_properties and OpticalProperties::real_index_near: a composed medium (hdr/media)
 // becomes the renderer's medium with the same coefficients, Mie tables or HG by request.
 
 #include <cmath>
@@ -36,7 +36,7 @@ TEST(MediumFromProperties, CarriesCoefficientsAndThePhaseFunction) {
 }
 
 TEST(MediumFromProperties, InvalidPropertiesNameTheMedium) {
-    media::MediumProperties p;
+    media::OpticalProperties p;
     p.medium = "milk";
     p.wavelengths_nm = {500, 600};
     p.sigma_s_per_mm = {1.0, -1.0};
@@ -47,8 +47,8 @@ TEST(MediumFromProperties, InvalidPropertiesNameTheMedium) {
     EXPECT_EQ(m.error().message.rfind("milk", 0), 0u) << m.error();
 }
 
-TEST(MediumProperties, RealIndexNearPicksTheNearestGridWavelength) {
-    media::MediumProperties p;
+TEST(OpticalProperties, RealIndexNearPicksTheNearestGridWavelength) {
+    media::OpticalProperties p;
     EXPECT_EQ(p.real_index_near(550), 1.0);
     p.wavelengths_nm = {450, 500, 560, 650};
     p.bulk_index = {{1.34, 0}, {1.338, 0}, {1.336, 1e-9}, {1.333, 0}};

@@ -233,9 +233,9 @@ TEST(Debevec, DeterministicAndThreadCountIndependent) {
     test::SyntheticStackParams sp;
     const test::SyntheticStack s = test::make_synthetic_stack(radiance("grace"), sp);
     DebevecParams p;
-    p.num_threads = 1;
+    p.threads = 1;
     auto a = recover_response_debevec(s.frames, s.exposure_values, p);
-    p.num_threads = 2;
+    p.threads = 2;
     auto b = recover_response_debevec(s.frames, s.exposure_values, p);
     p.samples.seed = 99;
     auto c = recover_response_debevec(s.frames, s.exposure_values, p);

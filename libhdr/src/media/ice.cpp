@@ -113,7 +113,7 @@ double equivalent_sphere_radius_cylinder(double radius_um, double length_um) {
     return 3.0 * radius_um * length_um / (2.0 * (length_um + radius_um));
 }
 
-Result<MediumProperties> compute_ice(const IceParams& params,
+Result<OpticalProperties> compute_ice(const IceParams& params,
                                      const MediumOptions& options,
                                      const ProgressFn& progress) {
     auto comp = ice_composition(params);

@@ -153,7 +153,7 @@ Result<mie::ComplexSpectrum> milk_host(const MilkParams& params) {
     return mie::ComplexSpectrum::table(std::move(wl_um), std::move(n));
 }
 
-Result<MediumProperties> compute_milk(const MilkParams& params,
+Result<OpticalProperties> compute_milk(const MilkParams& params,
                                       const MediumOptions& options,
                                       const ProgressFn& progress) {
     auto comp = milk_composition(params);

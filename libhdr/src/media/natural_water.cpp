@@ -85,7 +85,7 @@ Result<void> WaterParams::validate() const {
     return {};
 }
 
-Result<MediumProperties> compute_water(const WaterParams& params,
+Result<OpticalProperties> compute_water(const WaterParams& params,
                                        const MediumOptions& options,
                                        const ProgressFn& progress) {
     HDR_RETURN_IF_ERROR(params.validate());

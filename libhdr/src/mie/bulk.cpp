@@ -286,7 +286,7 @@ Result<SpeciesProperties> add_species(const ParticleType& type,
     }
     const Complex m = n_p / wl.n_med;
     HDR_ASSIGN_OR_RETURN(const std::vector<NodeResult> res,
-                         solve_nodes(*nodes, m, wl, where, options.max_threads, solvers));
+                         solve_nodes(*nodes, m, wl, where, options.threads, solvers));
     SpeciesProperties sp = sum_species(type.name, *nodes, res, sums);
     if (phase) {
         // Its own, coarser radius step: p varies slower with r than C_sca does.
@@ -296,7 +296,7 @@ Result<SpeciesProperties> add_species(const ParticleType& type,
         if (!pn.ok()) {
             return pn.error().with_context(where + " (phase table)");
         }
-        if (Result<void> r = phase->add(*pn, m, wl, options.max_threads, solvers); !r.ok()) {
+        if (Result<void> r = phase->add(*pn, m, wl, options.threads, solvers); !r.ok()) {
             return r.error().with_context(where + " (phase table)");
         }
     }
@@ -313,8 +313,8 @@ Result<void> BulkOptions::validate() const {
             return bad("bulk options: phase_max_dx " + num(phase_max_dx) + " must be > 0");
         }
     }
-    if (max_threads < 0) {
-        return bad("bulk options: max_threads " + std::to_string(max_threads) + " must be ≥ 0");
+    if (threads < 0) {
+        return bad("bulk options: threads " + std::to_string(threads) + " must be ≥ 0");
     }
     return {};
 }

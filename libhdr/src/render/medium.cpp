@@ -68,8 +68,8 @@ Result<Medium> Medium::create_tabulated(std::vector<float> lambda_nm,
     return m;
 }
 
-Result<Medium> Medium::from_properties(const media::MediumProperties& properties) {
-    const media::MediumProperties& p = properties;
+Result<Medium> Medium::from_properties(const media::OpticalProperties& properties) {
+    const media::OpticalProperties& p = properties;
     std::vector<float> l, ss, sa, g;
     for (size_t i = 0; i < p.wavelengths_nm.size(); ++i) {
         l.push_back(static_cast<float>(p.wavelengths_nm[i]));

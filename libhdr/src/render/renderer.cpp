@@ -37,20 +37,20 @@ uint64_t splitmix64(uint64_t x) {
 // The medium at one path's wavelengths: coefficients interpolated in λ, and per wavelength
 // either an HG asymmetry or a two-table mixture (lower table index, weight of the upper).
 struct PathMedium {
-    Spectrum sigma_t;
-    Spectrum sigma_s;
-    Spectrum g;
+    SampledSpectrum sigma_t;
+    SampledSpectrum sigma_s;
+    SampledSpectrum g;
     std::array<int, kN> table{};
-    Spectrum mix;
+    SampledSpectrum mix;
     const Medium* medium = nullptr;
     const PhaseTableSet* set = nullptr;
     bool grey_phase = true;
     // For the free-flight update without divisions: σ_s / σ_t,0, σ_t / σ_t,0, σ_t − σ_t,0
     // (then σ_s,i T_i / (σ_t,0 T_0) = (σ_s,i / σ_t,0) e^{−(σ_t,i − σ_t,0) t}).
     float inv_sigma_t0 = 0.0f;
-    Spectrum ss_ratio = Spectrum::Zero(), st_ratio = Spectrum::Zero(), dsig = Spectrum::Zero();
+    SampledSpectrum ss_ratio = SampledSpectrum::Zero(), st_ratio = SampledSpectrum::Zero(), dsig = SampledSpectrum::Zero();
 
-    PathMedium(const Medium& m, const Spectrum& lambdas) : medium(&m), set(m.phase_set()) {
+    PathMedium(const Medium& m, const SampledSpectrum& lambdas) : medium(&m), set(m.phase_set()) {
         for (int i = 0; i < kN; ++i) {
             int k;
             float t;
@@ -85,12 +85,12 @@ struct PathMedium {
         return p;
     }
 
-    Spectrum eval_all(float mu) const {
+    SampledSpectrum eval_all(float mu) const {
         if (!medium->tabulated()) {
-            Spectrum d = 1.0f + g * g - 2.0f * g * mu;
+            SampledSpectrum d = 1.0f + g * g - 2.0f * g * mu;
             return (0.25f / kPi) * (1.0f - g * g) / (d * d.sqrt());
         }
-        Spectrum p;
+        SampledSpectrum p;
         if (set != nullptr) {
             // One interval lookup for all the path's wavelengths (shared μ grid).
             return eval_set(set->locate(mu));
@@ -103,15 +103,15 @@ struct PathMedium {
     }
 
     // All wavelengths' phase values at a located μ (PhaseTableSet media).
-    Spectrum eval_set(const PhaseTableSet::Location& loc) const {
+    SampledSpectrum eval_set(const PhaseTableSet::Location& loc) const {
         auto at = [&](int i) {
             float a = set->eval(table[i], loc);
             return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
         };
         if (grey_phase) {
-            return Spectrum::Constant(at(0));
+            return SampledSpectrum::Constant(at(0));
         }
-        Spectrum p;
+        SampledSpectrum p;
         for (int i = 0; i < kN; ++i) {
             p[i] = at(i);
         }
@@ -121,7 +121,7 @@ struct PathMedium {
     // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
     // mixture weight, then sample that table.
     // `ph` receives the phase values of all wavelengths at the sampled μ.
-    float sample_hero(Rng& rng, Spectrum* ph) const {
+    float sample_hero(Rng& rng, SampledSpectrum* ph) const {
         if (!medium->tabulated()) {
             float mu = HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
             *ph = eval_all(mu);
@@ -174,7 +174,7 @@ constexpr float kRefractiveNeeDepth = 8.0f;
 
 class PathTracer {
 public:
-    PathTracer(const Context& ctx, const Spectrum& lambdas)
+    PathTracer(const Context& ctx, const SampledSpectrum& lambdas)
         : c_(ctx), pm_(*ctx.medium, lambdas), basis_(lambdas) {
         if (ctx.scene->floor) {
             const auto& a = ctx.scene->floor->albedo;
@@ -187,9 +187,9 @@ public:
             ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
     }
 
-    Spectrum env_radiance(const std::array<float, 3>& rgb) const {
+    SampledSpectrum env_radiance(const std::array<float, 3>& rgb) const {
         if (c_.flat_spectrum) {
-            return Spectrum::Constant(c_.env_scale * luminance_rec709(rgb[0], rgb[1], rgb[2]));
+            return SampledSpectrum::Constant(c_.env_scale * luminance_rec709(rgb[0], rgb[1], rgb[2]));
         }
         return c_.env_scale * basis_(rgb[0], rgb[1], rgb[2]);
     }
@@ -210,7 +210,7 @@ public:
 
     // Transmittance from outside point o along d through the body (0 if a refracting
     // boundary is in the way).
-    bool shadow_through_body(const Vec3& o, const Vec3& d, Spectrum* tr) const {
+    bool shadow_through_body(const Vec3& o, const Vec3& d, SampledSpectrum* tr) const {
         float t0, t1;
         Vec3 n0, n1;
         if (c_.scene->body.shape.intersect(o, d, &t0, &t1, &n0, &n1) && t1 > c_.eps) {
@@ -228,16 +228,16 @@ public:
     /// (weight F, traced as its own path) and the refracted branch (weight 1 − F) instead of
     /// choosing one with probability F: the highlights of bright probe regions on the glass
     /// (F ≈ 0.03–0.1 of a light 25× brighter than the milk) then carry no Fresnel-choice noise.
-    Spectrum trace(Vec3 o,
+    SampledSpectrum trace(Vec3 o,
                    Vec3 d,
                    Rng& rng,
                    uint64_t* vertices,
-                   const Spectrum& r_init = Spectrum::Ones(),
+                   const SampledSpectrum& r_init = SampledSpectrum::Ones(),
                    bool split_first = false) const {
         const Body& body = c_.scene->body;
-        Spectrum beta = Spectrum::Ones();
-        Spectrum r = r_init;
-        Spectrum radiance = Spectrum::Zero();
+        SampledSpectrum beta = SampledSpectrum::Ones();
+        SampledSpectrum r = r_init;
+        SampledSpectrum radiance = SampledSpectrum::Zero();
         bool inside = false;
         bool mis = false;  // the last vertex did NEE and the path since can be reached by it
         float pre_r_mean = 1.0f;
@@ -265,7 +265,7 @@ public:
                 }
                 if (scatter) {
                     // Scattering vertex: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0.
-                    Spectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
+                    SampledSpectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
                     beta *= pm_.ss_ratio * e;
                     r *= pm_.st_ratio * e;
                     o += t * d;
@@ -280,14 +280,14 @@ public:
                     }
                     last_scatter = o;
                     from_scatter = true;
-                    Spectrum ph;
+                    SampledSpectrum ph;
                     float mu = pm_.sample_hero(rng, &ph);
                     Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
                     nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
                     float ph0 = ph[0];
                     pre_r_mean = r.mean();
                     if (!pm_.grey_phase) {
-                        Spectrum q = ph * (1.0f / ph0);
+                        SampledSpectrum q = ph * (1.0f / ph0);
                         beta *= q;
                         r *= q;
                     }
@@ -300,7 +300,7 @@ public:
                         break;
                     }
                 } else {
-                    Spectrum tr = (-pm_.sigma_t * tb).exp();
+                    SampledSpectrum tr = (-pm_.sigma_t * tb).exp();
                     beta *= tr / tr[0];
                     r *= tr / tr[0];
                     seg_pdf0 *= tr[0];
@@ -332,7 +332,7 @@ public:
             }
             float t_floor = floor_distance(o, d);
             if (t_body == kInf && t_floor == kInf) {
-                Spectrum le = env_radiance(c_.env->eval(d));
+                SampledSpectrum le = env_radiance(c_.env->eval(d));
                 float denom = r.mean();
                 if (mis) {
                     denom += c_.env->pdf(d) * pre_r_mean / seg_pdf0;
@@ -399,7 +399,7 @@ private:
     // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
     // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
     // would face a 45 % kill at its first vertex, a pure variance cost.
-    static bool roulette(Spectrum* beta, const Spectrum& r, float eta_scale, Rng& rng) {
+    static bool roulette(SampledSpectrum* beta, const SampledSpectrum& r, float eta_scale, Rng& rng) {
         float q = std::min(1.0f, (*beta).maxCoeff() * eta_scale / r.mean());
         if (q < 1.0f) {
             if (!(q > 0.0f) || rng.uniform_float() >= q) {
@@ -410,7 +410,7 @@ private:
         return true;
     }
 
-    static void renormalise(Spectrum* beta, Spectrum* r, float* pre_r_mean) {
+    static void renormalise(SampledSpectrum* beta, SampledSpectrum* r, float* pre_r_mean) {
         float m = r->maxCoeff();
         if (m > 1e16f) {
             *beta /= m;
@@ -424,7 +424,7 @@ private:
     bool boundary(const Vec3& n,
                   Vec3* o,
                   Vec3* d,
-                  Spectrum* beta,
+                  SampledSpectrum* beta,
                   bool* inside,
                   Rng& rng,
                   float* fresnel = nullptr) const {
@@ -557,28 +557,28 @@ private:
     // the inside direction that refracts into it, Fresnel transmission, the n² radiance
     // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
     // must then choose refraction, probability 1 − F), spectral as nee_medium.
-    Spectrum nee_refractive(
-        const Vec3& x, const Vec3& d, const Spectrum& beta, const Spectrum& r, Rng& rng) const {
+    SampledSpectrum nee_refractive(
+        const Vec3& x, const Vec3& d, const SampledSpectrum& beta, const SampledSpectrum& r, Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         LightProbe::Sample ls = c_.env->sample(u1, u2);
         detail::RefractiveConnection con;
         if (!(ls.pdf > 0.0f) || !refractive_connect(x, ls.direction, &con)) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
         Vec3 y = con.y.cast<float>();
         if (floor_distance(y, ls.direction) < kInf) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
         const float eta = c_.scene->body.ior;
         float cos_t;
         float ft = 1.0f - fresnel_dielectric(static_cast<float>(con.cos_i), 1.0f / eta, &cos_t);
-        Spectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
-        Spectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
+        SampledSpectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
+        SampledSpectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
         float p_nee = ls.pdf * static_cast<float>(con.jacobian);
         float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
         if (!(denom > 0.0f)) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
         return beta * ph * tr * (ft * eta * eta) * env_radiance(ls.radiance) / denom;
     }
@@ -596,13 +596,13 @@ private:
         return c_.env->pdf(w) * static_cast<float>(con.jacobian);
     }
 
-    Spectrum nee_medium(
-        const Vec3& o, const Vec3& d, const Spectrum& beta, const Spectrum& r, Rng& rng) const {
+    SampledSpectrum nee_medium(
+        const Vec3& o, const Vec3& d, const SampledSpectrum& beta, const SampledSpectrum& r, Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         LightProbe::Sample ls = c_.env->sample(u1, u2);
         if (!(ls.pdf > 0.0f)) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
         const Vec3& w = ls.direction;
         float t0, t1;
@@ -612,25 +612,25 @@ private:
             t_exit = std::max(t1, 0.0f);
         }
         if (floor_distance(o + t_exit * w, w) < kInf) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
-        Spectrum tr = (-pm_.sigma_t * t_exit).exp();
-        Spectrum ph = pm_.eval_all(d.dot(w));
+        SampledSpectrum tr = (-pm_.sigma_t * t_exit).exp();
+        SampledSpectrum ph = pm_.eval_all(d.dot(w));
         float denom = ls.pdf * r.mean() + (r * ph * tr).mean();
         return beta * ph * tr * env_radiance(ls.radiance) / denom;
     }
 
-    Spectrum nee_floor(const Vec3& o, const Spectrum& beta, const Spectrum& r, Rng& rng) const {
+    SampledSpectrum nee_floor(const Vec3& o, const SampledSpectrum& beta, const SampledSpectrum& r, Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         LightProbe::Sample ls = c_.env->sample(u1, u2);
         const Vec3& w = ls.direction;
         if (!(ls.pdf > 0.0f) || w.y() <= 0.0f) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
-        Spectrum tr = Spectrum::Ones();
+        SampledSpectrum tr = SampledSpectrum::Ones();
         if (!shadow_through_body(o, w, &tr)) {
-            return Spectrum::Zero();
+            return SampledSpectrum::Zero();
         }
         float cos_t = w.y();
         float pb = cos_t / kPi;
@@ -641,7 +641,7 @@ private:
     const Context& c_;
     PathMedium pm_;
     SpectralBasis basis_;
-    Spectrum floor_albedo_ = Spectrum::Zero();
+    SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();
     float nee_delta_max_ = 0.0f;
     bool refractive_nee_ = false;
     float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
@@ -760,13 +760,13 @@ Result<RenderResult> render(const Scene& scene,
                                 }
                                 const float hero =
                                     sample_wavelength_pdf(static_cast<float>(u_lambda));
-                                Spectrum lambdas = sample_wavelengths(std::min(
+                                SampledSpectrum lambdas = sample_wavelengths(std::min(
                                     (hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
                                 if (params.single_wavelength) {
-                                    lambdas = Spectrum::Constant(lambdas[0]);
+                                    lambdas = SampledSpectrum::Constant(lambdas[0]);
                                 }
                                 const float hero_pdf = wavelength_pdf(lambdas[0]);
-                                Spectrum r_init;
+                                SampledSpectrum r_init;
                                 for (int i = 0; i < kN; ++i) {
                                     r_init[i] = wavelength_pdf(lambdas[i]) / hero_pdf;
                                 }
@@ -777,7 +777,7 @@ Result<RenderResult> render(const Scene& scene,
                                     (forward + (2.0f * px - 1.0f) * tan_half * aspect * right -
                                      (2.0f * py - 1.0f) * tan_half * up)
                                         .normalized();
-                                Spectrum l =
+                                SampledSpectrum l =
                                     tracer.trace(cam.eye, dir, rng, &local_vertices, r_init, true);
                                 auto rgb = spectrum_to_rgb(l, lambdas, hero_pdf);
                                 for (int c = 0; c < 3; ++c) {
@@ -881,7 +881,7 @@ Result<SlabResult> estimate_slab(const SlabParams& p) {
             tbb::parallel_for(int64_t{0}, chunks, [&](int64_t k) {
                 for (int64_t i = k * kChunk; i < std::min(p.spp, (k + 1) * kChunk); ++i) {
                     Rng rng(splitmix64(p.seed * 2 + side), static_cast<uint64_t>(i));
-                    Spectrum lambdas = sample_wavelengths(rng.uniform_float());
+                    SampledSpectrum lambdas = sample_wavelengths(rng.uniform_float());
                     PathTracer tracer(ctx, lambdas);
                     double v = tracer.trace(origin, dir, rng, &verts[k]).mean();
                     sum[k] += v;

@@ -472,8 +472,8 @@ Result<void> DebevecParams::validate() const {
     if (max_iterations < 1) {
         return make_error(ErrorCode::kInvalidArgument, "", "max_iterations must be >= 1");
     }
-    if (num_threads < 0) {
-        return make_error(ErrorCode::kInvalidArgument, "", "num_threads must be >= 0");
+    if (threads < 0) {
+        return make_error(ErrorCode::kInvalidArgument, "", "threads must be >= 0");
     }
     return samples.validate();
 }
@@ -556,7 +556,7 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
     std::mutex progress_mutex;
     int done = 0;
     try {
-        hdr::detail::run_in_arena(params.num_threads, [&] {
+        hdr::detail::run_in_arena(params.threads, [&] {
             tbb::parallel_for(0, nch, [&](int c) {
                 outcomes[static_cast<size_t>(c)] =
                     solve_channel(problems[static_cast<size_t>(c)], params);

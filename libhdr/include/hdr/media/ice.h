@@ -34,7 +34,7 @@
 
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
-#include "hdr/media/medium.h"
+#include "hdr/media/optical_properties.h"
 #include "hdr/media/natural_water.h"
 
 namespace hdr::media {
@@ -75,7 +75,7 @@ double equivalent_sphere_radius_cylinder(double radius_um, double length_um);
 
 /// The optical properties of the ice on options' grid. Particle type names: "bubbles",
 /// "brine" (types with zero volume fraction are left out).
-Result<MediumProperties> compute_ice(const IceParams& params,
+Result<OpticalProperties> compute_ice(const IceParams& params,
                                      const MediumOptions& options = {},
                                      const ProgressFn& progress = {});
 

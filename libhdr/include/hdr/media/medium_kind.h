@@ -6,7 +6,7 @@
 ///
 /// Use this for: turning "milk", "water" or "ice" into the model to run (hdr/media/milk.h,
 /// natural_water.h, ice.h), with an error that lists the valid names. Not for: the models'
-/// parameters or results (those headers and hdr/media/medium.h).
+/// parameters or results (those headers and hdr/media/optical_properties.h).
 
 #include <string>
 #include <string_view>

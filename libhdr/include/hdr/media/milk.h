@@ -39,7 +39,7 @@
 
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
-#include "hdr/media/medium.h"
+#include "hdr/media/optical_properties.h"
 #include "hdr/mie/bulk.h"
 #include "hdr/mie/complex_spectrum.h"
 
@@ -86,7 +86,7 @@ Result<mie::ComplexSpectrum> milk_host(const MilkParams& params);
 
 /// The optical properties of the milk on options' wavelength grid. Particle type names:
 /// "fat", "casein".
-Result<MediumProperties> compute_milk(const MilkParams& params,
+Result<OpticalProperties> compute_milk(const MilkParams& params,
                                       const MediumOptions& options = {},
                                       const ProgressFn& progress = {});
 

@@ -31,7 +31,7 @@
 
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
-#include "hdr/media/medium.h"
+#include "hdr/media/optical_properties.h"
 
 namespace hdr::media {
 
@@ -62,7 +62,7 @@ struct WaterParams {
 
 /// The optical properties of the water on options' grid. Particle type names: "minerals",
 /// "algae" (types with zero volume fraction are left out).
-Result<MediumProperties> compute_water(const WaterParams& params,
+Result<OpticalProperties> compute_water(const WaterParams& params,
                                        const MediumOptions& options = {},
                                        const ProgressFn& progress = {});
 

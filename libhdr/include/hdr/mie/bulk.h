@@ -21,7 +21,7 @@
 /// p(θ) = Σ_i Σ_nodes C_sca p_r(θ) N / σ_s (σ_s-weighted mean phase function).
 /// C_ext < 0 (absorbing host) is kept; σ_a may then be below the host absorption.
 ///
-/// Threads: the radius nodes are evaluated in parallel with oneTBB (BulkOptions::max_threads)
+/// Threads: the radius nodes are evaluated in parallel with oneTBB (BulkOptions::threads)
 /// into per-node slots and summed serially, so results do not depend on the thread count.
 
 #include <complex>
@@ -55,7 +55,7 @@ struct BulkOptions {
     bool phase_table = false;
     PhaseTableOptions phase;
     double phase_max_dx = 0.25;
-    int max_threads = 0;  ///< 0: all cores (oneTBB default); 1: serial
+    int threads = 0;  ///< 0: all cores (oneTBB default); 1: serial
     Result<void> validate() const;
 };
 

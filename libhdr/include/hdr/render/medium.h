@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "hdr/core/error.h"
-#include "hdr/media/medium.h"
+#include "hdr/media/optical_properties.h"
 #include "hdr/render/phase_function.h"
-#include "hdr/render/spectrum.h"
+#include "hdr/render/sampled_spectrum.h"
 
 namespace hdr::render {
 
@@ -51,7 +51,7 @@ public:
     /// wavelength grid: σ_s and σ_a per wavelength, and the Mie phase tables when the
     /// properties carry them (MediumOptions::phase_tables), else Henyey–Greenstein with its g.
     /// Errors as create_mie / create_hg, prefixed with the medium's name.
-    static Result<Medium> from_properties(const media::MediumProperties& properties);
+    static Result<Medium> from_properties(const media::OpticalProperties& properties);
     /// A wavelength-independent medium with HG phase (test media, the slab validation).
     static Medium grey(float sigma_s, float sigma_a, float g);
 

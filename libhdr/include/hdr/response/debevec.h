@@ -27,7 +27,7 @@
 /// flare), a monotonicity constraint (g non-decreasing; a stiff penalty in the solve, then
 /// exact), a choice of weighting, and 16-bit input on a reduced set of levels.
 ///
-/// Thread-safety: the function is reentrant; it may use `num_threads` threads internally.
+/// Thread-safety: the function is reentrant; it may use `threads` threads internally.
 
 #include <span>
 #include <string>
@@ -98,7 +98,7 @@ struct DebevecParams {
     /// Ceres limits: trust-region iterations (>= 1) and threads (>= 1, the channels are
     /// solved in parallel; 0 = all cores).
     int max_iterations = 50;
-    int num_threads = 0;
+    int threads = 0;
 
     Result<void> validate() const;
 };

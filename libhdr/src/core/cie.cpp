@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "hdr/core/spectrum.h"
+#include "hdr/core/cie.h"
 
 #include <algorithm>
 #include <cmath>

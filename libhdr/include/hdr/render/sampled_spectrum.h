@@ -11,7 +11,7 @@
 /// Radiometric convention: a spectrum s(λ) maps to XYZ = ∫ s(λ) (x̄, ȳ, z̄)(λ) dλ / ∫ ȳ dλ over
 /// [kLambdaMin, kLambdaMax], so that the constant spectrum 1 has Y = 1; then XYZ -> linear
 /// Rec.709 (D65) with the sRGB matrix (IEC 61966-2-1). The CIE data and the matrix are the
-/// shared ones of hdr/core/spectrum.h (CIE 015:2004 Table T.4, 5 nm, linearly interpolated).
+/// shared ones of hdr/core/cie.h (CIE 015:2004 Table T.4, 5 nm, linearly interpolated).
 
 #include <array>
 
@@ -26,11 +26,11 @@ inline constexpr float kLambdaMax = 780.0f;  ///< nm
 /// (kLambdaMax − kLambdaMin) / kPathWavelengths, so each is marginally uniform.
 inline constexpr int kPathWavelengths = 4;
 
-using Spectrum = Eigen::Array<float, kPathWavelengths, 1>;  ///< one value per path wavelength
+using SampledSpectrum = Eigen::Array<float, kPathWavelengths, 1>;  ///< one value per path wavelength
 
 /// The wavelengths (nm) of a path whose hero is kLambdaMin + u (kLambdaMax − kLambdaMin),
 /// u in [0, 1). Element 0 is the hero.
-Spectrum sample_wavelengths(float u);
+SampledSpectrum sample_wavelengths(float u);
 
 /// The hero-wavelength sampling density p(λ) ∝ |r̄| + |ḡ| + |b̄| of the rgb_matching functions
 /// (plus 2 % of its maximum so every λ is reachable), per nm, normalised on [kLambdaMin,
@@ -56,14 +56,14 @@ std::array<float, 3> rgb_matching(float lambda_nm);
 std::array<float, 3> rgb_basis(float lambda_nm);
 
 /// Spectral radiance at each path wavelength of RGB radiance `rgb`.
-Spectrum rgb_to_spectrum(const std::array<float, 3>& rgb, const Spectrum& lambdas);
+SampledSpectrum rgb_to_spectrum(const std::array<float, 3>& rgb, const SampledSpectrum& lambdas);
 
 /// Precomputed basis values at a path's wavelengths: spectrum(rgb) = rgb · columns.
 struct SpectralBasis {
-    Spectrum r, g, b;
-    explicit SpectralBasis(const Spectrum& lambdas);
+    SampledSpectrum r, g, b;
+    explicit SpectralBasis(const SampledSpectrum& lambdas);
 
-    Spectrum operator()(float red, float green, float blue) const {
+    SampledSpectrum operator()(float red, float green, float blue) const {
         return red * r + green * g + blue * b;
     }
 };
@@ -72,8 +72,8 @@ struct SpectralBasis {
 /// p = `hero_pdf` (per nm; default the uniform 1 / (kLambdaMax − kLambdaMin)). With values
 /// already weighted by the spectral balance heuristic (renderer.h) this is unbiased for the
 /// RGB of the spectrum the path sees.
-std::array<float, 3> spectrum_to_rgb(const Spectrum& value,
-                                     const Spectrum& lambdas,
+std::array<float, 3> spectrum_to_rgb(const SampledSpectrum& value,
+                                     const SampledSpectrum& lambdas,
                                      float hero_pdf = 1.0f / (kLambdaMax - kLambdaMin));
 
 }  // namespace hdr::render

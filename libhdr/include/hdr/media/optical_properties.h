@@ -11,7 +11,7 @@
 /// (hdr/mie/bulk.h does it; this module only assembles compositions for it).
 ///
 /// RGB averages (documented choice): each spectrum v(λ) is reduced with
-/// hdr::spectrum_to_rgb_average (hdr/core/spectrum.h): weights w_k(λ) = M_709 · (x̄, ȳ, z̄)
+/// hdr::spectrum_to_rgb_average (hdr/core/cie.h): weights w_k(λ) = M_709 · (x̄, ȳ, z̄)
 /// (CIE 1931 2° observer, Rec.709/sRGB primaries, equal-energy illuminant), normalised per
 /// channel so that a flat spectrum keeps its value. The Rec.709 matching functions have
 /// negative lobes (r̄ near 440–540 nm, b̄ near 520–650 nm), so a coefficient that rises
@@ -60,14 +60,14 @@ struct MediumOptions {
     /// Size-parameter step of the radius nodes used for the phase table
     /// (mie::BulkOptions::phase_max_dx; p varies more slowly with r than C_sca does).
     double phase_max_dx = 1.0;
-    int max_threads = 0;  ///< passed to mie::BulkOptions (0: all cores)
+    int threads = 0;  ///< passed to mie::BulkOptions (0: all cores)
 
     Result<void> validate() const;
     std::vector<double> wavelengths_nm() const;
 };
 
 /// What a medium model produced. Spectral vectors have one entry per wavelength.
-struct MediumProperties {
+struct OpticalProperties {
     std::string medium;  ///< "milk", "water", "ice"
     std::vector<double> wavelengths_nm;
     std::vector<double> sigma_s_per_mm;  ///< scattering coefficient, mm⁻¹
@@ -102,12 +102,12 @@ struct MediumProperties {
 /// {"medium": ..., "wavelengths_nm": [...], "sigma_s_per_mm": [...], "sigma_a_per_mm": [...],
 ///  "sigma_t_per_mm": [...], "g": [...], "rgb": {"sigma_s_per_mm": [r,g,b],
 ///  "sigma_a_per_mm": [...], "g": [...]}}
-std::string to_json(const MediumProperties& properties);
+std::string to_json(const OpticalProperties& properties);
 
 /// Computes the bulk spectrum of a host and particle types (via mie::compute_bulk on each
-/// wavelength) and fills MediumProperties, including the RGB averages. `medium` names the
+/// wavelength) and fills OpticalProperties, including the RGB averages. `medium` names the
 /// result. Errors from hdr::mie are passed on with the medium name as context.
-Result<MediumProperties> compute_medium(const std::string& medium,
+Result<OpticalProperties> compute_medium(const std::string& medium,
                                         const mie::ComplexSpectrum& host,
                                         const std::vector<mie::ParticleType>& particles,
                                         const MediumOptions& options,

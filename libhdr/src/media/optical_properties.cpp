@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "hdr/media/medium.h"
+#include "hdr/media/optical_properties.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "hdr/core/spectrum.h"
+#include "hdr/core/cie.h"
 #include "hdr/media/materials.h"
 
 namespace hdr::media {
@@ -87,8 +87,8 @@ Result<void> MediumOptions::validate() const {
             return invalid("phase_max_dx " + fmt(phase_max_dx) + " outside (0, 20]");
         }
     }
-    if (max_threads < 0) {
-        return invalid("max_threads " + std::to_string(max_threads) + " must be >= 0");
+    if (threads < 0) {
+        return invalid("threads " + std::to_string(threads) + " must be >= 0");
     }
     return {};
 }
@@ -106,7 +106,7 @@ std::vector<double> MediumOptions::wavelengths_nm() const {
     return out;
 }
 
-double MediumProperties::real_index_near(double nm) const {
+double OpticalProperties::real_index_near(double nm) const {
     if (wavelengths_nm.empty() || bulk_index.size() != wavelengths_nm.size()) {
         return 1.0;
     }
@@ -119,7 +119,7 @@ double MediumProperties::real_index_near(double nm) const {
     return bulk_index[best].real();
 }
 
-std::vector<double> MediumProperties::species_sigma_s(const std::string& name) const {
+std::vector<double> OpticalProperties::species_sigma_s(const std::string& name) const {
     std::vector<double> out(wavelengths_nm.size(), 0.0);
     for (size_t i = 0; i < species.size() && i < out.size(); ++i) {
         for (const auto& s : species[i]) {
@@ -131,7 +131,7 @@ std::vector<double> MediumProperties::species_sigma_s(const std::string& name) c
     return out;
 }
 
-std::vector<double> MediumProperties::species_sigma_a(const std::string& name) const {
+std::vector<double> OpticalProperties::species_sigma_a(const std::string& name) const {
     std::vector<double> out(wavelengths_nm.size(), 0.0);
     for (size_t i = 0; i < species.size() && i < out.size(); ++i) {
         for (const auto& s : species[i]) {
@@ -143,7 +143,7 @@ std::vector<double> MediumProperties::species_sigma_a(const std::string& name) c
     return out;
 }
 
-std::string MediumProperties::to_string() const {
+std::string OpticalProperties::to_string() const {
     std::ostringstream os;
     os << medium << "\n";
     char line[160];
@@ -185,7 +185,7 @@ std::string MediumProperties::to_string() const {
     return os.str();
 }
 
-std::string to_json(const MediumProperties& p) {
+std::string to_json(const OpticalProperties& p) {
     std::ostringstream os;
     os << "{\n";
     os << "  \"medium\": \"" << p.medium << "\",\n";
@@ -209,7 +209,7 @@ std::string to_json(const MediumProperties& p) {
     return os.str();
 }
 
-Result<MediumProperties> compute_medium(const std::string& medium,
+Result<OpticalProperties> compute_medium(const std::string& medium,
                                         const mie::ComplexSpectrum& host,
                                         const std::vector<mie::ParticleType>& particles,
                                         const MediumOptions& options,
@@ -222,9 +222,9 @@ Result<MediumProperties> compute_medium(const std::string& medium,
     bulk.phase_max_dx = options.phase_max_dx * options.size_step_scale;
     bulk.phase_table = options.phase_tables;
     bulk.phase = options.phase;
-    bulk.max_threads = options.max_threads;
+    bulk.threads = options.threads;
 
-    MediumProperties out;
+    OpticalProperties out;
     out.medium = medium;
     out.wavelengths_nm = options.wavelengths_nm();
     const size_t n = out.wavelengths_nm.size();

@@ -1,19 +1,19 @@
 // SPDX-License-Identifier: MIT
-#include "hdr/render/spectrum.h"
+#include "hdr/render/sampled_spectrum.h"
 
 #include <gtest/gtest.h>
 
 namespace hdr::render {
 namespace {
 
-TEST(Spectrum, CieFitPeaks) {
+TEST(SampledSpectrum, CieFitPeaks) {
     // CIE 015:2004 Table T.4: ȳ(555) = 1.000, x̄(600) = 1.0622, z̄(445) = 1.7826.
     EXPECT_NEAR(cie_xyz(555.0f)[1], 1.0, 1e-3);
     EXPECT_NEAR(cie_xyz(600.0f)[0], 1.0622, 1e-3);
     EXPECT_NEAR(cie_xyz(445.0f)[2], 1.7826, 1e-3);
 }
 
-TEST(Spectrum, RgbLiftRoundTripsExactly) {
+TEST(SampledSpectrum, RgbLiftRoundTripsExactly) {
     // ∫ basis_j(λ) rgb_matching_i(λ) dλ = δ_ij, integrated finely.
     double m[3][3] = {};
     constexpr int kN = 40000;
@@ -34,8 +34,8 @@ TEST(Spectrum, RgbLiftRoundTripsExactly) {
     }
 }
 
-TEST(Spectrum, HeroWavelengthsAreRotated) {
-    Spectrum l = sample_wavelengths(0.9f);
+TEST(SampledSpectrum, HeroWavelengthsAreRotated) {
+    SampledSpectrum l = sample_wavelengths(0.9f);
     EXPECT_FLOAT_EQ(l[0], 380.0f + 360.0f);
     EXPECT_FLOAT_EQ(l[1], 380.0f + 60.0f);
     for (int i = 0; i < kPathWavelengths; ++i) {
@@ -44,12 +44,12 @@ TEST(Spectrum, HeroWavelengthsAreRotated) {
     }
 }
 
-TEST(Spectrum, WhiteAveragesToWhite) {
+TEST(SampledSpectrum, WhiteAveragesToWhite) {
     // The Monte Carlo RGB estimate of the lifted (1, 1, 1) averages to (1, 1, 1).
     double acc[3] = {};
     constexpr int kN = 20000;
     for (int k = 0; k < kN; ++k) {
-        Spectrum l = sample_wavelengths((k + 0.5f) / kN);
+        SampledSpectrum l = sample_wavelengths((k + 0.5f) / kN);
         auto rgb = spectrum_to_rgb(rgb_to_spectrum({1.0f, 1.0f, 1.0f}, l), l);
         for (int c = 0; c < 3; ++c) {
             acc[c] += rgb[c] / kN;

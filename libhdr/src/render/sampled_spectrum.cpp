@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "hdr/render/spectrum.h"
+#include "hdr/render/sampled_spectrum.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <Eigen/Dense>
 
-#include "hdr/core/spectrum.h"
+#include "hdr/core/cie.h"
 
 namespace hdr::render {
 namespace {
@@ -129,8 +129,8 @@ float sample_wavelength_pdf(float u) {
     return static_cast<float>(std::min(l, static_cast<double>(kLambdaMax) - 1e-3));
 }
 
-Spectrum sample_wavelengths(float u) {
-    Spectrum l;
+SampledSpectrum sample_wavelengths(float u) {
+    SampledSpectrum l;
     constexpr float kDelta = kRange / kPathWavelengths;
     for (int i = 0; i < kPathWavelengths; ++i) {
         float v = u * kRange + i * kDelta;
@@ -155,7 +155,7 @@ std::array<float, 3> rgb_basis(float lambda_nm) {
     return lookup(tables().basis, lambda_nm);
 }
 
-SpectralBasis::SpectralBasis(const Spectrum& lambdas) {
+SpectralBasis::SpectralBasis(const SampledSpectrum& lambdas) {
     for (int i = 0; i < kPathWavelengths; ++i) {
         auto v = rgb_basis(lambdas[i]);
         r[i] = v[0];
@@ -164,12 +164,12 @@ SpectralBasis::SpectralBasis(const Spectrum& lambdas) {
     }
 }
 
-Spectrum rgb_to_spectrum(const std::array<float, 3>& rgb, const Spectrum& lambdas) {
+SampledSpectrum rgb_to_spectrum(const std::array<float, 3>& rgb, const SampledSpectrum& lambdas) {
     return SpectralBasis(lambdas)(rgb[0], rgb[1], rgb[2]);
 }
 
-std::array<float, 3> spectrum_to_rgb(const Spectrum& value,
-                                     const Spectrum& lambdas,
+std::array<float, 3> spectrum_to_rgb(const SampledSpectrum& value,
+                                     const SampledSpectrum& lambdas,
                                      float hero_pdf) {
     std::array<float, 3> out{0.0f, 0.0f, 0.0f};
     const float w = 1.0f / (kPathWavelengths * hero_pdf);
