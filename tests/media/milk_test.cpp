@@ -28,9 +28,9 @@ MediumOptions serial() {
 }
 
 OpticalProperties milk(double fat,
-                      double protein,
-                      std::optional<double> mpa,
-                      const MediumOptions& o = serial()) {
+                       double protein,
+                       std::optional<double> mpa,
+                       const MediumOptions& o = serial()) {
     MilkParams p;
     p.fat_weight_percent = fat;
     p.protein_weight_percent = protein;

@@ -114,8 +114,8 @@ double equivalent_sphere_radius_cylinder(double radius_um, double length_um) {
 }
 
 Result<OpticalProperties> compute_ice(const IceParams& params,
-                                     const MediumOptions& options,
-                                     const ProgressFn& progress) {
+                                      const MediumOptions& options,
+                                      const ProgressFn& progress) {
     auto comp = ice_composition(params);
     if (!comp.ok()) {
         return comp.error();

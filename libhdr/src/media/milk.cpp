@@ -154,8 +154,8 @@ Result<mie::ComplexSpectrum> milk_host(const MilkParams& params) {
 }
 
 Result<OpticalProperties> compute_milk(const MilkParams& params,
-                                      const MediumOptions& options,
-                                      const ProgressFn& progress) {
+                                       const MediumOptions& options,
+                                       const ProgressFn& progress) {
     auto comp = milk_composition(params);
     if (!comp.ok()) {
         return comp.error();

@@ -86,8 +86,8 @@ Result<void> WaterParams::validate() const {
 }
 
 Result<OpticalProperties> compute_water(const WaterParams& params,
-                                       const MediumOptions& options,
-                                       const ProgressFn& progress) {
+                                        const MediumOptions& options,
+                                        const ProgressFn& progress) {
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(options.validate());
     const double s = params.salinity_ppt;

@@ -210,10 +210,10 @@ std::string to_json(const OpticalProperties& p) {
 }
 
 Result<OpticalProperties> compute_medium(const std::string& medium,
-                                        const mie::ComplexSpectrum& host,
-                                        const std::vector<mie::ParticleType>& particles,
-                                        const MediumOptions& options,
-                                        const ProgressFn& progress) {
+                                         const mie::ComplexSpectrum& host,
+                                         const std::vector<mie::ParticleType>& particles,
+                                         const MediumOptions& options,
+                                         const ProgressFn& progress) {
     if (auto v = options.validate(); !v.ok()) {
         return v.error().with_context(medium);
     }

@@ -48,7 +48,8 @@ struct PathMedium {
     // For the free-flight update without divisions: σ_s / σ_t,0, σ_t / σ_t,0, σ_t − σ_t,0
     // (then σ_s,i T_i / (σ_t,0 T_0) = (σ_s,i / σ_t,0) e^{−(σ_t,i − σ_t,0) t}).
     float inv_sigma_t0 = 0.0f;
-    SampledSpectrum ss_ratio = SampledSpectrum::Zero(), st_ratio = SampledSpectrum::Zero(), dsig = SampledSpectrum::Zero();
+    SampledSpectrum ss_ratio = SampledSpectrum::Zero(), st_ratio = SampledSpectrum::Zero(),
+                    dsig = SampledSpectrum::Zero();
 
     PathMedium(const Medium& m, const SampledSpectrum& lambdas) : medium(&m), set(m.phase_set()) {
         for (int i = 0; i < kN; ++i) {
@@ -189,7 +190,8 @@ public:
 
     SampledSpectrum env_radiance(const std::array<float, 3>& rgb) const {
         if (c_.flat_spectrum) {
-            return SampledSpectrum::Constant(c_.env_scale * luminance_rec709(rgb[0], rgb[1], rgb[2]));
+            return SampledSpectrum::Constant(c_.env_scale *
+                                             luminance_rec709(rgb[0], rgb[1], rgb[2]));
         }
         return c_.env_scale * basis_(rgb[0], rgb[1], rgb[2]);
     }
@@ -229,11 +231,11 @@ public:
     /// choosing one with probability F: the highlights of bright probe regions on the glass
     /// (F ≈ 0.03–0.1 of a light 25× brighter than the milk) then carry no Fresnel-choice noise.
     SampledSpectrum trace(Vec3 o,
-                   Vec3 d,
-                   Rng& rng,
-                   uint64_t* vertices,
-                   const SampledSpectrum& r_init = SampledSpectrum::Ones(),
-                   bool split_first = false) const {
+                          Vec3 d,
+                          Rng& rng,
+                          uint64_t* vertices,
+                          const SampledSpectrum& r_init = SampledSpectrum::Ones(),
+                          bool split_first = false) const {
         const Body& body = c_.scene->body;
         SampledSpectrum beta = SampledSpectrum::Ones();
         SampledSpectrum r = r_init;
@@ -399,7 +401,10 @@ private:
     // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
     // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
     // would face a 45 % kill at its first vertex, a pure variance cost.
-    static bool roulette(SampledSpectrum* beta, const SampledSpectrum& r, float eta_scale, Rng& rng) {
+    static bool roulette(SampledSpectrum* beta,
+                         const SampledSpectrum& r,
+                         float eta_scale,
+                         Rng& rng) {
         float q = std::min(1.0f, (*beta).maxCoeff() * eta_scale / r.mean());
         if (q < 1.0f) {
             if (!(q > 0.0f) || rng.uniform_float() >= q) {
@@ -557,8 +562,11 @@ private:
     // the inside direction that refracts into it, Fresnel transmission, the n² radiance
     // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
     // must then choose refraction, probability 1 − F), spectral as nee_medium.
-    SampledSpectrum nee_refractive(
-        const Vec3& x, const Vec3& d, const SampledSpectrum& beta, const SampledSpectrum& r, Rng& rng) const {
+    SampledSpectrum nee_refractive(const Vec3& x,
+                                   const Vec3& d,
+                                   const SampledSpectrum& beta,
+                                   const SampledSpectrum& r,
+                                   Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         LightProbe::Sample ls = c_.env->sample(u1, u2);
@@ -596,8 +604,11 @@ private:
         return c_.env->pdf(w) * static_cast<float>(con.jacobian);
     }
 
-    SampledSpectrum nee_medium(
-        const Vec3& o, const Vec3& d, const SampledSpectrum& beta, const SampledSpectrum& r, Rng& rng) const {
+    SampledSpectrum nee_medium(const Vec3& o,
+                               const Vec3& d,
+                               const SampledSpectrum& beta,
+                               const SampledSpectrum& r,
+                               Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         LightProbe::Sample ls = c_.env->sample(u1, u2);
@@ -620,7 +631,10 @@ private:
         return beta * ph * tr * env_radiance(ls.radiance) / denom;
     }
 
-    SampledSpectrum nee_floor(const Vec3& o, const SampledSpectrum& beta, const SampledSpectrum& r, Rng& rng) const {
+    SampledSpectrum nee_floor(const Vec3& o,
+                              const SampledSpectrum& beta,
+                              const SampledSpectrum& r,
+                              Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         LightProbe::Sample ls = c_.env->sample(u1, u2);

@@ -34,8 +34,8 @@
 
 #include "hdr/core/error.h"
 #include "hdr/core/progress.h"
-#include "hdr/media/optical_properties.h"
 #include "hdr/media/natural_water.h"
+#include "hdr/media/optical_properties.h"
 
 namespace hdr::media {
 
@@ -76,7 +76,7 @@ double equivalent_sphere_radius_cylinder(double radius_um, double length_um);
 /// The optical properties of the ice on options' grid. Particle type names: "bubbles",
 /// "brine" (types with zero volume fraction are left out).
 Result<OpticalProperties> compute_ice(const IceParams& params,
-                                     const MediumOptions& options = {},
-                                     const ProgressFn& progress = {});
+                                      const MediumOptions& options = {},
+                                      const ProgressFn& progress = {});
 
 }  // namespace hdr::media

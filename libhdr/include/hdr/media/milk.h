@@ -87,7 +87,7 @@ Result<mie::ComplexSpectrum> milk_host(const MilkParams& params);
 /// The optical properties of the milk on options' wavelength grid. Particle type names:
 /// "fat", "casein".
 Result<OpticalProperties> compute_milk(const MilkParams& params,
-                                      const MediumOptions& options = {},
-                                      const ProgressFn& progress = {});
+                                       const MediumOptions& options = {},
+                                       const ProgressFn& progress = {});
 
 }  // namespace hdr::media

@@ -63,7 +63,7 @@ struct WaterParams {
 /// The optical properties of the water on options' grid. Particle type names: "minerals",
 /// "algae" (types with zero volume fraction are left out).
 Result<OpticalProperties> compute_water(const WaterParams& params,
-                                       const MediumOptions& options = {},
-                                       const ProgressFn& progress = {});
+                                        const MediumOptions& options = {},
+                                        const ProgressFn& progress = {});
 
 }  // namespace hdr::media

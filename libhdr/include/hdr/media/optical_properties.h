@@ -108,9 +108,9 @@ std::string to_json(const OpticalProperties& properties);
 /// wavelength) and fills OpticalProperties, including the RGB averages. `medium` names the
 /// result. Errors from hdr::mie are passed on with the medium name as context.
 Result<OpticalProperties> compute_medium(const std::string& medium,
-                                        const mie::ComplexSpectrum& host,
-                                        const std::vector<mie::ParticleType>& particles,
-                                        const MediumOptions& options,
-                                        const ProgressFn& progress = {});
+                                         const mie::ComplexSpectrum& host,
+                                         const std::vector<mie::ParticleType>& particles,
+                                         const MediumOptions& options,
+                                         const ProgressFn& progress = {});
 
 }  // namespace hdr::media

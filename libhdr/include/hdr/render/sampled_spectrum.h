@@ -26,7 +26,8 @@ inline constexpr float kLambdaMax = 780.0f;  ///< nm
 /// (kLambdaMax − kLambdaMin) / kPathWavelengths, so each is marginally uniform.
 inline constexpr int kPathWavelengths = 4;
 
-using SampledSpectrum = Eigen::Array<float, kPathWavelengths, 1>;  ///< one value per path wavelength
+using SampledSpectrum =
+    Eigen::Array<float, kPathWavelengths, 1>;  ///< one value per path wavelength
 
 /// The wavelengths (nm) of a path whose hero is kLambdaMin + u (kLambdaMax − kLambdaMin),
 /// u in [0, 1). Element 0 is the hero.
