@@ -44,11 +44,10 @@ Failure usage(Error e) {
     return {cli::kExitUsage, std::move(e)};
 }
 
-/// Once the arguments are accepted, an invalid argument to the library is invalid input data
-/// (frames that do not match, duplicate exposures): exit 2, not 1.
-Failure input(Error e) {
-    return {e.code == ErrorCode::kInvalidArgument ? cli::kExitInput : cli::exit_code_for(e),
-            std::move(e)};
+/// A library error, with the exit code its ErrorCode maps to (bad data and I/O: 2).
+Failure failure(Error e) {
+    const int code = cli::exit_code_for(e);
+    return {code, std::move(e)};
 }
 
 struct Options {
@@ -158,7 +157,7 @@ Outcome run_single(const Options& o) {
         }
         Result<std::vector<io::StackEntry>> s = io::read_stack_file(o.stack);
         if (!s.ok()) {
-            return input(s.error());
+            return failure(s.error());
         }
         for (const io::StackEntry& e : *s) {
             images.push_back(e.image);
@@ -177,7 +176,7 @@ Outcome run_single(const Options& o) {
         std::vector<std::string> notes;
         Result<std::vector<double>> e = io::exposures_from_exif(images, &notes);
         if (!e.ok()) {
-            return input(e.error());
+            return failure(e.error());
         }
         for (const std::string& n : notes) {
             note(o, n);
@@ -207,7 +206,7 @@ Outcome run_single(const Options& o) {
         }
     }
     if (Result<void> r = merge_stack(o, images, exposures); !r.ok()) {
-        return input(r.error());
+        return failure(r.error());
     }
     return std::nullopt;
 }

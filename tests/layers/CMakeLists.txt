@@ -3,11 +3,8 @@
 # (check_layers.py holds the table), and the checker's self-test, which plants one violation
 # per rule in a temporary tree and expects each to be caught (so the check cannot pass
 # vacuously).
-find_package(Python3 COMPONENTS Interpreter)
-if(NOT Python3_Interpreter_FOUND)
-  message(WARNING "python3 not found: the layers tests (tests/layers) are not registered")
-  return()
-endif()
+# scripts/setup installs python3; without it the rule would go unchecked, so it is required.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 add_test(NAME layers.includes
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py

@@ -17,14 +17,13 @@
 #include <string>
 #include <string_view>
 
+#include "hdr/core/cie.h"
+
 namespace hdr::io::rgbe_detail {
 
 // Radiance's limits for new-style RLE scanlines (color.c MINELEN / MAXELEN).
 inline constexpr int kMinRleWidth = 8;
 inline constexpr int kMaxRleWidth = 0x7fff;
-
-// The luminous efficacy of Radiance's equal-energy white, lm/W (color.h WHTEFFICACY).
-inline constexpr double kWhiteEfficacy = 179.0;
 
 /// 2^(E - 136) for E = 1..255 and 0 for E = 0: one mantissa step, so that a channel decodes
 /// as (M + 0.5) * table[E] with no branch for black. Every entry is an exact power of two (the

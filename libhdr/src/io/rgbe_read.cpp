@@ -811,7 +811,7 @@ Result<PixelTransform> pixel_transform(const Header& h, const std::string& name)
     // EXPOSURE) itself. Either way, reading its output with EXPOSURE divided out gives
     // M * XYZ / (179 * exposure), which is what we return; kMetaExposure becomes
     // 179 * exposure, exactly what we would read from the `ra_xyze -r` output file.
-    t.meta_exposure = h.exposure * rgbe_detail::kWhiteEfficacy;
+    t.meta_exposure = h.exposure * hdr::kWhiteEfficacy;
     if (!rgbe_detail::xyz_to_rgb_matrix(t.primaries, t.xyz_m)) {
         return make_error(ErrorCode::kInternal, name, "degenerate primaries");
     }

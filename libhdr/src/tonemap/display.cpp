@@ -132,10 +132,6 @@ void sanitize_in_place(Image* image) {
                       });
 }
 
-void run_in_arena(int threads, const std::function<void()>& fn) {
-    hdr::detail::run_in_arena(threads, fn);
-}
-
 Encoder::Encoder(const DisplayParams& display) : display_(display) {
     linear_ = display.transfer == TransferFunction::kLinear;
     if (!linear_) {

@@ -17,6 +17,8 @@
 #include "hdr/core/image.h"
 #include "hdr/tonemap/display.h"
 
+#include "core/parallel_impl.h"
+
 namespace hdr::tonemap::detail {
 
 /// Counts negative / non-finite pixels (parallel). Only the first min(channels, 3) channels
@@ -89,8 +91,8 @@ private:
     Image image_;
 };
 
-/// Runs `fn` in a TBB arena of `threads` workers (0 = default).
-void run_in_arena(int threads, const std::function<void()>& fn);
+/// Runs `fn` in a TBB arena of `threads` workers (0 = the calling arena): core's helper.
+using hdr::detail::run_in_arena;
 
 /// A function of a positive float tabulated at 1024 nodes per octave on the float bit
 /// pattern (the top 10 mantissa bits), interpolated linearly in between; a node spacing of

@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "hdr/core/cie.h"
 #include "hdr/core/error.h"
 #include "hdr/core/image.h"
 #include "hdr/tonemap/ward_histogram.h"
@@ -29,10 +30,9 @@ auto guard_exceptions(F&& f) -> decltype(f()) {
     }
 }
 
-inline constexpr double kWhiteEfficacy = 179.0;  // lm/W, Radiance's WHTEFFICACY
-inline constexpr double kLumMin = 1e-7;          // cd/m², lowest visible world luminance (pcond)
-inline constexpr double kLumMax = 1e5;           // cd/m², highest (pcond)
-inline constexpr int kHistogramBins = 100;       // pcond HISTRES
+inline constexpr double kLumMin = 1e-7;     // cd/m², lowest visible world luminance (pcond)
+inline constexpr double kLumMax = 1e5;      // cd/m², highest (pcond)
+inline constexpr int kHistogramBins = 100;  // pcond HISTRES
 inline constexpr double kCeilingTolerance = 0.025;  // pcond CVRATIO: 2.5% of the total
 inline constexpr double kVeilFraction = 0.08;       // pcond VADAPT: share of adaptation from veil
 inline constexpr double kBotMesopic = 5.62e-3;      // cd/m², top of the scotopic range (pcond)

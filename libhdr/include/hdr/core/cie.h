@@ -22,6 +22,11 @@
 
 namespace hdr {
 
+/// The luminous efficacy of Radiance's equal-energy white, lm/W (Radiance color.h
+/// WHTEFFICACY): a Radiance picture's value v (W/sr/m²) is v · 179 cd/m² of luminance. Shared
+/// by the RGBE reader (EXPOSURE to photometric units) and Ward's operator (its world scale).
+inline constexpr double kWhiteEfficacy = 179.0;
+
 /// One sample of the CIE 1931 2° colour matching functions (dimensionless).
 struct CieSample {
     double wavelength_nm = 0.0;
