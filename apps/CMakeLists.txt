@@ -4,7 +4,7 @@
 file(GLOB HDR_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
 add_library(hdr_cli STATIC ${HDR_CLI_SOURCES})
 target_include_directories(hdr_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hdr_cli PUBLIC hdr CLI11::CLI11 PRIVATE hdr_warnings)
+target_link_libraries(hdr_cli PUBLIC hdr CLI11::CLI11 PRIVATE hdr_warnings TBB::tbb)
 
 file(GLOB HDR_APP_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${HDR_APP_DIRS})

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "common/cli.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -8,6 +11,8 @@
 
 #include "hdr/core/version.h"
 #include "hdr/io/stack_file.h"
+
+#include "common/options.h"
 
 namespace hdr::cli {
 
@@ -39,12 +44,72 @@ void init_app(CLI::App& app, const std::string& tool) {
     app.option_defaults()->always_capture_default();
 }
 
+namespace {
+
+// CLI11's words for a bad value ("Could not convert: --fov = abc") in ours.
+std::string conversion_message(const CLI::App& app, const std::string& what) {
+    const std::string prefix = "Could not convert: ";
+    const size_t eq = what.find(" = ");
+    if (what.rfind(prefix, 0) != 0 || eq == std::string::npos) {
+        return what;
+    }
+    const std::string name = what.substr(prefix.size(), eq - prefix.size());
+    const std::string value = what.substr(eq + 3);
+    std::string type = "valid value";
+    if (const CLI::Option* opt = app.get_option_no_throw(name)) {
+        const std::string t = opt->get_type_name();
+        type = t == "INT"     ? "an integer"
+               : t == "UINT"  ? "a non-negative integer"
+               : t == "FLOAT" ? "a number"
+                              : "a valid " + t;
+    }
+    return name + ": '" + value + "' is not " + type;
+}
+
+// The message for arguments CLI11 could not place: an unknown option (with the closest real
+// one), or a stray positional argument.
+std::string extras_message(const CLI::App& app) {
+    for (const std::string& arg : app.remaining()) {
+        if (arg.size() > 1 && arg[0] == '-' && !std::isdigit(static_cast<unsigned char>(arg[1]))) {
+            const std::string word = arg.substr(0, arg.find('='));
+            std::optional<std::string> near = closest_option(app, arg);
+            return "unknown option " + word +
+                   (near ? "; did you mean " + *near + "?" : " (see --help)");
+        }
+    }
+    std::string list;
+    for (const std::string& arg : app.remaining()) {
+        list += (list.empty() ? "'" : ", '") + arg + "'";
+    }
+    return "unexpected argument" + std::string(app.remaining().size() > 1 ? "s " : " ") + list +
+           " (see --help)";
+}
+
+}  // namespace
+
 bool parse(CLI::App& app, int argc, char** argv, int* exit_code) {
     try {
         app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        *exit_code = app.exit(e) == 0 ? kExitOk : kExitUsage;
+        return false;
+    } catch (const CLI::CallForAllHelp& e) {
+        *exit_code = app.exit(e) == 0 ? kExitOk : kExitUsage;
+        return false;
+    } catch (const CLI::CallForVersion& e) {
+        *exit_code = app.exit(e) == 0 ? kExitOk : kExitUsage;
+        return false;
+    } catch (const CLI::ExtrasError&) {
+        std::cerr << app.get_name() << ": error: " << extras_message(app) << "\n";
+        *exit_code = kExitUsage;
+        return false;
+    } catch (const CLI::ConversionError& e) {
+        std::cerr << app.get_name() << ": error: " << conversion_message(app, e.what()) << "\n";
+        *exit_code = kExitUsage;
+        return false;
     } catch (const CLI::ParseError& e) {
-        int rc = app.exit(e);
-        *exit_code = rc == 0 ? kExitOk : kExitUsage;
+        std::cerr << app.get_name() << ": error: " << e.what() << " (see --help)\n";
+        *exit_code = kExitUsage;
         return false;
     }
     return true;
@@ -61,11 +126,47 @@ Result<void> check_not_input(const std::string& output, const std::vector<std::s
     return {};
 }
 
+std::string format_duration(double seconds) {
+    const long s = seconds > 0 ? std::lround(seconds) : 0;
+    char buf[32];
+    if (s < 60) {
+        std::snprintf(buf, sizeof buf, "%lds", s);
+    } else if (s < 3600) {
+        std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
+    } else {
+        std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
+    }
+    return buf;
+}
+
+std::string progress_text(const std::string& label, double fraction, double elapsed_seconds) {
+    const double f = std::clamp(fraction, 0.0, 1.0);
+    std::string text = label + " " + std::to_string(static_cast<int>(f * 100.0)) + "%";
+    if (f > 0.0 && f < 1.0 && elapsed_seconds >= 1.0) {
+        text += " (ETA " + format_duration(elapsed_seconds * (1.0 - f) / f) + ")";
+    }
+    return text;
+}
+
 ProgressPrinter::ProgressPrinter(std::string label, bool quiet)
-    : label_(std::move(label)), quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {}
+    : ProgressPrinter(
+          std::move(label), quiet, ProgressSink{stderr, ::isatty(STDERR_FILENO) != 0, {}}) {}
+
+ProgressPrinter::ProgressPrinter(std::string label, bool quiet, ProgressSink sink)
+    : label_(std::move(label)), quiet_(quiet), sink_(std::move(sink)) {
+    start_ = now();
+}
 
 ProgressPrinter::~ProgressPrinter() {
     finish();
+}
+
+double ProgressPrinter::now() const {
+    if (sink_.seconds) {
+        return sink_.seconds();
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 ProgressFn ProgressPrinter::callback() {
@@ -77,23 +178,35 @@ void ProgressPrinter::update(double fraction) {
         return;
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    int pct = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100.0);
-    auto now = std::chrono::steady_clock::now();
-    if (tty_) {
-        if (pct == last_percent_ || now - last_print_ < std::chrono::milliseconds(100)) {
+    if (finished_) {
+        return;
+    }
+    const double f = std::clamp(fraction, 0.0, 1.0);
+    const int pct = static_cast<int>(f * 100.0);
+    const double t = now();
+    if (sink_.tty) {
+        // A new percentage at most 10 times a second; the same one again after a second, so
+        // that a slow job's ETA keeps moving.
+        const double since = t - last_print_;
+        if (last_print_ >= 0 && (since < 0.1 || (pct == last_percent_ && since < 1.0))) {
             return;
         }
-        std::fprintf(stderr, "\r%s %3d%%", label_.c_str(), pct);
-        std::fflush(stderr);
+        const std::string text = progress_text(label_, f, t - start_);
+        const size_t pad = last_length_ > text.size() ? last_length_ - text.size() : 0;
+        std::fprintf(sink_.stream, "\r%s%*s", text.c_str(), static_cast<int>(pad), "");
+        std::fflush(sink_.stream);
+        last_length_ = text.size();
     } else {
         // Not a terminal (a log file, CI): a line at each quarter, no carriage returns.
-        if (pct / 25 == last_percent_ / 25 && last_percent_ >= 0) {
+        if (last_percent_ >= 0 && pct / 25 == last_percent_ / 25) {
             return;
         }
-        std::fprintf(stderr, "%s %d%%\n", label_.c_str(), pct / 25 * 25);
+        const double quarter = (pct / 25) * 0.25;
+        std::fprintf(sink_.stream, "%s\n", progress_text(label_, quarter, t - start_).c_str());
+        std::fflush(sink_.stream);
     }
     last_percent_ = pct;
-    last_print_ = now;
+    last_print_ = t;
 }
 
 void ProgressPrinter::finish() {
@@ -102,8 +215,15 @@ void ProgressPrinter::finish() {
         return;
     }
     finished_ = true;
-    if (tty_ && last_percent_ >= 0) {
-        std::fprintf(stderr, "\r%s 100%%\n", label_.c_str());
+    if (sink_.tty && last_percent_ >= 0) {
+        const double took = now() - start_;
+        std::string text = label_ + " 100%";
+        if (took >= 1.0) {
+            text += " (" + format_duration(took) + ")";
+        }
+        const size_t pad = last_length_ > text.size() ? last_length_ - text.size() : 0;
+        std::fprintf(sink_.stream, "\r%s%*s\n", text.c_str(), static_cast<int>(pad), "");
+        std::fflush(sink_.stream);
     }
 }
 
@@ -115,7 +235,7 @@ std::function<void(std::string_view, double)> StageProgress::callback() {
                 printer_->finish();
             }
             stage_ = std::string(stage);
-            printer_ = std::make_unique<ProgressPrinter>(stage_, quiet_);
+            printer_ = std::make_unique<ProgressPrinter>(tool_ + ": " + stage_, quiet_);
         }
         printer_->update(fraction);
     };

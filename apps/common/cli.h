@@ -40,8 +40,11 @@ int report_error(const std::string& tool, const Error& e);
 /// Sets up the app: name, description, and a `--version` flag printing the library version.
 void init_app(CLI::App& app, const std::string& tool);
 
-/// Parses argv; on failure prints CLI11's message and returns its exit code (0 for --help,
-/// kExitUsage otherwise) in `*exit_code` and false.
+/// Parses argv; on failure returns false with the exit code in `*exit_code`: 0 for --help and
+/// --version (printed by CLI11), kExitUsage for a bad command line, printed as
+/// "tool: error: ..." in the words of common/options.h: an unknown option with the closest
+/// real one ("unknown option --treads; did you mean --threads?"), a value that is not a number
+/// of the option's type, a range that is violated.
 bool parse(CLI::App& app, int argc, char** argv, int* exit_code);
 
 /// Rejects the use of an input path as the output path (never overwrite an input).
@@ -78,11 +81,31 @@ private:
     std::vector<std::pair<std::string, E>> entries_;
 };
 
-/// A progress line on stderr: "\r<label> 42%" on a terminal (at most 10 updates a second),
-/// a few plain lines ("<label> 25%") otherwise, nothing when quiet. Thread-safe.
+/// "42s", "1m05s", "2h03m": a duration for progress lines, rounded to whole seconds (minutes
+/// from an hour on); negative durations count as 0.
+std::string format_duration(double seconds);
+
+/// The text of one progress line: "<label> 42%", plus " (ETA 1m05s)" once the estimate means
+/// something (at least a second of work seen, 0 < fraction < 1). The ETA assumes the rest goes
+/// at the average rate so far: elapsed · (1 − f) / f.
+std::string progress_text(const std::string& label, double fraction, double elapsed_seconds);
+
+/// Where a ProgressPrinter writes, and its clock (tests substitute both).
+struct ProgressSink {
+    std::FILE* stream = stderr;
+    bool tty = false;                 ///< rewrite one line with "\r", at most 10 times a second
+    std::function<double()> seconds;  ///< a monotonic clock in seconds; empty: steady_clock
+};
+
+/// The one progress style of every tool: "<label> 42% (ETA 1m05s)" on stderr. On a terminal
+/// the line is rewritten in place (at most 10 updates a second, and at least once a second so
+/// the ETA moves) and ends with "<label> 100%" and the time taken; otherwise (a log file, CI) a
+/// plain line at each quarter; nothing when quiet. Labels are "<tool>: <what>", e.g.
+/// "hdr-render: rendering". Thread-safe.
 class ProgressPrinter {
 public:
-    ProgressPrinter(std::string label, bool quiet);
+    ProgressPrinter(std::string label, bool quiet);  ///< stderr, TTY-aware
+    ProgressPrinter(std::string label, bool quiet, ProgressSink sink);
     ~ProgressPrinter();
     /// The callback to hand to libhdr.
     ProgressFn callback();
@@ -90,12 +113,16 @@ public:
     void finish();
 
 private:
+    double now() const;
+
     std::string label_;
     bool quiet_;
-    bool tty_;
+    ProgressSink sink_;
     bool finished_ = false;
     int last_percent_ = -1;
-    std::chrono::steady_clock::time_point last_print_{};
+    double start_ = 0.0;
+    double last_print_ = -1.0;
+    size_t last_length_ = 0;
     std::mutex mutex_;
 };
 
@@ -103,12 +130,14 @@ private:
 /// hdr::StageProgressFn): one ProgressPrinter line per stage, labelled with the stage name.
 class StageProgress {
 public:
-    explicit StageProgress(bool quiet) : quiet_(quiet) {}
+    /// Lines are labelled "<tool>: <stage>".
+    StageProgress(std::string tool, bool quiet) : tool_(std::move(tool)), quiet_(quiet) {}
 
     std::function<void(std::string_view, double)> callback();
     void finish();
 
 private:
+    std::string tool_;
     bool quiet_;
     std::string stage_;
     std::unique_ptr<ProgressPrinter> printer_;

@@ -5,6 +5,9 @@
 //   hdr-convert --info IN
 //   hdr-convert PROBE_IN PROBE_OUT --to-latlong | --to-angular [--probe-width W]
 //
+// LDR files (PNG, JPEG, TIFF) hold sRGB-encoded code values: they are linearised on reading
+// and encoded on writing (--ldr-transfer linear keeps code values as they are).
+//
 // The flow is read -> (optional transforms) -> write; a transform such as a projection change
 // slots in as one more step in convert() with its own flag.
 
@@ -15,9 +18,12 @@
 
 #include "hdr/core/image_stats.h"
 #include "hdr/io/image_io.h"
+#include "hdr/pipeline/ldr_transfer.h"
 #include "hdr/render/light_probe.h"
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/resources.h"
 
 namespace {
 
@@ -35,7 +41,22 @@ struct Options {
     bool to_latlong = false;
     bool to_angular = false;
     int probe_width = 0;
+    std::string ldr_transfer = "srgb";
+    bool quiet = false;
+    int threads = 0;
 };
+
+/// --ldr-transfer: how LDR code values relate to linear light.
+hdr::Result<hdr::tonemap::DisplayParams> ldr_display(const Options& o) {
+    static const hdr::cli::EnumTable<hdr::tonemap::TransferFunction> kTransfers(
+        "LDR transfer",
+        {{"srgb", hdr::tonemap::TransferFunction::kSrgb},
+         {"linear", hdr::tonemap::TransferFunction::kLinear}});
+    HDR_ASSIGN_OR_RETURN(const hdr::tonemap::TransferFunction t, kTransfers.lookup(o.ldr_transfer));
+    hdr::tonemap::DisplayParams d;
+    d.transfer = t;
+    return d;
+}
 
 const char* channel_name(int channels, int c) {
     static const char* kRgba[] = {"R", "G", "B", "A"};
@@ -105,18 +126,28 @@ int run(const Options& o) {
         }
         if (hdr::Result<hdr::io::FileFormat> f = hdr::io::format_from_extension(o.output);
             !f.ok()) {
-            return hdr::cli::report_error(kTool, f.error());
+            // A bad output name is a usage error (exit 1), as in every tool.
+            return hdr::cli::report_error(
+                kTool, hdr::Error{hdr::ErrorCode::kInvalidArgument, f.error().message});
         }
+    }
+    hdr::Result<hdr::tonemap::DisplayParams> display = ldr_display(o);
+    if (!display.ok()) {
+        return hdr::cli::report_error(kTool, display.error().with_context("--ldr-transfer"));
     }
     hdr::Result<hdr::Image> image = hdr::io::read_image(o.input);
     if (!image.ok()) {
         return hdr::cli::report_error(kTool, image.error());
     }
     if (o.info) {
-        print_info(o.input, *image);
+        print_info(o.input, *image);  // the values as stored
     }
     if (o.output.empty()) {
         return hdr::cli::kExitOk;
+    }
+    if (hdr::Result<hdr::io::FileFormat> f = hdr::io::format_from_extension(o.input);
+        f.ok() && hdr::pipeline::is_ldr_format(*f)) {
+        image = hdr::pipeline::decode_ldr_values(std::move(*image), *display);
     }
     if (o.to_latlong || o.to_angular) {
         // Light-probe re-projection (the mapping of the input is implied by its shape).
@@ -127,17 +158,27 @@ int run(const Options& o) {
         }
         auto to = o.to_latlong ? hdr::render::ProbeMapping::kLatLong
                                : hdr::render::ProbeMapping::kAngular;
-        int width = o.probe_width > 0                           ? o.probe_width
-                    : to == hdr::render::ProbeMapping::kLatLong ? 2 * image->height()
-                                                                : image->height();
-        hdr::Result<hdr::Image> converted = hdr::render::convert_probe(*image, *from, to, width);
+        const int width = o.probe_width > 0 ? o.probe_width
+                                            : hdr::render::default_probe_width(image->height(), to);
+        if (hdr::Result<void> m =
+                hdr::cli::check_memory("--probe-width " + std::to_string(width),
+                                       hdr::render::probe_conversion_bytes(to, width));
+            !m.ok()) {
+            return hdr::cli::report_error(kTool, m.error());
+        }
+        hdr::cli::ProgressPrinter progress(std::string(kTool) + ": re-projecting", o.quiet);
+        hdr::Result<hdr::Image> converted =
+            hdr::render::convert_probe(*image, *from, to, width, progress.callback());
+        progress.finish();
         if (!converted.ok()) {
             return hdr::cli::report_error(kTool, converted.error().with_context(o.input));
         }
         converted->metadata() = image->metadata();
         image = std::move(converted);
     }
-    if (hdr::Result<void> w = hdr::io::write_image(o.output, *image, *wopts); !w.ok()) {
+    if (hdr::Result<void> w =
+            hdr::pipeline::write_image_encoded(o.output, *image, *wopts, *display);
+        !w.ok()) {
         return hdr::cli::report_error(kTool, w.error());
     }
     return hdr::cli::kExitOk;
@@ -149,7 +190,8 @@ int main(int argc, char** argv) {
     CLI::App app{
         "Convert between HDR image formats by file extension (.hdr/.pic/.rgbe, .exr, .pfm, "
         ".png, .jpg, .tif), keeping metadata where the target can hold it; or inspect a file "
-        "with --info. LDR outputs take values in [0, 1] (clamped)."};
+        "with --info. LDR files (PNG, JPEG, TIFF) are sRGB: linearised on reading, encoded on "
+        "writing (values in [0, 1], clamped); --ldr-transfer linear keeps code values."};
     hdr::cli::init_app(app, kTool);
     Options o;
     app.add_option("input", o.input, "Input image")->required();
@@ -174,10 +216,25 @@ int main(int argc, char** argv) {
         ->excludes(latlong);
     app.add_option("--probe-width",
                    o.probe_width,
-                   "Width of the re-projected probe (0: keep the input's resolution)");
+                   "Width of the re-projected probe (0: keep the input's resolution; at most " +
+                       std::to_string(hdr::render::kMaxProbeUpsampling) + "x that)")
+        ->check(hdr::cli::at_least(0));
+    app.add_option("--ldr-transfer",
+                   o.ldr_transfer,
+                   "How LDR (PNG, JPEG, TIFF) code values encode light: srgb (decoded on "
+                   "reading, encoded on writing) or linear (code values kept as they are)");
+    hdr::cli::add_quiet_flag(app, &o.quiet);
+    hdr::cli::add_threads_option(app, &o.threads);
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {
         return exit_code;
     }
+    // A flag acts or is refused: --probe-width sets the size of a re-projection only.
+    if (hdr::Result<void> r =
+            hdr::cli::refuse_given(app, {"--probe-width"}, "without --to-latlong or --to-angular");
+        !r.ok() && !o.to_latlong && !o.to_angular) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    const hdr::cli::ThreadLimit threads(kTool, o.threads, o.quiet);
     return run(o);
 }

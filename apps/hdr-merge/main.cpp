@@ -6,8 +6,6 @@
 #include <optional>
 #include <sstream>
 
-#include <tbb/global_control.h>
-
 #include "hdr/io/exif.h"
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
@@ -16,6 +14,8 @@
 #include "hdr/plot/response_plot.h"
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/resources.h"
 
 namespace {
 
@@ -104,7 +104,7 @@ Result<void> merge_stack(const Options& o,
     sp.refine = !o.no_refine;
     sp.merge.threads = o.threads;
     sp.merge.confidence = !o.weights_out.empty();
-    cli::StageProgress progress(o.quiet);
+    cli::StageProgress progress(kTool, o.quiet);
     Result<merge::StackMergeResult> r =
         pipeline::merge_stack(images, exposures, sp, progress.callback());
     progress.finish();
@@ -183,6 +183,10 @@ Outcome run_single(const Options& o) {
         }
         exposures = *e;
     }
+    // The same frame twice (with two exposure times) is not two measurements.
+    if (Result<void> r = cli::check_distinct_files(images, "the stack's frames"); !r.ok()) {
+        return usage(r.error());
+    }
     for (const std::string& out : {o.output, o.response_out, o.plot, o.weights_out}) {
         if (out.empty()) {
             continue;
@@ -244,15 +248,14 @@ int main(int argc, char** argv) {
                  o.no_refine,
                  "keep the Debevec-Malik curve as solved (no forward refit against the frames)");
     app.add_option("--samples", o.debevec.samples.count, "sample pixels for calibration")
-        ->check(CLI::PositiveNumber);
+        ->check(cli::greater_than(0));
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::at_least(0));
     app.add_flag("--align", o.align, "align frames by translation (Ward 2003 bitmaps)");
     app.add_option("--plot", o.plot, "write a plot of the response as FILE.png");
     app.add_option("--weights-out", o.weights_out, "write the per-pixel weight sum (confidence)");
-    app.add_option("--threads", o.threads, "worker threads (0: all cores)")
-        ->check(CLI::NonNegativeNumber);
-    app.add_flag("-q,--quiet", o.quiet, "no progress or notes on stderr");
+    cli::add_threads_option(app, &o.threads);
+    cli::add_quiet_flag(app, &o.quiet);
     auto* man = app.add_option("--manifest", o.manifest, "batch mode: a list of stacks (below)");
     app.add_option("--shard", o.shard, "batch mode: take every N-th stack, starting at I (I/N)")
         ->needs(man);
@@ -261,12 +264,20 @@ int main(int argc, char** argv) {
     if (!cli::parse(app, argc, argv, &rc)) {
         return rc;
     }
-    // --threads caps every parallel stage (reading, alignment, merging); Ceres gets it too.
-    std::optional<tbb::global_control> thread_cap;
-    if (o.threads > 0) {
-        thread_cap.emplace(tbb::global_control::max_allowed_parallelism,
-                           static_cast<size_t>(o.threads));
+    // Flags of response recovery act only when the response is recovered.
+    if (o.linear || !o.response_in.empty()) {
+        if (Result<void> r = cli::refuse_given(
+                app,
+                {"--samples", "--lambda", "--no-refine"},
+                o.linear ? "with --linear (no response is recovered)"
+                         : "with --response-in (the response is given, not recovered)");
+            !r.ok()) {
+            return cli::report_error(kTool, r.error());
+        }
     }
+    // --threads caps every parallel stage (reading, alignment, merging); Ceres gets it too.
+    const cli::ThreadLimit thread_limit(kTool, o.threads, o.quiet);
+    o.threads = thread_limit.threads();
     static const cli::EnumTable<response::Weighting> kWeights(
         "weighting",
         {{"hat", response::Weighting::kHat},

@@ -10,6 +10,8 @@
 #include <iostream>
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/resources.h"
 #include "modes.h"
 
 int main(int argc, char** argv) {
@@ -31,6 +33,8 @@ int main(int argc, char** argv) {
                    common.angles_deg,
                    "scattering angles in degrees, in [0, 180], for S1/S2 (comma separated)")
         ->delimiter(',');
+    hdr::cli::add_quiet_flag(app, &common.quiet);
+    hdr::cli::add_threads_option(app, &common.threads);
     for (auto& mode : modes) {
         mode->add_options(app);
     }
@@ -55,5 +59,7 @@ int main(int argc, char** argv) {
         }
         return hdr::cli::kExitUsage;
     }
+    const hdr::cli::ThreadLimit threads("mie-props", common.threads, common.quiet);
+    common.threads = threads.threads();
     return chosen->run(common);
 }

@@ -57,7 +57,6 @@ public:
         add(app, "--first-nm", first_nm_, "first wavelength, nm (default 375)");
         add(app, "--last-nm", last_nm_, "last wavelength, nm (default 775)");
         add(app, "--step-nm", step_nm_, "wavelength step, nm (default 25)");
-        app.add_flag("--quiet", quiet_, "no progress on stderr");
     }
 
     bool selected() const override {
@@ -93,8 +92,9 @@ public:
         options.first_nm = first_nm_.value_or(options.first_nm);
         options.last_nm = last_nm_.value_or(options.last_nm);
         options.step_nm = step_nm_.value_or(options.step_nm);
+        options.threads = common.threads;
 
-        hdr::cli::ProgressPrinter progress(std::string(kTool) + ": " + medium_, quiet_);
+        hdr::cli::ProgressPrinter progress(std::string(kTool) + ": " + medium_, common.quiet);
         hdr::Result<hdr::media::OpticalProperties> result = hdr::Error{};
         switch (*kind) {
             case MediumKind::kMilk: {
@@ -170,7 +170,6 @@ private:
     CLI::Option* medium_opt_ = nullptr;
     std::optional<double> fat_, protein_, mpa_, salinity_, temperature_, minerals_, algae_,
         density_, first_nm_, last_nm_, step_nm_;
-    bool quiet_ = false;
     std::vector<std::pair<std::string, CLI::Option*>> opts_;
 };
 

@@ -19,6 +19,8 @@ namespace mie_props {
 struct CommonArgs {
     bool json = false;
     std::vector<double> angles_deg;  ///< --angles, degrees
+    bool quiet = false;              ///< -q/--quiet: no progress or notes on stderr
+    int threads = 0;                 ///< --threads, capped at the hardware (0: all cores)
 };
 
 class Mode {

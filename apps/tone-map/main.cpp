@@ -17,6 +17,8 @@
 #include "hdr/tonemap/ward_histogram.h"
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/resources.h"
 
 namespace {
 
@@ -31,14 +33,12 @@ struct Options {
     std::string input;
     std::string output;
     std::string op_name = "ward";
-    bool op_given = false;  // --op was on the command line
     std::optional<double> range;
     std::optional<double> percentile;
     std::optional<double> exposure;
     bool human = false;
     tonemap::HumanVisibility parts;
     tonemap::WardParams ward;  // --ld-max, --ld-min
-    bool ld_given = false;     // --ld-max or --ld-min was on the command line
     std::optional<double> fov;
     std::optional<double> scale;
     std::optional<double> gamma;
@@ -60,18 +60,21 @@ int usage_error(const std::string& msg) {
     return cli::kExitUsage;
 }
 
-// Declares the flags, bound to `o`; returns the --op option (to tell it from its default).
-CLI::Option* add_options(CLI::App& app, Options* o) {
+// Declares the flags, bound to `o`.
+void add_options(CLI::App& app, Options* o) {
     app.add_option("input", o->input, "input radiance map (.hdr, .exr, .pfm)")->required();
     app.add_option("-o,--output", o->output, "output display image (.png, .jpg, .tif)")->required();
-    auto* op_opt = app.add_option("--op", o->op_name, "operator: linear or ward");
+    app.add_option("--op", o->op_name, "operator: linear or ward");
     auto* range_opt = app.add_option(
         "--range",
         o->range,
         "linear: map the lower fraction F of [0, max luminance] linearly, clip the rest");
     auto* pct_opt = app.add_option(
         "--percentile", o->percentile, "linear: map the P-th luminance percentile to white");
-    app.add_option("--exposure", o->exposure, "linear: exposure adjustment in stops");
+    app.add_option("--exposure",
+                   o->exposure,
+                   "linear: exposure adjustment in stops, applied after the white point "
+                   "(--range, --percentile, else the image maximum); 0 changes nothing");
     app.add_flag("--human", o->human, "ward: the whole human visibility model (all four below)");
     app.add_flag("--contrast", o->parts.contrast, "ward: human contrast sensitivity (tvi ceiling)");
     app.add_flag("--glare", o->parts.glare, "ward: veiling glare from bright sources");
@@ -87,35 +90,37 @@ CLI::Option* add_options(CLI::App& app, Options* o) {
     app.add_option("--histogram-out",
                    o->histogram_out,
                    "also write a PNG of the luminance histogram and the mapping curve");
-    app.add_option("--threads", o->threads, "worker threads (0 = all)");
-    app.add_flag("-q,--quiet", o->quiet, "no progress output");
+    cli::add_threads_option(app, &o->threads);
+    cli::add_quiet_flag(app, &o->quiet);
     range_opt->excludes(pct_opt);
-    return op_opt;
 }
 
-// The operator named by --op, or implied by the flags; a usage error for flags of the other
-// operator. Returns kExitOk or the exit code.
-int choose_operator(const Options& o, Op* op) {
+// The operator named by --op (ward unless given); a usage error naming each flag of the other
+// operator. A linear flag never switches the operator by itself: the choice is made by --op
+// only, so that a command line means one thing (issue #20). Returns kExitOk or the exit code.
+int choose_operator(const CLI::App& app, const Options& o, Op* op) {
     const cli::EnumTable<Op> ops("operator", {{"linear", Op::kLinear}, {"ward", Op::kWard}});
     auto op_lookup = ops.lookup(o.op_name);
     if (!op_lookup.ok()) {
         return usage_error(op_lookup.error().message);
     }
     *op = *op_lookup;
-    const bool linear_opts = o.range || o.percentile || o.exposure;
-    const bool ward_opts = o.human || o.parts.any() || o.fov || o.scale || o.ld_given;
-    if (linear_opts && !o.op_given) {
-        *op = Op::kLinear;  // as pcond -e: an exposure or range implies the linear operator
-    }
-    if (*op == Op::kWard && linear_opts) {
-        return usage_error("--range, --percentile and --exposure need --op linear");
-    }
-    if (*op == Op::kLinear && ward_opts) {
-        return usage_error(
-            "--human, --contrast, --glare, --color-loss, --acuity, --ld-*, --fov "
-            "and --scale need --op ward");
-    }
-    return cli::kExitOk;
+    Result<void> r = *op == Op::kWard
+                         ? cli::refuse_given(app,
+                                             {"--range", "--percentile", "--exposure"},
+                                             "to the ward operator (the default): add --op linear")
+                         : cli::refuse_given(app,
+                                             {"--human",
+                                              "--contrast",
+                                              "--glare",
+                                              "--color-loss",
+                                              "--acuity",
+                                              "--ld-max",
+                                              "--ld-min",
+                                              "--fov",
+                                              "--scale"},
+                                             "to --op linear (they are ward's)");
+    return r.ok() ? cli::kExitOk : usage_error(r.error().message);
 }
 
 // The file names and formats: readable radiance in, a display format out, never over the
@@ -127,11 +132,10 @@ int check_files(const Options& o) {
           *in_format == io::FileFormat::kPfm)) {
         return usage_error(o.input + ": input must be .hdr, .pic, .exr or .pfm");
     }
-    auto out_format = io::format_from_extension(o.output);
-    if (!out_format.ok() ||
-        !(*out_format == io::FileFormat::kPng || *out_format == io::FileFormat::kJpeg ||
-          *out_format == io::FileFormat::kTiff)) {
-        return usage_error(o.output + ": output must be .png, .jpg or .tif");
+    auto out_format = cli::check_output_extension(
+        o.output, {io::FileFormat::kPng, io::FileFormat::kJpeg, io::FileFormat::kTiff});
+    if (!out_format.ok()) {
+        return cli::report_error(kTool, out_format.error());
     }
     if (o.bits != 8 && o.bits != 16) {
         return usage_error("--bits must be 8 or 16");
@@ -166,9 +170,10 @@ tonemap::DisplayParams display_params(const Options& o) {
 // --op linear. Returns kExitOk or the exit code.
 int run_linear(const Options& o, Image&& image, Mapped* m) {
     tonemap::LinearParams lp;
+    // --exposure adjusts the white point of the mode; it does not choose one (--exposure 0 is
+    // the same image as no --exposure).
     lp.mode = o.range        ? tonemap::LinearMode::kLowerRange
               : o.percentile ? tonemap::LinearMode::kPercentile
-              : o.exposure   ? tonemap::LinearMode::kExposure
                              : tonemap::LinearMode::kWholeRange;
     lp.range_fraction = o.range.value_or(1.0);
     lp.percentile = o.percentile.value_or(99.0);
@@ -196,7 +201,7 @@ int run_ward(const Options& o, Image&& image, Mapped* m) {
     ward.scale = o.scale;
     ward.display = display_params(o);
     ward.threads = o.threads;
-    cli::ProgressPrinter progress("tone-map", o.quiet);
+    cli::ProgressPrinter progress(std::string(kTool) + ": mapping", o.quiet);
     auto r = tonemap::tonemap_ward(std::move(image), ward, progress.callback());
     progress.finish();
     if (!r.ok()) {
@@ -241,17 +246,17 @@ int main(int argc, char** argv) {
     CLI::App app{"Map a high dynamic range image to a display image (PNG, JPEG or TIFF)."};
     cli::init_app(app, kTool);
     Options o;
-    const CLI::Option* op_opt = add_options(app, &o);
+    add_options(app, &o);
     int rc = 0;
     if (!cli::parse(app, argc, argv, &rc)) {
         return rc;
     }
-    o.op_given = op_opt->count() > 0;
-    o.ld_given = app.count("--ld-max") > 0 || app.count("--ld-min") > 0;
     Op op = Op::kWard;
-    if (rc = choose_operator(o, &op); rc != cli::kExitOk) {
+    if (rc = choose_operator(app, o, &op); rc != cli::kExitOk) {
         return rc;
     }
+    const cli::ThreadLimit threads(kTool, o.threads, o.quiet);
+    o.threads = threads.threads();
     if (rc = check_files(o); rc != cli::kExitOk) {
         return rc;
     }

@@ -2,10 +2,15 @@
 #include "hdr/render/light_probe.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <mutex>
+#include <new>
 #include <numbers>
 
 #include <tbb/parallel_for.h>
+
+#include "hdr/core/format.h"
 
 namespace hdr::render {
 namespace {
@@ -317,7 +322,18 @@ std::array<double, 3> LightProbe::mean_radiance() const {
     return sum;
 }
 
-Result<Image> convert_probe(const Image& probe, ProbeMapping from, ProbeMapping to, int width) {
+int default_probe_width(int source_height, ProbeMapping to) {
+    return to == ProbeMapping::kLatLong ? 2 * source_height : source_height;
+}
+
+uint64_t probe_conversion_bytes(ProbeMapping to, int width) {
+    const uint64_t w = width > 0 ? static_cast<uint64_t>(width) : 0;
+    const uint64_t h = to == ProbeMapping::kAngular ? w : w / 2;
+    return w * h * 3 * sizeof(float);
+}
+
+Result<Image> convert_probe(
+    const Image& probe, ProbeMapping from, ProbeMapping to, int width, const ProgressFn& progress) {
     if (probe.channels() < 3) {
         return make_error(ErrorCode::kUnsupported, "light probe", "needs RGB channels");
     }
@@ -330,6 +346,20 @@ Result<Image> convert_probe(const Image& probe, ProbeMapping from, ProbeMapping 
     }
     const int ow = width;
     const int oh = to == ProbeMapping::kAngular ? width : width / 2;
+    const int64_t max_width =
+        static_cast<int64_t>(kMaxProbeUpsampling) * default_probe_width(probe.height(), to);
+    if (width > max_width) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "light probe",
+                          "output width " + std::to_string(width) + " (a " + std::to_string(ow) +
+                              " x " + std::to_string(oh) + " " + to_string(to) + " map, " +
+                              format_bytes(probe_conversion_bytes(to, width)) +
+                              " as float RGB) is more than " + std::to_string(kMaxProbeUpsampling) +
+                              "x the source's resolution, which adds no detail; at most " +
+                              std::to_string(max_width) + " for this " +
+                              std::to_string(probe.width()) + " x " +
+                              std::to_string(probe.height()) + " probe");
+    }
     // Sub-samples per output pixel edge: enough that they are no further apart than source
     // pixels (the source's linear resolution over the output's, angular maps counting their
     // diameter as 2π, lat-long heights as π), so the box average sees every source pixel.
@@ -338,7 +368,20 @@ Result<Image> convert_probe(const Image& probe, ProbeMapping from, ProbeMapping 
     double dst_per_rad =
         to == ProbeMapping::kAngular ? ow / (2.0 * std::numbers::pi) : oh / std::numbers::pi;
     int n = std::clamp(static_cast<int>(std::ceil(2.0 * src_per_rad / dst_per_rad)), 2, 16);
-    Image out(ow, oh, 3);
+    Image out;
+    try {
+        out = Image(ow, oh, 3);
+    } catch (const std::bad_alloc&) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "light probe",
+                          "cannot allocate the " + std::to_string(ow) + " x " + std::to_string(oh) +
+                              " output (" + format_bytes(probe_conversion_bytes(to, width)) + ")");
+    }
+    // Progress: rows done, reported by whichever worker gets the lock (the callback is never
+    // called concurrently with itself), at most every 1/256 of the rows.
+    std::atomic<int> rows_done{0};
+    std::mutex progress_mutex;
+    const int report_every = std::max(1, oh / 256);
     tbb::parallel_for(0, oh, [&](int y) {
         for (int x = 0; x < ow; ++x) {
             std::array<double, 3> acc{0, 0, 0};
@@ -362,7 +405,17 @@ Result<Image> convert_probe(const Image& probe, ProbeMapping from, ProbeMapping 
                 out.at(x, y, c) = count > 0 ? static_cast<float>(acc[c] / count) : 0.0f;
             }
         }
+        const int done = rows_done.fetch_add(1) + 1;
+        if (progress && done % report_every == 0) {
+            std::unique_lock<std::mutex> lock(progress_mutex, std::try_to_lock);
+            if (lock.owns_lock()) {
+                progress(static_cast<double>(done) / oh);
+            }
+        }
     });
+    if (progress) {
+        progress(1.0);
+    }
     return out;
 }
 

@@ -20,6 +20,7 @@
 ///   s = ½ + φ / (2π) with φ = atan2(D_x, −D_z) (image centre −Z, +X right of centre).
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@
 
 #include "hdr/core/error.h"
 #include "hdr/core/image.h"
+#include "hdr/core/progress.h"
 
 namespace hdr::render {
 
@@ -97,13 +99,31 @@ private:
     std::vector<double> conditional_cdf_;  // per row, size h * (w + 1)
 };
 
+/// The output width of convert_probe that keeps the source's resolution: twice the source's
+/// height for a lat-long output, the source's height for an angular one (`source_height` is
+/// the probe image's height in pixels).
+int default_probe_width(int source_height, ProbeMapping to);
+
+/// Re-projection beyond this factor over default_probe_width adds no detail, only memory and
+/// time (a 40000-wide lat-long probe is 9.6 GB of float RGB): convert_probe refuses it.
+inline constexpr int kMaxProbeUpsampling = 4;
+
+/// Bytes of the float RGB image convert_probe returns for mapping `to` and width `width`.
+uint64_t probe_conversion_bytes(ProbeMapping to, int width);
+
 /// Resamples `probe` (RGB, mapping `from`) into mapping `to` with output width `width`
 /// (angular: width × width; lat-long: width × width/2, width even). Each output pixel is
 /// the average of an n × n grid of jittered-free sub-pixel samples, each a bilinear lookup in
 /// the source, with n chosen so that sub-samples are no further apart than source pixels
 /// (box-filtered supersampling ≈ area averaging). Angular-map pixels outside the disc are 0.
-/// Errors: kUnsupported when the source shape does not fit `from`, kInvalidArgument when
-/// width < 2 (or odd for lat-long).
-Result<Image> convert_probe(const Image& probe, ProbeMapping from, ProbeMapping to, int width);
+/// `progress` (optional) gets the fraction of output rows done.
+/// Errors: kUnsupported when the source shape does not fit `from`; kInvalidArgument when
+/// width < 2 (or odd for lat-long), or above kMaxProbeUpsampling × default_probe_width (the
+/// message gives the output's size and memory), or when the output cannot be allocated.
+Result<Image> convert_probe(const Image& probe,
+                            ProbeMapping from,
+                            ProbeMapping to,
+                            int width,
+                            const ProgressFn& progress = {});
 
 }  // namespace hdr::render
