@@ -57,7 +57,9 @@ std::string conversion_message(const CLI::App& app, const std::string& what) {
     const std::string value = what.substr(eq + 3);
     std::string type = "valid value";
     if (const CLI::Option* opt = app.get_option_no_throw(name)) {
-        const std::string t = opt->get_type_name();
+        // "INT:POSITIVE": the type, then the validators' descriptions.
+        const std::string full = opt->get_type_name();
+        const std::string t = full.substr(0, full.find(':'));
         type = t == "INT"     ? "an integer"
                : t == "UINT"  ? "a non-negative integer"
                : t == "FLOAT" ? "a number"

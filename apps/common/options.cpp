@@ -58,7 +58,7 @@ CLI::Validator at_least(double lo) {
                    lo,
                    0.0,
                    "must be >= " + format_number(lo),
-                   ">= " + format_number(lo));
+                   lo == 0.0 ? "NONNEGATIVE" : ">= " + format_number(lo));
 }
 
 CLI::Validator greater_than(double lo) {
@@ -66,7 +66,7 @@ CLI::Validator greater_than(double lo) {
                    lo,
                    0.0,
                    "must be > " + format_number(lo),
-                   "> " + format_number(lo));
+                   lo == 0.0 ? "POSITIVE" : "> " + format_number(lo));
 }
 
 std::vector<std::string> given(const CLI::App& app, std::initializer_list<std::string_view> names) {

@@ -27,10 +27,11 @@ CLI::Option* add_threads_option(CLI::App& app, int* threads);
 /// Adds `-q,--quiet` with the same help text on every tool.
 CLI::Option* add_quiet_flag(CLI::App& app, bool* quiet);
 
-/// CLI11 validators with readable messages, e.g. "--samples: must be > 0, got 0" and help
-/// texts such as "> 0"; bounds print as hdr::format_number does ("0", "1e+06", "3.5"), never
-/// "0.000000" or 309 digits. Values that are not numbers get "'abc' is not a number". Bounds may
-/// be infinite (std::numeric_limits<double>::infinity()).
+/// CLI11 validators with readable messages, e.g. "--samples: must be > 0, got 0", and help
+/// texts "POSITIVE", "NONNEGATIVE" (bounds of 0, as CLI11's own), "> 2", "in [0, 1]"; bounds print
+/// as hdr::format_number does ("0", "1e+06", "3.5"), never "0.000000" or 309 digits. Values that
+/// are not numbers get "'abc' is not a number". Bounds may be infinite
+/// (std::numeric_limits<double>::infinity()).
 CLI::Validator in_range(double lo, double hi);  ///< lo <= v <= hi
 CLI::Validator at_least(double lo);             ///< v >= lo
 CLI::Validator greater_than(double lo);         ///< v > lo

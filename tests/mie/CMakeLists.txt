@@ -23,4 +23,17 @@ if(TARGET mie-props)
   set_tests_properties(mie_props_negative_radius PROPERTIES LABELS mie WILL_FAIL TRUE)
   add_test(NAME mie_props_no_form COMMAND ${_mp})
   set_tests_properties(mie_props_no_form PROPERTIES LABELS mie WILL_FAIL TRUE)
+  # The conventions of every tool (issue #20): -q/--quiet and --threads in every form, and a
+  # mistyped flag named with the one that was meant.
+  add_test(NAME mie_props_quiet_threads COMMAND ${_mp} --m 1.55 --x 5.212820 -q --threads 2)
+  set_tests_properties(mie_props_quiet_threads PROPERTIES LABELS mie
+    PASS_REGULAR_EXPRESSION "Qext +3\\.10542")
+  add_test(NAME mie_props_medium_q COMMAND ${_mp} --medium ice -q --threads 1 --json)
+  set_tests_properties(mie_props_medium_q PROPERTIES LABELS mie
+    PASS_REGULAR_EXPRESSION "\"medium\": \"ice\"")
+  add_test(NAME mie_props_typo COMMAND ${_mp} --m 1.5 --x 1 --angels 10)
+  set_tests_properties(mie_props_typo PROPERTIES LABELS mie
+    PASS_REGULAR_EXPRESSION "mie-props: error: unknown option --angels; did you mean --angles\\?")
+  add_test(NAME mie_props_typo_rc COMMAND ${_mp} --m 1.5 --x 1 --angels 10)
+  set_tests_properties(mie_props_typo_rc PROPERTIES LABELS mie WILL_FAIL TRUE)
 endif()

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 
 #include "hdr/io/image_io.h"
+#include "hdr/io/ldr.h"
 #include "hdr/render/renderer.h"
 
 #include "support/test_support.h"
@@ -182,6 +183,33 @@ TEST(ConvertCli, ProbeReprojection) {
         (conv + " " + dir.file("odd.exr") + " " + dir.file("o.exr") + " --to-latlong 2>/dev/null")
             .c_str());
     EXPECT_EQ(WEXITSTATUS(rc), 2);
+}
+
+// hdr-convert between LDR and linear files (issue #20): LDR code values are sRGB, so a
+// linear 0.2 is written as code 124 (not 51) and code 124 is read as 0.2016 (not 0.486).
+TEST(ConvertCli, LdrFilesAreSrgbEncoded) {
+    hdr::test::TempDir dir;
+    hdr::Image lin(4, 2, 3, 0.2f);
+    ASSERT_TRUE(hdr::io::write_image(dir.file("lin.exr"), lin).ok());
+    const std::string conv = HDR_CONVERT_EXE;
+    auto convert = [&](const std::string& args) {
+        return WEXITSTATUS(std::system((conv + " " + args + " 2>/dev/null").c_str()));
+    };
+    ASSERT_EQ(convert(dir.file("lin.exr") + " " + dir.file("s.png")), 0);
+    auto codes = hdr::io::read_ldr(dir.file("s.png"));
+    ASSERT_TRUE(codes.ok());
+    EXPECT_EQ(codes->at(1, 1, 0), 124);
+    ASSERT_EQ(convert(dir.file("s.png") + " " + dir.file("back.exr")), 0);
+    auto back = hdr::io::read_image(dir.file("back.exr"));
+    ASSERT_TRUE(back.ok());
+    EXPECT_NEAR(back->at(1, 1, 1), 0.2016f, 2e-4f);  // half floats: 11 bits
+    // --ldr-transfer linear keeps code values as they are.
+    ASSERT_EQ(convert(dir.file("lin.exr") + " " + dir.file("l.png") + " --ldr-transfer linear"), 0);
+    auto lcodes = hdr::io::read_ldr(dir.file("l.png"));
+    ASSERT_TRUE(lcodes.ok());
+    EXPECT_EQ(lcodes->at(0, 0, 2), 51);
+    EXPECT_EQ(convert(dir.file("lin.exr") + " " + dir.file("x.png") + " --ldr-transfer gamma"), 1);
+    EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
 }
 
 #endif
