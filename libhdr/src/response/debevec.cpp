@@ -20,19 +20,25 @@ namespace {
 
 const char* kChannelNames[3] = {"R", "G", "B"};
 
-Result<void> check_inputs(std::span<const CodeImage> frames,
-                          std::span<const double> exposure_values) {
-    if (frames.size() < 2) {
+std::string channel_name(int c, int channels) {
+    return channels == 1 ? "grey" : kChannelNames[c];
+}
+
+// ---- Input checks -------------------------------------------------------------------------
+
+// At least two frames, one exposure value per frame, each finite and positive, not all equal.
+Result<void> check_exposures(size_t frame_count, std::span<const double> exposure_values) {
+    if (frame_count < 2) {
         return make_error(
             ErrorCode::kInvalidData,
             "",
-            "response recovery needs at least 2 exposures, got " + std::to_string(frames.size()));
+            "response recovery needs at least 2 exposures, got " + std::to_string(frame_count));
     }
-    if (exposure_values.size() != frames.size()) {
+    if (exposure_values.size() != frame_count) {
         return make_error(ErrorCode::kInvalidArgument,
                           "",
                           "got " + std::to_string(exposure_values.size()) +
-                              " exposure values for " + std::to_string(frames.size()) + " frames");
+                              " exposure values for " + std::to_string(frame_count) + " frames");
     }
     bool all_equal = true;
     for (size_t j = 0; j < exposure_values.size(); ++j) {
@@ -46,15 +52,20 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
     }
     if (all_equal) {
         std::ostringstream s;
-        s << "all " << frames.size() << " exposure values are equal (" << exposure_values[0]
+        s << "all " << frame_count << " exposure values are equal (" << exposure_values[0]
           << "): the stack says nothing about the response";
         return make_error(ErrorCode::kInvalidData, "", s.str());
     }
-    const CodeImage& f0 = frames[0];
-    auto describe = [](const CodeImage& f) {
-        return std::to_string(f.width) + "x" + std::to_string(f.height) + "x" +
-               std::to_string(f.channels) + " " + std::to_string(f.bits) + "-bit";
-    };
+    return {};
+}
+
+std::string describe(const CodeImage& f) {
+    return std::to_string(f.width) + "x" + std::to_string(f.height) + "x" +
+           std::to_string(f.channels) + " " + std::to_string(f.bits) + "-bit";
+}
+
+// Frame 0 sets the shape every frame must have: non-empty, 1 or 3 channels, 8 or 16 bits.
+Result<void> check_first_frame(const CodeImage& f0) {
     if (f0.width <= 0 || f0.height <= 0) {
         return make_error(ErrorCode::kInvalidData, "frame 0", "empty image");
     }
@@ -68,47 +79,60 @@ Result<void> check_inputs(std::span<const CodeImage> frames,
                           "frame 0",
                           std::to_string(f0.bits) + " bits per code value; expected 8 or 16");
     }
-    for (size_t j = 0; j < frames.size(); ++j) {
-        const CodeImage& f = frames[j];
-        const std::string where = "frame " + std::to_string(j);
-        if (f.width != f0.width || f.height != f0.height || f.channels != f0.channels ||
-            f.bits != f0.bits) {
+    return {};
+}
+
+// Frame j: frame 0's shape, one code per sample, codes within the bit depth, and neither
+// entirely black nor entirely clipped (such a frame carries no equation of D&M eq. 3).
+Result<void> check_frame(const CodeImage& f, const CodeImage& f0, size_t j) {
+    const std::string where = "frame " + std::to_string(j);
+    if (f.width != f0.width || f.height != f0.height || f.channels != f0.channels ||
+        f.bits != f0.bits) {
+        return make_error(ErrorCode::kInvalidData,
+                          where,
+                          "is " + describe(f) + " but frame 0 is " + describe(f0));
+    }
+    if (f.data.size() != f.pixel_count() * static_cast<size_t>(f.channels)) {
+        return make_error(ErrorCode::kInvalidData,
+                          where,
+                          "holds " + std::to_string(f.data.size()) + " values, expected " +
+                              std::to_string(f.pixel_count() * f.channels));
+    }
+    const int zmax = f.levels() - 1;
+    bool all_black = true;
+    bool all_clipped = true;
+    for (uint16_t z : f.data) {
+        if (z > zmax) {
             return make_error(ErrorCode::kInvalidData,
                               where,
-                              "is " + describe(f) + " but frame 0 is " + describe(f0));
+                              "code value " + std::to_string(z) + " exceeds the " +
+                                  std::to_string(f.bits) + "-bit maximum " + std::to_string(zmax));
         }
-        if (f.data.size() != f.pixel_count() * static_cast<size_t>(f.channels)) {
-            return make_error(ErrorCode::kInvalidData,
-                              where,
-                              "holds " + std::to_string(f.data.size()) + " values, expected " +
-                                  std::to_string(f.pixel_count() * f.channels));
-        }
-        const int zmax = f.levels() - 1;
-        bool all_black = true;
-        bool all_clipped = true;
-        for (uint16_t z : f.data) {
-            if (z > zmax) {
-                return make_error(ErrorCode::kInvalidData,
-                                  where,
-                                  "code value " + std::to_string(z) + " exceeds the " +
-                                      std::to_string(f.bits) + "-bit maximum " +
-                                      std::to_string(zmax));
-            }
-            all_black = all_black && z == 0;
-            all_clipped = all_clipped && z == zmax;
-        }
-        if (all_black) {
-            return make_error(
-                ErrorCode::kInvalidData, where, "is entirely black (every code is 0)");
-        }
-        if (all_clipped) {
-            return make_error(ErrorCode::kInvalidData,
-                              where,
-                              "is entirely clipped (every code is " + std::to_string(zmax) + ")");
-        }
+        all_black = all_black && z == 0;
+        all_clipped = all_clipped && z == zmax;
+    }
+    if (all_black) {
+        return make_error(ErrorCode::kInvalidData, where, "is entirely black (every code is 0)");
+    }
+    if (all_clipped) {
+        return make_error(ErrorCode::kInvalidData,
+                          where,
+                          "is entirely clipped (every code is " + std::to_string(zmax) + ")");
     }
     return {};
 }
+
+Result<void> check_inputs(std::span<const CodeImage> frames,
+                          std::span<const double> exposure_values) {
+    HDR_RETURN_IF_ERROR(check_exposures(frames.size(), exposure_values));
+    HDR_RETURN_IF_ERROR(check_first_frame(frames[0]));
+    for (size_t j = 0; j < frames.size(); ++j) {
+        HDR_RETURN_IF_ERROR(check_frame(frames[j], frames[0], j));
+    }
+    return {};
+}
+
+// ---- One channel's least-squares problem --------------------------------------------------
 
 // One channel's least-squares problem: observed levels of the samples, and its solution.
 struct ChannelProblem {
@@ -123,6 +147,46 @@ struct ChannelProblem {
     std::vector<double> log_e;
 };
 
+// Channel c's observations Z_ij of the samples, binned by `shift` bits to L levels.
+// kInvalidData if no sample has two equations of non-zero weight.
+Result<ChannelProblem> make_channel_problem(std::span<const CodeImage> frames,
+                                            std::span<const double> exposure_values,
+                                            const std::vector<SamplePixel>& samples,
+                                            Weighting weighting,
+                                            int c,
+                                            int L,
+                                            int shift) {
+    const int P = static_cast<int>(frames.size());
+    const size_t N = samples.size();
+    ChannelProblem cp;
+    cp.levels = L;
+    cp.frames = P;
+    cp.weights = weight_table(weighting, L);
+    for (double v : exposure_values) {
+        cp.log_dt.push_back(std::log(v));
+    }
+    cp.level.resize(N * static_cast<size_t>(P));
+    cp.used.assign(N, 0);
+    for (size_t i = 0; i < N; ++i) {
+        int eqs = 0;
+        for (int j = 0; j < P; ++j) {
+            const int l = frames[static_cast<size_t>(j)].at(samples[i].x, samples[i].y, c) >> shift;
+            cp.level[i * P + j] = l;
+            eqs += cp.weights[static_cast<size_t>(l)] > 0.0 ? 1 : 0;
+        }
+        cp.used[i] = eqs >= 2 ? 1 : 0;
+    }
+    if (std::count(cp.used.begin(), cp.used.end(), uint8_t{1}) == 0) {
+        return make_error(ErrorCode::kInvalidData,
+                          "",
+                          "channel " + channel_name(c, frames[0].channels) +
+                              ": no sample pixel is unclipped in two or more frames");
+    }
+    return cp;
+}
+
+// ---- One Ceres solve of D&M eq. (3) ---------------------------------------------------------
+
 struct StageSummary {
     bool converged = false;
     bool usable = false;
@@ -132,38 +196,49 @@ struct StageSummary {
     std::string message;
 };
 
-// Builds and solves the problem of D&M eq. (3) for one channel, starting from (g, log_e).
-// `robust` adds the optional loss; `ties` are the pairs (z, z+1) held equal (monotonicity).
-StageSummary run_stage(ChannelProblem& cp,
-                       const DebevecParams& params,
-                       bool robust,
-                       const std::vector<int>& ties) {
-    const bool linear = !robust;
-    const int L = cp.levels;
-    const int P = cp.frames;
-    const size_t N = cp.used.size();
+// The cost and loss objects of one stage. Each is shared by all the residual blocks that need
+// it (a few hundred objects instead of one per equation) and owned here, not by the problem.
+struct StageTerms {
+    std::vector<std::unique_ptr<detail::DataCost>> data;          // per (level, frame)
+    std::unique_ptr<ceres::LossFunction> rho;                     // the robust loss, if any
+    std::vector<std::unique_ptr<ceres::LossFunction>> scaled;     // per level: w² ρ
+    std::vector<std::unique_ptr<detail::SmoothnessCost>> smooth;  // per level
+    std::unique_ptr<detail::DataCost> tie;                        // monotonicity ties
+};
 
+ceres::Problem::Options problem_options() {
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.enable_fast_removal = false;
     po.disable_all_safety_checks = true;  // the blocks are built here, valid by construction
-    ceres::Problem problem(po);
+    return po;
+}
 
-    // One cost function per (level, frame) pair and one loss per level, shared by all
-    // residual blocks that need it (a few hundred objects instead of one per equation).
-    std::vector<std::unique_ptr<detail::DataCost>> data(static_cast<size_t>(L) * P);
-    std::unique_ptr<ceres::LossFunction> rho;
-    if (robust) {
-        if (params.loss == RobustLoss::kHuber) {
-            rho = std::make_unique<ceres::HuberLoss>(params.loss_scale);
-        } else {
-            rho = std::make_unique<ceres::CauchyLoss>(params.loss_scale);
-        }
+std::unique_ptr<ceres::LossFunction> make_loss(const DebevecParams& params) {
+    if (params.loss == RobustLoss::kHuber) {
+        return std::make_unique<ceres::HuberLoss>(params.loss_scale);
     }
-    // With a loss, the data residual is the unweighted e and the weight moves into the loss:
-    // cost w² ρ(e²), so that ρ's scale is in ln-exposure units whatever w is.
-    std::vector<std::unique_ptr<ceres::LossFunction>> scaled(static_cast<size_t>(L));
+    return std::make_unique<ceres::CauchyLoss>(params.loss_scale);
+}
+
+// Data terms, D&M eq. (3) first sum: w(Z_ij) (g(Z_ij) − ln E_i − ln Δt_j) for every used
+// sample i and frame j of non-zero weight. With a loss, the data residual is the unweighted e
+// and the weight moves into the loss: cost w² ρ(e²), so that ρ's scale is in ln-exposure
+// units whatever w is.
+void add_data_terms(ceres::Problem& problem,
+                    ChannelProblem& cp,
+                    const DebevecParams& params,
+                    bool robust,
+                    StageTerms& terms) {
+    const int L = cp.levels;
+    const int P = cp.frames;
+    const size_t N = cp.used.size();
+    terms.data.resize(static_cast<size_t>(L) * P);
+    if (robust) {
+        terms.rho = make_loss(params);
+    }
+    terms.scaled.resize(static_cast<size_t>(L));
     for (size_t i = 0; i < N; ++i) {
         if (!cp.used[i]) {
             continue;
@@ -174,78 +249,102 @@ StageSummary run_stage(ChannelProblem& cp,
             if (w <= 0.0) {
                 continue;
             }
-            auto& cost = data[static_cast<size_t>(l) * P + j];
+            auto& cost = terms.data[static_cast<size_t>(l) * P + j];
             if (!cost) {
                 cost = std::make_unique<detail::DataCost>(robust ? 1.0 : w,
                                                           cp.log_dt[static_cast<size_t>(j)]);
             }
             ceres::LossFunction* loss = nullptr;
             if (robust) {
-                auto& s = scaled[static_cast<size_t>(l)];
+                auto& s = terms.scaled[static_cast<size_t>(l)];
                 if (!s) {
                     s = std::make_unique<ceres::ScaledLoss>(
-                        rho.get(), w * w, ceres::DO_NOT_TAKE_OWNERSHIP);
+                        terms.rho.get(), w * w, ceres::DO_NOT_TAKE_OWNERSHIP);
                 }
                 loss = s.get();
             }
             problem.AddResidualBlock(cost.get(), loss, &cp.g[static_cast<size_t>(l)], &cp.log_e[i]);
         }
     }
-    // Smoothness, D&M eq. (3) second sum: λ w(z) g''(z) for z = 1 .. L−2.
-    std::vector<std::unique_ptr<detail::SmoothnessCost>> smooth(static_cast<size_t>(L));
+}
+
+// Smoothness, D&M eq. (3) second sum: λ w(z) g''(z) for z = 1 .. L−2.
+void add_smoothness_terms(ceres::Problem& problem,
+                          ChannelProblem& cp,
+                          const DebevecParams& params,
+                          StageTerms& terms) {
+    const int L = cp.levels;
+    terms.smooth.resize(static_cast<size_t>(L));
     for (int z = 1; z + 1 < L; ++z) {
         const double s = params.lambda * cp.weights[static_cast<size_t>(z)];
         if (s <= 0.0) {
             continue;
         }
-        smooth[static_cast<size_t>(z)] =
+        terms.smooth[static_cast<size_t>(z)] =
             std::make_unique<detail::SmoothnessCost>(s, 1.0, -2.0, 1.0);
-        problem.AddResidualBlock(smooth[static_cast<size_t>(z)].get(),
+        problem.AddResidualBlock(terms.smooth[static_cast<size_t>(z)].get(),
                                  nullptr,
                                  &cp.g[static_cast<size_t>(z - 1)],
                                  &cp.g[static_cast<size_t>(z)],
                                  &cp.g[static_cast<size_t>(z + 1)]);
     }
-    // Monotonicity, active set: each tied pair (z, z+1) gets the stiff linear residual
-    // μ (g(z) − g(z+1)), μ = 10^3 × the largest data weight, which makes the pair equal to
-    // ~1e-6 (a tie costs (10^3 w_max δ)², far more than any data term can gain). See
-    // solve_channel for how pairs enter the set.
-    std::unique_ptr<detail::DataCost> tie;
-    if (!ties.empty()) {
-        const double wmax = *std::max_element(cp.weights.begin(), cp.weights.end());
-        tie = std::make_unique<detail::DataCost>(1e3 * wmax, 0.0);
-        for (int z : ties) {
-            double* a = &cp.g[static_cast<size_t>(z)];
-            double* b = &cp.g[static_cast<size_t>(z + 1)];
-            if (problem.HasParameterBlock(a) && problem.HasParameterBlock(b)) {
-                problem.AddResidualBlock(tie.get(), nullptr, a, b);
-            }
+}
+
+// Monotonicity, active set: each tied pair (z, z+1) gets the stiff linear residual
+// μ (g(z) − g(z+1)), μ = 10^3 × the largest data weight, which makes the pair equal to
+// ~1e-6 (a tie costs (10^3 w_max δ)², far more than any data term can gain). See
+// solve_monotonic for how pairs enter the set.
+void add_ties(ceres::Problem& problem,
+              ChannelProblem& cp,
+              const std::vector<int>& ties,
+              StageTerms& terms) {
+    if (ties.empty()) {
+        return;
+    }
+    const double wmax = *std::max_element(cp.weights.begin(), cp.weights.end());
+    terms.tie = std::make_unique<detail::DataCost>(1e3 * wmax, 0.0);
+    for (int z : ties) {
+        double* a = &cp.g[static_cast<size_t>(z)];
+        double* b = &cp.g[static_cast<size_t>(z + 1)];
+        if (problem.HasParameterBlock(a) && problem.HasParameterBlock(b)) {
+            problem.AddResidualBlock(terms.tie.get(), nullptr, a, b);
         }
     }
-    // The anchor g(z_mid) = 0 (D&M's gsolve.m adds it as one heavily weighted equation; we hold
-    // the unknown constant, which is exact and removes the null space).
-    double* anchor = &cp.g[static_cast<size_t>(L / 2)];
+}
+
+// The anchor g(z_mid) = 0 (D&M's gsolve.m adds it as one heavily weighted equation; we hold
+// the unknown constant, which is exact and removes the null space).
+void hold_anchor(ceres::Problem& problem, ChannelProblem& cp) {
+    double* anchor = &cp.g[static_cast<size_t>(cp.levels / 2)];
     if (problem.HasParameterBlock(anchor)) {
         problem.SetParameterBlockConstant(anchor);
     }
+}
 
-    // Schur ordering: the ln E_i (each in P equations only) are eliminated first, leaving the
-    // L × L reduced system in g.
+// Schur ordering: the ln E_i (each in P equations only) are eliminated first, leaving the
+// L × L reduced system in g.
+std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering(const ceres::Problem& problem,
+                                                              ChannelProblem& cp) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (size_t i = 0; i < N; ++i) {
+    for (size_t i = 0; i < cp.used.size(); ++i) {
         if (cp.used[i] && problem.HasParameterBlock(&cp.log_e[i])) {
             ordering->AddElementToGroup(&cp.log_e[i], 0);
         }
     }
-    for (int z = 0; z < L; ++z) {
+    for (int z = 0; z < cp.levels; ++z) {
         if (problem.HasParameterBlock(&cp.g[static_cast<size_t>(z)])) {
             ordering->AddElementToGroup(&cp.g[static_cast<size_t>(z)], 1);
         }
     }
+    return ordering;
+}
 
+ceres::Solver::Options solver_options(const DebevecParams& params,
+                                      bool linear,
+                                      std::shared_ptr<ceres::ParameterBlockOrdering> ordering) {
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::SPARSE_SCHUR;
-    options.linear_solver_ordering = ordering;
+    options.linear_solver_ordering = std::move(ordering);
     options.num_threads = 1;  // parallelism is over channels (deterministic results)
     options.logging_type = ceres::SILENT;
     options.minimizer_progress_to_stdout = false;
@@ -259,10 +358,10 @@ StageSummary run_stage(ChannelProblem& cp,
         options.initial_trust_region_radius = 1e12;
         options.max_trust_region_radius = 1e16;
     }
+    return options;
+}
 
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-
+StageSummary summarize(const ceres::Solver::Summary& summary) {
     StageSummary out;
     out.converged = summary.termination_type == ceres::CONVERGENCE;
     out.usable = summary.IsSolutionUsable();
@@ -273,6 +372,27 @@ StageSummary run_stage(ChannelProblem& cp,
                   summary.message;
     return out;
 }
+
+// Builds and solves the problem of D&M eq. (3) for one channel, starting from (g, log_e).
+// `robust` adds the optional loss; `ties` are the pairs (z, z+1) held equal (monotonicity).
+StageSummary run_stage(ChannelProblem& cp,
+                       const DebevecParams& params,
+                       bool robust,
+                       const std::vector<int>& ties) {
+    StageTerms terms;  // outlives the problem, which refers to its objects
+    ceres::Problem problem(problem_options());
+    add_data_terms(problem, cp, params, robust, terms);
+    add_smoothness_terms(problem, cp, params, terms);
+    add_ties(problem, cp, ties, terms);
+    hold_anchor(problem, cp);
+    const ceres::Solver::Options options =
+        solver_options(params, !robust, schur_ordering(problem, cp));
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    return summarize(summary);
+}
+
+// ---- One channel: the stages and the clean-up -----------------------------------------------
 
 struct ChannelOutcome {
     bool ok = false;
@@ -285,17 +405,22 @@ struct ChannelOutcome {
     size_t equations = 0;
     double max_violation = 0.0;
     int rounds = 0;
+
+    // A later stage, started from the previous one's solution.
+    void add_stage(StageSummary s) {
+        last = std::move(s);
+        iterations += last.iterations;
+        converged = converged && last.converged;
+    }
 };
 
-ChannelOutcome solve_channel(ChannelProblem& cp, const DebevecParams& params) {
-    ChannelOutcome out;
+// Initial guess: a linear camera, g0(z) = ln((z + ½) / L) shifted to g0(mid) = 0, and
+// ln E_i as the weighted mean of g0(Z_ij) − ln Δt_j.
+void initial_guess(ChannelProblem& cp) {
     const int L = cp.levels;
     const int P = cp.frames;
     const size_t N = cp.used.size();
     const int mid = L / 2;
-
-    // Initial guess: a linear camera, g0(z) = ln((z + ½) / L) shifted to g0(mid) = 0, and
-    // ln E_i as the weighted mean of g0(Z_ij) − ln Δt_j.
     cp.g.resize(static_cast<size_t>(L));
     for (int z = 0; z < L; ++z) {
         cp.g[static_cast<size_t>(z)] = std::log((z + 0.5) / (mid + 0.5));
@@ -312,31 +437,24 @@ ChannelOutcome solve_channel(ChannelProblem& cp, const DebevecParams& params) {
         }
         cp.log_e[i] = sw > 0.0 ? s / sw : 0.0;
     }
+}
 
-    const bool robust = params.loss != RobustLoss::kNone;
-    const std::vector<int> no_ties;
-    out.first = run_stage(cp, params, false, no_ties);
-    out.last = out.first;
-    out.iterations = out.first.iterations;
-    out.converged = out.first.converged;
-    // Second stage, from the linear solution: the robust loss (non-convex for Cauchy, hence
-    // the good starting point).
-    if (out.first.usable && robust) {
-        out.last = run_stage(cp, params, true, no_ties);
-        out.iterations += out.last.iterations;
-        out.converged = out.converged && out.last.converged;
-    }
-    // Monotonicity g(z) <= g(z+1) by a primal active set: tie every decreasing pair, re-solve
-    // from the current solution, and repeat while new decreases appear (ties are never
-    // released, so at most L rounds; in practice 1-4). Each round is one linear solve (or a
-    // robust one), far cheaper than a hinge penalty, which took ~40 Levenberg–Marquardt
-    // iterations, or a reparameterisation of g as a cumulative sum of non-negative increments
-    // (exact with Ceres bounds, but every data term would depend on up to L/2 increments: a
-    // dense Jacobian). Keeping ties that the exact optimum might release makes the result a
-    // slight over-flattening of the constrained optimum, only where the free fit decreased.
+// Monotonicity g(z) <= g(z+1) by a primal active set: tie every decreasing pair, re-solve
+// from the current solution, and repeat while new decreases appear (ties are never
+// released, so at most L rounds; in practice 1-4). Each round is one linear solve (or a
+// robust one), far cheaper than a hinge penalty, which took ~40 Levenberg–Marquardt
+// iterations, or a reparameterisation of g as a cumulative sum of non-negative increments
+// (exact with Ceres bounds, but every data term would depend on up to L/2 increments: a
+// dense Jacobian). Keeping ties that the exact optimum might release makes the result a
+// slight over-flattening of the constrained optimum, only where the free fit decreased.
+void solve_monotonic(ChannelProblem& cp,
+                     const DebevecParams& params,
+                     bool robust,
+                     ChannelOutcome& out) {
+    const int L = cp.levels;
     std::vector<int> ties;
     std::vector<uint8_t> tied(static_cast<size_t>(L), 0);
-    while (params.monotonic && out.last.usable && out.rounds < L) {
+    while (out.last.usable && out.rounds < L) {
         bool added = false;
         for (int z = 0; z + 1 < L; ++z) {
             if (!tied[static_cast<size_t>(z)] &&
@@ -349,41 +467,54 @@ ChannelOutcome solve_channel(ChannelProblem& cp, const DebevecParams& params) {
         if (!added) {
             break;
         }
-        out.last = run_stage(cp, params, robust, ties);
-        out.iterations += out.last.iterations;
-        out.converged = out.converged && out.last.converged;
+        out.add_stage(run_stage(cp, params, robust, ties));
         ++out.rounds;
     }
-    if (!out.last.usable) {
-        out.error = make_error(ErrorCode::kInternal, "", "Ceres failed: " + out.last.message);
-        return out;
+}
+
+// A usable solve and a finite curve, or the error saying which failed.
+Result<void> check_solution(const std::vector<double>& g, const StageSummary& last) {
+    if (!last.usable) {
+        return make_error(ErrorCode::kInternal, "", "Ceres failed: " + last.message);
     }
-    for (double v : cp.g) {
+    for (double v : g) {
         if (!std::isfinite(v)) {
-            out.error =
-                make_error(ErrorCode::kNotConverged,
-                           "",
-                           "the solver produced a non-finite response (" + out.last.message + ")");
-            return out;
+            return make_error(ErrorCode::kNotConverged,
+                              "",
+                              "the solver produced a non-finite response (" + last.message + ")");
         }
     }
-    if (params.monotonic) {
-        for (int z = 0; z + 1 < L; ++z) {
-            out.max_violation = std::max(
-                out.max_violation, cp.g[static_cast<size_t>(z)] - cp.g[static_cast<size_t>(z + 1)]);
-        }
-        // Remove the ties' residual differences (~1e-6) outward from the anchor, which stays.
-        for (int z = mid + 1; z < L; ++z) {
-            cp.g[static_cast<size_t>(z)] =
-                std::max(cp.g[static_cast<size_t>(z)], cp.g[static_cast<size_t>(z - 1)]);
-        }
-        for (int z = mid - 1; z >= 0; --z) {
-            cp.g[static_cast<size_t>(z)] =
-                std::min(cp.g[static_cast<size_t>(z)], cp.g[static_cast<size_t>(z + 1)]);
-        }
+    return {};
+}
+
+// Removes the ties' residual differences (~1e-6) outward from the anchor g(L/2), which
+// stays. Returns the largest decrease g(z) − g(z+1) before the clean-up.
+double flatten_ties(std::vector<double>& g) {
+    const int L = static_cast<int>(g.size());
+    const int mid = L / 2;
+    double max_violation = 0.0;
+    for (int z = 0; z + 1 < L; ++z) {
+        max_violation =
+            std::max(max_violation, g[static_cast<size_t>(z)] - g[static_cast<size_t>(z + 1)]);
     }
+    for (int z = mid + 1; z < L; ++z) {
+        g[static_cast<size_t>(z)] =
+            std::max(g[static_cast<size_t>(z)], g[static_cast<size_t>(z - 1)]);
+    }
+    for (int z = mid - 1; z >= 0; --z) {
+        g[static_cast<size_t>(z)] =
+            std::min(g[static_cast<size_t>(z)], g[static_cast<size_t>(z + 1)]);
+    }
+    return max_violation;
+}
+
+// RMS of the unweighted residual g(Z_ij) − ln E_i − ln Δt_j over the data terms of non-zero
+// weight, whose number goes to `equations`.
+double rms_residual(const ChannelProblem& cp, size_t* equations) {
+    const int P = cp.frames;
     double sse = 0.0;
-    for (size_t i = 0; i < N; ++i) {
+    size_t n = 0;
+    for (size_t i = 0; i < cp.used.size(); ++i) {
         if (!cp.used[i]) {
             continue;
         }
@@ -395,12 +526,68 @@ ChannelOutcome solve_channel(ChannelProblem& cp, const DebevecParams& params) {
             const double e =
                 cp.g[static_cast<size_t>(l)] - cp.log_e[i] - cp.log_dt[static_cast<size_t>(j)];
             sse += e * e;
-            ++out.equations;
+            ++n;
         }
     }
-    out.rms = out.equations > 0 ? std::sqrt(sse / static_cast<double>(out.equations)) : 0.0;
+    *equations = n;
+    return n > 0 ? std::sqrt(sse / static_cast<double>(n)) : 0.0;
+}
+
+// The channel's stages: the linear solve of D&M eq. (3) from a linear camera; the robust
+// loss from there (non-convex for Cauchy, hence the good starting point); the monotonicity
+// rounds; then the checks, the tie clean-up and the residual statistics.
+ChannelOutcome solve_channel(ChannelProblem& cp, const DebevecParams& params) {
+    ChannelOutcome out;
+    initial_guess(cp);
+    const bool robust = params.loss != RobustLoss::kNone;
+    out.first = run_stage(cp, params, false, {});
+    out.last = out.first;
+    out.iterations = out.first.iterations;
+    out.converged = out.first.converged;
+    if (out.first.usable && robust) {
+        out.add_stage(run_stage(cp, params, true, {}));
+    }
+    if (params.monotonic) {
+        solve_monotonic(cp, params, robust, out);
+    }
+    if (auto ok = check_solution(cp.g, out.last); !ok.ok()) {
+        out.error = ok.error();
+        return out;
+    }
+    if (params.monotonic) {
+        out.max_violation = flatten_ties(cp.g);
+    }
+    out.rms = rms_residual(cp, &out.equations);
     out.ok = true;
     return out;
+}
+
+// ---- All channels, and the result ------------------------------------------------------------
+
+// The channels in parallel (each solve is single-threaded and deterministic).
+Result<std::vector<ChannelOutcome>> solve_channels(std::vector<ChannelProblem>& problems,
+                                                   const DebevecParams& params,
+                                                   const ProgressFn& progress) {
+    const int nch = static_cast<int>(problems.size());
+    std::vector<ChannelOutcome> outcomes(problems.size());
+    std::mutex progress_mutex;
+    int done = 0;
+    try {
+        hdr::detail::run_in_arena(params.threads, [&] {
+            tbb::parallel_for(0, nch, [&](int c) {
+                outcomes[static_cast<size_t>(c)] =
+                    solve_channel(problems[static_cast<size_t>(c)], params);
+                if (progress) {
+                    std::lock_guard<std::mutex> lock(progress_mutex);
+                    progress(static_cast<double>(++done) / nch);
+                }
+            });
+        });
+    } catch (const std::exception& e) {
+        return make_error(
+            ErrorCode::kInternal, "", std::string("response solver failed: ") + e.what());
+    }
+    return outcomes;
 }
 
 // Linear interpolation of bin values (bin b centred on code (b + ½)·size − ½) to every code,
@@ -421,6 +608,46 @@ std::vector<double> expand_bins(const std::vector<double>& bins, int codes) {
         v -= shift;
     }
     return out;
+}
+
+// Folds the channels' outcomes into the report and their curves (expanded from the 16-bit
+// bins to every code) into result.curve; the first failed channel's error, named.
+Result<void> collect_channels(const std::vector<ChannelProblem>& problems,
+                              const std::vector<ChannelOutcome>& outcomes,
+                              int codes,
+                              DebevecResult& result) {
+    const int nch = static_cast<int>(problems.size());
+    ResponseReport& rep = result.report;
+    rep.converged = true;
+    result.curve.levels = codes;
+    for (int c = 0; c < nch; ++c) {
+        const ChannelOutcome& o = outcomes[static_cast<size_t>(c)];
+        const std::string name = channel_name(c, nch);
+        if (!o.ok) {
+            return o.error.with_context("channel " + name);
+        }
+        rep.converged = rep.converged && o.converged;
+        rep.iterations = std::max(rep.iterations, o.iterations);
+        rep.initial_cost += o.first.initial_cost;
+        rep.final_cost += o.last.final_cost;
+        rep.equations += o.equations;
+        rep.max_monotonic_violation = std::max(rep.max_monotonic_violation, o.max_violation);
+        rep.monotonic_rounds = std::max(rep.monotonic_rounds, o.rounds);
+        if (!rep.message.empty()) {
+            rep.message += "; ";
+        }
+        rep.message += name + ": " + o.last.message;
+        const std::vector<double>& g = problems[static_cast<size_t>(c)].g;
+        std::vector<double> full = static_cast<int>(g.size()) == codes ? g : expand_bins(g, codes);
+        if (nch == 1) {
+            rep.rms_residual[0] = rep.rms_residual[1] = rep.rms_residual[2] = o.rms;
+            result.curve.g = {full, full, full};
+        } else {
+            rep.rms_residual[c] = o.rms;
+            result.curve.g[static_cast<size_t>(c)] = std::move(full);
+        }
+    }
+    return {};
 }
 
 }  // namespace
@@ -505,13 +732,15 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
         result.report.levels_solved = 0;
         return result;
     }
+    // The unknown levels: every code of 8-bit input, `levels_16bit` bins of 16-bit input
+    // (a code's bin is code >> shift).
     const int L = f0.bits == 16 ? params.levels_16bit : codes;
     int shift = 0;
     while ((codes >> shift) > L) {
         ++shift;
     }
 
-    std::vector<SamplePixel> samples =
+    const std::vector<SamplePixel> samples =
         select_samples(frames, exposure_values, params.samples, &result.report.selection);
     if (samples.empty()) {
         return make_error(ErrorCode::kInvalidData,
@@ -519,91 +748,21 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
                           "no usable sample pixels: every pixel is clipped (code 0 or " +
                               std::to_string(codes - 1) + ") in some channel of every frame");
     }
-
-    const int P = static_cast<int>(frames.size());
-    const size_t N = samples.size();
-    const int nch = f0.channels;
-    std::vector<ChannelProblem> problems(static_cast<size_t>(nch));
-    for (int c = 0; c < nch; ++c) {
-        ChannelProblem& cp = problems[static_cast<size_t>(c)];
-        cp.levels = L;
-        cp.frames = P;
-        cp.weights = weight_table(params.weighting, L);
-        for (double v : exposure_values) {
-            cp.log_dt.push_back(std::log(v));
-        }
-        cp.level.resize(N * static_cast<size_t>(P));
-        cp.used.assign(N, 0);
-        for (size_t i = 0; i < N; ++i) {
-            int eqs = 0;
-            for (int j = 0; j < P; ++j) {
-                const int l =
-                    frames[static_cast<size_t>(j)].at(samples[i].x, samples[i].y, c) >> shift;
-                cp.level[i * P + j] = l;
-                eqs += cp.weights[static_cast<size_t>(l)] > 0.0 ? 1 : 0;
-            }
-            cp.used[i] = eqs >= 2 ? 1 : 0;
-        }
-        if (std::count(cp.used.begin(), cp.used.end(), uint8_t{1}) == 0) {
-            return make_error(ErrorCode::kInvalidData,
-                              "",
-                              std::string("channel ") + (nch == 1 ? "grey" : kChannelNames[c]) +
-                                  ": no sample pixel is unclipped in two or more frames");
-        }
+    std::vector<ChannelProblem> problems;
+    for (int c = 0; c < f0.channels; ++c) {
+        HDR_ASSIGN_OR_RETURN(
+            ChannelProblem cp,
+            make_channel_problem(frames, exposure_values, samples, params.weighting, c, L, shift));
+        problems.push_back(std::move(cp));
     }
+    HDR_ASSIGN_OR_RETURN(const std::vector<ChannelOutcome> outcomes,
+                         solve_channels(problems, params, progress));
 
-    std::vector<ChannelOutcome> outcomes(static_cast<size_t>(nch));
-    std::mutex progress_mutex;
-    int done = 0;
-    try {
-        hdr::detail::run_in_arena(params.threads, [&] {
-            tbb::parallel_for(0, nch, [&](int c) {
-                outcomes[static_cast<size_t>(c)] =
-                    solve_channel(problems[static_cast<size_t>(c)], params);
-                if (progress) {
-                    std::lock_guard<std::mutex> lock(progress_mutex);
-                    progress(static_cast<double>(++done) / nch);
-                }
-            });
-        });
-    } catch (const std::exception& e) {
-        return make_error(
-            ErrorCode::kInternal, "", std::string("response solver failed: ") + e.what());
-    }
-
-    ResponseReport& rep = result.report;
-    rep.converged = true;
-    rep.samples_used = N;
-    rep.levels_solved = L;
-    result.curve.levels = codes;
-    for (int c = 0; c < nch; ++c) {
-        const ChannelOutcome& o = outcomes[static_cast<size_t>(c)];
-        const std::string name = nch == 1 ? "grey" : kChannelNames[c];
-        if (!o.ok) {
-            return o.error.with_context("channel " + name);
-        }
-        rep.converged = rep.converged && o.converged;
-        rep.iterations = std::max(rep.iterations, o.iterations);
-        rep.initial_cost += o.first.initial_cost;
-        rep.final_cost += o.last.final_cost;
-        rep.equations += o.equations;
-        rep.max_monotonic_violation = std::max(rep.max_monotonic_violation, o.max_violation);
-        rep.monotonic_rounds = std::max(rep.monotonic_rounds, o.rounds);
-        if (!rep.message.empty()) {
-            rep.message += "; ";
-        }
-        rep.message += name + ": " + o.last.message;
-        const std::vector<double>& g = problems[static_cast<size_t>(c)].g;
-        std::vector<double> full = L == codes ? g : expand_bins(g, codes);
-        if (nch == 1) {
-            rep.rms_residual[0] = rep.rms_residual[1] = rep.rms_residual[2] = o.rms;
-            result.curve.g = {full, full, full};
-        } else {
-            rep.rms_residual[c] = o.rms;
-            result.curve.g[static_cast<size_t>(c)] = std::move(full);
-        }
-    }
-    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.report.samples_used = samples.size();
+    result.report.levels_solved = L;
+    HDR_RETURN_IF_ERROR(collect_channels(problems, outcomes, codes, result));
+    result.report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
 }
 
