@@ -127,12 +127,30 @@ void psi_downward(TX x, int nmax, std::vector<TX>& psi) {
     }
 }
 
+// The series sums of the efficiencies and the asymmetry parameter, over n = 1..N.
 struct Sums {
     Complex ext{0.0, 0.0};   // Σ (2n+1)(a_n + b_n)
     double sca = 0.0;        // Σ (2n+1)(|a_n|² + |b_n|²)
     Complex back{0.0, 0.0};  // Σ (2n+1)(−1)^n (a_n − b_n)
     double asym =
         0.0;  // Σ n(n+2)/(n+1) Re(a_n ā_{n+1} + b_n b̄_{n+1}) + (2n+1)/(n(n+1)) Re(a_n b̄_n)
+
+    // Adds term n, given a_{n−1}, b_{n−1} (unused for n = 1).
+    void add(int n, Complex an, Complex bn, Complex a_prev, Complex b_prev) {
+        const double dn = static_cast<double>(n);
+        const double w = 2.0 * dn + 1.0;
+        const double sign = n % 2 == 0 ? 1.0 : -1.0;  // (−1)^n
+        ext += w * (an + bn);
+        sca += w * (norm2(an) + norm2(bn));
+        back += (w * sign) * (an - bn);
+        // B&H eq. 4.82 style asymmetry sum (B&H p. 120): the cross term pairs n−1 with n.
+        if (n >= 2) {
+            const double nm = dn - 1.0;
+            asym += nm * (nm + 2.0) / (nm + 1.0) *
+                    ((a_prev * std::conj(an)).real() + (b_prev * std::conj(bn)).real());
+        }
+        asym += w / (dn * (dn + 1.0)) * (an * std::conj(bn)).real();
+    }
 };
 
 // Type of D_n(mx): real only when both m and x are real.
@@ -140,21 +158,12 @@ template <typename TM, typename TX>
 using TD_of =
     std::conditional_t<std::is_same_v<TM, double> && std::is_same_v<TX, double>, double, Complex>;
 
-// a_n, b_n for n = 1..N (B&H eq. 4.88) and the series sums, for m of type TM and x of type
-// TX (double or Complex), so that the common real-x / real-m cases run on real arithmetic.
-template <typename TM, typename TX>
-Sums solve_impl(TM m,
-                TX x,
-                int nterms,
-                std::vector<Complex>& a,
-                std::vector<Complex>& b,
-                std::vector<TD_of<TM, TX>>& d,
-                std::vector<TX>& psi) {
-    using TD = TD_of<TM, TX>;
-    const TD mx = TD(m) * TD(x);
-    // Logarithmic derivative D_n(mx) by downward recurrence (Wiscombe 1980 eq. 18; B&H eq.
-    // 4.89): D_{n−1} = n/(mx) − 1/(D_n + n/(mx)), started at D = 0 far enough above both N
-    // and |mx| (Du 2004 §2: the start must exceed |mx| for weakly absorbing large spheres).
+// Fills d[n] = D_n(mx), n = 1..N, the logarithmic derivative, by downward recurrence
+// (Wiscombe 1980 eq. 18; B&H eq. 4.89): D_{n−1} = n/(mx) − 1/(D_n + n/(mx)), started at
+// D = 0 far enough above both N and |mx| (Du 2004 §2: the start must exceed |mx| for weakly
+// absorbing large spheres).
+template <typename TD>
+void log_derivative_downward(TD mx, int nterms, std::vector<TD>& d) {
     const double abs_mx = abs_of(mx);
     const int n_start = static_cast<int>(std::max<double>(nterms, 1.1 * abs_mx)) + 15;
     const TD inv_mx = cinv(mx);
@@ -170,71 +179,107 @@ Sums solve_impl(TM m,
         dn = nz - cinv(dn + nz);
         d[static_cast<size_t>(n - 1)] = dn;
     }
+}
 
-    // ψ_n(x) downward (see psi_downward); ξ_n(x) = ψ_n − iχ_n = x h_n^(1)(x) upward below
-    // (B&H §4.8, exp(−iωt) convention).
+// ξ_n(x) = ψ_n − iχ_n = x h_n^(1)(x) (B&H §4.8, exp(−iωt) convention), upward one n at a
+// time: from ψ_n (psi_downward) and χ_n = −x y_n by upward recurrence (the dominant
+// solution, stable upward). For Im x > kXiDirectImX that difference would cancel (|ψ|, |χ| ~
+// e^(Im x) while |ξ| ~ e^(−Im x)), so ξ_n is then run upward itself from ξ_{−1} = e^(ix),
+// ξ_0 = −i e^(ix). Not always: for small |x| the real part of an upward ξ inherits the
+// cancellation of upward ψ_1 = sin x/x − cos x, which ruins Re a_n ≈ |a_n|² and hence Q_ext
+// of tiny non-absorbing spheres.
+template <typename TX>
+class XiUpward {
+public:
+    explicit XiUpward(TX x)
+        : inv_x_(cinv(x)),
+          direct_(to_complex(x).imag() > kXiDirectImX),
+          chi_prev_(-std::sin(x)),  // χ_{−1}
+          chi_(std::cos(x)) {       // χ_0
+        if (direct_) {
+            xi_prev_ = std::exp(Complex(0.0, 1.0) * to_complex(x));
+            xi_ = Complex(0.0, -1.0) * xi_prev_;
+        }
+    }
+
+    // Advances from n − 1 to n (n = 1, 2, …): ξ_n and ξ_{n−1}, given ψ_n and ψ_{n−1}.
+    void step(int n, TX psi_n, TX psi_nm1, Complex* xi_n, Complex* xi_nm1) {
+        if (direct_) {
+            *xi_n = to_complex(static_cast<double>(2 * n - 1) * inv_x_) * xi_ - xi_prev_;
+            xi_prev_ = xi_;
+            xi_ = *xi_n;
+            *xi_nm1 = xi_prev_;
+        } else {
+            const TX chi_n = static_cast<double>(2 * n - 1) * inv_x_ * chi_ - chi_prev_;
+            chi_prev_ = chi_;
+            chi_ = chi_n;
+            *xi_n = to_complex(psi_n) - Complex(0.0, 1.0) * to_complex(chi_n);
+            *xi_nm1 = to_complex(psi_nm1) - Complex(0.0, 1.0) * to_complex(chi_prev_);
+        }
+    }
+
+private:
+    TX inv_x_;
+    bool direct_;
+    TX chi_prev_, chi_;
+    Complex xi_prev_{0.0, 0.0}, xi_{0.0, 0.0};
+};
+
+// a_n and b_n (B&H eq. 4.88, with the derivatives written through D_n(mx) as in Wiscombe
+// 1980 eqs. 16a–b): a_n = ((D_n/m + n/x) ψ_n − ψ_{n−1}) / ((D_n/m + n/x) ξ_n − ξ_{n−1}), and
+// b_n the same with m D_n in place of D_n/m.
+template <typename TM, typename TX, typename TD>
+void coefficients(int n,
+                  TD dn,
+                  TM m,
+                  TM inv_m,
+                  TX inv_x,
+                  TX psi_n,
+                  TX psi_nm1,
+                  Complex xi_n,
+                  Complex xi_nm1,
+                  Complex* an,
+                  Complex* bn) {
+    const TD nx = TD(static_cast<double>(n) * inv_x);
+    const TD da = dn * TD(inv_m) + nx;
+    const TD db = TD(m) * dn + nx;
+    *an = cdiv(to_complex(da * TD(psi_n) - TD(psi_nm1)), to_complex(da) * xi_n - xi_nm1);
+    *bn = cdiv(to_complex(db * TD(psi_n) - TD(psi_nm1)), to_complex(db) * xi_n - xi_nm1);
+}
+
+// a_n, b_n for n = 1..N and the series sums, for m of type TM and x of type TX (double or
+// Complex), so that the common real-x / real-m cases run on real arithmetic: D_n(mx)
+// downward, ψ_n(x) downward, then ξ_n(x), the coefficients and the sums upward in one pass.
+template <typename TM, typename TX>
+Sums solve_impl(TM m,
+                TX x,
+                int nterms,
+                std::vector<Complex>& a,
+                std::vector<Complex>& b,
+                std::vector<TD_of<TM, TX>>& d,
+                std::vector<TX>& psi) {
+    using TD = TD_of<TM, TX>;
+    log_derivative_downward(TD(m) * TD(x), nterms, d);
     psi_downward(x, nterms, psi);
 
     a.resize(static_cast<size_t>(nterms));
     b.resize(static_cast<size_t>(nterms));
     const TX inv_x = cinv(x);
-    // ξ_n = ψ_n − iχ_n with ψ_n from psi_downward and χ_n = −x y_n by upward recurrence
-    // (dominant solution, stable upward). For Im x > kXiDirectImX that difference would cancel
-    // (|ψ|, |χ| ~ e^(Im x) while |ξ| ~ e^(−Im x)), so ξ_n is then run upward itself from
-    // ξ_{−1} = e^(ix), ξ_0 = −i e^(ix). Not always: for small |x| the real part of an upward ξ
-    // inherits the cancellation of upward ψ_1 = sin x/x − cos x, which ruins Re a_n ≈ |a_n|²
-    // and hence Q_ext of tiny non-absorbing spheres.
-    const bool xi_direct = to_complex(x).imag() > kXiDirectImX;
-    TX chi_prev = -std::sin(x);  // χ_{−1}
-    TX chi = std::cos(x);        // χ_0
-    Complex xi_prev{0.0, 0.0}, xi{0.0, 0.0};
-    if (xi_direct) {
-        xi_prev = std::exp(Complex(0.0, 1.0) * to_complex(x));
-        xi = Complex(0.0, -1.0) * xi_prev;
-    }
     const TM inv_m = cinv(m);
+    XiUpward<TX> xi(x);
     Sums s;
     Complex a_prev{0.0, 0.0}, b_prev{0.0, 0.0};
-    double sign = -1.0;  // (−1)^n
     for (int n = 1; n <= nterms; ++n) {
-        const double dn_d = static_cast<double>(n);
         const TX psi_n = psi[static_cast<size_t>(n)];
         const TX psi_nm1 = psi[static_cast<size_t>(n - 1)];
         Complex xi_n, xi_nm1;
-        if (xi_direct) {
-            xi_n = to_complex(static_cast<double>(2 * n - 1) * inv_x) * xi - xi_prev;
-            xi_prev = xi;
-            xi = xi_n;
-            xi_nm1 = xi_prev;
-        } else {
-            const TX chi_n = static_cast<double>(2 * n - 1) * inv_x * chi - chi_prev;
-            chi_prev = chi;
-            chi = chi_n;
-            xi_n = to_complex(psi_n) - Complex(0.0, 1.0) * to_complex(chi_n);
-            xi_nm1 = to_complex(psi_nm1) - Complex(0.0, 1.0) * to_complex(chi_prev);
-        }
-        const TD dnv = d[static_cast<size_t>(n)];
-        const TD nx = TD(dn_d * inv_x);
-        const TD da = dnv * TD(inv_m) + nx;
-        const TD db = TD(m) * dnv + nx;
-        const Complex an =
-            cdiv(to_complex(da * TD(psi_n) - TD(psi_nm1)), to_complex(da) * xi_n - xi_nm1);
-        const Complex bn =
-            cdiv(to_complex(db * TD(psi_n) - TD(psi_nm1)), to_complex(db) * xi_n - xi_nm1);
+        xi.step(n, psi_n, psi_nm1, &xi_n, &xi_nm1);
+        Complex an, bn;
+        coefficients(
+            n, d[static_cast<size_t>(n)], m, inv_m, inv_x, psi_n, psi_nm1, xi_n, xi_nm1, &an, &bn);
         a[static_cast<size_t>(n - 1)] = an;
         b[static_cast<size_t>(n - 1)] = bn;
-        const double w = 2.0 * dn_d + 1.0;
-        s.ext += w * (an + bn);
-        s.sca += w * (norm2(an) + norm2(bn));
-        s.back += (w * sign) * (an - bn);
-        sign = -sign;
-        // B&H eq. 4.82 style asymmetry sum (B&H p. 120): the cross term pairs n−1 with n.
-        if (n >= 2) {
-            const double nm = dn_d - 1.0;
-            s.asym += nm * (nm + 2.0) / (nm + 1.0) *
-                      ((a_prev * std::conj(an)).real() + (b_prev * std::conj(bn)).real());
-        }
-        s.asym += w / (dn_d * (dn_d + 1.0)) * (an * std::conj(bn)).real();
+        s.add(n, an, bn, a_prev, b_prev);
         a_prev = an;
         b_prev = bn;
     }
