@@ -236,167 +236,228 @@ public:
                           uint64_t* vertices,
                           const SampledSpectrum& r_init = SampledSpectrum::Ones(),
                           bool split_first = false) const {
-        const Body& body = c_.scene->body;
-        SampledSpectrum beta = SampledSpectrum::Ones();
-        SampledSpectrum r = r_init;
-        SampledSpectrum radiance = SampledSpectrum::Zero();
-        bool inside = false;
-        bool mis = false;  // the last vertex did NEE and the path since can be reached by it
-        float pre_r_mean = 1.0f;
-        float seg_pdf0 = 1.0f;
-        float rnee_pdf = 0.0f;      // refractive-NEE pdf of the last exit (0: not reachable)
-        bool from_scatter = false;  // the current segment starts at a scattering vertex
-        Vec3 last_scatter = Vec3::Zero();
-        int64_t depth = 0;
-
-        for (;;) {
-            if (inside) {
-                float u = rng.uniform_float();
-                // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
-                float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
-                // A flight that ends strictly inside the (convex) body cannot have crossed
-                // its boundary, so the exit intersection is only needed otherwise.
-                float t0, t1;
-                Vec3 n0, n1;
-                float tb = 0.0f;
-                bool scatter = t < kInf && body.shape.contains(o + t * d);
-                if (!scatter) {
-                    bool hit = body.shape.intersect(o, d, &t0, &t1, &n0, &n1);
-                    tb = hit ? std::max(t1, 0.0f) : 0.0f;
-                    scatter = t < tb;
-                }
-                if (scatter) {
-                    // Scattering vertex: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0.
-                    SampledSpectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
-                    beta *= pm_.ss_ratio * e;
-                    r *= pm_.st_ratio * e;
-                    o += t * d;
-                    ++*vertices;
-                    if (c_.max_depth > 0 && ++depth > c_.max_depth) {
-                        break;
-                    }
-                    if (c_.matched) {
-                        radiance += nee_medium(o, d, beta, r, rng);
-                    } else if (refractive_nee_ && near_boundary(o)) {
-                        radiance += nee_refractive(o, d, beta, r, rng);
-                    }
-                    last_scatter = o;
-                    from_scatter = true;
-                    SampledSpectrum ph;
-                    float mu = pm_.sample_hero(rng, &ph);
-                    Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
-                    nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
-                    float ph0 = ph[0];
-                    pre_r_mean = r.mean();
-                    if (!pm_.grey_phase) {
-                        SampledSpectrum q = ph * (1.0f / ph0);
-                        beta *= q;
-                        r *= q;
-                    }
-                    seg_pdf0 = ph0;
-                    mis = c_.matched;
-                    d = nd;
-                    renormalise(&beta, &r, &pre_r_mean);
-                    // Roulette after NEE, on the weight the continued path carries.
-                    if (!roulette(&beta, r, inside_scale_, rng)) {
-                        break;
-                    }
-                } else {
-                    SampledSpectrum tr = (-pm_.sigma_t * tb).exp();
-                    beta *= tr / tr[0];
-                    r *= tr / tr[0];
-                    seg_pdf0 *= tr[0];
-                    o += tb * d;
-                    if (c_.matched) {
-                        inside = false;
-                    } else {
-                        float f = 0.0f;
-                        bool refracted = boundary(n1, &o, &d, &beta, &inside, rng, &f);
-                        mis = false;
-                        // A path that left straight from a scattering vertex through the
-                        // boundary could also have come from refractive NEE there: its pdf
-                        // (per inside direction) enters the MIS weight at the environment.
-                        rnee_pdf = 0.0f;
-                        if (refracted && from_scatter && refractive_nee_) {
-                            rnee_pdf = refractive_nee_pdf(last_scatter, o, d) / (1.0f - f);
-                        }
-                        from_scatter = false;
-                    }
-                }
-                continue;
-            }
-            // Outside: the nearest of body, table and environment.
-            float t0, t1;
-            Vec3 n0, n1;
-            float t_body = kInf;
-            if (body.shape.intersect(o, d, &t0, &t1, &n0, &n1) && t0 > c_.eps) {
-                t_body = t0;
-            }
-            float t_floor = floor_distance(o, d);
-            if (t_body == kInf && t_floor == kInf) {
-                SampledSpectrum le = env_radiance(c_.env->eval(d));
-                float denom = r.mean();
-                if (mis) {
-                    denom += c_.env->pdf(d) * pre_r_mean / seg_pdf0;
-                } else if (rnee_pdf > 0.0f) {
-                    denom += rnee_pdf * pre_r_mean / seg_pdf0;
-                }
-                radiance += beta * le / denom;
-                break;
-            }
-            rnee_pdf = 0.0f;
-            if (t_body < t_floor) {
-                o += t_body * d;
-                if (c_.matched) {
-                    inside = true;
-                } else if (split_first) {
-                    split_first = false;
-                    Vec3 nn = d.dot(n0) < 0.0f ? n0 : Vec3(-n0);
-                    float cos_i = std::min(1.0f, -d.dot(nn));
-                    float cos_t;
-                    const float eta = body.ior;
-                    float f = fresnel_dielectric(cos_i, eta, &cos_t);
-                    Vec3 refl = (d + 2.0f * cos_i * nn).normalized();
-                    radiance += beta * f * trace(o, refl, rng, vertices, r);
-                    if (!(f < 1.0f)) {
-                        break;
-                    }
-                    d = (d / eta + (cos_i / eta - cos_t) * nn).normalized();
-                    beta *= (1.0f - f) / (eta * eta);
-                    inside = true;
-                    mis = false;
-                } else {
-                    boundary(n0, &o, &d, &beta, &inside, rng);
-                    mis = false;
-                }
-                continue;
-            }
-            // Table top: Lambertian.
-            o += t_floor * d;
-            o.y() = c_.scene->floor->y;
-            ++*vertices;
-            if (c_.max_depth > 0 && ++depth > c_.max_depth) {
-                break;
-            }
-            radiance += nee_floor(o, beta, r, rng);
-            float u1 = rng.uniform_float();
-            float u2 = rng.uniform_float();
-            float cos_t = std::sqrt(1.0f - u1);
-            float sin_t = std::sqrt(u1);
-            float phi = 2.0f * kPi * u2;
-            d = Vec3(sin_t * std::cos(phi), cos_t, sin_t * std::sin(phi));
-            beta *= floor_albedo_;
-            pre_r_mean = r.mean();
-            seg_pdf0 = cos_t / kPi;
-            mis = true;
-            if (!(cos_t > 0.0f) || !roulette(&beta, r, 1.0f, rng)) {
-                break;
-            }
+        Path p;
+        p.o = o;
+        p.d = d;
+        p.r = r_init;
+        p.vertices = vertices;
+        p.split_first = split_first;
+        // One event per step, until the path escapes, is absorbed or is killed by roulette.
+        while (p.inside ? medium_step(p, rng) : outside_step(p, rng)) {
         }
-        return radiance;
+        return p.radiance;
     }
 
 private:
+    // The state of one path between events.
+    struct Path {
+        Vec3 o = Vec3::Zero();                           // position
+        Vec3 d = Vec3::Zero();                           // direction, |d| = 1
+        SampledSpectrum beta = SampledSpectrum::Ones();  // f_i / p_hero of the path so far
+        SampledSpectrum r = SampledSpectrum::Ones();     // path-pdf ratios p_i / p_hero
+        SampledSpectrum radiance = SampledSpectrum::Zero();
+        bool inside = false;
+        bool mis = false;         // the last vertex did NEE and the path since can be reached by it
+        float pre_r_mean = 1.0f;  // mean(r) before the last vertex's direction was sampled
+        float seg_pdf0 = 1.0f;    // hero pdf of the path since the last vertex
+        float rnee_pdf = 0.0f;    // refractive-NEE pdf of the last exit (0: not reachable)
+        bool from_scatter = false;  // the current segment starts at a scattering vertex
+        Vec3 last_scatter = Vec3::Zero();
+        bool split_first = false;  // split at the next body hit (see trace)
+        int64_t depth = 0;
+        uint64_t* vertices = nullptr;  // vertex counter of the caller
+    };
+
+    // Counts a vertex; false when it exceeds the depth limit (the path ends there).
+    bool count_vertex(Path& p) const {
+        ++*p.vertices;
+        return !(c_.max_depth > 0 && ++p.depth > c_.max_depth);
+    }
+
+    // Inside the body: a free flight sampled with the hero's σ_t, t = −ln(1 − ξ) / σ_t,0,
+    // which ends at a scattering vertex or at the boundary. A flight that ends strictly inside
+    // the (convex) body cannot have crossed its boundary, so the exit intersection is only
+    // needed otherwise.
+    bool medium_step(Path& p, Rng& rng) const {
+        const Body& body = c_.scene->body;
+        float u = rng.uniform_float();
+        // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
+        float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
+        float t0, t1;
+        Vec3 n0, n1;
+        float tb = 0.0f;
+        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
+        if (!scatter) {
+            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
+            tb = hit ? std::max(t1, 0.0f) : 0.0f;
+            scatter = t < tb;
+        }
+        if (scatter) {
+            return scatter_vertex(p, t, rng);
+        }
+        reach_boundary(p, tb, n1, rng);
+        return true;
+    }
+
+    // Scattering vertex at distance t: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0; next-event
+    // estimation (to the probe in a matched body, through the boundary near a face
+    // otherwise); a new direction; then roulette, after NEE, on the weight the continued path
+    // carries.
+    bool scatter_vertex(Path& p, float t, Rng& rng) const {
+        SampledSpectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
+        p.beta *= pm_.ss_ratio * e;
+        p.r *= pm_.st_ratio * e;
+        p.o += t * p.d;
+        if (!count_vertex(p)) {
+            return false;
+        }
+        if (c_.matched) {
+            p.radiance += nee_medium(p.o, p.d, p.beta, p.r, rng);
+        } else if (refractive_nee_ && near_boundary(p.o)) {
+            p.radiance += nee_refractive(p.o, p.d, p.beta, p.r, rng);
+        }
+        p.last_scatter = p.o;
+        p.from_scatter = true;
+        sample_phase(p, rng);
+        renormalise(&p.beta, &p.r, &p.pre_r_mean);
+        return roulette(&p.beta, p.r, inside_scale_, rng);
+    }
+
+    // The direction after a scattering vertex, sampled from the hero's phase function; the
+    // other wavelengths' phase values enter β and r as ratios to the hero's.
+    void sample_phase(Path& p, Rng& rng) const {
+        SampledSpectrum ph;
+        float mu = pm_.sample_hero(rng, &ph);
+        Vec3 nd = direction_from_cosine(p.d, mu, rng.uniform_float());
+        nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
+        float ph0 = ph[0];
+        p.pre_r_mean = p.r.mean();
+        if (!pm_.grey_phase) {
+            SampledSpectrum q = ph * (1.0f / ph0);
+            p.beta *= q;
+            p.r *= q;
+        }
+        p.seg_pdf0 = ph0;
+        p.mis = c_.matched;
+        p.d = nd;
+    }
+
+    // The flight reached the boundary at distance tb (outward normal n): the transmittance
+    // there, then the dielectric boundary (a matched body is simply left).
+    void reach_boundary(Path& p, float tb, const Vec3& n, Rng& rng) const {
+        SampledSpectrum tr = (-pm_.sigma_t * tb).exp();
+        p.beta *= tr / tr[0];
+        p.r *= tr / tr[0];
+        p.seg_pdf0 *= tr[0];
+        p.o += tb * p.d;
+        if (c_.matched) {
+            p.inside = false;
+            return;
+        }
+        float f = 0.0f;
+        bool refracted = boundary(n, &p.d, &p.beta, &p.inside, rng, &f);
+        p.mis = false;
+        // A path that left straight from a scattering vertex through the boundary could also
+        // have come from refractive NEE there: its pdf (per inside direction) enters the MIS
+        // weight at the environment.
+        p.rnee_pdf = 0.0f;
+        if (refracted && p.from_scatter && refractive_nee_) {
+            p.rnee_pdf = refractive_nee_pdf(p.last_scatter, p.o, p.d) / (1.0f - f);
+        }
+        p.from_scatter = false;
+    }
+
+    // Outside: the nearest of body, table and environment.
+    bool outside_step(Path& p, Rng& rng) const {
+        float t0, t1;
+        Vec3 n0, n1;
+        float t_body = kInf;
+        if (c_.scene->body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1) && t0 > c_.eps) {
+            t_body = t0;
+        }
+        float t_floor = floor_distance(p.o, p.d);
+        if (t_body == kInf && t_floor == kInf) {
+            escape(p);
+            return false;
+        }
+        p.rnee_pdf = 0.0f;
+        if (t_body < t_floor) {
+            return hit_body(p, t_body, n0, rng);
+        }
+        return floor_vertex(p, t_floor, rng);
+    }
+
+    // The path leaves to the environment: its radiance, weighted by the balance heuristic
+    // against the NEE that could have made the same path (to the probe from the last vertex,
+    // or refractive NEE through the boundary).
+    void escape(Path& p) const {
+        SampledSpectrum le = env_radiance(c_.env->eval(p.d));
+        float denom = p.r.mean();
+        if (p.mis) {
+            denom += c_.env->pdf(p.d) * p.pre_r_mean / p.seg_pdf0;
+        } else if (p.rnee_pdf > 0.0f) {
+            denom += p.rnee_pdf * p.pre_r_mean / p.seg_pdf0;
+        }
+        p.radiance += p.beta * le / denom;
+    }
+
+    // The body's surface at distance t_body (outward normal n), from outside.
+    bool hit_body(Path& p, float t_body, const Vec3& n, Rng& rng) const {
+        p.o += t_body * p.d;
+        if (c_.matched) {
+            p.inside = true;
+        } else if (p.split_first) {
+            p.split_first = false;
+            return split_at_body(p, n, rng);
+        } else {
+            boundary(n, &p.d, &p.beta, &p.inside, rng);
+            p.mis = false;
+        }
+        return true;
+    }
+
+    // The first hit of a refracting body, split: the reflected branch (weight F) is traced as
+    // its own path, and this path goes on refracted (weight (1 − F) / η²).
+    bool split_at_body(Path& p, const Vec3& n, Rng& rng) const {
+        Vec3 nn = p.d.dot(n) < 0.0f ? n : Vec3(-n);
+        float cos_i = std::min(1.0f, -p.d.dot(nn));
+        float cos_t;
+        const float eta = c_.scene->body.ior;
+        float f = fresnel_dielectric(cos_i, eta, &cos_t);
+        Vec3 refl = (p.d + 2.0f * cos_i * nn).normalized();
+        p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, p.r);
+        if (!(f < 1.0f)) {
+            return false;
+        }
+        p.d = (p.d / eta + (cos_i / eta - cos_t) * nn).normalized();
+        p.beta *= (1.0f - f) / (eta * eta);
+        p.inside = true;
+        p.mis = false;
+        return true;
+    }
+
+    // Table top at distance t_floor: a Lambertian vertex with NEE, then a cosine-distributed
+    // direction, and roulette.
+    bool floor_vertex(Path& p, float t_floor, Rng& rng) const {
+        p.o += t_floor * p.d;
+        p.o.y() = c_.scene->floor->y;
+        if (!count_vertex(p)) {
+            return false;
+        }
+        p.radiance += nee_floor(p.o, p.beta, p.r, rng);
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        float cos_t = std::sqrt(1.0f - u1);
+        float sin_t = std::sqrt(u1);
+        float phi = 2.0f * kPi * u2;
+        p.d = Vec3(sin_t * std::cos(phi), cos_t, sin_t * std::sin(phi));
+        p.beta *= floor_albedo_;
+        p.pre_r_mean = p.r.mean();
+        p.seg_pdf0 = cos_t / kPi;
+        p.mis = true;
+        return cos_t > 0.0f && roulette(&p.beta, p.r, 1.0f, rng);
+    }
+
     // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of
     // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
     // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
@@ -427,7 +488,6 @@ private:
     // Smooth dielectric boundary with outward normal n at o: reflect with probability F,
     // else refract (radiance scales by (η_from / η_to)² along the camera path).
     bool boundary(const Vec3& n,
-                  Vec3* o,
                   Vec3* d,
                   SampledSpectrum* beta,
                   bool* inside,
@@ -443,7 +503,6 @@ private:
         if (fresnel != nullptr) {
             *fresnel = f;
         }
-        (void)o;
         if (rng.uniform_float() < f) {
             *d = (*d + 2.0f * cos_i * nn).normalized();
             return false;
