@@ -729,6 +729,221 @@ float scene_epsilon(const Scene& s) {
     return 1e-5f * scale;
 }
 
+Context render_context(const Scene& scene, const RenderParams& params) {
+    Context ctx;
+    ctx.scene = &scene;
+    ctx.medium = scene.body.medium.get();
+    ctx.env = scene.environment.get();
+    ctx.env_scale = scene.environment_scale;
+    ctx.matched = scene.body.ior == 1.0f;
+    ctx.max_depth = params.max_depth;
+    ctx.eps = scene_epsilon(scene);
+    ctx.refractive_nee = params.refractive_nee;
+    return ctx;
+}
+
+// The pinhole camera's rays for a w × h image.
+class CameraRays {
+public:
+    CameraRays(const Camera& cam, int w, int h)
+        : eye_(cam.eye),
+          forward_((cam.target - cam.eye).normalized()),
+          right_(forward_.cross(cam.up).normalized()),
+          up_(right_.cross(forward_)),
+          tan_half_(std::tan(cam.vfov_deg * kPi / 360.0f)),
+          aspect_(static_cast<float>(w) / h) {}
+
+    const Vec3& eye() const { return eye_; }
+
+    // The direction through image point (px, py) in [0, 1]², y down.
+    Vec3 direction(float px, float py) const {
+        return (forward_ + (2.0f * px - 1.0f) * tan_half_ * aspect_ * right_ -
+                (2.0f * py - 1.0f) * tan_half_ * up_)
+            .normalized();
+    }
+
+private:
+    Vec3 eye_, forward_, right_, up_;
+    float tan_half_, aspect_;
+};
+
+// One sample's wavelengths: the hero and its companions, the hero's selection pdf, and the
+// selection-pdf ratios that start the path-pdf ratios.
+struct SampleWavelengths {
+    SampledSpectrum lambdas;
+    float hero_pdf = 0.0f;
+    SampledSpectrum r_init;
+};
+
+// Hero wavelengths stratified over the pixel's samples: the golden-ratio (Kronecker)
+// sequence rotated by a per-pixel random offset (Cranley–Patterson), so each sample is still
+// uniform and any run of consecutive sample indices covers λ evenly. In dense chromatic media
+// the spectral MIS weight concentrates on the hero (the λ path pdfs diverge over hundreds of
+// events), so this is what keeps the colour noise down.
+SampleWavelengths sample_wavelengths_for(const RenderParams& params,
+                                         double lambda_offset,
+                                         uint64_t index,
+                                         Rng& rng) {
+    double u_lambda = lambda_offset + 0.6180339887498949 * static_cast<double>(index);
+    u_lambda -= std::floor(u_lambda);
+    if (!params.stratify_wavelengths) {
+        u_lambda = rng.uniform_double();
+    }
+    const float hero = sample_wavelength_pdf(static_cast<float>(u_lambda));
+    SampleWavelengths out;
+    out.lambdas =
+        sample_wavelengths(std::min((hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
+    if (params.single_wavelength) {
+        out.lambdas = SampledSpectrum::Constant(out.lambdas[0]);
+    }
+    out.hero_pdf = wavelength_pdf(out.lambdas[0]);
+    for (int i = 0; i < kN; ++i) {
+        out.r_init[i] = wavelength_pdf(out.lambdas[i]) / out.hero_pdf;
+    }
+    return out;
+}
+
+// Pixel (x, y): the mean RGB of its samples first_sample .. first_sample + spp − 1, sample s
+// drawing from Rng(hash(seed, x, y), s) whatever the thread or tile.
+void render_pixel(const Context& ctx,
+                  const CameraRays& cam,
+                  const RenderParams& params,
+                  int x,
+                  int y,
+                  Image& image,
+                  uint64_t* vertices) {
+    const int w = params.width;
+    const int h = params.height;
+    uint64_t pixel_seed = splitmix64(params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
+    double acc[3] = {0, 0, 0};
+    const double lambda_offset = static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
+    for (int s = 0; s < params.spp; ++s) {
+        const uint64_t index = static_cast<uint64_t>(params.first_sample + s);
+        Rng rng(pixel_seed, index);
+        const SampleWavelengths wl = sample_wavelengths_for(params, lambda_offset, index, rng);
+        PathTracer tracer(ctx, wl.lambdas);
+        float px = (x + rng.uniform_float()) / w;
+        float py = (y + rng.uniform_float()) / h;
+        SampledSpectrum l =
+            tracer.trace(cam.eye(), cam.direction(px, py), rng, vertices, wl.r_init, true);
+        auto rgb = spectrum_to_rgb(l, wl.lambdas, wl.hero_pdf);
+        for (int c = 0; c < 3; ++c) {
+            acc[c] += rgb[c];
+        }
+    }
+    for (int c = 0; c < 3; ++c) {
+        image.at(x, y, c) = static_cast<float>(acc[c] / params.spp);
+    }
+}
+
+// Tile `tile` of the row-major grid of tile_size² tiles, `tiles_x` across, row by row.
+// Returns false, with the tile unfinished, when `cancel` is set before a row.
+bool render_tile(const Context& ctx,
+                 const CameraRays& cam,
+                 const RenderParams& params,
+                 int tile,
+                 int tiles_x,
+                 const std::atomic<bool>* cancel,
+                 Image& image,
+                 uint64_t* vertices,
+                 uint64_t* paths) {
+    const int ts = params.tile_size;
+    const int x0 = (tile % tiles_x) * ts;
+    const int y0 = (tile / tiles_x) * ts;
+    for (int y = y0; y < std::min(y0 + ts, params.height); ++y) {
+        if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+            return false;
+        }
+        for (int x = x0; x < std::min(x0 + ts, params.width); ++x) {
+            render_pixel(ctx, cam, params, x, y, image, vertices);
+            *paths += params.spp;
+        }
+    }
+    return true;
+}
+
+// The slab of `p` (top face at y = 0, bottom at −τ, laterally 2 × 2, far wider than any path
+// strays in the estimate) under the sky: radiance 1 over the upper hemisphere, 0 below (a
+// lat-long map whose rows split exactly at the horizon).
+Scene slab_scene(const SlabParams& p) {
+    Image sky(64, 32, 3, 0.0f);
+    for (int y = 0; y < 16; ++y) {
+        for (int x = 0; x < 64; ++x) {
+            for (int c = 0; c < 3; ++c) {
+                sky.at(x, y, c) = 1.0f;
+            }
+        }
+    }
+    Scene scene;
+    scene.environment = std::make_shared<LightProbe>(
+        std::move(LightProbe::create(sky, ProbeMapping::kLatLong, "sky")).value());
+    scene.body.ior = static_cast<float>(p.n_rel);
+    Medium medium = Medium::grey(
+        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g));
+    scene.body.medium = std::make_shared<Medium>(p.similarity ? medium.similarity() : medium);
+    scene.body.shape.kind = ShapeKind::kSlab;
+    scene.body.shape.center = Vec3(0.0f, static_cast<float>(-p.tau / 2), 0.0f);
+    scene.body.shape.half_extent = Vec3(1.0f, static_cast<float>(p.tau / 2), 1.0f);
+    return scene;
+}
+
+Context slab_context(const Scene& scene, const SlabParams& p) {
+    Context ctx;
+    ctx.scene = &scene;
+    ctx.medium = scene.body.medium.get();
+    ctx.env = scene.environment.get();
+    ctx.matched = p.n_rel == 1.0;
+    ctx.flat_spectrum = true;
+    ctx.eps = 1e-6f * static_cast<float>(std::max(1.0, p.tau));
+    return ctx;
+}
+
+// The mean radiance (over wavelengths) seen at one face of the slab and its standard error.
+struct FaceEstimate {
+    double mean = 0.0;
+    double se = 0.0;
+    uint64_t vertices = 0;
+};
+
+// Side 0 (R): looking down at the top face from the sky side; side 1 (T): looking up at the
+// bottom face. p.spp paths in chunks of 4096, path i drawing from Rng(hash(seed, side), i),
+// so the estimate does not depend on the thread count.
+FaceEstimate estimate_face(const Context& ctx, const SlabParams& p, int side, int threads) {
+    const float th = static_cast<float>(p.view_deg * std::numbers::pi / 180.0);
+    constexpr int64_t kChunk = 4096;
+    const int64_t chunks = (p.spp + kChunk - 1) / kChunk;
+    Vec3 dir = side == 0 ? Vec3(std::sin(th), -std::cos(th), 0.0f)
+                         : Vec3(std::sin(th), std::cos(th), 0.0f);
+    Vec3 face = side == 0 ? Vec3::Zero() : Vec3(0.0f, static_cast<float>(-p.tau), 0.0f);
+    Vec3 origin = face - dir;
+    std::vector<double> sum(chunks, 0.0), sum2(chunks, 0.0);
+    std::vector<uint64_t> verts(chunks, 0);
+    hdr::detail::run_in_arena(threads, [&] {
+        tbb::parallel_for(int64_t{0}, chunks, [&](int64_t k) {
+            for (int64_t i = k * kChunk; i < std::min(p.spp, (k + 1) * kChunk); ++i) {
+                Rng rng(splitmix64(p.seed * 2 + side), static_cast<uint64_t>(i));
+                SampledSpectrum lambdas = sample_wavelengths(rng.uniform_float());
+                PathTracer tracer(ctx, lambdas);
+                double v = tracer.trace(origin, dir, rng, &verts[k]).mean();
+                sum[k] += v;
+                sum2[k] += v * v;
+            }
+        });
+    });
+    FaceEstimate out;
+    double s = 0, s2 = 0;
+    for (int64_t k = 0; k < chunks; ++k) {
+        s += sum[k];
+        s2 += sum2[k];
+        out.vertices += verts[k];
+    }
+    double n = static_cast<double>(p.spp);
+    out.mean = s / n;
+    double var = n > 1 ? std::max(0.0, (s2 - n * out.mean * out.mean) / (n - 1)) : 0.0;
+    out.se = std::sqrt(var / n);
+    return out;
+}
+
 }  // namespace
 
 Result<void> RenderParams::validate() const {
@@ -762,30 +977,14 @@ Result<RenderResult> render(const Scene& scene,
                             const std::atomic<bool>* cancel) {
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(scene.validate());
-    Context ctx;
-    ctx.scene = &scene;
-    ctx.medium = scene.body.medium.get();
-    ctx.env = scene.environment.get();
-    ctx.env_scale = scene.environment_scale;
-    ctx.matched = scene.body.ior == 1.0f;
-    ctx.max_depth = params.max_depth;
-    ctx.eps = scene_epsilon(scene);
-    ctx.refractive_nee = params.refractive_nee;
-
-    const int w = params.width;
-    const int h = params.height;
-    const Camera& cam = scene.camera;
-    const Vec3 forward = (cam.target - cam.eye).normalized();
-    const Vec3 right = forward.cross(cam.up).normalized();
-    const Vec3 up = right.cross(forward);
-    const float tan_half = std::tan(cam.vfov_deg * kPi / 360.0f);
-    const float aspect = static_cast<float>(w) / h;
+    const Context ctx = render_context(scene, params);
+    const CameraRays cam(scene.camera, params.width, params.height);
 
     RenderResult result;
-    result.image = Image(w, h, 3);
+    result.image = Image(params.width, params.height, 3);
     const int ts = params.tile_size;
-    const int tiles_x = (w + ts - 1) / ts;
-    const int tiles_y = (h + ts - 1) / ts;
+    const int tiles_x = (params.width + ts - 1) / ts;
+    const int tiles_y = (params.height + ts - 1) / ts;
     const int tiles = tiles_x * tiles_y;
     std::atomic<uint64_t> vertices{0};
     std::atomic<uint64_t> paths{0};
@@ -796,82 +995,32 @@ Result<RenderResult> render(const Scene& scene,
     auto start = std::chrono::steady_clock::now();
 
     hdr::detail::run_in_arena(threads, [&] {
-        tbb::parallel_for(
-            tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
-                for (int tile = range.begin(); tile != range.end(); ++tile) {
-                    uint64_t local_vertices = 0;
-                    uint64_t local_paths = 0;
-                    int x0 = (tile % tiles_x) * ts;
-                    int y0 = (tile / tiles_x) * ts;
-                    for (int y = y0; y < std::min(y0 + ts, h); ++y) {
-                        if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-                            stopped = true;
-                            return;
-                        }
-                        for (int x = x0; x < std::min(x0 + ts, w); ++x) {
-                            uint64_t pixel_seed = splitmix64(
-                                params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
-                            double acc[3] = {0, 0, 0};
-                            const double lambda_offset =
-                                static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
-                            for (int s = 0; s < params.spp; ++s) {
-                                const uint64_t index =
-                                    static_cast<uint64_t>(params.first_sample + s);
-                                Rng rng(pixel_seed, index);
-                                // Hero wavelengths stratified over the pixel's samples: the
-                                // golden-ratio (Kronecker) sequence rotated by a per-pixel random
-                                // offset (Cranley–Patterson), so each sample is still uniform and
-                                // any run of consecutive sample indices covers λ evenly. In dense
-                                // chromatic media the spectral MIS weight concentrates on the hero
-                                // (the λ path pdfs diverge over hundreds of events), so this is
-                                // what keeps the colour noise down.
-                                double u_lambda =
-                                    lambda_offset + 0.6180339887498949 * static_cast<double>(index);
-                                u_lambda -= std::floor(u_lambda);
-                                if (!params.stratify_wavelengths) {
-                                    u_lambda = rng.uniform_double();
-                                }
-                                const float hero =
-                                    sample_wavelength_pdf(static_cast<float>(u_lambda));
-                                SampledSpectrum lambdas = sample_wavelengths(std::min(
-                                    (hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
-                                if (params.single_wavelength) {
-                                    lambdas = SampledSpectrum::Constant(lambdas[0]);
-                                }
-                                const float hero_pdf = wavelength_pdf(lambdas[0]);
-                                SampledSpectrum r_init;
-                                for (int i = 0; i < kN; ++i) {
-                                    r_init[i] = wavelength_pdf(lambdas[i]) / hero_pdf;
-                                }
-                                PathTracer tracer(ctx, lambdas);
-                                float px = (x + rng.uniform_float()) / w;
-                                float py = (y + rng.uniform_float()) / h;
-                                Vec3 dir =
-                                    (forward + (2.0f * px - 1.0f) * tan_half * aspect * right -
-                                     (2.0f * py - 1.0f) * tan_half * up)
-                                        .normalized();
-                                SampledSpectrum l =
-                                    tracer.trace(cam.eye, dir, rng, &local_vertices, r_init, true);
-                                auto rgb = spectrum_to_rgb(l, lambdas, hero_pdf);
-                                for (int c = 0; c < 3; ++c) {
-                                    acc[c] += rgb[c];
-                                }
-                            }
-                            local_paths += params.spp;
-                            for (int c = 0; c < 3; ++c) {
-                                result.image.at(x, y, c) = static_cast<float>(acc[c] / params.spp);
-                            }
-                        }
-                    }
-                    vertices += local_vertices;
-                    paths += local_paths;
-                    if (progress) {
-                        std::lock_guard<std::mutex> lock(progress_mutex);
-                        ++tiles_done;
-                        progress(static_cast<double>(tiles_done) / tiles);
-                    }
-                }
-            });
+        tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1),
+                          [&](const tbb::blocked_range<int>& range) {
+                              for (int tile = range.begin(); tile != range.end(); ++tile) {
+                                  uint64_t local_vertices = 0;
+                                  uint64_t local_paths = 0;
+                                  if (!render_tile(ctx,
+                                                   cam,
+                                                   params,
+                                                   tile,
+                                                   tiles_x,
+                                                   cancel,
+                                                   result.image,
+                                                   &local_vertices,
+                                                   &local_paths)) {
+                                      stopped = true;
+                                      return;
+                                  }
+                                  vertices += local_vertices;
+                                  paths += local_paths;
+                                  if (progress) {
+                                      std::lock_guard<std::mutex> lock(progress_mutex);
+                                      ++tiles_done;
+                                      progress(static_cast<double>(tiles_done) / tiles);
+                                  }
+                              }
+                          });
     });
     result.report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -906,78 +1055,21 @@ Result<void> SlabParams::validate() const {
 
 Result<SlabResult> estimate_slab(const SlabParams& p) {
     HDR_RETURN_IF_ERROR(p.validate());
-    // The sky: radiance 1 over the upper hemisphere, 0 below (a lat-long map whose rows split
-    // exactly at the horizon).
-    Image sky(64, 32, 3, 0.0f);
-    for (int y = 0; y < 16; ++y) {
-        for (int x = 0; x < 64; ++x) {
-            for (int c = 0; c < 3; ++c) {
-                sky.at(x, y, c) = 1.0f;
-            }
-        }
-    }
-    auto env = std::make_shared<LightProbe>(
-        std::move(LightProbe::create(sky, ProbeMapping::kLatLong, "sky")).value());
-    Scene scene;
-    scene.environment = env;
-    scene.body.ior = static_cast<float>(p.n_rel);
-    Medium medium = Medium::grey(
-        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g));
-    scene.body.medium = std::make_shared<Medium>(p.similarity ? medium.similarity() : medium);
-    scene.body.shape.kind = ShapeKind::kSlab;
-    scene.body.shape.center = Vec3(0.0f, static_cast<float>(-p.tau / 2), 0.0f);
-    scene.body.shape.half_extent = Vec3(1.0f, static_cast<float>(p.tau / 2), 1.0f);
-    Context ctx;
-    ctx.scene = &scene;
-    ctx.medium = scene.body.medium.get();
-    ctx.env = env.get();
-    ctx.matched = p.n_rel == 1.0;
-    ctx.flat_spectrum = true;
-    ctx.eps = 1e-6f * static_cast<float>(std::max(1.0, p.tau));
-
-    const float th = static_cast<float>(p.view_deg * std::numbers::pi / 180.0);
+    const Scene scene = slab_scene(p);
+    const Context ctx = slab_context(scene, p);
     const int threads = hdr::detail::resolve_threads(p.threads);
-    constexpr int64_t kChunk = 4096;
-    const int64_t chunks = (p.spp + kChunk - 1) / kChunk;
     SlabResult out;
     auto start = std::chrono::steady_clock::now();
-    uint64_t total_vertices = 0;
-    for (int side = 0; side < 2; ++side) {
-        // R: look down at the top face from the sky side; T: look up at the bottom face.
-        Vec3 dir = side == 0 ? Vec3(std::sin(th), -std::cos(th), 0.0f)
-                             : Vec3(std::sin(th), std::cos(th), 0.0f);
-        Vec3 face = side == 0 ? Vec3::Zero() : Vec3(0.0f, static_cast<float>(-p.tau), 0.0f);
-        Vec3 origin = face - dir;
-        std::vector<double> sum(chunks, 0.0), sum2(chunks, 0.0);
-        std::vector<uint64_t> verts(chunks, 0);
-        hdr::detail::run_in_arena(threads, [&] {
-            tbb::parallel_for(int64_t{0}, chunks, [&](int64_t k) {
-                for (int64_t i = k * kChunk; i < std::min(p.spp, (k + 1) * kChunk); ++i) {
-                    Rng rng(splitmix64(p.seed * 2 + side), static_cast<uint64_t>(i));
-                    SampledSpectrum lambdas = sample_wavelengths(rng.uniform_float());
-                    PathTracer tracer(ctx, lambdas);
-                    double v = tracer.trace(origin, dir, rng, &verts[k]).mean();
-                    sum[k] += v;
-                    sum2[k] += v * v;
-                }
-            });
-        });
-        double s = 0, s2 = 0;
-        for (int64_t k = 0; k < chunks; ++k) {
-            s += sum[k];
-            s2 += sum2[k];
-            total_vertices += verts[k];
-        }
-        double n = static_cast<double>(p.spp);
-        double mean = s / n;
-        double var = n > 1 ? std::max(0.0, (s2 - n * mean * mean) / (n - 1)) : 0.0;
-        (side == 0 ? out.reflectance : out.transmittance) = mean;
-        (side == 0 ? out.reflectance_se : out.transmittance_se) = std::sqrt(var / n);
-    }
+    const FaceEstimate r = estimate_face(ctx, p, 0, threads);
+    const FaceEstimate t = estimate_face(ctx, p, 1, threads);
+    out.reflectance = r.mean;
+    out.reflectance_se = r.se;
+    out.transmittance = t.mean;
+    out.transmittance_se = t.se;
     out.report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.report.paths = 2 * static_cast<uint64_t>(p.spp);
-    out.report.vertices = total_vertices;
+    out.report.vertices = r.vertices + t.vertices;
     out.report.threads = threads;
     return out;
 }
