@@ -1,0 +1,709 @@
+// SPDX-License-Identifier: MIT
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include "hdr/render/light_probe.h"
+#include "hdr/render/medium.h"
+
+#include "path_tracer_impl.h"
+#include "refraction_impl.h"
+
+namespace hdr::render {
+namespace {
+
+using Context = detail::TraceContext;
+using Vec3 = Eigen::Vector3f;
+constexpr int kN = kPathWavelengths;
+constexpr float kPi = std::numbers::pi_v<float>;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// The medium at one path's wavelengths: coefficients interpolated in λ, and per wavelength
+// either an HG asymmetry or a two-table mixture (lower table index, weight of the upper).
+struct PathMedium {
+    SampledSpectrum sigma_t;
+    SampledSpectrum sigma_s;
+    SampledSpectrum g;
+    std::array<int, kN> table{};
+    SampledSpectrum mix;
+    const Medium* medium = nullptr;
+    const PhaseTableSet* set = nullptr;
+    bool grey_phase = true;
+    // For the free-flight update without divisions: σ_s / σ_t,0, σ_t / σ_t,0, σ_t − σ_t,0
+    // (then σ_s,i T_i / (σ_t,0 T_0) = (σ_s,i / σ_t,0) e^{−(σ_t,i − σ_t,0) t}).
+    float inv_sigma_t0 = 0.0f;
+    SampledSpectrum ss_ratio = SampledSpectrum::Zero(), st_ratio = SampledSpectrum::Zero(),
+                    dsig = SampledSpectrum::Zero();
+
+    PathMedium(const Medium& m, const SampledSpectrum& lambdas) : medium(&m), set(m.phase_set()) {
+        for (int i = 0; i < kN; ++i) {
+            int k;
+            float t;
+            m.locate(lambdas[i], &k, &t);
+            int k1 = std::min<int>(k + 1, static_cast<int>(m.size()) - 1);
+            float ss = m.sigma_s()[k] + t * (m.sigma_s()[k1] - m.sigma_s()[k]);
+            float sa = m.sigma_a()[k] + t * (m.sigma_a()[k1] - m.sigma_a()[k]);
+            sigma_s[i] = ss;
+            sigma_t[i] = ss + sa;
+            g[i] = m.g()[k] + t * (m.g()[k1] - m.g()[k]);
+            table[i] = k;
+            mix[i] = k1 == k ? 0.0f : t;
+        }
+        if (sigma_t[0] > 0.0f) {
+            inv_sigma_t0 = 1.0f / sigma_t[0];
+            ss_ratio = sigma_s * inv_sigma_t0;
+            st_ratio = sigma_t * inv_sigma_t0;
+            dsig = sigma_t - sigma_t[0];
+        }
+        for (int i = 1; i < kN; ++i) {
+            grey_phase = grey_phase &&
+                         (m.tabulated() ? table[i] == table[0] && mix[i] == mix[0] : g[i] == g[0]);
+        }
+    }
+
+    float eval_table(int i, float mu) const {
+        const auto& tabs = medium->phase_tables();
+        float p = tabs[table[i]].eval(mu);
+        if (mix[i] > 0.0f) {
+            p += mix[i] * (tabs[table[i] + 1].eval(mu) - p);
+        }
+        return p;
+    }
+
+    SampledSpectrum eval_all(float mu) const {
+        if (!medium->tabulated()) {
+            SampledSpectrum d = 1.0f + g * g - 2.0f * g * mu;
+            return (0.25f / kPi) * (1.0f - g * g) / (d * d.sqrt());
+        }
+        SampledSpectrum p;
+        if (set != nullptr) {
+            // One interval lookup for all the path's wavelengths (shared μ grid).
+            return eval_set(set->locate(mu));
+        }
+        p[0] = eval_table(0, mu);
+        for (int i = 1; i < kN; ++i) {
+            p[i] = grey_phase ? p[0] : eval_table(i, mu);
+        }
+        return p;
+    }
+
+    // All wavelengths' phase values at a located μ (PhaseTableSet media).
+    SampledSpectrum eval_set(const PhaseTableSet::Location& loc) const {
+        auto at = [&](int i) {
+            float a = set->eval(table[i], loc);
+            return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
+        };
+        if (grey_phase) {
+            return SampledSpectrum::Constant(at(0));
+        }
+        SampledSpectrum p;
+        for (int i = 0; i < kN; ++i) {
+            p[i] = at(i);
+        }
+        return p;
+    }
+
+    // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
+    // mixture weight, then sample that table.
+    // `ph` receives the phase values of all wavelengths at the sampled μ.
+    float sample_hero(Rng& rng, SampledSpectrum* ph) const {
+        if (!medium->tabulated()) {
+            float mu = HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
+            *ph = eval_all(mu);
+            return mu;
+        }
+        int k = rng.uniform_float() < mix[0] ? table[0] + 1 : table[0];
+        if (set != nullptr) {
+            float u1 = rng.uniform_float();
+            float u2 = rng.uniform_float();
+            PhaseTableSet::Location loc;
+            float mu = set->sample(k, u1, u2, rng.uniform_float(), &loc);
+            *ph = eval_set(loc);
+            return mu;
+        }
+        float mu = medium->phase_tables()[k].sample(rng.uniform_float());
+        *ph = eval_all(mu);
+        return mu;
+    }
+};
+
+float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
+    // Unpolarised Fresnel reflectance for relative index eta = n_t / n_i (Born & Wolf §1.5.3).
+    float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0f) {
+        *cos_t = 0.0f;
+        return 1.0f;
+    }
+    float ct = std::sqrt(1.0f - sin2_t);
+    *cos_t = ct;
+    float rs = (cos_i - eta * ct) / (cos_i + eta * ct);
+    float rp = (eta * cos_i - ct) / (eta * cos_i + ct);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
+// Refractive NEE connects only from vertices within this many mean free paths (at the path's
+// least extinguished wavelength) of the boundary: the transmittance beyond is < e^-8 (3e-4).
+constexpr float kRefractiveNeeDepth = 8.0f;
+
+class PathTracer {
+public:
+    PathTracer(const Context& ctx, const SampledSpectrum& lambdas)
+        : c_(ctx), pm_(*ctx.medium, lambdas), basis_(lambdas) {
+        if (ctx.scene->floor) {
+            const auto& a = ctx.scene->floor->albedo;
+            floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
+        }
+        float sigma_min = pm_.sigma_t.minCoeff();
+        nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
+        inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
+        refractive_nee_ =
+            ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
+    }
+
+    SampledSpectrum env_radiance(const std::array<float, 3>& rgb) const {
+        if (c_.flat_spectrum) {
+            return SampledSpectrum::Constant(c_.env_scale *
+                                             luminance_rec709(rgb[0], rgb[1], rgb[2]));
+        }
+        return c_.env_scale * basis_(rgb[0], rgb[1], rgb[2]);
+    }
+
+    // Distance along (o, d) to the table top, or kInf.
+    float floor_distance(const Vec3& o, const Vec3& d) const {
+        const auto& f = c_.scene->floor;
+        if (!f || d.y() >= 0.0f || o.y() <= f->y) {
+            return kInf;
+        }
+        float t = (f->y - o.y()) / d.y();
+        Vec3 p = o + t * d;
+        if (std::abs(p.x() - f->cx) > f->half_size || std::abs(p.z() - f->cz) > f->half_size) {
+            return kInf;
+        }
+        return t;
+    }
+
+    // Transmittance from outside point o along d through the body (0 if a refracting
+    // boundary is in the way).
+    bool shadow_through_body(const Vec3& o, const Vec3& d, SampledSpectrum* tr) const {
+        float t0, t1;
+        Vec3 n0, n1;
+        if (c_.scene->body.shape.intersect(o, d, &t0, &t1, &n0, &n1) && t1 > c_.eps) {
+            if (!c_.matched) {
+                return false;
+            }
+            *tr *= (-pm_.sigma_t * (t1 - std::max(t0, 0.0f))).exp();
+        }
+        return true;
+    }
+
+    // See trace_path (path_tracer_impl.h).
+    SampledSpectrum trace(Vec3 o,
+                          Vec3 d,
+                          Rng& rng,
+                          uint64_t* vertices,
+                          const SampledSpectrum& r_init = SampledSpectrum::Ones(),
+                          bool split_first = false) const {
+        Path p;
+        p.o = o;
+        p.d = d;
+        p.r = r_init;
+        p.vertices = vertices;
+        p.split_first = split_first;
+        // One event per step, until the path escapes, is absorbed or is killed by roulette.
+        while (p.inside ? medium_step(p, rng) : outside_step(p, rng)) {
+        }
+        return p.radiance;
+    }
+
+private:
+    // The state of one path between events.
+    struct Path {
+        Vec3 o = Vec3::Zero();                           // position
+        Vec3 d = Vec3::Zero();                           // direction, |d| = 1
+        SampledSpectrum beta = SampledSpectrum::Ones();  // f_i / p_hero of the path so far
+        SampledSpectrum r = SampledSpectrum::Ones();     // path-pdf ratios p_i / p_hero
+        SampledSpectrum radiance = SampledSpectrum::Zero();
+        bool inside = false;
+        bool mis = false;         // the last vertex did NEE and the path since can be reached by it
+        float pre_r_mean = 1.0f;  // mean(r) before the last vertex's direction was sampled
+        float seg_pdf0 = 1.0f;    // hero pdf of the path since the last vertex
+        float rnee_pdf = 0.0f;    // refractive-NEE pdf of the last exit (0: not reachable)
+        bool from_scatter = false;  // the current segment starts at a scattering vertex
+        Vec3 last_scatter = Vec3::Zero();
+        bool split_first = false;  // split at the next body hit (see trace)
+        int64_t depth = 0;
+        uint64_t* vertices = nullptr;  // vertex counter of the caller
+    };
+
+    // Counts a vertex; false when it exceeds the depth limit (the path ends there).
+    bool count_vertex(Path& p) const {
+        ++*p.vertices;
+        return !(c_.max_depth > 0 && ++p.depth > c_.max_depth);
+    }
+
+    // Inside the body: a free flight sampled with the hero's σ_t, t = −ln(1 − ξ) / σ_t,0,
+    // which ends at a scattering vertex or at the boundary. A flight that ends strictly inside
+    // the (convex) body cannot have crossed its boundary, so the exit intersection is only
+    // needed otherwise.
+    bool medium_step(Path& p, Rng& rng) const {
+        const Body& body = c_.scene->body;
+        float u = rng.uniform_float();
+        // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
+        float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
+        float t0, t1;
+        Vec3 n0, n1;
+        float tb = 0.0f;
+        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
+        if (!scatter) {
+            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
+            tb = hit ? std::max(t1, 0.0f) : 0.0f;
+            scatter = t < tb;
+        }
+        if (scatter) {
+            return scatter_vertex(p, t, rng);
+        }
+        reach_boundary(p, tb, n1, rng);
+        return true;
+    }
+
+    // Scattering vertex at distance t: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0; next-event
+    // estimation (to the probe in a matched body, through the boundary near a face
+    // otherwise); a new direction; then roulette, after NEE, on the weight the continued path
+    // carries.
+    bool scatter_vertex(Path& p, float t, Rng& rng) const {
+        SampledSpectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
+        p.beta *= pm_.ss_ratio * e;
+        p.r *= pm_.st_ratio * e;
+        p.o += t * p.d;
+        if (!count_vertex(p)) {
+            return false;
+        }
+        if (c_.matched) {
+            p.radiance += nee_medium(p.o, p.d, p.beta, p.r, rng);
+        } else if (refractive_nee_ && near_boundary(p.o)) {
+            p.radiance += nee_refractive(p.o, p.d, p.beta, p.r, rng);
+        }
+        p.last_scatter = p.o;
+        p.from_scatter = true;
+        sample_phase(p, rng);
+        renormalise(&p.beta, &p.r, &p.pre_r_mean);
+        return roulette(&p.beta, p.r, inside_scale_, rng);
+    }
+
+    // The direction after a scattering vertex, sampled from the hero's phase function; the
+    // other wavelengths' phase values enter β and r as ratios to the hero's.
+    void sample_phase(Path& p, Rng& rng) const {
+        SampledSpectrum ph;
+        float mu = pm_.sample_hero(rng, &ph);
+        Vec3 nd = direction_from_cosine(p.d, mu, rng.uniform_float());
+        nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
+        float ph0 = ph[0];
+        p.pre_r_mean = p.r.mean();
+        if (!pm_.grey_phase) {
+            SampledSpectrum q = ph * (1.0f / ph0);
+            p.beta *= q;
+            p.r *= q;
+        }
+        p.seg_pdf0 = ph0;
+        p.mis = c_.matched;
+        p.d = nd;
+    }
+
+    // The flight reached the boundary at distance tb (outward normal n): the transmittance
+    // there, then the dielectric boundary (a matched body is simply left).
+    void reach_boundary(Path& p, float tb, const Vec3& n, Rng& rng) const {
+        SampledSpectrum tr = (-pm_.sigma_t * tb).exp();
+        p.beta *= tr / tr[0];
+        p.r *= tr / tr[0];
+        p.seg_pdf0 *= tr[0];
+        p.o += tb * p.d;
+        if (c_.matched) {
+            p.inside = false;
+            return;
+        }
+        float f = 0.0f;
+        bool refracted = boundary(n, &p.d, &p.beta, &p.inside, rng, &f);
+        p.mis = false;
+        // A path that left straight from a scattering vertex through the boundary could also
+        // have come from refractive NEE there: its pdf (per inside direction) enters the MIS
+        // weight at the environment.
+        p.rnee_pdf = 0.0f;
+        if (refracted && p.from_scatter && refractive_nee_) {
+            p.rnee_pdf = refractive_nee_pdf(p.last_scatter, p.o, p.d) / (1.0f - f);
+        }
+        p.from_scatter = false;
+    }
+
+    // Outside: the nearest of body, table and environment.
+    bool outside_step(Path& p, Rng& rng) const {
+        float t0, t1;
+        Vec3 n0, n1;
+        float t_body = kInf;
+        if (c_.scene->body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1) && t0 > c_.eps) {
+            t_body = t0;
+        }
+        float t_floor = floor_distance(p.o, p.d);
+        if (t_body == kInf && t_floor == kInf) {
+            escape(p);
+            return false;
+        }
+        p.rnee_pdf = 0.0f;
+        if (t_body < t_floor) {
+            return hit_body(p, t_body, n0, rng);
+        }
+        return floor_vertex(p, t_floor, rng);
+    }
+
+    // The path leaves to the environment: its radiance, weighted by the balance heuristic
+    // against the NEE that could have made the same path (to the probe from the last vertex,
+    // or refractive NEE through the boundary).
+    void escape(Path& p) const {
+        SampledSpectrum le = env_radiance(c_.env->eval(p.d));
+        float denom = p.r.mean();
+        if (p.mis) {
+            denom += c_.env->pdf(p.d) * p.pre_r_mean / p.seg_pdf0;
+        } else if (p.rnee_pdf > 0.0f) {
+            denom += p.rnee_pdf * p.pre_r_mean / p.seg_pdf0;
+        }
+        p.radiance += p.beta * le / denom;
+    }
+
+    // The body's surface at distance t_body (outward normal n), from outside.
+    bool hit_body(Path& p, float t_body, const Vec3& n, Rng& rng) const {
+        p.o += t_body * p.d;
+        if (c_.matched) {
+            p.inside = true;
+        } else if (p.split_first) {
+            p.split_first = false;
+            return split_at_body(p, n, rng);
+        } else {
+            boundary(n, &p.d, &p.beta, &p.inside, rng);
+            p.mis = false;
+        }
+        return true;
+    }
+
+    // The first hit of a refracting body, split: the reflected branch (weight F) is traced as
+    // its own path, and this path goes on refracted (weight (1 − F) / η²).
+    bool split_at_body(Path& p, const Vec3& n, Rng& rng) const {
+        Vec3 nn = p.d.dot(n) < 0.0f ? n : Vec3(-n);
+        float cos_i = std::min(1.0f, -p.d.dot(nn));
+        float cos_t;
+        const float eta = c_.scene->body.ior;
+        float f = fresnel_dielectric(cos_i, eta, &cos_t);
+        Vec3 refl = (p.d + 2.0f * cos_i * nn).normalized();
+        p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, p.r);
+        if (!(f < 1.0f)) {
+            return false;
+        }
+        p.d = (p.d / eta + (cos_i / eta - cos_t) * nn).normalized();
+        p.beta *= (1.0f - f) / (eta * eta);
+        p.inside = true;
+        p.mis = false;
+        return true;
+    }
+
+    // Table top at distance t_floor: a Lambertian vertex with NEE, then a cosine-distributed
+    // direction, and roulette.
+    bool floor_vertex(Path& p, float t_floor, Rng& rng) const {
+        p.o += t_floor * p.d;
+        p.o.y() = c_.scene->floor->y;
+        if (!count_vertex(p)) {
+            return false;
+        }
+        p.radiance += nee_floor(p.o, p.beta, p.r, rng);
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        float cos_t = std::sqrt(1.0f - u1);
+        float sin_t = std::sqrt(u1);
+        float phi = 2.0f * kPi * u2;
+        p.d = Vec3(sin_t * std::cos(phi), cos_t, sin_t * std::sin(phi));
+        p.beta *= floor_albedo_;
+        p.pre_r_mean = p.r.mean();
+        p.seg_pdf0 = cos_t / kPi;
+        p.mis = true;
+        return cos_t > 0.0f && roulette(&p.beta, p.r, 1.0f, rng);
+    }
+
+    // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of
+    // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
+    // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
+    // would face a 45 % kill at its first vertex, a pure variance cost.
+    static bool roulette(SampledSpectrum* beta,
+                         const SampledSpectrum& r,
+                         float eta_scale,
+                         Rng& rng) {
+        float q = std::min(1.0f, (*beta).maxCoeff() * eta_scale / r.mean());
+        if (q < 1.0f) {
+            if (!(q > 0.0f) || rng.uniform_float() >= q) {
+                return false;
+            }
+            *beta /= q;
+        }
+        return true;
+    }
+
+    static void renormalise(SampledSpectrum* beta, SampledSpectrum* r, float* pre_r_mean) {
+        float m = r->maxCoeff();
+        if (m > 1e16f) {
+            *beta /= m;
+            *r /= m;
+            *pre_r_mean /= m;
+        }
+    }
+
+    // Smooth dielectric boundary with outward normal n at the path's position: reflect with
+    // probability F, else refract (radiance scales by (η_from / η_to)² along the camera path).
+    bool boundary(const Vec3& n,
+                  Vec3* d,
+                  SampledSpectrum* beta,
+                  bool* inside,
+                  Rng& rng,
+                  float* fresnel = nullptr) const {
+        float eta_from = *inside ? c_.scene->body.ior : 1.0f;
+        float eta_to = *inside ? 1.0f : c_.scene->body.ior;
+        Vec3 nn = d->dot(n) < 0.0f ? n : Vec3(-n);  // faces against d
+        float cos_i = std::min(1.0f, -d->dot(nn));
+        float eta = eta_to / eta_from;
+        float cos_t;
+        float f = fresnel_dielectric(cos_i, eta, &cos_t);
+        if (fresnel != nullptr) {
+            *fresnel = f;
+        }
+        if (rng.uniform_float() < f) {
+            *d = (*d + 2.0f * cos_i * nn).normalized();
+            return false;
+        }
+        *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
+        float s = eta_from / eta_to;
+        *beta *= s * s;
+        *inside = !*inside;
+        return true;
+    }
+
+    // Cheap float pre-check of nee_patch (every medium vertex comes here): is x within the
+    // reach of refractive NEE of the body's nearest face?
+    bool near_boundary(const Vec3& x) const {
+        const Shape& sh = c_.scene->body.shape;
+        const Vec3 q = x - sh.center;
+        float near = kInf;
+        switch (sh.kind) {
+            case ShapeKind::kSphere:
+                return false;
+            case ShapeKind::kSlab:
+                near = sh.half_extent.y() - std::abs(q.y());
+                break;
+            case ShapeKind::kBox:
+                near = (sh.half_extent - q.cwiseAbs()).minCoeff();
+                break;
+            case ShapeKind::kCylinder:
+                near = std::min(sh.half_extent.y() - std::abs(q.y()),
+                                sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z()));
+                break;
+        }
+        return near <= 1.001f * nee_delta_max_;
+    }
+
+    // The boundary patch refractive NEE connects through from x: the nearest face (a plane:
+    // box and slab faces, cylinder caps) or the cylinder's side, and x's distance to it;
+    // false when x is further than nee_delta_max_ (or 3 % of the radius, for the side).
+    bool nee_patch(const Vec3& x, detail::Vec3d* n, double* delta, bool* side) const {
+        const Shape& sh = c_.scene->body.shape;
+        if (!near_boundary(x)) {
+            return false;
+        }
+        const Vec3 qf = x - sh.center;
+        const detail::Vec3d q = qf.cast<double>();
+        const detail::Vec3d he = sh.half_extent.cast<double>();
+        *side = false;
+        auto face = [&](int axis) {
+            double up = he[axis] - q[axis], down = he[axis] + q[axis];
+            double dist = std::min(up, down);
+            if (dist < *delta) {
+                *delta = dist;
+                *n = detail::Vec3d::Zero();
+                (*n)[axis] = up <= down ? 1.0 : -1.0;
+            }
+        };
+        *delta = std::numeric_limits<double>::infinity();
+        switch (sh.kind) {
+            case ShapeKind::kSphere:
+                return false;
+            case ShapeKind::kSlab:
+                face(1);
+                break;
+            case ShapeKind::kBox:
+                face(0);
+                face(1);
+                face(2);
+                break;
+            case ShapeKind::kCylinder: {
+                face(1);
+                double side_delta = sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z());
+                if (side_delta < *delta) {
+                    *delta = side_delta;
+                    *side = true;
+                    if (side_delta > 0.03 * sh.radius) {
+                        return false;
+                    }
+                }
+                break;
+            }
+        }
+        return *delta > 0.0 && *delta <= nee_delta_max_;
+    }
+
+    // The refractive connection from x to direction w (see refraction_impl.h), checked to
+    // leave the body through the patch it was solved for. A deterministic function of
+    // (x, w): the MIS weight of a phase-sampled exit re-runs it.
+    bool refractive_connect(const Vec3& x, const Vec3& w, detail::RefractiveConnection* c) const {
+        detail::Vec3d n;
+        double delta;
+        bool side;
+        if (!nee_patch(x, &n, &delta, &side)) {
+            return false;
+        }
+        const Shape& sh = c_.scene->body.shape;
+        const double eta = c_.scene->body.ior;
+        const detail::Vec3d xd = x.cast<double>();
+        const detail::Vec3d wd = w.cast<double>();
+        bool ok = side ? detail::connect_through_cylinder_side(
+                             xd, sh.center.x(), sh.center.z(), sh.radius, wd, eta, 0.1, c)
+                       : detail::connect_through_plane(xd, n, delta, wd, eta, c);
+        if (!ok) {
+            return false;
+        }
+        if (side) {
+            n = detail::Vec3d(c->y.x() - sh.center.x(), 0.0, c->y.z() - sh.center.z()) / sh.radius;
+        }
+        float t0, t1;
+        Vec3 n0, n1;
+        if (!sh.intersect(x, c->d.cast<float>(), &t0, &t1, &n0, &n1)) {
+            return false;
+        }
+        return std::abs(t1 - c->s) <= 1e-3 * c->s + 10.0 * c_.eps && n1.cast<double>().dot(n) > 0.5;
+    }
+
+    // Refractive NEE from scattering vertex x (direction of arrival d): a probe direction w,
+    // the inside direction that refracts into it, Fresnel transmission, the n² radiance
+    // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
+    // must then choose refraction, probability 1 − F), spectral as nee_medium.
+    SampledSpectrum nee_refractive(const Vec3& x,
+                                   const Vec3& d,
+                                   const SampledSpectrum& beta,
+                                   const SampledSpectrum& r,
+                                   Rng& rng) const {
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        LightProbe::Sample ls = c_.env->sample(u1, u2);
+        detail::RefractiveConnection con;
+        if (!(ls.pdf > 0.0f) || !refractive_connect(x, ls.direction, &con)) {
+            return SampledSpectrum::Zero();
+        }
+        Vec3 y = con.y.cast<float>();
+        if (floor_distance(y, ls.direction) < kInf) {
+            return SampledSpectrum::Zero();
+        }
+        const float eta = c_.scene->body.ior;
+        float cos_t;
+        float ft = 1.0f - fresnel_dielectric(static_cast<float>(con.cos_i), 1.0f / eta, &cos_t);
+        SampledSpectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
+        SampledSpectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
+        float p_nee = ls.pdf * static_cast<float>(con.jacobian);
+        float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
+        if (!(denom > 0.0f)) {
+            return SampledSpectrum::Zero();
+        }
+        return beta * ph * tr * (ft * eta * eta) * env_radiance(ls.radiance) / denom;
+    }
+
+    // The refractive-NEE pdf (per inside solid angle) of the path that left the body at y in
+    // direction w straight from scattering vertex x, or 0 if NEE could not have made it.
+    float refractive_nee_pdf(const Vec3& x, const Vec3& y, const Vec3& w) const {
+        detail::RefractiveConnection con;
+        if (!refractive_connect(x, w, &con)) {
+            return 0.0f;
+        }
+        if ((con.y - y.cast<double>()).norm() > 1e-3 * con.s + 10.0 * c_.eps) {
+            return 0.0f;  // a different path to the same direction (another face)
+        }
+        return c_.env->pdf(w) * static_cast<float>(con.jacobian);
+    }
+
+    SampledSpectrum nee_medium(const Vec3& o,
+                               const Vec3& d,
+                               const SampledSpectrum& beta,
+                               const SampledSpectrum& r,
+                               Rng& rng) const {
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        LightProbe::Sample ls = c_.env->sample(u1, u2);
+        if (!(ls.pdf > 0.0f)) {
+            return SampledSpectrum::Zero();
+        }
+        const Vec3& w = ls.direction;
+        float t0, t1;
+        Vec3 n0, n1;
+        float t_exit = 0.0f;
+        if (c_.scene->body.shape.intersect(o, w, &t0, &t1, &n0, &n1)) {
+            t_exit = std::max(t1, 0.0f);
+        }
+        if (floor_distance(o + t_exit * w, w) < kInf) {
+            return SampledSpectrum::Zero();
+        }
+        SampledSpectrum tr = (-pm_.sigma_t * t_exit).exp();
+        SampledSpectrum ph = pm_.eval_all(d.dot(w));
+        float denom = ls.pdf * r.mean() + (r * ph * tr).mean();
+        return beta * ph * tr * env_radiance(ls.radiance) / denom;
+    }
+
+    SampledSpectrum nee_floor(const Vec3& o,
+                              const SampledSpectrum& beta,
+                              const SampledSpectrum& r,
+                              Rng& rng) const {
+        float u1 = rng.uniform_float();
+        float u2 = rng.uniform_float();
+        LightProbe::Sample ls = c_.env->sample(u1, u2);
+        const Vec3& w = ls.direction;
+        if (!(ls.pdf > 0.0f) || w.y() <= 0.0f) {
+            return SampledSpectrum::Zero();
+        }
+        SampledSpectrum tr = SampledSpectrum::Ones();
+        if (!shadow_through_body(o, w, &tr)) {
+            return SampledSpectrum::Zero();
+        }
+        float cos_t = w.y();
+        float pb = cos_t / kPi;
+        float denom = ls.pdf * r.mean() + pb * (r * tr).mean();
+        return beta * floor_albedo_ * pb * tr * env_radiance(ls.radiance) / denom;
+    }
+
+    const Context& c_;
+    PathMedium pm_;
+    SpectralBasis basis_;
+    SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();
+    float nee_delta_max_ = 0.0f;
+    bool refractive_nee_ = false;
+    float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
+};
+
+}  // namespace
+
+namespace detail {
+
+SampledSpectrum trace_path(const TraceContext& ctx,
+                           const SampledSpectrum& lambdas,
+                           const Eigen::Vector3f& o,
+                           const Eigen::Vector3f& d,
+                           Rng& rng,
+                           uint64_t* vertices,
+                           const SampledSpectrum& r_init,
+                           bool split_first) {
+    return PathTracer(ctx, lambdas).trace(o, d, rng, vertices, r_init, split_first);
+}
+
+}  // namespace detail
+}  // namespace hdr::render

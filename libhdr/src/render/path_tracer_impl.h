@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The path tracer shared by render() and estimate_slab() (private): one spectral path from a
+// point and direction to the light, with the estimator described in hdr/render/renderer.h
+// (hero wavelengths with spectral MIS, exact free flights, NEE and refractive NEE with the
+// balance heuristic, Fresnel boundaries, roulette).
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "hdr/core/rng.h"
+#include "hdr/render/sampled_spectrum.h"
+#include "hdr/render/scene.h"
+
+namespace hdr::render::detail {
+
+// What a path needs to know of the scene and the render.
+struct TraceContext {
+    const Scene* scene = nullptr;
+    const Medium* medium = nullptr;
+    const LightProbe* env = nullptr;
+    float env_scale = 1.0f;
+    bool matched = false;
+    bool flat_spectrum = false;  // environment radiance = luminance at every λ (slab mode)
+    int64_t max_depth = 0;
+    float eps = 1e-4f;
+    bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
+};
+
+/// One path from `o` in direction `d` (|d| = 1) at the wavelengths `lambdas` (hero first):
+/// per wavelength, the estimate of the radiance arriving at `o` from direction −d, weighted by
+/// the spectral balance heuristic (see renderer.h; spectrum_to_rgb with the hero's selection
+/// pdf turns it into RGB). Adds the path's vertices (scattering and surface events) to
+/// `*vertices`. `r_init`: the ratios p_λ(λ_j) / p_λ(λ_hero) of the wavelength-selection pdfs,
+/// which start the path-pdf ratios (ones for uniform λ sampling). `split_first`: at the ray's
+/// first hit of a refracting body, follow both the reflected (weight F, traced as its own path)
+/// and the refracted branch (weight 1 − F) instead of choosing one with probability F: the
+/// highlights of bright probe regions on the glass (F ≈ 0.03–0.1 of a light 25× brighter than
+/// the milk) then carry no Fresnel-choice noise.
+SampledSpectrum trace_path(const TraceContext& ctx,
+                           const SampledSpectrum& lambdas,
+                           const Eigen::Vector3f& o,
+                           const Eigen::Vector3f& d,
+                           Rng& rng,
+                           uint64_t* vertices,
+                           const SampledSpectrum& r_init = SampledSpectrum::Ones(),
+                           bool split_first = false);
+
+/// SplitMix64 (Steele, Lea & Flood 2014): the seed hash of pixels and slab faces.
+inline uint64_t splitmix64(uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+}
+
+}  // namespace hdr::render::detail
