@@ -58,9 +58,30 @@ void print_json(const hdr::render::SlabResult& r) {
         r.transmittance_se);
 }
 
-// The medium and its refractive index from the flags (composition models from hdr::media).
+// The optical properties of a composition model of hdr::media: milk from the flags, water
+// and ice with their defaults.
+hdr::Result<hdr::media::OpticalProperties> compute_properties(const Options& o,
+                                                              hdr::media::MediumKind kind) {
+    hdr::media::MediumOptions mo;
+    mo.phase_tables = o.phase == "mie";
+    if (kind == hdr::media::MediumKind::kMilk) {
+        hdr::media::MilkParams mp;
+        mp.fat_weight_percent = o.fat;
+        mp.protein_weight_percent = o.protein;
+        if (o.homogenization >= 0) {
+            mp.homogenization_mpa = o.homogenization;
+        }
+        return hdr::media::compute_milk(mp, mo);
+    }
+    if (kind == hdr::media::MediumKind::kWater) {
+        return hdr::media::compute_water(hdr::media::WaterParams{}, mo);
+    }
+    return hdr::media::compute_ice(hdr::media::IceParams{}, mo);
+}
+
+// The medium and its refractive index from the flags: "hg", a Henyey-Greenstein medium from
+// --sigma-s/--sigma-a/--g, or a composition model of hdr::media.
 hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Options& o, float* ior) {
-    // "hg": a Henyey-Greenstein medium from the flags; otherwise a model of hdr::media.
     const bool hg = o.medium == "hg";
     auto kind = hdr::media::parse_medium_kind(o.medium);
     if (!hg && !kind.ok()) {
@@ -76,41 +97,43 @@ hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Option
     }
     if (hg) {
         *ior = o.ior > 0 ? static_cast<float>(o.ior) : 1.33f;
-        auto m = hdr::render::Medium::create_hg({550.0f},
-                                                {static_cast<float>(o.sigma_s)},
-                                                {static_cast<float>(o.sigma_a)},
-                                                {static_cast<float>(o.g)});
-        if (!m.ok()) {
-            return m.error();
-        }
-        return std::make_shared<const hdr::render::Medium>(std::move(*m));
+        HDR_ASSIGN_OR_RETURN(hdr::render::Medium m,
+                             hdr::render::Medium::create_hg({550.0f},
+                                                            {static_cast<float>(o.sigma_s)},
+                                                            {static_cast<float>(o.sigma_a)},
+                                                            {static_cast<float>(o.g)}));
+        return std::make_shared<const hdr::render::Medium>(std::move(m));
     }
-    hdr::media::MediumOptions mo;
-    mo.phase_tables = o.phase == "mie";
-    hdr::Result<hdr::media::OpticalProperties> props =
-        hdr::make_error(hdr::ErrorCode::kInternal, "", "");
-    if (*kind == hdr::media::MediumKind::kMilk) {
-        hdr::media::MilkParams mp;
-        mp.fat_weight_percent = o.fat;
-        mp.protein_weight_percent = o.protein;
-        if (o.homogenization >= 0) {
-            mp.homogenization_mpa = o.homogenization;
-        }
-        props = hdr::media::compute_milk(mp, mo);
-    } else if (*kind == hdr::media::MediumKind::kWater) {
-        props = hdr::media::compute_water(hdr::media::WaterParams{}, mo);
-    } else {
-        props = hdr::media::compute_ice(hdr::media::IceParams{}, mo);
+    HDR_ASSIGN_OR_RETURN(const hdr::media::OpticalProperties props, compute_properties(o, *kind));
+    *ior = o.ior > 0 ? static_cast<float>(o.ior) : static_cast<float>(props.real_index_near(550));
+    HDR_ASSIGN_OR_RETURN(hdr::render::Medium m, hdr::render::Medium::from_properties(props));
+    return std::make_shared<const hdr::render::Medium>(std::move(m));
+}
+
+// The light probe: --probe (never also the output), or the built-in sky.
+hdr::Result<std::shared_ptr<const hdr::render::LightProbe>> make_environment(const Options& o) {
+    if (o.probe.empty()) {
+        return std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
     }
-    if (!props.ok()) {
-        return props.error();
+    HDR_RETURN_IF_ERROR(hdr::cli::check_not_input(o.output, {o.probe}));
+    HDR_ASSIGN_OR_RETURN(hdr::render::LightProbe probe, hdr::pipeline::read_light_probe(o.probe));
+    return std::make_shared<const hdr::render::LightProbe>(std::move(probe));
+}
+
+// The built-in scene `kind` holding the medium of the flags under the probe, framed for an
+// image of aspect width/height `aspect`.
+hdr::Result<hdr::render::Scene> make_scene(const Options& o,
+                                           hdr::render::SceneKind kind,
+                                           float aspect) {
+    HDR_ASSIGN_OR_RETURN(std::shared_ptr<const hdr::render::LightProbe> env, make_environment(o));
+    float ior = 1.0f;
+    HDR_ASSIGN_OR_RETURN(std::shared_ptr<const hdr::render::Medium> medium, make_medium(o, &ior));
+    if (o.similarity) {
+        medium = std::make_shared<const hdr::render::Medium>(medium->similarity());
     }
-    *ior = o.ior > 0 ? static_cast<float>(o.ior) : static_cast<float>(props->real_index_near(550));
-    auto m = hdr::render::Medium::from_properties(*props);
-    if (!m.ok()) {
-        return m.error();
-    }
-    return std::make_shared<const hdr::render::Medium>(std::move(*m));
+    hdr::render::Scene scene = hdr::render::make_builtin_scene(kind, medium, ior, env, aspect);
+    scene.environment_scale = static_cast<float>(o.probe_scale);
+    return scene;
 }
 
 int run_combine(const Options& o) {
@@ -137,80 +160,43 @@ int run_combine(const Options& o) {
     return hdr::cli::kExitOk;
 }
 
-int run(const Options& o) {
-    if (!o.combine.empty()) {
-        return run_combine(o);
+// --json: the slab validation mode, R and T as JSON on stdout.
+int run_slab(const Options& o, hdr::render::SceneKind kind) {
+    if (kind != hdr::render::SceneKind::kSlab) {
+        return hdr::cli::report_error(
+            kTool,
+            hdr::make_error(hdr::ErrorCode::kInvalidArgument,
+                            "",
+                            "--json is the slab validation mode (--scene slab)"));
     }
-    auto kind = hdr::render::parse_scene_kind(o.scene);
-    if (!kind.ok()) {
-        return hdr::cli::report_error(kTool, kind.error());
+    hdr::render::SlabParams sp{o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
+    sp.similarity = o.similarity;
+    auto r = hdr::render::estimate_slab(sp);
+    if (!r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
     }
-    if (o.json) {
-        if (*kind != hdr::render::SceneKind::kSlab) {
-            return hdr::cli::report_error(
-                kTool,
-                hdr::make_error(hdr::ErrorCode::kInvalidArgument,
-                                "",
-                                "--json is the slab validation mode (--scene slab)"));
-        }
-        hdr::render::SlabParams sp{
-            o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
-        sp.similarity = o.similarity;
-        auto r = hdr::render::estimate_slab(sp);
-        if (!r.ok()) {
-            return hdr::cli::report_error(kTool, r.error());
-        }
-        print_json(*r);
-        return hdr::cli::kExitOk;
-    }
-    if (o.output.empty()) {
-        std::cerr << kTool << ": error: give an output file with -o (or --json for the slab)\n";
-        return hdr::cli::kExitUsage;
-    }
-    hdr::render::RenderParams rp;
-    if (std::sscanf(o.size.c_str(), "%dx%d", &rp.width, &rp.height) != 2) {
-        std::cerr << kTool << ": error: --size must be WxH, e.g. 512x512, got '" << o.size << "'\n";
-        return hdr::cli::kExitUsage;
-    }
-    rp.spp = static_cast<int>(o.spp);
-    rp.first_sample = o.first_sample;
-    rp.seed = o.seed;
-    rp.threads = o.threads;
-    rp.refractive_nee = !o.no_refractive_nee;
-    rp.single_wavelength = o.single_wavelength;
+    print_json(*r);
+    return hdr::cli::kExitOk;
+}
+
+// The render's parameters from the flags other than --size.
+void set_render_params(const Options& o, hdr::render::RenderParams* rp) {
+    rp->spp = static_cast<int>(o.spp);
+    rp->first_sample = o.first_sample;
+    rp->seed = o.seed;
+    rp->threads = o.threads;
+    rp->refractive_nee = !o.no_refractive_nee;
+    rp->single_wavelength = o.single_wavelength;
     if (o.spp > (1 << 30)) {
-        rp.spp = 0;  // rejected by validate()
+        rp->spp = 0;  // rejected by validate()
     }
-    if (auto v = rp.validate(); !v.ok()) {
-        return hdr::cli::report_error(kTool, v.error());
-    }
-    if (auto f = hdr::io::format_from_extension(o.output); !f.ok()) {
-        return hdr::cli::report_error(kTool, f.error());
-    }
-    std::shared_ptr<const hdr::render::LightProbe> env;
-    if (!o.probe.empty()) {
-        if (auto r = hdr::cli::check_not_input(o.output, {o.probe}); !r.ok()) {
-            return hdr::cli::report_error(kTool, r.error());
-        }
-        auto p = hdr::pipeline::read_light_probe(o.probe);
-        if (!p.ok()) {
-            return hdr::cli::report_error(kTool, p.error());
-        }
-        env = std::make_shared<const hdr::render::LightProbe>(std::move(*p));
-    } else {
-        env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
-    }
-    float ior = 1.0f;
-    auto medium = make_medium(o, &ior);
-    if (!medium.ok()) {
-        return hdr::cli::report_error(kTool, medium.error());
-    }
-    if (o.similarity) {
-        *medium = std::make_shared<const hdr::render::Medium>((*medium)->similarity());
-    }
-    hdr::render::Scene scene = hdr::render::make_builtin_scene(
-        *kind, *medium, ior, env, static_cast<float>(rp.width) / rp.height);
-    scene.environment_scale = static_cast<float>(o.probe_scale);
+}
+
+// Renders with progress on stderr (Ctrl-C stops without writing), then writes -o as floats
+// (exact partial renders for --combine).
+int render_and_write(const Options& o,
+                     const hdr::render::Scene& scene,
+                     const hdr::render::RenderParams& rp) {
     std::signal(SIGINT, on_sigint);
     hdr::cli::ProgressPrinter progress(kTool, o.quiet);
     auto result = hdr::render::render(scene, rp, progress.callback(), &g_interrupted);
@@ -226,11 +212,47 @@ int run(const Options& o) {
         std::cerr << kTool << ": " << result->report.to_string() << "\n";
     }
     hdr::io::WriteOptions w;
-    w.half = false;  // exact partial renders for --combine
+    w.half = false;
     if (auto r = hdr::io::write_image(o.output, result->image, w); !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
     return hdr::cli::kExitOk;
+}
+
+// A render of a built-in scene to -o.
+int run_render(const Options& o, hdr::render::SceneKind kind) {
+    if (o.output.empty()) {
+        std::cerr << kTool << ": error: give an output file with -o (or --json for the slab)\n";
+        return hdr::cli::kExitUsage;
+    }
+    hdr::render::RenderParams rp;
+    if (std::sscanf(o.size.c_str(), "%dx%d", &rp.width, &rp.height) != 2) {
+        std::cerr << kTool << ": error: --size must be WxH, e.g. 512x512, got '" << o.size << "'\n";
+        return hdr::cli::kExitUsage;
+    }
+    set_render_params(o, &rp);
+    if (auto v = rp.validate(); !v.ok()) {
+        return hdr::cli::report_error(kTool, v.error());
+    }
+    if (auto f = hdr::io::format_from_extension(o.output); !f.ok()) {
+        return hdr::cli::report_error(kTool, f.error());
+    }
+    auto scene = make_scene(o, kind, static_cast<float>(rp.width) / rp.height);
+    if (!scene.ok()) {
+        return hdr::cli::report_error(kTool, scene.error());
+    }
+    return render_and_write(o, *scene, rp);
+}
+
+int run(const Options& o) {
+    if (!o.combine.empty()) {
+        return run_combine(o);
+    }
+    auto kind = hdr::render::parse_scene_kind(o.scene);
+    if (!kind.ok()) {
+        return hdr::cli::report_error(kTool, kind.error());
+    }
+    return o.json ? run_slab(o, *kind) : run_render(o, *kind);
 }
 
 }  // namespace
