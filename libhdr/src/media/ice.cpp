@@ -116,18 +116,13 @@ double equivalent_sphere_radius_cylinder(double radius_um, double length_um) {
 Result<OpticalProperties> compute_ice(const IceParams& params,
                                       const MediumOptions& options,
                                       const ProgressFn& progress) {
-    auto comp = ice_composition(params);
-    if (!comp.ok()) {
-        return comp.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const IceComposition comp, ice_composition(params));
     HDR_RETURN_IF_ERROR(options.validate());
-    auto host = detail::tabulate_index("ice: host", kTableStepNm, ice_index);
-    if (!host.ok()) {
-        return host.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const mie::ComplexSpectrum host,
+                         detail::tabulate_index("ice: host", kTableStepNm, ice_index));
     const double bins = params.bins_per_decade / options.size_step_scale;
     std::vector<mie::ParticleType> particles;
-    if (comp->air_volume_fraction > 0.0) {
+    if (comp.air_volume_fraction > 0.0) {
         auto sizes = detail::power_law_log_bins(params.bubble_sizes, bins);
         if (!sizes.ok()) {
             return sizes.error().with_context("ice: bubble sizes");
@@ -136,35 +131,31 @@ Result<OpticalProperties> compute_ice(const IceParams& params,
         p.name = "bubbles";
         p.n_particle = mie::ComplexSpectrum::constant({1.0, 0.0});
         p.size = std::move(*sizes);
-        p.concentration = mie::Concentration::volume_fraction(comp->air_volume_fraction);
+        p.concentration = mie::Concentration::volume_fraction(comp.air_volume_fraction);
         particles.push_back(std::move(p));
     }
-    if (comp->brine_volume_fraction > 0.0) {
-        const double s_b = comp->brine_salinity_ppt;
+    if (comp.brine_volume_fraction > 0.0) {
+        const double s_b = comp.brine_salinity_ppt;
         // Brine at its freezing point: Quan & Fry at S_b and 0 C (the coldest temperature of
         // their fit), imaginary part of pure water.
-        auto index = detail::tabulate_index("ice: brine", kTableStepNm, [&](double wl) {
-            auto w = water_index(wl);
-            if (!w.ok()) {
-                return Result<Complex>(w.error());
-            }
-            return Result<Complex>(Complex(seawater_real_index(wl, s_b, 0.0), w->imag()));
-        });
-        if (!index.ok()) {
-            return index.error();
-        }
+        auto brine_index = [&](double wl) -> Result<Complex> {
+            HDR_ASSIGN_OR_RETURN(const Complex w, water_index(wl));
+            return Complex(seawater_real_index(wl, s_b, 0.0), w.imag());
+        };
+        HDR_ASSIGN_OR_RETURN(mie::ComplexSpectrum index,
+                             detail::tabulate_index("ice: brine", kTableStepNm, brine_index));
         auto sizes = detail::power_law_log_bins(params.brine_sizes, bins);
         if (!sizes.ok()) {
             return sizes.error().with_context("ice: brine sizes");
         }
         mie::ParticleType p;
         p.name = "brine";
-        p.n_particle = std::move(*index);
+        p.n_particle = std::move(index);
         p.size = std::move(*sizes);
-        p.concentration = mie::Concentration::volume_fraction(comp->brine_volume_fraction);
+        p.concentration = mie::Concentration::volume_fraction(comp.brine_volume_fraction);
         particles.push_back(std::move(p));
     }
-    return compute_medium("ice", *host, particles, options, progress);
+    return compute_medium("ice", host, particles, options, progress);
 }
 
 }  // namespace hdr::media

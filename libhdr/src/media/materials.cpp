@@ -113,11 +113,8 @@ double seawater_real_index(double wavelength_nm, double salinity_ppt, double tem
 }
 
 Result<Complex> seawater_index(double wavelength_nm, double salinity_ppt, double temperature_c) {
-    auto w = water_index(wavelength_nm);
-    if (!w.ok()) {
-        return w.error();
-    }
-    return Complex(seawater_real_index(wavelength_nm, salinity_ppt, temperature_c), w->imag());
+    HDR_ASSIGN_OR_RETURN(const Complex w, water_index(wavelength_nm));
+    return Complex(seawater_real_index(wavelength_nm, salinity_ppt, temperature_c), w.imag());
 }
 
 Result<Complex> ice_index(double wavelength_nm) {
@@ -156,12 +153,9 @@ Result<double> phytoplankton_specific_absorption(double wavelength_nm) {
 }
 
 Result<double> algae_imaginary_index(double wavelength_nm, double intracellular_chl_kg_m3) {
-    auto a = phytoplankton_specific_absorption(wavelength_nm);
-    if (!a.ok()) {
-        return a.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const double a, phytoplankton_specific_absorption(wavelength_nm));
     // a*_ph [m^2/mg] * c_i [mg/m^3] = absorption coefficient of the cell material [1/m].
-    const double absorption_per_m = *a * intracellular_chl_kg_m3 * 1e6;
+    const double absorption_per_m = a * intracellular_chl_kg_m3 * 1e6;
     return absorption_per_m * wavelength_nm * 1e-9 / (4.0 * std::numbers::pi);
 }
 

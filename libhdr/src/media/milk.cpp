@@ -132,10 +132,7 @@ Result<MilkComposition> milk_composition(const MilkParams& params) {
 }
 
 Result<mie::ComplexSpectrum> milk_host(const MilkParams& params) {
-    auto comp = milk_composition(params);
-    if (!comp.ok()) {
-        return comp.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const MilkComposition comp, milk_composition(params));
     std::vector<double> wl_um;
     std::vector<Complex> n;
     for (double wl : table_wavelengths_nm()) {
@@ -145,7 +142,7 @@ Result<mie::ComplexSpectrum> milk_host(const MilkParams& params) {
             return make_error(ErrorCode::kInternal, "milk", "host table lookup failed");
         }
         // Natural absorption coefficient ln(10) c eps [1/m] -> n' = a lambda / (4 pi).
-        const double a_per_m = std::numbers::ln10 * comp->riboflavin_molar * *eps;
+        const double a_per_m = std::numbers::ln10 * comp.riboflavin_molar * *eps;
         const double k = w->imag() + a_per_m * wl * 1e-9 / (4.0 * std::numbers::pi);
         wl_um.push_back(wl * 1e-3);
         n.emplace_back(w->real(), k);
@@ -153,88 +150,97 @@ Result<mie::ComplexSpectrum> milk_host(const MilkParams& params) {
     return mie::ComplexSpectrum::table(std::move(wl_um), std::move(n));
 }
 
+namespace {
+
+// The fat globules: the fat's index tabulated over the medium's wavelengths, and Frisvad's
+// log-normal size distribution.
+Result<mie::ParticleType> fat_globules(const MilkComposition& comp) {
+    std::vector<double> wl_um;
+    std::vector<Complex> n;
+    for (double wl : table_wavelengths_nm()) {
+        HDR_ASSIGN_OR_RETURN(const Complex f, milk_fat_index(wl));
+        wl_um.push_back(wl * 1e-3);
+        n.push_back(f);
+    }
+    auto fat_index = mie::ComplexSpectrum::table(std::move(wl_um), std::move(n));
+    if (!fat_index.ok()) {
+        return fat_index.error().with_context("milk");
+    }
+    // Frisvad's fat distribution is the log-normal of (r_vs, c_s) used as VOLUME weights
+    // (N_i ∝ pdf(r_i)/r_i³, media-models.md). Dividing a log-normal pdf in r by r³ gives
+    // again a log-normal, with α shifted by −3β², so the number distribution handed to
+    // the quadrature is log_normal(α − 3β², β): exact, with no binning.
+    const double beta2 =
+        std::log(comp.fat_c_s_um * comp.fat_c_s_um / (comp.fat_r_vs_um * comp.fat_r_vs_um) + 1.0);
+    const double alpha = std::log(comp.fat_r_vs_um) - 0.5 * beta2;
+    auto sizes = mie::SizeDistribution::log_normal(
+        alpha - 3.0 * beta2, std::sqrt(beta2), kFatRMinUm, kFatRMaxUm);
+    if (!sizes.ok()) {
+        return sizes.error().with_context("milk: fat globule sizes");
+    }
+    mie::ParticleType fat;
+    fat.name = "fat";
+    fat.n_particle = std::move(*fat_index);
+    fat.size = std::move(*sizes);
+    fat.concentration = mie::Concentration::volume_fraction(comp.fat_volume_fraction);
+    return fat;
+}
+
+// The casein micelles: Frisvad's bounded log-normal in bins of kCaseinBinNm (scaled by
+// size_step_scale).
+Result<mie::ParticleType> casein_micelles(const MilkParams& params,
+                                          const MilkComposition& comp,
+                                          const MediumOptions& options) {
+    // Frisvad's bounded log-normal: pdf of ln t ~ N(alpha, beta^2) in t = r/(150 nm - r),
+    // with the (r_vs, c_s) parametrisation applied to t, evaluated at the r bin centres
+    // without a Jacobian; the bins carry volume shares (BinWeight::kVolume).
+    const double t_vs = params.casein_r_vs_nm / (kCaseinRMaxNm - params.casein_r_vs_nm);
+    const double beta2 = std::log(params.casein_c_s * params.casein_c_s / (t_vs * t_vs) + 1.0);
+    const double alpha = std::log(t_vs) - 0.5 * beta2;
+    const double beta = std::sqrt(beta2);
+    const double dr = kCaseinBinNm * options.size_step_scale;
+    std::vector<double> radii_um;
+    std::vector<double> weights;
+    for (double r = 0.5 * dr; r < kCaseinRMaxNm; r += dr) {
+        const double t = r / (kCaseinRMaxNm - r);
+        const double z = (std::log(t) - alpha) / beta;
+        const double w = std::exp(-0.5 * z * z) / (t * beta * std::sqrt(2.0 * std::numbers::pi));
+        if (w > 0.0 && std::isfinite(w)) {
+            radii_um.push_back(r * 1e-3);
+            weights.push_back(w);
+        }
+    }
+    auto sizes = mie::SizeDistribution::discrete(
+        std::move(radii_um), std::move(weights), mie::BinWeight::kVolume);
+    if (!sizes.ok()) {
+        return sizes.error().with_context("milk: casein micelle sizes");
+    }
+    mie::ParticleType casein;
+    casein.name = "casein";
+    casein.n_particle = mie::ComplexSpectrum::constant({kCaseinIndex, 0.0});
+    casein.size = std::move(*sizes);
+    casein.concentration = mie::Concentration::volume_fraction(comp.casein_volume_fraction);
+    return casein;
+}
+
+}  // namespace
+
 Result<OpticalProperties> compute_milk(const MilkParams& params,
                                        const MediumOptions& options,
                                        const ProgressFn& progress) {
-    auto comp = milk_composition(params);
-    if (!comp.ok()) {
-        return comp.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const MilkComposition comp, milk_composition(params));
     HDR_RETURN_IF_ERROR(options.validate());
-    auto host = milk_host(params);
-    if (!host.ok()) {
-        return host.error();
-    }
-
+    HDR_ASSIGN_OR_RETURN(const mie::ComplexSpectrum host, milk_host(params));
     std::vector<mie::ParticleType> particles;
-    if (comp->fat_volume_fraction > 0.0) {
-        std::vector<double> wl_um;
-        std::vector<Complex> n;
-        for (double wl : table_wavelengths_nm()) {
-            auto f = milk_fat_index(wl);
-            if (!f.ok()) {
-                return f.error();
-            }
-            wl_um.push_back(wl * 1e-3);
-            n.push_back(*f);
-        }
-        auto fat_index = mie::ComplexSpectrum::table(std::move(wl_um), std::move(n));
-        if (!fat_index.ok()) {
-            return fat_index.error().with_context("milk");
-        }
-        // Frisvad's fat distribution is the log-normal of (r_vs, c_s) used as VOLUME weights
-        // (N_i ∝ pdf(r_i)/r_i³, media-models.md). Dividing a log-normal pdf in r by r³ gives
-        // again a log-normal, with α shifted by −3β², so the number distribution handed to
-        // the quadrature is log_normal(α − 3β², β): exact, with no binning.
-        const double beta2 = std::log(
-            comp->fat_c_s_um * comp->fat_c_s_um / (comp->fat_r_vs_um * comp->fat_r_vs_um) + 1.0);
-        const double alpha = std::log(comp->fat_r_vs_um) - 0.5 * beta2;
-        auto sizes = mie::SizeDistribution::log_normal(
-            alpha - 3.0 * beta2, std::sqrt(beta2), kFatRMinUm, kFatRMaxUm);
-        if (!sizes.ok()) {
-            return sizes.error().with_context("milk: fat globule sizes");
-        }
-        mie::ParticleType fat;
-        fat.name = "fat";
-        fat.n_particle = std::move(*fat_index);
-        fat.size = std::move(*sizes);
-        fat.concentration = mie::Concentration::volume_fraction(comp->fat_volume_fraction);
+    if (comp.fat_volume_fraction > 0.0) {
+        HDR_ASSIGN_OR_RETURN(mie::ParticleType fat, fat_globules(comp));
         particles.push_back(std::move(fat));
     }
-    if (comp->casein_volume_fraction > 0.0) {
-        // Frisvad's bounded log-normal: pdf of ln t ~ N(alpha, beta^2) in t = r/(150 nm - r),
-        // with the (r_vs, c_s) parametrisation applied to t, evaluated at the r bin centres
-        // without a Jacobian; the bins carry volume shares (BinWeight::kVolume).
-        const double t_vs = params.casein_r_vs_nm / (kCaseinRMaxNm - params.casein_r_vs_nm);
-        const double beta2 = std::log(params.casein_c_s * params.casein_c_s / (t_vs * t_vs) + 1.0);
-        const double alpha = std::log(t_vs) - 0.5 * beta2;
-        const double beta = std::sqrt(beta2);
-        const double dr = kCaseinBinNm * options.size_step_scale;
-        std::vector<double> radii_um;
-        std::vector<double> weights;
-        for (double r = 0.5 * dr; r < kCaseinRMaxNm; r += dr) {
-            const double t = r / (kCaseinRMaxNm - r);
-            const double z = (std::log(t) - alpha) / beta;
-            const double w =
-                std::exp(-0.5 * z * z) / (t * beta * std::sqrt(2.0 * std::numbers::pi));
-            if (w > 0.0 && std::isfinite(w)) {
-                radii_um.push_back(r * 1e-3);
-                weights.push_back(w);
-            }
-        }
-        auto sizes = mie::SizeDistribution::discrete(
-            std::move(radii_um), std::move(weights), mie::BinWeight::kVolume);
-        if (!sizes.ok()) {
-            return sizes.error().with_context("milk: casein micelle sizes");
-        }
-        mie::ParticleType casein;
-        casein.name = "casein";
-        casein.n_particle = mie::ComplexSpectrum::constant({kCaseinIndex, 0.0});
-        casein.size = std::move(*sizes);
-        casein.concentration = mie::Concentration::volume_fraction(comp->casein_volume_fraction);
+    if (comp.casein_volume_fraction > 0.0) {
+        HDR_ASSIGN_OR_RETURN(mie::ParticleType casein, casein_micelles(params, comp, options));
         particles.push_back(std::move(casein));
     }
-    return compute_medium("milk", *host, particles, options, progress);
+    return compute_medium("milk", host, particles, options, progress);
 }
 
 }  // namespace hdr::media

@@ -92,60 +92,55 @@ Result<OpticalProperties> compute_water(const WaterParams& params,
     HDR_RETURN_IF_ERROR(options.validate());
     const double s = params.salinity_ppt;
     const double t = params.temperature_c;
-    auto host = detail::tabulate_index(
-        "water: host", kTableStepNm, [&](double wl) { return seawater_index(wl, s, t); });
-    if (!host.ok()) {
-        return host.error();
-    }
+    HDR_ASSIGN_OR_RETURN(const mie::ComplexSpectrum host,
+                         detail::tabulate_index("water: host", kTableStepNm, [&](double wl) {
+                             return seawater_index(wl, s, t);
+                         }));
 
     // Steep power laws (r^-4) change by orders of magnitude within one step of a uniform
     // radius grid near r_min; log-spaced bins with the exact number per bin do not.
     const double bins = params.bins_per_decade / options.size_step_scale;
     std::vector<mie::ParticleType> particles;
     if (params.mineral_volume_fraction > 0.0) {
-        auto index = detail::tabulate_index("water: minerals", kTableStepNm, [&](double wl) {
+        auto mineral_index = [&](double wl) {
             return Result<Complex>(
                 Complex(params.mineral_relative_index * seawater_real_index(wl, s, t),
                         params.mineral_imag_index));
-        });
-        if (!index.ok()) {
-            return index.error();
-        }
+        };
+        HDR_ASSIGN_OR_RETURN(
+            mie::ComplexSpectrum index,
+            detail::tabulate_index("water: minerals", kTableStepNm, mineral_index));
         auto sizes = detail::power_law_log_bins(params.mineral_sizes, bins);
         if (!sizes.ok()) {
             return sizes.error().with_context("water: mineral sizes");
         }
         mie::ParticleType p;
         p.name = "minerals";
-        p.n_particle = std::move(*index);
+        p.n_particle = std::move(index);
         p.size = std::move(*sizes);
         p.concentration = mie::Concentration::volume_fraction(params.mineral_volume_fraction);
         particles.push_back(std::move(p));
     }
     if (params.algae_volume_fraction > 0.0) {
-        auto index = detail::tabulate_index("water: algae", kTableStepNm, [&](double wl) {
-            auto k = algae_imaginary_index(wl, params.algae_chlorophyll_kg_m3);
-            if (!k.ok()) {
-                return Result<Complex>(k.error());
-            }
-            return Result<Complex>(
-                Complex(params.algae_relative_index * seawater_real_index(wl, s, t), *k));
-        });
-        if (!index.ok()) {
-            return index.error();
-        }
+        auto algae_index = [&](double wl) -> Result<Complex> {
+            HDR_ASSIGN_OR_RETURN(const double k,
+                                 algae_imaginary_index(wl, params.algae_chlorophyll_kg_m3));
+            return Complex(params.algae_relative_index * seawater_real_index(wl, s, t), k);
+        };
+        HDR_ASSIGN_OR_RETURN(mie::ComplexSpectrum index,
+                             detail::tabulate_index("water: algae", kTableStepNm, algae_index));
         auto sizes = detail::power_law_log_bins(params.algae_sizes, bins);
         if (!sizes.ok()) {
             return sizes.error().with_context("water: algae sizes");
         }
         mie::ParticleType p;
         p.name = "algae";
-        p.n_particle = std::move(*index);
+        p.n_particle = std::move(index);
         p.size = std::move(*sizes);
         p.concentration = mie::Concentration::volume_fraction(params.algae_volume_fraction);
         particles.push_back(std::move(p));
     }
-    return compute_medium("water", *host, particles, options, progress);
+    return compute_medium("water", host, particles, options, progress);
 }
 
 }  // namespace hdr::media
