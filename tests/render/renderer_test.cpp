@@ -286,14 +286,14 @@ TEST(Render, CombineRejectsPartsWithoutCounts) {
     std::vector<std::string> names = {"a.exr", "b.exr"};
     auto r = combine_partial_renders(parts, names);
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
     EXPECT_NE(r.error().message.find("b.exr"), std::string::npos);
     b.metadata().set(kMetaSampleCount, "2");
     Image c(5, 4, 3);
     c.metadata().set(kMetaSampleCount, "2");
     parts = {a, c};
-    EXPECT_FALSE(combine_partial_renders(parts).ok());
-    EXPECT_FALSE(combine_partial_renders({}).ok());
+    EXPECT_EQ(combine_partial_renders(parts).error().code, ErrorCode::kInvalidData);
+    EXPECT_EQ(combine_partial_renders({}).error().code, ErrorCode::kInvalidArgument);
 }
 
 TEST(Render, CancelStopsEarly) {

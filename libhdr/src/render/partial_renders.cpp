@@ -53,7 +53,7 @@ Result<Image> combine_partial_renders(std::span<const Image> parts,
     for (size_t i = 0; i < parts.size(); ++i) {
         auto n = sample_count(parts[i].metadata());
         if (!n) {
-            return make_error(ErrorCode::kInvalidArgument,
+            return make_error(ErrorCode::kInvalidData,
                               name(i),
                               "no positive integer sample count in its metadata (" +
                                   std::string(kMetaSampleCount) + ")");
@@ -61,7 +61,7 @@ Result<Image> combine_partial_renders(std::span<const Image> parts,
         if (parts[i].width() != parts[0].width() || parts[i].height() != parts[0].height() ||
             parts[i].channels() != parts[0].channels()) {
             return make_error(
-                ErrorCode::kInvalidArgument, name(i), "size or channels differ from " + name(0));
+                ErrorCode::kInvalidData, name(i), "size or channels differ from " + name(0));
         }
         counts.push_back(static_cast<double>(*n));
     }

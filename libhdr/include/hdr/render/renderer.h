@@ -166,8 +166,9 @@ std::optional<int64_t> sample_count(const Metadata& m);
 /// weighted by each part's kMetaSampleCount, so that parts of n_1 … n_k samples give exactly
 /// the image of n_1 + … + n_k samples (up to float rounding) when the parts were rendered with
 /// the same seed and consecutive `first_sample` ranges (or different seeds: then it is the
-/// average of independent estimates). The result's sample count is the total. Errors
-/// (kInvalidArgument): no parts, a part without a positive sample count, shapes that differ.
+/// average of independent estimates). The result's sample count is the total. Errors:
+/// kInvalidArgument for no parts; kInvalidData for a part without a positive sample count or
+/// of a different shape.
 /// `names` (same length as parts, or empty) are used in messages.
 Result<Image> combine_partial_renders(std::span<const Image> parts,
                                       std::span<const std::string> names = {});
