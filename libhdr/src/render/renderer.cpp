@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
 #include <mutex>
 #include <numbers>
 #include <sstream>
@@ -17,649 +15,16 @@
 #include "hdr/core/rng.h"
 
 #include "core/parallel_impl.h"
-#include "refraction_impl.h"
+#include "path_tracer_impl.h"
 
 namespace hdr::render {
 namespace {
 
+using Context = detail::TraceContext;
+using detail::splitmix64;
 using Vec3 = Eigen::Vector3f;
 constexpr int kN = kPathWavelengths;
 constexpr float kPi = std::numbers::pi_v<float>;
-constexpr float kInf = std::numeric_limits<float>::infinity();
-
-uint64_t splitmix64(uint64_t x) {
-    x += 0x9e3779b97f4a7c15ULL;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
-}
-
-// The medium at one path's wavelengths: coefficients interpolated in λ, and per wavelength
-// either an HG asymmetry or a two-table mixture (lower table index, weight of the upper).
-struct PathMedium {
-    SampledSpectrum sigma_t;
-    SampledSpectrum sigma_s;
-    SampledSpectrum g;
-    std::array<int, kN> table{};
-    SampledSpectrum mix;
-    const Medium* medium = nullptr;
-    const PhaseTableSet* set = nullptr;
-    bool grey_phase = true;
-    // For the free-flight update without divisions: σ_s / σ_t,0, σ_t / σ_t,0, σ_t − σ_t,0
-    // (then σ_s,i T_i / (σ_t,0 T_0) = (σ_s,i / σ_t,0) e^{−(σ_t,i − σ_t,0) t}).
-    float inv_sigma_t0 = 0.0f;
-    SampledSpectrum ss_ratio = SampledSpectrum::Zero(), st_ratio = SampledSpectrum::Zero(),
-                    dsig = SampledSpectrum::Zero();
-
-    PathMedium(const Medium& m, const SampledSpectrum& lambdas) : medium(&m), set(m.phase_set()) {
-        for (int i = 0; i < kN; ++i) {
-            int k;
-            float t;
-            m.locate(lambdas[i], &k, &t);
-            int k1 = std::min<int>(k + 1, static_cast<int>(m.size()) - 1);
-            float ss = m.sigma_s()[k] + t * (m.sigma_s()[k1] - m.sigma_s()[k]);
-            float sa = m.sigma_a()[k] + t * (m.sigma_a()[k1] - m.sigma_a()[k]);
-            sigma_s[i] = ss;
-            sigma_t[i] = ss + sa;
-            g[i] = m.g()[k] + t * (m.g()[k1] - m.g()[k]);
-            table[i] = k;
-            mix[i] = k1 == k ? 0.0f : t;
-        }
-        if (sigma_t[0] > 0.0f) {
-            inv_sigma_t0 = 1.0f / sigma_t[0];
-            ss_ratio = sigma_s * inv_sigma_t0;
-            st_ratio = sigma_t * inv_sigma_t0;
-            dsig = sigma_t - sigma_t[0];
-        }
-        for (int i = 1; i < kN; ++i) {
-            grey_phase = grey_phase &&
-                         (m.tabulated() ? table[i] == table[0] && mix[i] == mix[0] : g[i] == g[0]);
-        }
-    }
-
-    float eval_table(int i, float mu) const {
-        const auto& tabs = medium->phase_tables();
-        float p = tabs[table[i]].eval(mu);
-        if (mix[i] > 0.0f) {
-            p += mix[i] * (tabs[table[i] + 1].eval(mu) - p);
-        }
-        return p;
-    }
-
-    SampledSpectrum eval_all(float mu) const {
-        if (!medium->tabulated()) {
-            SampledSpectrum d = 1.0f + g * g - 2.0f * g * mu;
-            return (0.25f / kPi) * (1.0f - g * g) / (d * d.sqrt());
-        }
-        SampledSpectrum p;
-        if (set != nullptr) {
-            // One interval lookup for all the path's wavelengths (shared μ grid).
-            return eval_set(set->locate(mu));
-        }
-        p[0] = eval_table(0, mu);
-        for (int i = 1; i < kN; ++i) {
-            p[i] = grey_phase ? p[0] : eval_table(i, mu);
-        }
-        return p;
-    }
-
-    // All wavelengths' phase values at a located μ (PhaseTableSet media).
-    SampledSpectrum eval_set(const PhaseTableSet::Location& loc) const {
-        auto at = [&](int i) {
-            float a = set->eval(table[i], loc);
-            return mix[i] > 0.0f ? a + mix[i] * (set->eval(table[i] + 1, loc) - a) : a;
-        };
-        if (grey_phase) {
-            return SampledSpectrum::Constant(at(0));
-        }
-        SampledSpectrum p;
-        for (int i = 0; i < kN; ++i) {
-            p[i] = at(i);
-        }
-        return p;
-    }
-
-    // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
-    // mixture weight, then sample that table.
-    // `ph` receives the phase values of all wavelengths at the sampled μ.
-    float sample_hero(Rng& rng, SampledSpectrum* ph) const {
-        if (!medium->tabulated()) {
-            float mu = HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
-            *ph = eval_all(mu);
-            return mu;
-        }
-        int k = rng.uniform_float() < mix[0] ? table[0] + 1 : table[0];
-        if (set != nullptr) {
-            float u1 = rng.uniform_float();
-            float u2 = rng.uniform_float();
-            PhaseTableSet::Location loc;
-            float mu = set->sample(k, u1, u2, rng.uniform_float(), &loc);
-            *ph = eval_set(loc);
-            return mu;
-        }
-        float mu = medium->phase_tables()[k].sample(rng.uniform_float());
-        *ph = eval_all(mu);
-        return mu;
-    }
-};
-
-float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
-    // Unpolarised Fresnel reflectance for relative index eta = n_t / n_i (Born & Wolf §1.5.3).
-    float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
-    if (sin2_t >= 1.0f) {
-        *cos_t = 0.0f;
-        return 1.0f;
-    }
-    float ct = std::sqrt(1.0f - sin2_t);
-    *cos_t = ct;
-    float rs = (cos_i - eta * ct) / (cos_i + eta * ct);
-    float rp = (eta * cos_i - ct) / (eta * cos_i + ct);
-    return 0.5f * (rs * rs + rp * rp);
-}
-
-struct Context {
-    const Scene* scene = nullptr;
-    const Medium* medium = nullptr;
-    const LightProbe* env = nullptr;
-    float env_scale = 1.0f;
-    bool matched = false;
-    bool flat_spectrum = false;  // environment radiance = luminance at every λ (slab mode)
-    int64_t max_depth = 0;
-    float eps = 1e-4f;
-    bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
-};
-
-// Refractive NEE connects only from vertices within this many mean free paths (at the path's
-// least extinguished wavelength) of the boundary: the transmittance beyond is < e^-8 (3e-4).
-constexpr float kRefractiveNeeDepth = 8.0f;
-
-class PathTracer {
-public:
-    PathTracer(const Context& ctx, const SampledSpectrum& lambdas)
-        : c_(ctx), pm_(*ctx.medium, lambdas), basis_(lambdas) {
-        if (ctx.scene->floor) {
-            const auto& a = ctx.scene->floor->albedo;
-            floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
-        }
-        float sigma_min = pm_.sigma_t.minCoeff();
-        nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
-        inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
-        refractive_nee_ =
-            ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
-    }
-
-    SampledSpectrum env_radiance(const std::array<float, 3>& rgb) const {
-        if (c_.flat_spectrum) {
-            return SampledSpectrum::Constant(c_.env_scale *
-                                             luminance_rec709(rgb[0], rgb[1], rgb[2]));
-        }
-        return c_.env_scale * basis_(rgb[0], rgb[1], rgb[2]);
-    }
-
-    // Distance along (o, d) to the table top, or kInf.
-    float floor_distance(const Vec3& o, const Vec3& d) const {
-        const auto& f = c_.scene->floor;
-        if (!f || d.y() >= 0.0f || o.y() <= f->y) {
-            return kInf;
-        }
-        float t = (f->y - o.y()) / d.y();
-        Vec3 p = o + t * d;
-        if (std::abs(p.x() - f->cx) > f->half_size || std::abs(p.z() - f->cz) > f->half_size) {
-            return kInf;
-        }
-        return t;
-    }
-
-    // Transmittance from outside point o along d through the body (0 if a refracting
-    // boundary is in the way).
-    bool shadow_through_body(const Vec3& o, const Vec3& d, SampledSpectrum* tr) const {
-        float t0, t1;
-        Vec3 n0, n1;
-        if (c_.scene->body.shape.intersect(o, d, &t0, &t1, &n0, &n1) && t1 > c_.eps) {
-            if (!c_.matched) {
-                return false;
-            }
-            *tr *= (-pm_.sigma_t * (t1 - std::max(t0, 0.0f))).exp();
-        }
-        return true;
-    }
-
-    /// `r_init`: the ratios p_λ(λ_j) / p_λ(λ_hero) of the wavelength-selection pdfs, which
-    /// start the path-pdf ratios (ones for uniform λ sampling).
-    /// `split_first`: at the ray's first hit of a refracting body, follow both the reflected
-    /// (weight F, traced as its own path) and the refracted branch (weight 1 − F) instead of
-    /// choosing one with probability F: the highlights of bright probe regions on the glass
-    /// (F ≈ 0.03–0.1 of a light 25× brighter than the milk) then carry no Fresnel-choice noise.
-    SampledSpectrum trace(Vec3 o,
-                          Vec3 d,
-                          Rng& rng,
-                          uint64_t* vertices,
-                          const SampledSpectrum& r_init = SampledSpectrum::Ones(),
-                          bool split_first = false) const {
-        const Body& body = c_.scene->body;
-        SampledSpectrum beta = SampledSpectrum::Ones();
-        SampledSpectrum r = r_init;
-        SampledSpectrum radiance = SampledSpectrum::Zero();
-        bool inside = false;
-        bool mis = false;  // the last vertex did NEE and the path since can be reached by it
-        float pre_r_mean = 1.0f;
-        float seg_pdf0 = 1.0f;
-        float rnee_pdf = 0.0f;      // refractive-NEE pdf of the last exit (0: not reachable)
-        bool from_scatter = false;  // the current segment starts at a scattering vertex
-        Vec3 last_scatter = Vec3::Zero();
-        int64_t depth = 0;
-
-        for (;;) {
-            if (inside) {
-                float u = rng.uniform_float();
-                // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
-                float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
-                // A flight that ends strictly inside the (convex) body cannot have crossed
-                // its boundary, so the exit intersection is only needed otherwise.
-                float t0, t1;
-                Vec3 n0, n1;
-                float tb = 0.0f;
-                bool scatter = t < kInf && body.shape.contains(o + t * d);
-                if (!scatter) {
-                    bool hit = body.shape.intersect(o, d, &t0, &t1, &n0, &n1);
-                    tb = hit ? std::max(t1, 0.0f) : 0.0f;
-                    scatter = t < tb;
-                }
-                if (scatter) {
-                    // Scattering vertex: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0.
-                    SampledSpectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
-                    beta *= pm_.ss_ratio * e;
-                    r *= pm_.st_ratio * e;
-                    o += t * d;
-                    ++*vertices;
-                    if (c_.max_depth > 0 && ++depth > c_.max_depth) {
-                        break;
-                    }
-                    if (c_.matched) {
-                        radiance += nee_medium(o, d, beta, r, rng);
-                    } else if (refractive_nee_ && near_boundary(o)) {
-                        radiance += nee_refractive(o, d, beta, r, rng);
-                    }
-                    last_scatter = o;
-                    from_scatter = true;
-                    SampledSpectrum ph;
-                    float mu = pm_.sample_hero(rng, &ph);
-                    Vec3 nd = direction_from_cosine(d, mu, rng.uniform_float());
-                    nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
-                    float ph0 = ph[0];
-                    pre_r_mean = r.mean();
-                    if (!pm_.grey_phase) {
-                        SampledSpectrum q = ph * (1.0f / ph0);
-                        beta *= q;
-                        r *= q;
-                    }
-                    seg_pdf0 = ph0;
-                    mis = c_.matched;
-                    d = nd;
-                    renormalise(&beta, &r, &pre_r_mean);
-                    // Roulette after NEE, on the weight the continued path carries.
-                    if (!roulette(&beta, r, inside_scale_, rng)) {
-                        break;
-                    }
-                } else {
-                    SampledSpectrum tr = (-pm_.sigma_t * tb).exp();
-                    beta *= tr / tr[0];
-                    r *= tr / tr[0];
-                    seg_pdf0 *= tr[0];
-                    o += tb * d;
-                    if (c_.matched) {
-                        inside = false;
-                    } else {
-                        float f = 0.0f;
-                        bool refracted = boundary(n1, &o, &d, &beta, &inside, rng, &f);
-                        mis = false;
-                        // A path that left straight from a scattering vertex through the
-                        // boundary could also have come from refractive NEE there: its pdf
-                        // (per inside direction) enters the MIS weight at the environment.
-                        rnee_pdf = 0.0f;
-                        if (refracted && from_scatter && refractive_nee_) {
-                            rnee_pdf = refractive_nee_pdf(last_scatter, o, d) / (1.0f - f);
-                        }
-                        from_scatter = false;
-                    }
-                }
-                continue;
-            }
-            // Outside: the nearest of body, table and environment.
-            float t0, t1;
-            Vec3 n0, n1;
-            float t_body = kInf;
-            if (body.shape.intersect(o, d, &t0, &t1, &n0, &n1) && t0 > c_.eps) {
-                t_body = t0;
-            }
-            float t_floor = floor_distance(o, d);
-            if (t_body == kInf && t_floor == kInf) {
-                SampledSpectrum le = env_radiance(c_.env->eval(d));
-                float denom = r.mean();
-                if (mis) {
-                    denom += c_.env->pdf(d) * pre_r_mean / seg_pdf0;
-                } else if (rnee_pdf > 0.0f) {
-                    denom += rnee_pdf * pre_r_mean / seg_pdf0;
-                }
-                radiance += beta * le / denom;
-                break;
-            }
-            rnee_pdf = 0.0f;
-            if (t_body < t_floor) {
-                o += t_body * d;
-                if (c_.matched) {
-                    inside = true;
-                } else if (split_first) {
-                    split_first = false;
-                    Vec3 nn = d.dot(n0) < 0.0f ? n0 : Vec3(-n0);
-                    float cos_i = std::min(1.0f, -d.dot(nn));
-                    float cos_t;
-                    const float eta = body.ior;
-                    float f = fresnel_dielectric(cos_i, eta, &cos_t);
-                    Vec3 refl = (d + 2.0f * cos_i * nn).normalized();
-                    radiance += beta * f * trace(o, refl, rng, vertices, r);
-                    if (!(f < 1.0f)) {
-                        break;
-                    }
-                    d = (d / eta + (cos_i / eta - cos_t) * nn).normalized();
-                    beta *= (1.0f - f) / (eta * eta);
-                    inside = true;
-                    mis = false;
-                } else {
-                    boundary(n0, &o, &d, &beta, &inside, rng);
-                    mis = false;
-                }
-                continue;
-            }
-            // Table top: Lambertian.
-            o += t_floor * d;
-            o.y() = c_.scene->floor->y;
-            ++*vertices;
-            if (c_.max_depth > 0 && ++depth > c_.max_depth) {
-                break;
-            }
-            radiance += nee_floor(o, beta, r, rng);
-            float u1 = rng.uniform_float();
-            float u2 = rng.uniform_float();
-            float cos_t = std::sqrt(1.0f - u1);
-            float sin_t = std::sqrt(u1);
-            float phi = 2.0f * kPi * u2;
-            d = Vec3(sin_t * std::cos(phi), cos_t, sin_t * std::sin(phi));
-            beta *= floor_albedo_;
-            pre_r_mean = r.mean();
-            seg_pdf0 = cos_t / kPi;
-            mis = true;
-            if (!(cos_t > 0.0f) || !roulette(&beta, r, 1.0f, rng)) {
-                break;
-            }
-        }
-        return radiance;
-    }
-
-private:
-    // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of
-    // the boundary (β carries 1/η² while the path is inside) divided out, as pbrt-v4's
-    // `etaScale` (PathIntegrator::Li): otherwise every camera path entering milk (η² ≈ 1.8)
-    // would face a 45 % kill at its first vertex, a pure variance cost.
-    static bool roulette(SampledSpectrum* beta,
-                         const SampledSpectrum& r,
-                         float eta_scale,
-                         Rng& rng) {
-        float q = std::min(1.0f, (*beta).maxCoeff() * eta_scale / r.mean());
-        if (q < 1.0f) {
-            if (!(q > 0.0f) || rng.uniform_float() >= q) {
-                return false;
-            }
-            *beta /= q;
-        }
-        return true;
-    }
-
-    static void renormalise(SampledSpectrum* beta, SampledSpectrum* r, float* pre_r_mean) {
-        float m = r->maxCoeff();
-        if (m > 1e16f) {
-            *beta /= m;
-            *r /= m;
-            *pre_r_mean /= m;
-        }
-    }
-
-    // Smooth dielectric boundary with outward normal n at o: reflect with probability F,
-    // else refract (radiance scales by (η_from / η_to)² along the camera path).
-    bool boundary(const Vec3& n,
-                  Vec3* o,
-                  Vec3* d,
-                  SampledSpectrum* beta,
-                  bool* inside,
-                  Rng& rng,
-                  float* fresnel = nullptr) const {
-        float eta_from = *inside ? c_.scene->body.ior : 1.0f;
-        float eta_to = *inside ? 1.0f : c_.scene->body.ior;
-        Vec3 nn = d->dot(n) < 0.0f ? n : Vec3(-n);  // faces against d
-        float cos_i = std::min(1.0f, -d->dot(nn));
-        float eta = eta_to / eta_from;
-        float cos_t;
-        float f = fresnel_dielectric(cos_i, eta, &cos_t);
-        if (fresnel != nullptr) {
-            *fresnel = f;
-        }
-        (void)o;
-        if (rng.uniform_float() < f) {
-            *d = (*d + 2.0f * cos_i * nn).normalized();
-            return false;
-        }
-        *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
-        float s = eta_from / eta_to;
-        *beta *= s * s;
-        *inside = !*inside;
-        return true;
-    }
-
-    // Cheap float pre-check of nee_patch (every medium vertex comes here): is x within the
-    // reach of refractive NEE of the body's nearest face?
-    bool near_boundary(const Vec3& x) const {
-        const Shape& sh = c_.scene->body.shape;
-        const Vec3 q = x - sh.center;
-        float near = kInf;
-        switch (sh.kind) {
-            case ShapeKind::kSphere:
-                return false;
-            case ShapeKind::kSlab:
-                near = sh.half_extent.y() - std::abs(q.y());
-                break;
-            case ShapeKind::kBox:
-                near = (sh.half_extent - q.cwiseAbs()).minCoeff();
-                break;
-            case ShapeKind::kCylinder:
-                near = std::min(sh.half_extent.y() - std::abs(q.y()),
-                                sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z()));
-                break;
-        }
-        return near <= 1.001f * nee_delta_max_;
-    }
-
-    // The boundary patch refractive NEE connects through from x: the nearest face (a plane:
-    // box and slab faces, cylinder caps) or the cylinder's side, and x's distance to it;
-    // false when x is further than nee_delta_max_ (or 3 % of the radius, for the side).
-    bool nee_patch(const Vec3& x, detail::Vec3d* n, double* delta, bool* side) const {
-        const Shape& sh = c_.scene->body.shape;
-        if (!near_boundary(x)) {
-            return false;
-        }
-        const Vec3 qf = x - sh.center;
-        const detail::Vec3d q = qf.cast<double>();
-        const detail::Vec3d he = sh.half_extent.cast<double>();
-        *side = false;
-        auto face = [&](int axis) {
-            double up = he[axis] - q[axis], down = he[axis] + q[axis];
-            double dist = std::min(up, down);
-            if (dist < *delta) {
-                *delta = dist;
-                *n = detail::Vec3d::Zero();
-                (*n)[axis] = up <= down ? 1.0 : -1.0;
-            }
-        };
-        *delta = std::numeric_limits<double>::infinity();
-        switch (sh.kind) {
-            case ShapeKind::kSphere:
-                return false;
-            case ShapeKind::kSlab:
-                face(1);
-                break;
-            case ShapeKind::kBox:
-                face(0);
-                face(1);
-                face(2);
-                break;
-            case ShapeKind::kCylinder: {
-                face(1);
-                double side_delta = sh.radius - std::sqrt(q.x() * q.x() + q.z() * q.z());
-                if (side_delta < *delta) {
-                    *delta = side_delta;
-                    *side = true;
-                    if (side_delta > 0.03 * sh.radius) {
-                        return false;
-                    }
-                }
-                break;
-            }
-        }
-        return *delta > 0.0 && *delta <= nee_delta_max_;
-    }
-
-    // The refractive connection from x to direction w (see refraction_impl.h), checked to
-    // leave the body through the patch it was solved for. A deterministic function of
-    // (x, w): the MIS weight of a phase-sampled exit re-runs it.
-    bool refractive_connect(const Vec3& x, const Vec3& w, detail::RefractiveConnection* c) const {
-        detail::Vec3d n;
-        double delta;
-        bool side;
-        if (!nee_patch(x, &n, &delta, &side)) {
-            return false;
-        }
-        const Shape& sh = c_.scene->body.shape;
-        const double eta = c_.scene->body.ior;
-        const detail::Vec3d xd = x.cast<double>();
-        const detail::Vec3d wd = w.cast<double>();
-        bool ok = side ? detail::connect_through_cylinder_side(
-                             xd, sh.center.x(), sh.center.z(), sh.radius, wd, eta, 0.1, c)
-                       : detail::connect_through_plane(xd, n, delta, wd, eta, c);
-        if (!ok) {
-            return false;
-        }
-        if (side) {
-            n = detail::Vec3d(c->y.x() - sh.center.x(), 0.0, c->y.z() - sh.center.z()) / sh.radius;
-        }
-        float t0, t1;
-        Vec3 n0, n1;
-        if (!sh.intersect(x, c->d.cast<float>(), &t0, &t1, &n0, &n1)) {
-            return false;
-        }
-        return std::abs(t1 - c->s) <= 1e-3 * c->s + 10.0 * c_.eps && n1.cast<double>().dot(n) > 0.5;
-    }
-
-    // Refractive NEE from scattering vertex x (direction of arrival d): a probe direction w,
-    // the inside direction that refracts into it, Fresnel transmission, the n² radiance
-    // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
-    // must then choose refraction, probability 1 − F), spectral as nee_medium.
-    SampledSpectrum nee_refractive(const Vec3& x,
-                                   const Vec3& d,
-                                   const SampledSpectrum& beta,
-                                   const SampledSpectrum& r,
-                                   Rng& rng) const {
-        float u1 = rng.uniform_float();
-        float u2 = rng.uniform_float();
-        LightProbe::Sample ls = c_.env->sample(u1, u2);
-        detail::RefractiveConnection con;
-        if (!(ls.pdf > 0.0f) || !refractive_connect(x, ls.direction, &con)) {
-            return SampledSpectrum::Zero();
-        }
-        Vec3 y = con.y.cast<float>();
-        if (floor_distance(y, ls.direction) < kInf) {
-            return SampledSpectrum::Zero();
-        }
-        const float eta = c_.scene->body.ior;
-        float cos_t;
-        float ft = 1.0f - fresnel_dielectric(static_cast<float>(con.cos_i), 1.0f / eta, &cos_t);
-        SampledSpectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
-        SampledSpectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
-        float p_nee = ls.pdf * static_cast<float>(con.jacobian);
-        float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
-        if (!(denom > 0.0f)) {
-            return SampledSpectrum::Zero();
-        }
-        return beta * ph * tr * (ft * eta * eta) * env_radiance(ls.radiance) / denom;
-    }
-
-    // The refractive-NEE pdf (per inside solid angle) of the path that left the body at y in
-    // direction w straight from scattering vertex x, or 0 if NEE could not have made it.
-    float refractive_nee_pdf(const Vec3& x, const Vec3& y, const Vec3& w) const {
-        detail::RefractiveConnection con;
-        if (!refractive_connect(x, w, &con)) {
-            return 0.0f;
-        }
-        if ((con.y - y.cast<double>()).norm() > 1e-3 * con.s + 10.0 * c_.eps) {
-            return 0.0f;  // a different path to the same direction (another face)
-        }
-        return c_.env->pdf(w) * static_cast<float>(con.jacobian);
-    }
-
-    SampledSpectrum nee_medium(const Vec3& o,
-                               const Vec3& d,
-                               const SampledSpectrum& beta,
-                               const SampledSpectrum& r,
-                               Rng& rng) const {
-        float u1 = rng.uniform_float();
-        float u2 = rng.uniform_float();
-        LightProbe::Sample ls = c_.env->sample(u1, u2);
-        if (!(ls.pdf > 0.0f)) {
-            return SampledSpectrum::Zero();
-        }
-        const Vec3& w = ls.direction;
-        float t0, t1;
-        Vec3 n0, n1;
-        float t_exit = 0.0f;
-        if (c_.scene->body.shape.intersect(o, w, &t0, &t1, &n0, &n1)) {
-            t_exit = std::max(t1, 0.0f);
-        }
-        if (floor_distance(o + t_exit * w, w) < kInf) {
-            return SampledSpectrum::Zero();
-        }
-        SampledSpectrum tr = (-pm_.sigma_t * t_exit).exp();
-        SampledSpectrum ph = pm_.eval_all(d.dot(w));
-        float denom = ls.pdf * r.mean() + (r * ph * tr).mean();
-        return beta * ph * tr * env_radiance(ls.radiance) / denom;
-    }
-
-    SampledSpectrum nee_floor(const Vec3& o,
-                              const SampledSpectrum& beta,
-                              const SampledSpectrum& r,
-                              Rng& rng) const {
-        float u1 = rng.uniform_float();
-        float u2 = rng.uniform_float();
-        LightProbe::Sample ls = c_.env->sample(u1, u2);
-        const Vec3& w = ls.direction;
-        if (!(ls.pdf > 0.0f) || w.y() <= 0.0f) {
-            return SampledSpectrum::Zero();
-        }
-        SampledSpectrum tr = SampledSpectrum::Ones();
-        if (!shadow_through_body(o, w, &tr)) {
-            return SampledSpectrum::Zero();
-        }
-        float cos_t = w.y();
-        float pb = cos_t / kPi;
-        float denom = ls.pdf * r.mean() + pb * (r * tr).mean();
-        return beta * floor_albedo_ * pb * tr * env_radiance(ls.radiance) / denom;
-    }
-
-    const Context& c_;
-    PathMedium pm_;
-    SpectralBasis basis_;
-    SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();
-    float nee_delta_max_ = 0.0f;
-    bool refractive_nee_ = false;
-    float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
-};
 
 float scene_epsilon(const Scene& s) {
     const Shape& sh = s.body.shape;
@@ -668,6 +33,138 @@ float scene_epsilon(const Scene& s) {
         scale = std::min(scale, sh.radius);
     }
     return 1e-5f * scale;
+}
+
+Context render_context(const Scene& scene, const RenderParams& params) {
+    Context ctx;
+    ctx.scene = &scene;
+    ctx.medium = scene.body.medium.get();
+    ctx.env = scene.environment.get();
+    ctx.env_scale = scene.environment_scale;
+    ctx.matched = scene.body.ior == 1.0f;
+    ctx.max_depth = params.max_depth;
+    ctx.eps = scene_epsilon(scene);
+    ctx.refractive_nee = params.refractive_nee;
+    return ctx;
+}
+
+// The pinhole camera's rays for a w × h image.
+class CameraRays {
+public:
+    CameraRays(const Camera& cam, int w, int h)
+        : eye_(cam.eye),
+          forward_((cam.target - cam.eye).normalized()),
+          right_(forward_.cross(cam.up).normalized()),
+          up_(right_.cross(forward_)),
+          tan_half_(std::tan(cam.vfov_deg * kPi / 360.0f)),
+          aspect_(static_cast<float>(w) / h) {}
+
+    const Vec3& eye() const { return eye_; }
+
+    // The direction through image point (px, py) in [0, 1]², y down.
+    Vec3 direction(float px, float py) const {
+        return (forward_ + (2.0f * px - 1.0f) * tan_half_ * aspect_ * right_ -
+                (2.0f * py - 1.0f) * tan_half_ * up_)
+            .normalized();
+    }
+
+private:
+    Vec3 eye_, forward_, right_, up_;
+    float tan_half_, aspect_;
+};
+
+// One sample's wavelengths: the hero and its companions, the hero's selection pdf, and the
+// selection-pdf ratios that start the path-pdf ratios.
+struct SampleWavelengths {
+    SampledSpectrum lambdas;
+    float hero_pdf = 0.0f;
+    SampledSpectrum r_init;
+};
+
+// Hero wavelengths stratified over the pixel's samples: the golden-ratio (Kronecker)
+// sequence rotated by a per-pixel random offset (Cranley–Patterson), so each sample is still
+// uniform and any run of consecutive sample indices covers λ evenly. In dense chromatic media
+// the spectral MIS weight concentrates on the hero (the λ path pdfs diverge over hundreds of
+// events), so this is what keeps the colour noise down.
+SampleWavelengths sample_wavelengths_for(const RenderParams& params,
+                                         double lambda_offset,
+                                         uint64_t index,
+                                         Rng& rng) {
+    double u_lambda = lambda_offset + 0.6180339887498949 * static_cast<double>(index);
+    u_lambda -= std::floor(u_lambda);
+    if (!params.stratify_wavelengths) {
+        u_lambda = rng.uniform_double();
+    }
+    const float hero = sample_wavelength_pdf(static_cast<float>(u_lambda));
+    SampleWavelengths out;
+    out.lambdas =
+        sample_wavelengths(std::min((hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
+    if (params.single_wavelength) {
+        out.lambdas = SampledSpectrum::Constant(out.lambdas[0]);
+    }
+    out.hero_pdf = wavelength_pdf(out.lambdas[0]);
+    for (int i = 0; i < kN; ++i) {
+        out.r_init[i] = wavelength_pdf(out.lambdas[i]) / out.hero_pdf;
+    }
+    return out;
+}
+
+// Pixel (x, y): the mean RGB of its samples first_sample .. first_sample + spp − 1, sample s
+// drawing from Rng(hash(seed, x, y), s) whatever the thread or tile.
+void render_pixel(const Context& ctx,
+                  const CameraRays& cam,
+                  const RenderParams& params,
+                  int x,
+                  int y,
+                  Image& image,
+                  uint64_t* vertices) {
+    const int w = params.width;
+    const int h = params.height;
+    uint64_t pixel_seed = splitmix64(params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
+    double acc[3] = {0, 0, 0};
+    const double lambda_offset = static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
+    for (int s = 0; s < params.spp; ++s) {
+        const uint64_t index = static_cast<uint64_t>(params.first_sample + s);
+        Rng rng(pixel_seed, index);
+        const SampleWavelengths wl = sample_wavelengths_for(params, lambda_offset, index, rng);
+        float px = (x + rng.uniform_float()) / w;
+        float py = (y + rng.uniform_float()) / h;
+        SampledSpectrum l = detail::trace_path(
+            ctx, wl.lambdas, cam.eye(), cam.direction(px, py), rng, vertices, wl.r_init, true);
+        auto rgb = spectrum_to_rgb(l, wl.lambdas, wl.hero_pdf);
+        for (int c = 0; c < 3; ++c) {
+            acc[c] += rgb[c];
+        }
+    }
+    for (int c = 0; c < 3; ++c) {
+        image.at(x, y, c) = static_cast<float>(acc[c] / params.spp);
+    }
+}
+
+// Tile `tile` of the row-major grid of tile_size² tiles, `tiles_x` across, row by row.
+// Returns false, with the tile unfinished, when `cancel` is set before a row.
+bool render_tile(const Context& ctx,
+                 const CameraRays& cam,
+                 const RenderParams& params,
+                 int tile,
+                 int tiles_x,
+                 const std::atomic<bool>* cancel,
+                 Image& image,
+                 uint64_t* vertices,
+                 uint64_t* paths) {
+    const int ts = params.tile_size;
+    const int x0 = (tile % tiles_x) * ts;
+    const int y0 = (tile / tiles_x) * ts;
+    for (int y = y0; y < std::min(y0 + ts, params.height); ++y) {
+        if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+            return false;
+        }
+        for (int x = x0; x < std::min(x0 + ts, params.width); ++x) {
+            render_pixel(ctx, cam, params, x, y, image, vertices);
+            *paths += params.spp;
+        }
+    }
+    return true;
 }
 
 }  // namespace
@@ -703,30 +200,14 @@ Result<RenderResult> render(const Scene& scene,
                             const std::atomic<bool>* cancel) {
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(scene.validate());
-    Context ctx;
-    ctx.scene = &scene;
-    ctx.medium = scene.body.medium.get();
-    ctx.env = scene.environment.get();
-    ctx.env_scale = scene.environment_scale;
-    ctx.matched = scene.body.ior == 1.0f;
-    ctx.max_depth = params.max_depth;
-    ctx.eps = scene_epsilon(scene);
-    ctx.refractive_nee = params.refractive_nee;
-
-    const int w = params.width;
-    const int h = params.height;
-    const Camera& cam = scene.camera;
-    const Vec3 forward = (cam.target - cam.eye).normalized();
-    const Vec3 right = forward.cross(cam.up).normalized();
-    const Vec3 up = right.cross(forward);
-    const float tan_half = std::tan(cam.vfov_deg * kPi / 360.0f);
-    const float aspect = static_cast<float>(w) / h;
+    const Context ctx = render_context(scene, params);
+    const CameraRays cam(scene.camera, params.width, params.height);
 
     RenderResult result;
-    result.image = Image(w, h, 3);
+    result.image = Image(params.width, params.height, 3);
     const int ts = params.tile_size;
-    const int tiles_x = (w + ts - 1) / ts;
-    const int tiles_y = (h + ts - 1) / ts;
+    const int tiles_x = (params.width + ts - 1) / ts;
+    const int tiles_y = (params.height + ts - 1) / ts;
     const int tiles = tiles_x * tiles_y;
     std::atomic<uint64_t> vertices{0};
     std::atomic<uint64_t> paths{0};
@@ -737,82 +218,32 @@ Result<RenderResult> render(const Scene& scene,
     auto start = std::chrono::steady_clock::now();
 
     hdr::detail::run_in_arena(threads, [&] {
-        tbb::parallel_for(
-            tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
-                for (int tile = range.begin(); tile != range.end(); ++tile) {
-                    uint64_t local_vertices = 0;
-                    uint64_t local_paths = 0;
-                    int x0 = (tile % tiles_x) * ts;
-                    int y0 = (tile / tiles_x) * ts;
-                    for (int y = y0; y < std::min(y0 + ts, h); ++y) {
-                        if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-                            stopped = true;
-                            return;
-                        }
-                        for (int x = x0; x < std::min(x0 + ts, w); ++x) {
-                            uint64_t pixel_seed = splitmix64(
-                                params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
-                            double acc[3] = {0, 0, 0};
-                            const double lambda_offset =
-                                static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
-                            for (int s = 0; s < params.spp; ++s) {
-                                const uint64_t index =
-                                    static_cast<uint64_t>(params.first_sample + s);
-                                Rng rng(pixel_seed, index);
-                                // Hero wavelengths stratified over the pixel's samples: the
-                                // golden-ratio (Kronecker) sequence rotated by a per-pixel random
-                                // offset (Cranley–Patterson), so each sample is still uniform and
-                                // any run of consecutive sample indices covers λ evenly. In dense
-                                // chromatic media the spectral MIS weight concentrates on the hero
-                                // (the λ path pdfs diverge over hundreds of events), so this is
-                                // what keeps the colour noise down.
-                                double u_lambda =
-                                    lambda_offset + 0.6180339887498949 * static_cast<double>(index);
-                                u_lambda -= std::floor(u_lambda);
-                                if (!params.stratify_wavelengths) {
-                                    u_lambda = rng.uniform_double();
-                                }
-                                const float hero =
-                                    sample_wavelength_pdf(static_cast<float>(u_lambda));
-                                SampledSpectrum lambdas = sample_wavelengths(std::min(
-                                    (hero - kLambdaMin) / (kLambdaMax - kLambdaMin), 0.99999994f));
-                                if (params.single_wavelength) {
-                                    lambdas = SampledSpectrum::Constant(lambdas[0]);
-                                }
-                                const float hero_pdf = wavelength_pdf(lambdas[0]);
-                                SampledSpectrum r_init;
-                                for (int i = 0; i < kN; ++i) {
-                                    r_init[i] = wavelength_pdf(lambdas[i]) / hero_pdf;
-                                }
-                                PathTracer tracer(ctx, lambdas);
-                                float px = (x + rng.uniform_float()) / w;
-                                float py = (y + rng.uniform_float()) / h;
-                                Vec3 dir =
-                                    (forward + (2.0f * px - 1.0f) * tan_half * aspect * right -
-                                     (2.0f * py - 1.0f) * tan_half * up)
-                                        .normalized();
-                                SampledSpectrum l =
-                                    tracer.trace(cam.eye, dir, rng, &local_vertices, r_init, true);
-                                auto rgb = spectrum_to_rgb(l, lambdas, hero_pdf);
-                                for (int c = 0; c < 3; ++c) {
-                                    acc[c] += rgb[c];
-                                }
-                            }
-                            local_paths += params.spp;
-                            for (int c = 0; c < 3; ++c) {
-                                result.image.at(x, y, c) = static_cast<float>(acc[c] / params.spp);
-                            }
-                        }
-                    }
-                    vertices += local_vertices;
-                    paths += local_paths;
-                    if (progress) {
-                        std::lock_guard<std::mutex> lock(progress_mutex);
-                        ++tiles_done;
-                        progress(static_cast<double>(tiles_done) / tiles);
-                    }
-                }
-            });
+        tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1),
+                          [&](const tbb::blocked_range<int>& range) {
+                              for (int tile = range.begin(); tile != range.end(); ++tile) {
+                                  uint64_t local_vertices = 0;
+                                  uint64_t local_paths = 0;
+                                  if (!render_tile(ctx,
+                                                   cam,
+                                                   params,
+                                                   tile,
+                                                   tiles_x,
+                                                   cancel,
+                                                   result.image,
+                                                   &local_vertices,
+                                                   &local_paths)) {
+                                      stopped = true;
+                                      return;
+                                  }
+                                  vertices += local_vertices;
+                                  paths += local_paths;
+                                  if (progress) {
+                                      std::lock_guard<std::mutex> lock(progress_mutex);
+                                      ++tiles_done;
+                                      progress(static_cast<double>(tiles_done) / tiles);
+                                  }
+                              }
+                          });
     });
     result.report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -822,183 +253,6 @@ Result<RenderResult> render(const Scene& scene,
     result.report.cancelled = stopped;
     set_sample_count(result.image.metadata(), params.spp);
     return result;
-}
-
-Result<void> SlabParams::validate() const {
-    auto bad = [](const std::string& what) {
-        return make_error(ErrorCode::kInvalidArgument, "slab", what);
-    };
-    if (!(albedo >= 0.0 && albedo <= 1.0))
-        return bad("albedo must be in [0, 1]");
-    if (!(tau > 0.0) || !std::isfinite(tau))
-        return bad("optical thickness tau must be > 0");
-    if (!(std::abs(g) < 1.0))
-        return bad("g must be in (-1, 1)");
-    if (!(n_rel > 0.0) || !std::isfinite(n_rel))
-        return bad("n-rel must be > 0");
-    if (!(view_deg >= 0.0 && view_deg < 90.0))
-        return bad("view angle must be in [0, 90) degrees");
-    if (spp < 1)
-        return bad("spp must be >= 1");
-    if (threads < 0)
-        return bad("threads must be >= 0");
-    return {};
-}
-
-Result<SlabResult> estimate_slab(const SlabParams& p) {
-    HDR_RETURN_IF_ERROR(p.validate());
-    // The sky: radiance 1 over the upper hemisphere, 0 below (a lat-long map whose rows split
-    // exactly at the horizon).
-    Image sky(64, 32, 3, 0.0f);
-    for (int y = 0; y < 16; ++y) {
-        for (int x = 0; x < 64; ++x) {
-            for (int c = 0; c < 3; ++c) {
-                sky.at(x, y, c) = 1.0f;
-            }
-        }
-    }
-    auto env = std::make_shared<LightProbe>(
-        std::move(LightProbe::create(sky, ProbeMapping::kLatLong, "sky")).value());
-    Scene scene;
-    scene.environment = env;
-    scene.body.ior = static_cast<float>(p.n_rel);
-    Medium medium = Medium::grey(
-        static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g));
-    scene.body.medium = std::make_shared<Medium>(p.similarity ? medium.similarity() : medium);
-    scene.body.shape.kind = ShapeKind::kSlab;
-    scene.body.shape.center = Vec3(0.0f, static_cast<float>(-p.tau / 2), 0.0f);
-    scene.body.shape.half_extent = Vec3(1.0f, static_cast<float>(p.tau / 2), 1.0f);
-    Context ctx;
-    ctx.scene = &scene;
-    ctx.medium = scene.body.medium.get();
-    ctx.env = env.get();
-    ctx.matched = p.n_rel == 1.0;
-    ctx.flat_spectrum = true;
-    ctx.eps = 1e-6f * static_cast<float>(std::max(1.0, p.tau));
-
-    const float th = static_cast<float>(p.view_deg * std::numbers::pi / 180.0);
-    const int threads = hdr::detail::resolve_threads(p.threads);
-    constexpr int64_t kChunk = 4096;
-    const int64_t chunks = (p.spp + kChunk - 1) / kChunk;
-    SlabResult out;
-    auto start = std::chrono::steady_clock::now();
-    uint64_t total_vertices = 0;
-    for (int side = 0; side < 2; ++side) {
-        // R: look down at the top face from the sky side; T: look up at the bottom face.
-        Vec3 dir = side == 0 ? Vec3(std::sin(th), -std::cos(th), 0.0f)
-                             : Vec3(std::sin(th), std::cos(th), 0.0f);
-        Vec3 face = side == 0 ? Vec3::Zero() : Vec3(0.0f, static_cast<float>(-p.tau), 0.0f);
-        Vec3 origin = face - dir;
-        std::vector<double> sum(chunks, 0.0), sum2(chunks, 0.0);
-        std::vector<uint64_t> verts(chunks, 0);
-        hdr::detail::run_in_arena(threads, [&] {
-            tbb::parallel_for(int64_t{0}, chunks, [&](int64_t k) {
-                for (int64_t i = k * kChunk; i < std::min(p.spp, (k + 1) * kChunk); ++i) {
-                    Rng rng(splitmix64(p.seed * 2 + side), static_cast<uint64_t>(i));
-                    SampledSpectrum lambdas = sample_wavelengths(rng.uniform_float());
-                    PathTracer tracer(ctx, lambdas);
-                    double v = tracer.trace(origin, dir, rng, &verts[k]).mean();
-                    sum[k] += v;
-                    sum2[k] += v * v;
-                }
-            });
-        });
-        double s = 0, s2 = 0;
-        for (int64_t k = 0; k < chunks; ++k) {
-            s += sum[k];
-            s2 += sum2[k];
-            total_vertices += verts[k];
-        }
-        double n = static_cast<double>(p.spp);
-        double mean = s / n;
-        double var = n > 1 ? std::max(0.0, (s2 - n * mean * mean) / (n - 1)) : 0.0;
-        (side == 0 ? out.reflectance : out.transmittance) = mean;
-        (side == 0 ? out.reflectance_se : out.transmittance_se) = std::sqrt(var / n);
-    }
-    out.report.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    out.report.paths = 2 * static_cast<uint64_t>(p.spp);
-    out.report.vertices = total_vertices;
-    out.report.threads = threads;
-    return out;
-}
-
-void set_sample_count(Metadata& m, int64_t n) {
-    m.set(kMetaSampleCount, std::to_string(n));
-    auto lines = m.find_all(kMetaHeaderLine);
-    m.erase(kMetaHeaderLine);
-    for (const std::string& l : lines) {
-        if (l.rfind("SAMPLE_COUNT=", 0) != 0) {
-            m.add(kMetaHeaderLine, l);
-        }
-    }
-    m.add(kMetaHeaderLine, "SAMPLE_COUNT=" + std::to_string(n));
-}
-
-std::optional<int64_t> sample_count(const Metadata& m) {
-    auto parse = [](const std::string& s) -> std::optional<int64_t> {
-        char* end = nullptr;
-        long long v = std::strtoll(s.c_str(), &end, 10);
-        if (s.empty() || end == s.c_str() || *end != '\0' || v <= 0) {
-            return std::nullopt;
-        }
-        return static_cast<int64_t>(v);
-    };
-    if (const std::string* v = m.find(kMetaSampleCount)) {
-        return parse(*v);
-    }
-    for (const std::string& l : m.find_all(kMetaHeaderLine)) {
-        if (l.rfind("SAMPLE_COUNT=", 0) == 0) {
-            return parse(l.substr(13));
-        }
-    }
-    return std::nullopt;
-}
-
-Result<Image> combine_partial_renders(std::span<const Image> parts,
-                                      std::span<const std::string> names) {
-    auto name = [&](size_t i) {
-        return i < names.size() ? names[i] : "part " + std::to_string(i + 1);
-    };
-    if (parts.empty()) {
-        return make_error(ErrorCode::kInvalidArgument, "combine", "no partial renders given");
-    }
-    std::vector<double> counts;
-    for (size_t i = 0; i < parts.size(); ++i) {
-        auto n = sample_count(parts[i].metadata());
-        if (!n) {
-            return make_error(ErrorCode::kInvalidArgument,
-                              name(i),
-                              "no positive integer sample count in its metadata (" +
-                                  std::string(kMetaSampleCount) + ")");
-        }
-        if (parts[i].width() != parts[0].width() || parts[i].height() != parts[0].height() ||
-            parts[i].channels() != parts[0].channels()) {
-            return make_error(
-                ErrorCode::kInvalidArgument, name(i), "size or channels differ from " + name(0));
-        }
-        counts.push_back(static_cast<double>(*n));
-    }
-    double total = 0;
-    for (double c : counts) {
-        total += c;
-    }
-    const size_t n = parts[0].data().size();
-    std::vector<double> acc(n, 0.0);
-    for (size_t i = 0; i < parts.size(); ++i) {
-        auto d = parts[i].data();
-        for (size_t k = 0; k < n; ++k) {
-            acc[k] += counts[i] * d[k];
-        }
-    }
-    Image out(parts[0].width(), parts[0].height(), parts[0].channels());
-    out.metadata() = parts[0].metadata();
-    auto od = out.data();
-    for (size_t k = 0; k < n; ++k) {
-        od[k] = static_cast<float>(acc[k] / total);
-    }
-    set_sample_count(out.metadata(), static_cast<int64_t>(total));
-    return out;
 }
 
 }  // namespace hdr::render
