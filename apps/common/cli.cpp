@@ -68,11 +68,24 @@ std::string conversion_message(const CLI::App& app, const std::string& what) {
     return name + ": '" + value + "' is not " + type;
 }
 
+bool looks_like_option(const std::string& arg) {
+    return arg.size() > 1 && arg[0] == '-' && !std::isdigit(static_cast<unsigned char>(arg[1]));
+}
+
+bool has_unknown_option(const CLI::App& app) {
+    for (const std::string& arg : app.remaining()) {
+        if (looks_like_option(arg)) {
+            return true;
+        }
+    }
+    return false;
+}
+
 // The message for arguments CLI11 could not place: an unknown option (with the closest real
 // one), or a stray positional argument.
 std::string extras_message(const CLI::App& app) {
     for (const std::string& arg : app.remaining()) {
-        if (arg.size() > 1 && arg[0] == '-' && !std::isdigit(static_cast<unsigned char>(arg[1]))) {
+        if (looks_like_option(arg)) {
             const std::string word = arg.substr(0, arg.find('='));
             std::optional<std::string> near = closest_option(app, arg);
             return "unknown option " + word +
@@ -103,6 +116,15 @@ bool parse(CLI::App& app, int argc, char** argv, int* exit_code) {
         return false;
     } catch (const CLI::ExtrasError&) {
         std::cerr << app.get_name() << ": error: " << extras_message(app) << "\n";
+        *exit_code = kExitUsage;
+        return false;
+    } catch (const CLI::RequiredError& e) {
+        // CLI11 checks requirements before extras: with "--ouptut x" the missing --output is a
+        // consequence of the typo, which is the thing to name.
+        std::cerr << app.get_name() << ": error: "
+                  << (has_unknown_option(app) ? extras_message(app)
+                                              : std::string(e.what()) + " (see --help)")
+                  << "\n";
         *exit_code = kExitUsage;
         return false;
     } catch (const CLI::ConversionError& e) {

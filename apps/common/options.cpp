@@ -69,7 +69,7 @@ CLI::Validator greater_than(double lo) {
                    lo == 0.0 ? "POSITIVE" : "> " + format_number(lo));
 }
 
-std::vector<std::string> given(const CLI::App& app, std::initializer_list<std::string_view> names) {
+std::vector<std::string> given(const CLI::App& app, const std::vector<std::string_view>& names) {
     std::vector<std::string> out;
     for (std::string_view n : names) {
         const CLI::Option* opt = app.get_option_no_throw(std::string(n));
@@ -81,7 +81,7 @@ std::vector<std::string> given(const CLI::App& app, std::initializer_list<std::s
 }
 
 Result<void> refuse_given(const CLI::App& app,
-                          std::initializer_list<std::string_view> names,
+                          const std::vector<std::string_view>& names,
                           const std::string& context) {
     const std::vector<std::string> g = given(app, names);
     if (g.empty()) {

@@ -37,12 +37,12 @@ CLI::Validator at_least(double lo);             ///< v >= lo
 CLI::Validator greater_than(double lo);         ///< v > lo
 
 /// The names among `names` (as "--flag") that were given on the command line, in that order.
-std::vector<std::string> given(const CLI::App& app, std::initializer_list<std::string_view> names);
+std::vector<std::string> given(const CLI::App& app, const std::vector<std::string_view>& names);
 
 /// kInvalidArgument "--a does not apply <context>" (or "--a and --b do not apply ...") when any
 /// of `names` was given; ok otherwise. For flags that must act or be refused.
 Result<void> refuse_given(const CLI::App& app,
-                          std::initializer_list<std::string_view> names,
+                          const std::vector<std::string_view>& names,
                           const std::string& context);
 
 /// Levenshtein distance between two strings (insertions, deletions, substitutions).

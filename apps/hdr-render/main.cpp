@@ -10,11 +10,14 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "hdr/core/format.h"
 #include "hdr/io/image_io.h"
 #include "hdr/media/ice.h"
 #include "hdr/media/medium_kind.h"
@@ -24,6 +27,9 @@
 #include "hdr/render/renderer.h"
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/resources.h"
+#include "flags.h"
 
 namespace {
 
@@ -136,7 +142,41 @@ hdr::Result<hdr::render::Scene> make_scene(const Options& o,
     return scene;
 }
 
+// What the flags render, in words: recorded with the image so that --combine refuses parts
+// of different scenes. Everything that changes the expected image is in it; the estimator's
+// options (--no-refractive-nee, --single-wavelength) are not, as every estimator is unbiased.
+std::string scene_label(const Options& o) {
+    auto num = [](double v) { return hdr::format_number(v); };
+    std::string s = "scene=" + o.scene + " medium=" + o.medium;
+    if (o.medium == "hg") {
+        s += " sigma_s=" + num(o.sigma_s) + " sigma_a=" + num(o.sigma_a) + " g=" + num(o.g);
+    } else {
+        if (o.medium == "milk") {
+            s += " fat=" + num(o.fat) + " protein=" + num(o.protein) +
+                 " homogenization=" + num(o.homogenization);
+        }
+        s += " phase=" + o.phase;
+    }
+    s += " ior=" + num(o.ior) + " probe=" +
+         (o.probe.empty() ? std::string("builtin-sky")
+                          : std::filesystem::path(o.probe).filename().string()) +
+         " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "");
+    return s;
+}
+
 int run_combine(const Options& o) {
+    if (o.output.empty()) {
+        std::cerr << kTool << ": error: --combine needs an output file (-o)\n";
+        return hdr::cli::kExitUsage;
+    }
+    if (auto r = hdr::cli::check_distinct_files(o.combine, "--combine"); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    if (auto f = hdr::cli::check_output_extension(
+            o.output, {hdr::io::FileFormat::kExr, hdr::io::FileFormat::kRgbe});
+        !f.ok()) {
+        return hdr::cli::report_error(kTool, f.error());
+    }
     if (auto r = hdr::cli::check_not_input(o.output, o.combine); !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
@@ -171,7 +211,9 @@ int run_slab(const Options& o, hdr::render::SceneKind kind) {
     }
     hdr::render::SlabParams sp{o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
     sp.similarity = o.similarity;
-    auto r = hdr::render::estimate_slab(sp);
+    hdr::cli::ProgressPrinter progress(std::string(kTool) + ": slab", o.quiet);
+    auto r = hdr::render::estimate_slab(sp, progress.callback());
+    progress.finish();
     if (!r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
@@ -187,6 +229,7 @@ void set_render_params(const Options& o, hdr::render::RenderParams* rp) {
     rp->threads = o.threads;
     rp->refractive_nee = !o.no_refractive_nee;
     rp->single_wavelength = o.single_wavelength;
+    rp->scene_label = scene_label(o);
     if (o.spp > (1 << 30)) {
         rp->spp = 0;  // rejected by validate()
     }
@@ -198,7 +241,7 @@ int render_and_write(const Options& o,
                      const hdr::render::Scene& scene,
                      const hdr::render::RenderParams& rp) {
     std::signal(SIGINT, on_sigint);
-    hdr::cli::ProgressPrinter progress(kTool, o.quiet);
+    hdr::cli::ProgressPrinter progress(std::string(kTool) + ": rendering", o.quiet);
     auto result = hdr::render::render(scene, rp, progress.callback(), &g_interrupted);
     progress.finish();
     if (!result.ok()) {
@@ -226,15 +269,22 @@ int run_render(const Options& o, hdr::render::SceneKind kind) {
         return hdr::cli::kExitUsage;
     }
     hdr::render::RenderParams rp;
-    if (std::sscanf(o.size.c_str(), "%dx%d", &rp.width, &rp.height) != 2) {
-        std::cerr << kTool << ": error: --size must be WxH, e.g. 512x512, got '" << o.size << "'\n";
-        return hdr::cli::kExitUsage;
+    auto size = hdr_render::parse_size(o.size);
+    if (!size.ok()) {
+        return hdr::cli::report_error(kTool, size.error());
     }
+    std::tie(rp.width, rp.height) = *size;
     set_render_params(o, &rp);
     if (auto v = rp.validate(); !v.ok()) {
         return hdr::cli::report_error(kTool, v.error());
     }
-    if (auto f = hdr::io::format_from_extension(o.output); !f.ok()) {
+    // Before any allocation: the image must fit in this machine's memory.
+    if (auto m = hdr::cli::check_memory("--size " + o.size, rp.estimated_bytes()); !m.ok()) {
+        return hdr::cli::report_error(kTool, m.error());
+    }
+    if (auto f = hdr::cli::check_output_extension(
+            o.output, {hdr::io::FileFormat::kExr, hdr::io::FileFormat::kRgbe});
+        !f.ok()) {
         return hdr::cli::report_error(kTool, f.error());
     }
     auto scene = make_scene(o, kind, static_cast<float>(rp.width) / rp.height);
@@ -244,15 +294,21 @@ int run_render(const Options& o, hdr::render::SceneKind kind) {
     return render_and_write(o, *scene, rp);
 }
 
-int run(const Options& o) {
-    if (!o.combine.empty()) {
+int run(const CLI::App& app, const Options& o) {
+    const hdr_render::Mode mode = !o.combine.empty() ? hdr_render::Mode::kCombine
+                                  : o.json           ? hdr_render::Mode::kSlab
+                                                     : hdr_render::Mode::kImage;
+    if (auto r = hdr_render::check_flags(app, mode, o.medium); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    if (mode == hdr_render::Mode::kCombine) {
         return run_combine(o);
     }
     auto kind = hdr::render::parse_scene_kind(o.scene);
     if (!kind.ok()) {
         return hdr::cli::report_error(kTool, kind.error());
     }
-    return o.json ? run_slab(o, *kind) : run_render(o, *kind);
+    return mode == hdr_render::Mode::kSlab ? run_slab(o, *kind) : run_render(o, *kind);
 }
 
 }  // namespace
@@ -283,8 +339,10 @@ int main(int argc, char** argv) {
                    "index of the first sample, to split a render across machines");
     app.add_option("--size", o.size, "image size WxH");
     app.add_option("--seed", o.seed, "random seed");
-    app.add_option("--threads", o.threads, "worker threads (0: all cores)");
-    app.add_option("-o,--output", o.output, "output image (.exr float or .hdr)");
+    hdr::cli::add_threads_option(app, &o.threads);
+    app.add_option("-o,--output",
+                   o.output,
+                   "output image (.exr float or .hdr; both keep what --combine needs)");
     app.add_option("--combine",
                    o.combine,
                    "combine partial renders (weighted by their sample counts) into -o");
@@ -305,10 +363,12 @@ int main(int argc, char** argv) {
                  o.single_wavelength,
                  "one wavelength per path instead of hero-wavelength spectral MIS (unbiased; "
                  "cheaper per sample in dense chromatic media such as milk)");
-    app.add_flag("-q,--quiet", o.quiet, "no progress or statistics on stderr");
+    hdr::cli::add_quiet_flag(app, &o.quiet);
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {
         return exit_code;
     }
-    return run(o);
+    const hdr::cli::ThreadLimit threads(kTool, o.threads, o.quiet);
+    o.threads = threads.threads();
+    return run(app, o);
 }

@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "hdr/io/image_io.h"
 #include "hdr/io/ldr.h"
@@ -45,8 +47,10 @@ CliRun run(const std::string& args) {
 TEST(RenderCli, SlabJsonMatchesVanDeHulst) {
     CliRun r = run("--scene slab --albedo 0.9 --tau 2 --g 0.75 --n-rel 1 --spp 100000 --json");
     ASSERT_EQ(r.code, 0) << r.out;
+    // Progress on stderr (not a terminal here: a line per quarter), the JSON on stdout.
+    EXPECT_NE(r.out.find("hdr-render: slab 50%"), std::string::npos) << r.out;
     double refl = 0, refl_se = 0, trans = 0, trans_se = 0;
-    ASSERT_EQ(std::sscanf(r.out.c_str(),
+    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find('{'),
                           "{\"reflectance\": %lf, \"reflectance_se\": %lf, \"transmittance\": "
                           "%lf, \"transmittance_se\": %lf}",
                           &refl,
@@ -62,7 +66,7 @@ TEST(RenderCli, SlabJsonMatchesVanDeHulst) {
 TEST(RenderCli, SimilarityFlagIsTheApproximation) {
     // --similarity on the thin van de Hulst slab: visibly off the exact R (0.09739), as the
     // library test documents (≈ 0.133).
-    CliRun r = run("--scene slab --albedo 0.9 --tau 2 --g 0.75 --spp 20000 --json --similarity");
+    CliRun r = run("--scene slab --albedo 0.9 --tau 2 --g 0.75 --spp 20000 --json --similarity -q");
     ASSERT_EQ(r.code, 0) << r.out;
     double refl = 0;
     ASSERT_EQ(std::sscanf(r.out.c_str(), "{\"reflectance\": %lf", &refl), 1) << r.out;
@@ -129,6 +133,112 @@ TEST(RenderCli, BadInputsGiveClearErrors) {
     EXPECT_NE(r.code, 0);
     EXPECT_NE(r.out.find("sample count"), std::string::npos) << r.out;
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
+}
+
+// Issue #20: a flag acts or is refused, naming it (exit 1, nothing written).
+TEST(RenderCli, FlagsThatDoNotActAreRefused) {
+    hdr::test::TempDir dir;
+    const std::string out = " -o " + dir.file("x.exr");
+
+    struct Case {
+        std::string args, message;
+    };
+
+    const Case cases[] = {
+        {"--scene sphere --medium hg --fat 3" + out, "--fat does not apply to --medium hg"},
+        {"--scene sphere --albedo 0.5" + out, "--albedo does not apply to image renders"},
+        {"--scene sphere --medium water --fat 3" + out, "--fat does not apply to --medium water"},
+        {"--scene sphere --medium milk --sigma-s 2 --g 0.5" + out,
+         "--sigma-s and --g do not apply to --medium milk"},
+        {"--scene slab --json --spp 100 -o " + dir.file("slab.exr"),
+         "-o does not apply to the slab mode"},
+        {"--scene slab --json --medium milk --size 8x8", "--medium and --size do not apply"},
+        {"--combine " + dir.file("a.exr") + " " + dir.file("b.exr") + " --spp 99" + out,
+         "--spp does not apply to --combine"},
+        {"--scene sphere --size 64x64x3" + out, "--size: must be WxH with two positive integers"},
+        {"--scene sphere --size 64x" + out, "got '64x'"},
+        {"--scene sphere --medium hg --size 8x8 --spp 1 -o " + dir.file("x.png"),
+         "output cannot be PNG (use .exr or .hdr)"},
+    };
+    for (const Case& c : cases) {
+        CliRun r = run(c.args);
+        EXPECT_EQ(r.code, 1) << c.args << "\n" << r.out;
+        EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
+    }
+    EXPECT_EQ(dir.entry_count(), 0u);
+}
+
+// Issue #20: --size 100000x100000 aborted on an uncaught std::bad_alloc (exit 134); the size is
+// refused before any allocation, with the memory it would take.
+TEST(RenderCli, HugeImagesAreRefusedWithTheirSize) {
+    hdr::test::TempDir dir;
+    CliRun r = run("--scene sphere --medium hg --size 100000x100000 -o " + dir.file("x.exr"));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_NE(r.out.find("image size 100000x100000 is too large (120 GB of float RGB)"),
+              std::string::npos)
+        << r.out;
+    // Within the per-side limit but beyond this machine's memory (51.5 GB of float RGB).
+    const double phys = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGE_SIZE);
+    if (phys < 50e9) {
+        r = run("--scene sphere --medium hg --size 65536x65536 -o " + dir.file("x.exr"));
+        EXPECT_EQ(r.code, 1) << r.out;
+        EXPECT_NE(r.out.find("--size 65536x65536 needs about 51.5 GB of memory, more than this "
+                             "machine's"),
+                  std::string::npos)
+            << r.out;
+    }
+    EXPECT_EQ(dir.entry_count(), 0u);
+}
+
+// Issue #20: --combine counted a part given twice twice, and combined parts of different
+// scenes. Parts record their scene and sample ranges; the combination checks them.
+TEST(RenderCli, CombineRefusesRepeatedAndForeignParts) {
+    hdr::test::TempDir dir;
+    const std::string common = "--scene sphere --medium hg --sigma-a 0.01 --size 12x8 -q ";
+    const std::string sphere = common + "--sigma-s 0.2 --seed 3 ";
+    ASSERT_EQ(run(sphere + "--spp 2 -o " + dir.file("p0.exr")).code, 0);
+    ASSERT_EQ(run(sphere + "--spp 2 --first-sample 2 -o " + dir.file("p1.exr")).code, 0);
+    ASSERT_EQ(run(sphere + "--spp 3 --first-sample 1 -o " + dir.file("over.exr")).code, 0);
+    ASSERT_EQ(
+        run(common + "--sigma-s 0.5 --seed 3 --spp 2 --first-sample 4 -o " + dir.file("denser.exr"))
+            .code,
+        0);
+    ASSERT_EQ(run(common + "--sigma-s 0.2 --seed 4 --spp 2 -o " + dir.file("seed4.hdr")).code, 0);
+    std::filesystem::copy_file(dir.file("p0.exr"), dir.file("copy.exr"));
+    auto combine = [&](const std::string& parts) {
+        return run("--combine " + parts + " -o " + dir.file("sum.exr"));
+    };
+    CliRun r = combine(dir.file("p0.exr") + " " + dir.file("p0.exr"));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_NE(r.out.find("p0.exr: given twice in --combine"), std::string::npos) << r.out;
+    r = combine(dir.file("p0.exr") + " " + dir.file("copy.exr"));  // the same samples, renamed
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("hold the same samples 0..1 of seed 3"), std::string::npos) << r.out;
+    r = combine(dir.file("p0.exr") + " " + dir.file("over.exr"));  // samples 1..3 overlap 0..1
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("the same samples 1..1 of seed 3"), std::string::npos) << r.out;
+    r = combine(dir.file("p0.exr") + " " + dir.file("denser.exr"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("parts of different scenes"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("sigma_s=0.5"), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("sum.exr")));
+    // Disjoint ranges of one seed, and another seed (.hdr keeps the record too), combine; the
+    // result records all three ranges, so combining it with p0 again is refused.
+    r = combine(dir.file("p0.exr") + " " + dir.file("p1.exr") + " " + dir.file("seed4.hdr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    auto sum = hdr::io::read_image(dir.file("sum.exr"));
+    ASSERT_TRUE(sum.ok());
+    EXPECT_EQ(hdr::render::sample_count(sum->metadata()), 6);
+    auto prov = hdr::render::render_provenance(sum->metadata());
+    ASSERT_TRUE(prov.has_value());
+    EXPECT_EQ(prov->samples,
+              (std::vector<hdr::render::SampleRange>{{3, 0, 2}, {3, 2, 2}, {4, 0, 2}}));
+    EXPECT_NE(prov->scene.find("scene=sphere medium=hg sigma_s=0.2"), std::string::npos)
+        << prov->scene;
+    r = run("--combine " + dir.file("sum.exr") + " " + dir.file("p0.exr") + " -o " +
+            dir.file("again.exr"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("again.exr")));
 }
 
 TEST(RenderCli, InterruptLeavesNoOutput) {

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
+#include <new>
 #include <numbers>
 #include <sstream>
 
@@ -12,6 +14,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "hdr/core/format.h"
 #include "hdr/core/rng.h"
 
 #include "core/parallel_impl.h"
@@ -169,19 +172,37 @@ bool render_tile(const Context& ctx,
 
 }  // namespace
 
+uint64_t RenderParams::estimated_bytes() const {
+    const uint64_t w = width > 0 ? static_cast<uint64_t>(width) : 0;
+    const uint64_t h = height > 0 ? static_cast<uint64_t>(height) : 0;
+    return w * h * 3 * sizeof(float);
+}
+
 Result<void> RenderParams::validate() const {
     auto bad = [](const std::string& what) {
         return make_error(ErrorCode::kInvalidArgument, "render", what);
     };
+    const std::string size = std::to_string(width) + "x" + std::to_string(height);
     if (width < 1 || height < 1) {
-        return bad("image size must be at least 1x1, got " + std::to_string(width) + "x" +
-                   std::to_string(height));
+        return bad("image size must be at least 1x1, got " + size);
+    }
+    if (width > kMaxRenderSide || height > kMaxRenderSide) {
+        return bad("image size " + size + " is too large (" + format_bytes(estimated_bytes()) +
+                   " of float RGB); at most " + std::to_string(kMaxRenderSide) + " per side");
     }
     if (spp < 1) {
         return bad("samples per pixel must be >= 1, got " + std::to_string(spp));
     }
     if (first_sample < 0 || tile_size < 1 || threads < 0 || max_depth < 0) {
         return bad("first sample, tile size, threads and max depth must be >= 0 (tile >= 1)");
+    }
+    const int64_t tiles = static_cast<int64_t>((width + tile_size - 1) / tile_size) *
+                          ((height + tile_size - 1) / tile_size);
+    if (tiles > std::numeric_limits<int>::max()) {
+        return bad("tile size " + std::to_string(tile_size) + " gives too many tiles for " + size);
+    }
+    if (scene_label.find('\n') != std::string::npos) {
+        return bad("the scene label must be one line");
     }
     return {};
 }
@@ -204,7 +225,15 @@ Result<RenderResult> render(const Scene& scene,
     const CameraRays cam(scene.camera, params.width, params.height);
 
     RenderResult result;
-    result.image = Image(params.width, params.height, 3);
+    try {
+        result.image = Image(params.width, params.height, 3);
+    } catch (const std::bad_alloc&) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "render",
+                          "cannot allocate the " + std::to_string(params.width) + "x" +
+                              std::to_string(params.height) + " image (" +
+                              format_bytes(params.estimated_bytes()) + ")");
+    }
     const int ts = params.tile_size;
     const int tiles_x = (params.width + ts - 1) / ts;
     const int tiles_y = (params.height + ts - 1) / ts;
@@ -252,6 +281,8 @@ Result<RenderResult> render(const Scene& scene,
     result.report.threads = threads;
     result.report.cancelled = stopped;
     set_sample_count(result.image.metadata(), params.spp);
+    set_render_provenance(result.image.metadata(),
+                          {params.scene_label, {{params.seed, params.first_sample, params.spp}}});
     return result;
 }
 

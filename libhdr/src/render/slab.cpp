@@ -2,9 +2,12 @@
 // estimate_slab (hdr/render/renderer.h): reflectance and transmittance of a slab by the path
 // tracer of render(), for comparison with exact radiative-transfer tables.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <mutex>
+#include <new>
 #include <numbers>
 #include <vector>
 
@@ -68,7 +71,10 @@ struct FaceEstimate {
 // Side 0 (R): looking down at the top face from the sky side; side 1 (T): looking up at the
 // bottom face. p.spp paths in chunks of 4096, path i drawing from Rng(hash(seed, side), i),
 // so the estimate does not depend on the thread count.
-FaceEstimate estimate_face(const Context& ctx, const SlabParams& p, int side, int threads) {
+// `progress` (optional) gets the fraction of both faces' paths done: this face is `side` of
+// the two.
+FaceEstimate estimate_face(
+    const Context& ctx, const SlabParams& p, int side, int threads, const ProgressFn& progress) {
     const float th = static_cast<float>(p.view_deg * std::numbers::pi / 180.0);
     constexpr int64_t kChunk = 4096;
     const int64_t chunks = (p.spp + kChunk - 1) / kChunk;
@@ -78,6 +84,9 @@ FaceEstimate estimate_face(const Context& ctx, const SlabParams& p, int side, in
     Vec3 origin = face - dir;
     std::vector<double> sum(chunks, 0.0), sum2(chunks, 0.0);
     std::vector<uint64_t> verts(chunks, 0);
+    // Progress from whichever worker gets the lock (never concurrently with itself).
+    std::atomic<int64_t> chunks_done{0};
+    std::mutex progress_mutex;
     hdr::detail::run_in_arena(threads, [&] {
         tbb::parallel_for(int64_t{0}, chunks, [&](int64_t k) {
             for (int64_t i = k * kChunk; i < std::min(p.spp, (k + 1) * kChunk); ++i) {
@@ -86,6 +95,13 @@ FaceEstimate estimate_face(const Context& ctx, const SlabParams& p, int side, in
                 double v = detail::trace_path(ctx, lambdas, origin, dir, rng, &verts[k]).mean();
                 sum[k] += v;
                 sum2[k] += v * v;
+            }
+            const int64_t done = chunks_done.fetch_add(1) + 1;
+            if (progress) {
+                std::unique_lock<std::mutex> lock(progress_mutex, std::try_to_lock);
+                if (lock.owns_lock()) {
+                    progress((side + static_cast<double>(done) / chunks) / 2.0);
+                }
             }
         });
     });
@@ -126,15 +142,26 @@ Result<void> SlabParams::validate() const {
     return {};
 }
 
-Result<SlabResult> estimate_slab(const SlabParams& p) {
+Result<SlabResult> estimate_slab(const SlabParams& p, const ProgressFn& progress) {
     HDR_RETURN_IF_ERROR(p.validate());
     const Scene scene = slab_scene(p);
     const Context ctx = slab_context(scene, p);
     const int threads = hdr::detail::resolve_threads(p.threads);
     SlabResult out;
     auto start = std::chrono::steady_clock::now();
-    const FaceEstimate r = estimate_face(ctx, p, 0, threads);
-    const FaceEstimate t = estimate_face(ctx, p, 1, threads);
+    FaceEstimate r, t;
+    try {
+        r = estimate_face(ctx, p, 0, threads, progress);
+        t = estimate_face(ctx, p, 1, threads, progress);
+    } catch (const std::bad_alloc&) {
+        // Two doubles and a count per chunk of 4096 paths: only an absurd spp gets here.
+        return make_error(ErrorCode::kInvalidArgument,
+                          "slab",
+                          "cannot allocate the sums for " + std::to_string(p.spp) + " paths");
+    }
+    if (progress) {
+        progress(1.0);
+    }
     out.reflectance = r.mean;
     out.reflectance_se = r.se;
     out.transmittance = t.mean;

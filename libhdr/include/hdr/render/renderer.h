@@ -64,6 +64,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "hdr/core/error.h"
 #include "hdr/core/image.h"
@@ -72,9 +73,12 @@
 
 namespace hdr::render {
 
+/// The largest image side render() accepts (a 65536² image is 51 GB of float RGB).
+inline constexpr int kMaxRenderSide = 65536;
+
 struct RenderParams {
-    int width = 256;
-    int height = 256;
+    int width = 256;           ///< pixels, in [1, kMaxRenderSide]
+    int height = 256;          ///< pixels, in [1, kMaxRenderSide]
     int spp = 16;              ///< samples per pixel, >= 1
     int64_t first_sample = 0;  ///< index of the first sample (for split renders), >= 0
     uint64_t seed = 1;
@@ -90,7 +94,19 @@ struct RenderParams {
     /// Hero wavelengths stratified over each pixel's samples (see render's comment); false
     /// draws them independently per sample. Unbiased either way.
     bool stratify_wavelengths = true;
+    /// What is rendered, in words (hdr-render writes its scene, medium and probe flags):
+    /// recorded with the image (RenderProvenance) so that combine_partial_renders refuses parts
+    /// of different scenes. One line (no newline); empty: not recorded.
+    std::string scene_label;
 
+    /// Bytes render() allocates: the width × height float RGB image it returns (the scene's
+    /// medium tables and probe are the caller's). For a check against the machine's memory
+    /// before rendering; sizes beyond kMaxRenderSide count as they are.
+    uint64_t estimated_bytes() const;
+
+    /// kInvalidArgument for a size outside [1, kMaxRenderSide] per side (the message gives
+    /// estimated_bytes()), spp < 1, or negative first_sample/threads/max_depth, tile_size < 1,
+    /// or a scene_label with a newline.
     Result<void> validate() const;
 };
 
@@ -110,14 +126,17 @@ struct RenderReport {
 };
 
 struct RenderResult {
-    Image image;  ///< width × height linear Rec.709 RGB; metadata kMetaSampleCount = spp
+    /// width × height linear Rec.709 RGB; metadata: kMetaSampleCount = spp and the
+    /// RenderProvenance {scene_label, {seed, first_sample, spp}}.
+    Image image;
     RenderReport report;
 };
 
 /// Renders `scene`. `progress` (optional) gets the fraction of tiles done; `cancel`
 /// (optional) is polled between rows of tiles' pixels; when it becomes true the render stops
 /// early and returns with report.cancelled set. Errors: kInvalidArgument for invalid params
-/// or scene.
+/// or scene, and when the image cannot be allocated (the message gives its size; no
+/// std::bad_alloc escapes).
 Result<RenderResult> render(const Scene& scene,
                             const RenderParams& params,
                             const ProgressFn& progress = {},
@@ -152,8 +171,10 @@ struct SlabResult {
 /// `view_deg`, by reciprocity as the radiance seen at the slab from that direction under a
 /// uniform sky of radiance 1 (sky side: R; far side: T), with the same path tracer as
 /// `render` (spectral weights, NEE + MIS, Fresnel, roulette). Compare with van de Hulst 1980,
-/// "Multiple Light Scattering", Table 35, and adding-doubling (Prahl 1995).
-Result<SlabResult> estimate_slab(const SlabParams& params);
+/// "Multiple Light Scattering", Table 35, and adding-doubling (Prahl 1995). `progress`
+/// (optional) gets the fraction of paths traced. Errors: kInvalidArgument for invalid params
+/// or when the per-chunk sums cannot be allocated (an absurd spp).
+Result<SlabResult> estimate_slab(const SlabParams& params, const ProgressFn& progress = {});
 
 /// Records `n` samples per pixel in `m`: kMetaSampleCount, plus a header line
 /// "SAMPLE_COUNT=n" so that the count survives formats that keep only header lines (.hdr).
@@ -162,13 +183,47 @@ void set_sample_count(Metadata& m, int64_t n);
 /// The samples per pixel recorded by set_sample_count (either form), or nullopt.
 std::optional<int64_t> sample_count(const Metadata& m);
 
+/// Sample indices first .. first + count − 1 of pixel seeds derived from `seed` (render's
+/// Rng(hash(seed, x, y), index)).
+struct SampleRange {
+    uint64_t seed = 0;
+    int64_t first = 0;
+    int64_t count = 0;
+
+    bool operator==(const SampleRange&) const = default;
+};
+
+/// What a render is of, recorded with its image so that partial renders can be checked
+/// before they are combined: the scene in words (RenderParams::scene_label) and the sample
+/// ranges the image averages (one for a render; the union for a combination).
+struct RenderProvenance {
+    std::string scene;
+    std::vector<SampleRange> samples;
+
+    bool operator==(const RenderProvenance&) const = default;
+};
+
+/// Records `p` in `m` as header lines "RENDER_SCENE=<scene>" (when not empty) and
+/// "RENDER_SAMPLES=<seed>:<first>+<count>,..." (both survive .exr and .hdr), replacing earlier
+/// ones.
+void set_render_provenance(Metadata& m, const RenderProvenance& p);
+
+/// The provenance recorded by set_render_provenance, or nullopt when `m` holds none (e.g. a
+/// render made before it was recorded) or it does not parse.
+std::optional<RenderProvenance> render_provenance(const Metadata& m);
+
 /// Combines renders of the same scene made over disjoint sample ranges: the per-pixel mean
 /// weighted by each part's kMetaSampleCount, so that parts of n_1 … n_k samples give exactly
 /// the image of n_1 + … + n_k samples (up to float rounding) when the parts were rendered with
 /// the same seed and consecutive `first_sample` ranges (or different seeds: then it is the
-/// average of independent estimates). The result's sample count is the total. Errors:
-/// kInvalidArgument for no parts; kInvalidData for a part without a positive sample count or
-/// of a different shape.
+/// average of independent estimates). The result's sample count is the total, and its
+/// provenance the parts' ranges. Errors: kInvalidArgument for no parts; kInvalidData for a
+/// part without a positive sample count, of a different shape, and, from the parts'
+/// provenance: parts of different scenes (RENDER_SCENE), parts holding the same samples (the
+/// same seed and overlapping index ranges, e.g. one part given twice: they would be counted
+/// twice), or a part with provenance beside one without (they cannot be checked). Parts that
+/// all lack provenance are combined on their sample counts alone. kInvalidArgument also when
+/// the result cannot be allocated.
 /// `names` (same length as parts, or empty) are used in messages.
 Result<Image> combine_partial_renders(std::span<const Image> parts,
                                       std::span<const std::string> names = {});
