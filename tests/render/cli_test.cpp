@@ -137,8 +137,12 @@ TEST(RenderCli, InterruptLeavesNoOutput) {
                       " --scene milk-glass --medium hg --sigma-s 20 --sigma-a 0.001 --g 0.7"
                       " --size 256x256 --spp 100000 -q -o " +
                       out +
-                      " & pid=$!; sleep 1;"
-                      " kill -INT $pid; wait $pid; echo rc=$?";
+                      " & pid=$!;"
+                      // A background job of a non-interactive shell starts with SIGINT
+                      // ignored until the tool installs its handler (after its set-up, which
+                      // can take over a second on a loaded machine): resend until it stops.
+                      " for i in $(seq 60); do sleep 1; kill -INT $pid 2>/dev/null || break; done;"
+                      " wait $pid; echo rc=$?";
     FILE* p = popen(("bash -c '" + cmd + "' 2>&1").c_str(), "r");
     std::string text;
     char buf[512];
