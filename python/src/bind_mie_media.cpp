@@ -209,22 +209,15 @@ void register_mie(py::module_& mie) {
         "sphere",
         [](Complex m, const py::handle& x_obj, const py::handle& angles_obj) {
             const std::vector<double> angles = angles_from(angles_obj);
-            std::vector<Complex> xs;
-            const bool scalar = py::isinstance<py::float_>(x_obj) ||
-                                py::isinstance<py::int_>(x_obj) || PyComplex_Check(x_obj.ptr()) ||
-                                (py::isinstance<py::array>(x_obj) &&
-                                 py::reinterpret_borrow<py::array>(x_obj).ndim() == 0);
-            if (scalar) {
-                xs.push_back(x_obj.cast<Complex>());
-            } else {
-                auto a =
-                    py::array_t<Complex, py::array::c_style | py::array::forcecast>::ensure(x_obj);
-                if (!a || a.ndim() != 1) {
-                    PyErr_Clear();
-                    type_error("x: expected a number or a 1-D sequence of size parameters");
-                }
-                xs.assign(a.data(), a.data() + a.size());
+            // A number (Python or NumPy scalar, 0-d array) or a 1-D sequence (a sweep).
+            auto xa =
+                py::array_t<Complex, py::array::c_style | py::array::forcecast>::ensure(x_obj);
+            if (!xa || xa.ndim() > 1) {
+                PyErr_Clear();
+                type_error("x: expected a number or a 1-D sequence of size parameters");
             }
+            const bool scalar = xa.ndim() == 0;
+            const std::vector<Complex> xs(xa.data(), xa.data() + xa.size());
             bool any_complex = false;
             for (Complex z : xs) {
                 any_complex = any_complex || z.imag() != 0.0;
