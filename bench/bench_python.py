@@ -92,9 +92,22 @@ def bench_merge(runs, width, height):
     res = alternate(runs,
                     cpp=lambda: T.time_merge(frames, times, curve),
                     python=lambda: clock(lambda: libhdr.merge(frames, times, curve)),
+                    **{"  of which uint8 -> CodeImage": lambda: T.time_frames_conversion(frames),
+                       "cpp from 8-bit buffers": lambda: T.time_merge(frames, times, curve, True)})
+    mp = f"{width * height / 1e6:.0f} MP"
+    report(f"{mp} merge (given response): binding vs C++ call", res, "cpp")
+    print("  (cpp: merge_frames on CodeImages already in memory; the binding must first widen\n"
+          "   the uint8 arrays into CodeImages, 16-bit storage, which the C++ API takes. 'cpp\n"
+          "   from 8-bit buffers' is a C++ program starting from the same 8-bit frames with one\n"
+          "   std::vector<uint16_t>(first, last) per frame: 4 KB-page faults make that slower.)")
+    overhead = res["python"][1] - res["cpp"][1] - res["  of which uint8 -> CodeImage"][1]
+    print(f"  binding cost beyond the conversion: {overhead:+.3f} s cpu "
+          f"({100 * overhead / res['cpp'][1]:+.1f} %)")
+    res = alternate(max(1, runs // 2),
+                    python=lambda: clock(lambda: libhdr.merge(frames, times, curve)),
                     **{"cv2.createMergeDebevec": lambda: clock(
                         lambda: cv2.createMergeDebevec().process(bgr, cv_times, cv_response))})
-    report("12 MP merge (given response): binding vs C++ call, and OpenCV", res, "cpp")
+    report(f"{mp} merge: libhdr vs OpenCV (same frames, same response)", res, "python")
     radiance, _ = libhdr.merge(frames, times, curve)
     return radiance
 
@@ -135,7 +148,8 @@ def bench_read(runs, width, height, directory):
                     cpp=lambda: T.time_read(str(path)),
                     **{"cv2.imread": lambda: clock(lambda: cv2.imread(str(path),
                                                                       cv2.IMREAD_UNCHANGED))})
-    report("16 MP .hdr read: libhdr.read vs cv2.imread (and the C++ call)", res, "python")
+    report(f"{width * height / 1e6:.0f} MP .hdr read: libhdr.read vs cv2.imread (and the C++ "
+           "call)", res, "python")
     (pw, pc), (cw, cc) = res["python"], res["cv2.imread"]
     print(f"  cv2.imread / libhdr.read: {cw / pw:.2f}x wall, {cc / pc:.2f}x cpu "
           "(target: >= 2x)")
@@ -195,9 +209,9 @@ def bench_memorial(runs, shared):
     cv_curve = np.log(response[:, 0, ::-1].astype(np.float64))
     print("  accuracy: re-exposure RMS (code values; frames predicted from the map and its "
           "curve, codes 10-245, padding masked)")
-    print(f"    libhdr (recovered + refined): {reexposure_rms(ours, info['curve'], frames, times, ~pad):.2f}")
-    own, _ = libhdr.merge(frames, times, curve)
-    print(f"    libhdr (Debevec-Malik only):  {reexposure_rms(own, curve, frames, times, ~pad):.2f}")
+    refined = info["refinement"]
+    print(f"    libhdr (recovered, then refined: {refined['iterations']} rounds kept): "
+          f"{reexposure_rms(ours, info['curve'], frames, times, ~pad):.2f}")
     print(f"    OpenCV CalibrateDebevec + MergeDebevec: "
           f"{reexposure_rms(theirs, cv_curve, frames, times, ~pad):.2f}")
 

@@ -56,20 +56,64 @@ void register_testing(py::module_& t) {
 
     t.def(
         "time_merge",
-        [](const py::handle& frames_obj, const py::handle& exposures_obj, const py::handle& curve) {
+        [](const py::handle& frames_obj,
+           const py::handle& exposures_obj,
+           const py::handle& curve,
+           bool from_buffers) {
             FramesArg frames(frames_obj, "frames");
             const std::vector<double> exposures = to_doubles(exposures_obj, "exposures");
             merge::StackMergeParams p;  // libhdr.merge(frames, exposures, curve)'s parameters
             p.response = merge::ResponseSource::kGiven;
             p.response_curve = curve_from_array(curve);
+            // The frames' 8-bit buffers, for a C++ program that starts from them.
+            std::vector<std::pair<const uint8_t*, size_t>> buffers;
+            for (const py::handle f : py::reinterpret_borrow<py::sequence>(frames_obj)) {
+                auto a = py::reinterpret_borrow<py::array>(f);
+                if (from_buffers && (a.itemsize() != 1 || !(a.flags() & py::array::c_style))) {
+                    value_error("from_buffers needs C-contiguous uint8 frames");
+                }
+                buffers.emplace_back(static_cast<const uint8_t*>(a.data()),
+                                     static_cast<size_t>(a.size()));
+            }
             {
                 py::gil_scoped_release release;
                 frames.get();  // converted before the clock starts
             }
-            return timed([&] { return merge::merge_frames(frames.get(), exposures, p).ok(); });
+            if (!from_buffers) {
+                return timed([&] { return merge::merge_frames(frames.get(), exposures, p).ok(); });
+            }
+            const std::vector<CodeImage>& shapes = frames.get();
+            return timed([&] {
+                // What a C++ program holding 8-bit frames writes: one CodeImage per frame.
+                std::vector<CodeImage> codes;
+                for (size_t k = 0; k < buffers.size(); ++k) {
+                    const CodeImage& s = shapes[k];
+                    codes.push_back({s.width,
+                                     s.height,
+                                     s.channels,
+                                     8,
+                                     std::vector<uint16_t>(buffers[k].first,
+                                                           buffers[k].first + buffers[k].second)});
+                }
+                return merge::merge_frames(codes, exposures, p).ok();
+            });
         },
-        "merge_frames on the converted frames with libhdr.merge's defaults and a given curve: "
-        "(wall, cpu) seconds.");
+        py::arg("frames"),
+        py::arg("exposures"),
+        py::arg("curve"),
+        py::arg("from_buffers") = false,
+        "merge_frames with libhdr.merge's defaults and a given curve: (wall, cpu) seconds. The "
+        "frames are converted to CodeImages before the clock starts, or with from_buffers=True "
+        "inside it, as a C++ program starting from 8-bit buffers would (one vector per frame).");
+
+    t.def(
+        "time_frames_conversion",
+        [](const py::handle& frames_obj) {
+            FramesArg frames(frames_obj, "frames");
+            return timed([&] { return !frames.get().empty(); });
+        },
+        "The conversion of uint8/uint16 arrays to CodeImages that merge and recover_response "
+        "make (the C++ API takes CodeImage, 16-bit storage): (wall, cpu) seconds.");
 
     t.def(
         "time_tonemap_ward",

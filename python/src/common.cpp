@@ -349,7 +349,10 @@ std::vector<CodeImage>& FramesArg::get() {
     }
     converted_ = true;
     frames_.resize(inputs_.size());
-    for (size_t k = 0; k < inputs_.size(); ++k) {
+    // The frames in parallel, each in one pass: contiguous data is widened straight into
+    // reserved (not zero-filled) memory advised for huge pages; the copy is memory-bound, and a
+    // resize() first would write every byte twice.
+    tbb::parallel_for(size_t{0}, inputs_.size(), [&](size_t k) {
         const Input& in = inputs_[k];
         CodeImage& f = frames_[k];
         f.width = in.width;
@@ -359,57 +362,37 @@ std::vector<CodeImage>& FramesArg::get() {
         const size_t n = f.pixel_count() * f.channels;
         f.data.reserve(n);
         advise_huge_pages(f.data.data(), n * sizeof(uint16_t));
-        f.data.resize(n);
-    }
-
-    // One parallel loop over all frames' rows: the widening copy is memory-bound.
-    struct Row {
-        int frame, y;
-    };
-
-    std::vector<Row> rows;
-    for (size_t k = 0; k < inputs_.size(); ++k) {
-        for (int y = 0; y < inputs_[k].height; ++y) {
-            rows.push_back({static_cast<int>(k), y});
+        const std::ptrdiff_t item = in.bits == 8 ? 1 : 2;
+        const bool contiguous = in.stride_c == item && in.stride_x == item * in.channels &&
+                                in.stride_y == in.stride_x * in.width;
+        if (contiguous && in.bits == 8) {
+            const auto* s = reinterpret_cast<const uint8_t*>(in.data);
+            f.data.insert(f.data.end(), s, s + n);
+            return;
         }
-    }
-    const size_t row_bytes = inputs_.empty() ? 1 : static_cast<size_t>(inputs_[0].width) * 3;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, rows.size(), rows_per_task(row_bytes)),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                          for (size_t i = r.begin(); i != r.end(); ++i) {
-                              const Input& in = inputs_[static_cast<size_t>(rows[i].frame)];
-                              CodeImage& f = frames_[static_cast<size_t>(rows[i].frame)];
-                              const char* src = in.data + rows[i].y * in.stride_y;
-                              uint16_t* dst = f.data.data() +
-                                              static_cast<size_t>(rows[i].y) * f.width * f.channels;
-                              const size_t count = static_cast<size_t>(f.width) * f.channels;
-                              const std::ptrdiff_t item = in.bits == 8 ? 1 : 2;
-                              if (in.stride_c == item && in.stride_x == item * in.channels) {
-                                  if (in.bits == 8) {
-                                      const auto* s = reinterpret_cast<const uint8_t*>(src);
-                                      for (size_t j = 0; j < count; ++j) {
-                                          dst[j] = s[j];
-                                      }
-                                  } else {
-                                      std::memcpy(dst, src, count * sizeof(uint16_t));
-                                  }
-                                  continue;
-                              }
-                              for (int x = 0; x < f.width; ++x) {
-                                  const char* px = src + x * in.stride_x;
-                                  for (int c = 0; c < f.channels; ++c) {
-                                      const char* v = px + c * in.stride_c;
-                                      if (in.bits == 8) {
-                                          *dst++ = *reinterpret_cast<const uint8_t*>(v);
-                                      } else {
-                                          uint16_t u;
-                                          std::memcpy(&u, v, sizeof u);
-                                          *dst++ = u;
-                                      }
-                                  }
-                              }
-                          }
-                      });
+        if (contiguous) {
+            const auto* s = reinterpret_cast<const uint16_t*>(in.data);
+            f.data.insert(f.data.end(), s, s + n);
+            return;
+        }
+        f.data.resize(n);
+        uint16_t* dst = f.data.data();
+        for (int y = 0; y < f.height; ++y) {
+            for (int x = 0; x < f.width; ++x) {
+                const char* px = in.data + y * in.stride_y + x * in.stride_x;
+                for (int c = 0; c < f.channels; ++c) {
+                    const char* v = px + c * in.stride_c;
+                    if (in.bits == 8) {
+                        *dst++ = *reinterpret_cast<const uint8_t*>(v);
+                    } else {
+                        uint16_t u;
+                        std::memcpy(&u, v, sizeof u);
+                        *dst++ = u;
+                    }
+                }
+            }
+        }
+    });
     return frames_;
 }
 

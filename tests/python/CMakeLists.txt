@@ -15,6 +15,8 @@ if(HDR_PYTEST_MISSING)
   return()
 endif()
 
+# pytest's --basetemp (each test file's own, cleared at its start) lives in the build tree.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 file(GLOB HDR_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
 foreach(test_file ${HDR_PYTHON_TESTS})
   get_filename_component(name ${test_file} NAME_WE)

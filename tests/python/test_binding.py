@@ -62,14 +62,15 @@ def _merge_inputs():
     return frames, exposures, gamma_curve()
 
 
-def _merge_in_threads(frames, exposures, curve, n):
-    """n threads merging at once (threads=1 each): wall time and, per thread, the times of its
-    progress callbacks (made from inside the library)."""
-    events = [[] for _ in range(n)]
+def _merge_in_threads(frames, exposures, curve, n, calls=1):
+    """n threads each merging `calls` times (threads=1 each): wall time and, per thread and
+    call, the times of its progress callbacks (made from inside the library)."""
+    events = [[[] for _ in range(calls)] for _ in range(n)]
 
     def work(i):
-        libhdr.merge(frames, exposures, curve, threads=1,
-                     progress=lambda f: events[i].append(time.perf_counter()))
+        for j in range(calls):
+            libhdr.merge(frames, exposures, curve, threads=1,
+                         progress=lambda f: events[i][j].append(time.perf_counter()))
 
     ts = [threading.Thread(target=work, args=(i,)) for i in range(n)]
     t0 = time.perf_counter()
@@ -81,17 +82,20 @@ def _merge_in_threads(frames, exposures, curve, n):
 
 
 def test_gil_is_released_during_calls():
-    """Two threads merge at the same time: each one's progress, reported from inside the
-    library, comes while the other is inside its call (holding the GIL for the call would
-    serialise them: one call's last report before the other's first). And the main thread
-    keeps running Python while another thread is inside a call. Holds on any load."""
+    """Two threads merge at the same time: progress of one thread's merge, reported from inside
+    the library, comes while the other thread's merge is running (between that call's first
+    and last report). Were the GIL held during a call, the other thread could not even enter
+    the library then. And the main thread keeps running Python while another thread is inside
+    a call. Holds under any load (five calls per thread give the scheduler room)."""
     frames, exposures, curve = _merge_inputs()
-    _, (a, b) = _merge_in_threads(frames, exposures, curve, 2)
-    assert len(a) > 10 and len(b) > 10
-    assert a[0] < b[-1] and b[0] < a[-1], "the two merges did not overlap"
-    inside_a = sum(a[0] < t < a[-1] for t in b)
-    inside_b = sum(b[0] < t < b[-1] for t in a)
-    assert inside_a + inside_b > 5
+    _, (a, b) = _merge_in_threads(frames, exposures, curve, 2, calls=5)
+    assert all(len(e) > 10 for e in a + b)
+
+    def inside(windows, times):
+        return sum(any(w[0] < t < w[-1] for w in windows) for t in times)
+
+    both = inside(a, [t for call in b for t in call]) + inside(b, [t for call in a for t in call])
+    assert both > 5, both
 
     done = threading.Event()
     worker = threading.Thread(target=lambda: (libhdr.merge(frames, exposures, curve, threads=1),
