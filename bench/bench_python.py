@@ -59,8 +59,13 @@ def report(title, results, base):
     print(f"\n{title}")
     b = results[base]
     for k, (w, c) in results.items():
-        rel = "" if k == base else f"   {100 * (w / b[0] - 1):+6.1f} % wall, " \
-                                   f"{100 * (c / b[1] - 1):+6.1f} % cpu vs {base}"
+        if k == base:
+            rel = ""
+        elif k.startswith("  of which"):  # a part of the line above: its share of the base
+            rel = f"   = {100 * w / b[0]:5.1f} % wall, {100 * c / b[1]:5.1f} % cpu of {base}"
+        else:
+            rel = f"   {100 * (w / b[0] - 1):+6.1f} % wall, {100 * (c / b[1] - 1):+6.1f} % cpu " \
+                  f"vs {base}"
         print(f"  {k:<34} wall {w:7.3f} s   cpu {c:7.3f} s{rel}")
 
 
@@ -156,18 +161,22 @@ def bench_read(runs, width, height, directory):
     path.unlink()
 
 
-def reexposure_rms(radiance, curve, frames, times, mask):
-    errors = []
-    for frame, t in zip(frames, times):
-        for c in range(3):
-            g = np.maximum.accumulate(curve[:, c])
-            u = np.log(np.maximum(radiance[..., c].astype(np.float64), 1e-30) * t)
-            z = np.searchsorted((g[1:] + g[:-1]) / 2, u)
-            obs = frame[..., c].astype(np.float64)
+def reexposure_rms(radiance, curve, frames, exposures, mask):
+    """RMS code-value error of the frames predicted from the map (Debevec & Malik 1997,
+    section 2.2): z = the level nearest in ln exposure to ln(L t) on the non-decreasing curve,
+    over pixels in `mask` whose observed code is 10..245."""
+    total, count = 0.0, 0
+    ln_l = np.log(np.maximum(radiance.astype(np.float64), 1e-30))
+    for c in range(3):
+        g = np.maximum.accumulate(curve[:, c])
+        mid = (g[1:] + g[:-1]) / 2
+        for frame, t in zip(frames, exposures):
+            obs = frame[..., c]
             ok = mask & (obs >= 10) & (obs <= 245)
-            errors.append(z[ok] - obs[ok])
-    e = np.concatenate(errors)
-    return float(np.sqrt(np.mean(e**2)))
+            d = np.searchsorted(mid, ln_l[..., c][ok] + np.log(t)) - obs[ok].astype(np.int64)
+            total += float(np.dot(d, d))
+            count += d.size
+    return (total / count) ** 0.5
 
 
 def bench_memorial(runs, shared):

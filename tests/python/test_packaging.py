@@ -60,7 +60,8 @@ def test_pip_install_no_build_isolation(tmp_path, shared_data):
     target = tmp_path / "target"
     env = dict(os.environ, PIP_NO_INDEX="1", PIP_DISABLE_PIP_VERSION_CHECK="1")
     out = subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation",
-                          "--no-deps", "--target", str(target), "--config-settings",
+                          "--no-cache-dir", "--no-deps", "--target", str(target),
+                          "--config-settings",
                           f"build-dir={build}",
                           str(SOURCE_DIR)], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stdout + out.stderr
