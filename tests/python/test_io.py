@@ -3,8 +3,6 @@
 OpenCV's reader in the same process, and errors."""
 
 import errno
-import math
-import os
 
 import cv2
 import numpy as np
@@ -241,5 +239,6 @@ def test_exposures_from_exif(shared_data):
     assert e.value.filename.endswith("missing.jpg")
     with pytest.raises(TypeError, match="list of paths"):
         libhdr.exposures_from_exif(str(paths[0]))
-    with pytest.raises(ValueError, match=MEMORIAL.name and "ExposureTime|EXIF|exposure"):
-        libhdr.exposures_from_exif(sorted(MEMORIAL.glob("*.png"))[:2])
+    with pytest.raises(ValueError, match=r"memorial0061\.png: no exposure time") as e:
+        libhdr.exposures_from_exif(sorted(MEMORIAL.glob("*.png"))[:2])  # PNGs carry no EXIF
+    assert e.value.code == "invalid_data"

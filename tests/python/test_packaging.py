@@ -10,7 +10,6 @@ import re
 import subprocess
 import sys
 import tarfile
-import zipfile
 
 import pytest
 

@@ -1,12 +1,12 @@
 # SPDX-License-Identifier: MIT
 """samples/python: each sample runs as a user would run it, and its output is checked."""
 
+import importlib.util
 import os
 import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 import libhdr
 from conftest import SOURCE_DIR
@@ -47,10 +47,9 @@ def test_mie_sweep_sample_with_and_without_matplotlib(tmp_path):
     out = run([SAMPLES / "mie_sweep.py", tmp_path / "a"])
     q = float(out.split("Q_ext = ")[-1].split()[0])
     assert abs(q - 2.0) < 0.15  # the extinction paradox at x = 50
-    try:
-        import matplotlib  # noqa: F401
+    if importlib.util.find_spec("matplotlib") is not None:
         assert (tmp_path / "a" / "mie_sweep.png").stat().st_size > 10000
-    except ImportError:
+    else:
         assert "plot skipped" in out
     # Without matplotlib (an import that fails) the sample skips the plot and still succeeds.
     hide = ("import runpy, sys; sys.modules['matplotlib'] = None; "
