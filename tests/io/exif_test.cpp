@@ -55,8 +55,9 @@ TEST(ExposureInfo, CanonS45RelativeExposuresAreTheShutterTimes) {
     EXPECT_TRUE(notes.empty());
 }
 
-TEST(ExposureInfo, NikonIsoChangesEnterTheExposureValueAndDuplicatesAreAnError) {
-    // Nikon D90: 4 s @ ISO 2500 and 2 s @ ISO 5000 are the same exposure (stack README).
+TEST(ExposureInfo, NikonIsoChangesEnterTheExposureValueAndEqualExposuresAreData) {
+    // Nikon D90: 4 s @ ISO 2500 and 2 s @ ISO 5000 are the same exposure (stack README). Two
+    // frames sharing an exposure average noise: accepted (issue #20/#17; it was an error).
     std::vector<std::string> paths;
     std::vector<ExposureInfo> infos;
     for (const char* n : {"0011.JPG", "0012.JPG", "0013.JPG", "0014.JPG", "0015.JPG"}) {
@@ -69,19 +70,31 @@ TEST(ExposureInfo, NikonIsoChangesEnterTheExposureValueAndDuplicatesAreAnError) 
     EXPECT_DOUBLE_EQ(*infos[4].iso, 6400);
     EXPECT_DOUBLE_EQ(*infos[0].f_number, 16);
     auto e = relative_exposures(paths, infos);
-    ASSERT_FALSE(e.ok());
-    EXPECT_EQ(e.error().code, ErrorCode::kInvalidData);
-    EXPECT_NE(e.error().message.find("0012.JPG: same exposure value"), std::string::npos)
-        << e.error().message;
-    EXPECT_NE(e.error().message.find("0011.JPG"), std::string::npos);
-    // Without the duplicate: 4 s · 2500/2500 = 4; 1 s · 6400/2500 = 2.56; 0.25 · 2.56 = 0.64.
-    std::vector<std::string> p2 = {paths[0], paths[2], paths[4]};
-    std::vector<ExposureInfo> i2 = {infos[0], infos[2], infos[4]};
-    auto e2 = relative_exposures(p2, i2);
-    ASSERT_TRUE(e2.ok()) << e2.error();
-    EXPECT_NEAR((*e2)[0], 4.0, 1e-12);
-    EXPECT_NEAR((*e2)[1], 2.56, 1e-12);
-    EXPECT_NEAR((*e2)[2], 0.64, 1e-12);
+    ASSERT_TRUE(e.ok()) << e.error();
+    // 4 s · 2500/2500 = 4; 2 s · 5000/2500 = 4; 1 s · 6400/2500 = 2.56; 1.28; 0.64.
+    const double want[] = {4.0, 4.0, 2.56, 1.28, 0.64};
+    for (size_t k = 0; k < 5; ++k) {
+        EXPECT_NEAR((*e)[k], want[k], 1e-12) << paths[k];
+    }
+}
+
+TEST(ExposureValues, OnlyAStackWhoseExposuresAreAllEqualIsAnError) {
+    const std::vector<std::string> paths = {"a.jpg", "b.jpg", "c.jpg"};
+    EXPECT_TRUE(check_exposure_values(paths, std::vector<double>{1, 1, 2}).ok());
+    EXPECT_TRUE(check_exposure_values(paths, std::vector<double>{0.5, 2, 0.5}).ok());
+    auto all = check_exposure_values(paths, std::vector<double>{0.25, 0.25, 0.25});
+    ASSERT_FALSE(all.ok());
+    EXPECT_EQ(all.error().code, ErrorCode::kInvalidData);
+    EXPECT_EQ(all.error().message.rfind("a.jpg: all 3 frames have the same exposure value", 0), 0u)
+        << all.error().message;
+    // Within 0.1% counts as equal (1/250 s written as 0.004 and as 1/250.2 by another tool).
+    EXPECT_FALSE(check_exposure_values(paths, std::vector<double>{0.004, 0.004, 1 / 250.2}).ok());
+    auto bad = check_exposure_values(paths, std::vector<double>{1, -1, 2});
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().message.rfind("b.jpg: exposure value must be positive", 0), 0u);
+    // A single frame is not this function's business (the merge asks for two).
+    EXPECT_TRUE(
+        check_exposure_values(std::vector<std::string>{"a.jpg"}, std::vector<double>{1}).ok());
 }
 
 TEST(ExposureInfo, BrokenMakerNoteIsSkippedAndMissingIsoIsNoted) {
@@ -123,11 +136,21 @@ TEST(ExposureInfoBadInput, UnreadableFiles) {
     ASSERT_FALSE(missing.ok());
     EXPECT_EQ(missing.error().code, ErrorCode::kIoError);
     EXPECT_NE(missing.error().message.find("nope.jpg"), std::string::npos);
+    // A text file named .jpg says so (exiv2 alone said "Failed to read input data").
     std::ofstream(dir.file("junk.jpg")) << "this is not a jpeg";
     auto junk = read_exposure_info(dir.file("junk.jpg"));
     ASSERT_FALSE(junk.ok());
-    EXPECT_EQ(junk.error().code, ErrorCode::kIoError);
-    EXPECT_NE(junk.error().message.find("junk.jpg"), std::string::npos);
+    EXPECT_EQ(junk.error().code, ErrorCode::kCorruptData);
+    EXPECT_EQ(junk.error().message,
+              dir.file("junk.jpg") + ": not a JPEG file: a text file (starts 'this is not a jp')");
+    // A PNG named .jpg: named by its content.
+    std::ifstream png(stack("memorial/memorial0061.png"), std::ios::binary);
+    std::ofstream(dir.file("png.jpg"), std::ios::binary) << png.rdbuf();
+    auto renamed = read_exposure_info(dir.file("png.jpg"));
+    ASSERT_FALSE(renamed.ok());
+    EXPECT_NE(renamed.error().message.find("png.jpg: not a JPEG file: content looks like PNG"),
+              std::string::npos)
+        << renamed.error().message;
 }
 
 TEST(ExposureInfoBadInput, PartialOrContradictoryMetadata) {

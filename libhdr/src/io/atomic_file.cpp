@@ -14,6 +14,47 @@
 namespace hdr::io {
 namespace {
 
+// The registry of live temporary paths. A slot holds a heap copy of the path made before the
+// file exists; registration and removal are lock-free exchanges, so that the signal handler
+// (remove_temporary_files) and a writing thread agree on who owns each string: whoever takes
+// it out of the slot. The handler only unlinks (it may not free), so a path it took is leaked,
+// which is fine in a process about to end. Process-wide state by nature: signals are.
+constexpr size_t kSlots = 256;
+std::atomic<char*> g_slots[kSlots];
+static_assert(std::atomic<char*>::is_always_lock_free, "the signal handler needs lock-free slots");
+
+/// Registers `path`; returns the slot index or kSlots when every slot is taken.
+size_t register_temp(const std::string& path) {
+    char* copy = new char[path.size() + 1];
+    std::memcpy(copy, path.c_str(), path.size() + 1);
+    for (size_t i = 0; i < kSlots; ++i) {
+        char* expected = nullptr;
+        if (g_slots[i].compare_exchange_strong(expected, copy)) {
+            return i;
+        }
+    }
+    delete[] copy;
+    return kSlots;
+}
+
+void unregister_temp(size_t slot) {
+    if (slot < kSlots) {
+        delete[] g_slots[slot].exchange(nullptr);  // null if the handler took it (nothing to free)
+    }
+}
+
+/// Unregisters the temporary on every way out of write_atomically.
+struct TempRegistration {
+    size_t slot;
+
+    explicit TempRegistration(const std::string& tmp) : slot(register_temp(tmp)) {}
+
+    ~TempRegistration() { unregister_temp(slot); }
+
+    TempRegistration(const TempRegistration&) = delete;
+    TempRegistration& operator=(const TempRegistration&) = delete;
+};
+
 std::string temp_path_for(const std::string& path) {
     static std::atomic<unsigned> counter{0};
     std::filesystem::path p(path);
@@ -36,6 +77,7 @@ Result<void> write_atomically(const std::string& path,
         return make_error(ErrorCode::kIoError, path, "directory does not exist");
     }
     const std::string tmp = temp_path_for(path);
+    const TempRegistration registration(tmp);  // before the file exists
     Result<void> r = fn(tmp);
     if (!r.ok()) {
         std::filesystem::remove(tmp, ec);
@@ -49,6 +91,14 @@ Result<void> write_atomically(const std::string& path,
                           std::string("cannot rename into place: ") + std::strerror(err));
     }
     return {};
+}
+
+void remove_temporary_files() noexcept {
+    for (std::atomic<char*>& slot : g_slots) {
+        if (char* p = slot.exchange(nullptr)) {
+            ::unlink(p);
+        }
+    }
 }
 
 Result<void> write_file_atomically(const std::string& path, const std::string& bytes) {

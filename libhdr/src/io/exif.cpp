@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: MIT
 #include "hdr/io/exif.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <utility>
 
 #include <exiv2/exiv2.hpp>
+
+#include "hdr/io/image_io.h"
+
+#include "io/sniff_impl.h"
 
 namespace hdr::io {
 namespace {
@@ -86,6 +92,21 @@ Result<ExposureInfo> read_exposure_info(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {
         return make_error(ErrorCode::kIoError, path, "cannot open: no such file");
+    }
+    // A file whose content is not what its name says (a text file named .jpg) is named as
+    // such here; exiv2 would only say "Failed to read input data".
+    if (Result<FileFormat> named = format_from_extension(path); named.ok()) {
+        char buf[16] = {};
+        std::ifstream in(path, std::ios::binary);
+        in.read(buf, sizeof buf);
+        const std::string_view head(buf, static_cast<size_t>(in.gcount()));
+        const std::optional<FileFormat> sniffed = detail::sniff_format(head);
+        if (sniffed != *named && (sniffed || *named != FileFormat::kRgbe)) {
+            return make_error(ErrorCode::kCorruptData,
+                              path,
+                              std::string("not a ") + to_string(*named) +
+                                  " file: " + detail::describe_content(head));
+        }
     }
     try {
         auto image = Exiv2::ImageFactory::open(path);
@@ -252,14 +273,19 @@ Result<void> check_exposure_values(std::span<const std::string> paths,
             return make_error(
                 ErrorCode::kInvalidData, paths[k], "exposure value must be positive and finite");
         }
-        for (size_t j = 0; j < k; ++j) {
-            if (std::abs(values[k] - values[j]) <= 1e-3 * std::max(values[k], values[j])) {
-                std::ostringstream msg;
-                msg << "same exposure value (" << values[k] << ") as " << paths[j]
-                    << "; drop one of them or correct the times";
-                return make_error(ErrorCode::kInvalidData, paths[k], msg.str());
-            }
-        }
+    }
+    if (values.size() < 2) {
+        return {};
+    }
+    // Frames that share an exposure are data (they average noise); only a stack with no two
+    // different exposures has no dynamic range to recover.
+    const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+    if (*hi - *lo <= 1e-3 * *hi) {
+        std::ostringstream msg;
+        msg << "all " << values.size() << " frames have the same exposure value (" << *lo
+            << "): merging needs at least two different exposures (correct the times, or check "
+               "for ISO changes cancelling shutter changes)";
+        return make_error(ErrorCode::kInvalidData, paths[0], msg.str());
     }
     return {};
 }

@@ -30,6 +30,7 @@
 #include "hdr/io/atomic_file.h"
 
 #include "io/file_checks_impl.h"
+#include "io/value_scan_impl.h"
 
 namespace hdr::io {
 namespace {
@@ -292,14 +293,15 @@ Result<void> write_header_metadata(const std::string& path,
 Result<void> write_exr_impl(const std::string& path,
                             const std::string& tmp,
                             const Image& image,
-                            const WriteOptions& options) {
+                            const WriteOptions& options,
+                            bool half) {
     static const std::array<const char*, 4> kRgba = {"R", "G", "B", "A"};
     const int channels = image.channels();
     Imf::Header header(image.width(), image.height());
     header.compression() = to_imf(options.exr_compression);
     HDR_RETURN_IF_ERROR(write_header_metadata(path, image.metadata(), &header));
 
-    const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;
+    const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
     std::vector<const char*> names;
     if (channels == 1) {
         names = {"Y"};
@@ -309,23 +311,25 @@ Result<void> write_exr_impl(const std::string& path,
     for (const char* n : names) {
         header.channels().insert(n, Imf::Channel(type));
     }
-    // OpenEXR's OutputFile does not convert pixel types, so half output gets a half buffer
-    // (Imath::half rounds to nearest even; magnitudes beyond 65504 become infinity).
+    // OpenEXR's OutputFile does not convert pixel types, so half output gets a half buffer.
+    // Imath::half rounds to nearest even, so finite magnitudes >= 65520 would become infinity:
+    // they are clamped to half's largest, 65504, first (NaN and infinities pass unchanged).
     Imf::FrameBuffer fb;
     std::vector<Imath::half> halves;
-    if (options.half) {
+    if (half) {
         const std::span<const float> src = image.data();
         halves.reserve(src.size());
         for (const float v : src) {
-            halves.emplace_back(v);
+            const bool overflow = std::fabs(v) >= detail::kHalfOverflow && std::isfinite(v);
+            halves.emplace_back(overflow ? std::copysign(detail::kHalfMax, v) : v);
         }
     }
-    const size_t elem = options.half ? sizeof(Imath::half) : sizeof(float);
+    const size_t elem = half ? sizeof(Imath::half) : sizeof(float);
     const size_t xs = elem * channels;
     const size_t ys = xs * image.width();
     // OpenEXR only reads output slices; the const_cast is its API's, not a write.
-    char* base = options.half ? reinterpret_cast<char*>(halves.data())
-                              : reinterpret_cast<char*>(const_cast<float*>(image.data().data()));
+    char* base = half ? reinterpret_cast<char*>(halves.data())
+                      : reinterpret_cast<char*>(const_cast<float*>(image.data().data()));
     for (int c = 0; c < channels; ++c) {
         fb.insert(names[c], Imf::Slice(type, base + c * elem, xs, ys));
     }
@@ -361,7 +365,10 @@ Result<Image> read_exr(const std::string& path) {
     }
 }
 
-Result<void> write_exr(const std::string& path, const Image& image, const WriteOptions& options) {
+Result<void> write_exr(const std::string& path,
+                       const Image& image,
+                       const WriteOptions& options,
+                       WriteReport* report) {
     const auto compression = static_cast<int>(options.exr_compression);
     if (compression < static_cast<int>(ExrCompression::kNone) ||
         compression > static_cast<int>(ExrCompression::kDwab)) {
@@ -376,15 +383,60 @@ Result<void> write_exr(const std::string& path, const Image& image, const WriteO
                           "EXR writer takes 1 (Y), 3 (RGB) or 4 (RGBA) channels, image has " +
                               std::to_string(image.channels()));
     }
-    return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
+    // What half would lose: finite values that would round to infinity, nonzero ones that
+    // would round to zero. Scanned when the choice is ours or a report is wanted.
+    detail::ValueScan scan;
+    if (report != nullptr || !options.half.has_value()) {
+        scan = detail::scan_values(image, detail::kHalfOverflow, detail::kHalfUnderflow);
+    }
+    const size_t overflow = scan.above + scan.below_neg;
+    const bool half = options.half.value_or(overflow == 0 && scan.tiny == 0);
+    Result<void> written = write_atomically(path, [&](const std::string& tmp) -> Result<void> {
         try {
-            return write_exr_impl(path, tmp, image, options);
+            return write_exr_impl(path, tmp, image, options, half);
         } catch (const Iex::BaseExc& e) {
             return make_error(ErrorCode::kIoError, path, std::string("OpenEXR: ") + e.what());
         } catch (const std::exception& e) {
             return make_error(ErrorCode::kInternal, path, std::string("OpenEXR: ") + e.what());
         }
     });
+    if (!written.ok() || report == nullptr) {
+        return written;
+    }
+    *report = WriteReport{};
+    report->format = FileFormat::kExr;
+    report->exr_half = half;
+    report->max_finite = scan.max_finite;
+    report->nonfinite = scan.nonfinite();
+    std::vector<std::string>& notes = report->notes;
+    if (!options.half.has_value() && !half) {
+        if (overflow > 0) {
+            notes.push_back("values up to " + detail::format_number(scan.max_finite) +
+                            " exceed half's largest finite value, 65504: written as 32-bit "
+                            "float");
+        } else {
+            notes.push_back(std::to_string(scan.tiny) +
+                            " nonzero values at or below 2^-25 (3e-08) would round to 0 in "
+                            "half: written as 32-bit float");
+        }
+    }
+    if (half) {
+        report->clamped = overflow;
+        report->flushed = scan.tiny;
+        if (overflow > 0) {
+            notes.push_back(std::to_string(overflow) + " values beyond half's range (up to " +
+                            detail::format_number(scan.max_finite) + ") clamped to ±65504");
+        }
+        if (scan.tiny > 0) {
+            notes.push_back(std::to_string(scan.tiny) +
+                            " nonzero values at or below 2^-25 (3e-08) flushed to 0 in half");
+        }
+    }
+    if (report->nonfinite > 0) {
+        notes.push_back(std::to_string(report->nonfinite) +
+                        " NaN or infinite values in the image, stored as they are");
+    }
+    return written;
 }
 
 }  // namespace hdr::io

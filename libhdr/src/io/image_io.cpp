@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -17,6 +19,7 @@
 
 #include "io/file_checks_impl.h"
 #include "io/sniff_impl.h"
+#include "io/value_scan_impl.h"
 
 namespace hdr::io {
 namespace {
@@ -75,6 +78,72 @@ Image to_rgb(const Image& image) {
     }
     out.metadata() = image.metadata();
     return out;
+}
+
+std::string plural(size_t n, const char* what) {
+    return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+}
+
+/// The report of a non-EXR write of `image` (as it goes to the encoder: RGB for RGBE) in
+/// `format`, from one scan of its values (WriteReport lists what each format does).
+WriteReport limits_report(FileFormat format, const Image& image, int source_channels) {
+    WriteReport rep;
+    rep.format = format;
+    const bool ldr =
+        format == FileFormat::kPng || format == FileFormat::kJpeg || format == FileFormat::kTiff;
+    // LDR clamps above 1 (the next float after 1.0f is the first value clamped).
+    const float hi = ldr ? std::nextafter(1.0f, 2.0f) : std::numeric_limits<float>::max();
+    const detail::ValueScan scan = detail::scan_values(image, hi, 0.0f);
+    rep.max_finite = scan.max_finite;
+    rep.nonfinite = scan.nonfinite();
+    std::vector<std::string>& notes = rep.notes;
+    if (source_channels == 4 && image.channels() == 3) {
+        notes.push_back(std::string("alpha channel dropped (") + to_string(format) +
+                        " holds no alpha)");
+    }
+    if (format == FileFormat::kRgbe) {
+        const float gain =
+            static_cast<float>(image.metadata().get_double(kMetaExposure).value_or(1.0));
+        const detail::RgbeScan px = detail::scan_rgbe(image, gain);
+        rep.clamped = px.clamped;
+        rep.flushed = px.flushed;
+        rep.negative = scan.negative;
+        if (px.clamped > 0) {
+            notes.push_back(plural(px.clamped, "pixel") +
+                            " at or beyond RGBE's largest value, 2^127 (1.7e38; +inf "
+                            "included), clamped to it");
+        }
+        if (px.flushed > 0) {
+            notes.push_back(plural(px.flushed, "pixel") +
+                            " below RGBE's smallest value, 2^-128 (2.9e-39), written black");
+        }
+        if (scan.negative > 0) {
+            notes.push_back(plural(scan.negative, "negative value") +
+                            " written as 0 (RGBE has no sign)");
+        }
+        if (scan.nan > 0) {
+            notes.push_back(plural(scan.nan, "NaN value") + " written as 0");
+        }
+    } else if (ldr) {
+        rep.clamped = scan.above + scan.pos_inf;
+        rep.negative = scan.negative;
+        if (rep.clamped > 0) {
+            notes.push_back(plural(rep.clamped, "value") + " above 1 (up to " +
+                            detail::format_number(scan.pos_inf > 0 ? INFINITY : scan.max_finite) +
+                            ") clipped to 1: " + to_string(format) +
+                            " holds [0, 1] (tone-map radiance first)");
+        }
+        if (scan.negative > 0) {
+            notes.push_back(plural(scan.negative, "negative value") + " written as 0");
+        }
+        if (scan.nan > 0) {
+            notes.push_back(plural(scan.nan, "NaN value") + " written as 0");
+        }
+    } else if (rep.nonfinite > 0) {  // PFM: 32-bit float holds everything
+        notes.push_back(plural(rep.nonfinite, "NaN or infinite value") +
+                        " in the image, stored as they are");
+    }
+    return rep;
 }
 
 }  // namespace
@@ -210,7 +279,10 @@ Result<Image> read_image(const std::string& path) {
     return make_error(ErrorCode::kInternal, path, "unhandled format");
 }
 
-Result<void> write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+Result<void> write_image(const std::string& path,
+                         const Image& image,
+                         const WriteOptions& options,
+                         WriteReport* report) {
     HDR_ASSIGN_OR_RETURN(const FileFormat format, format_from_extension(path));
     if (Result<void> v = options.validate(); !v.ok()) {
         return v.error().with_context(path);
@@ -225,35 +297,65 @@ Result<void> write_image(const std::string& path, const Image& image, const Writ
             path,
             "images with " + std::to_string(c) + " channels cannot be written (1, 3 or 4 only)");
     }
+    if (format == FileFormat::kExr) {
+        return write_exr(path, image, options, report);
+    }
+    // The image as its format holds it: RGBE is RGB; PFM and JPEG drop alpha.
+    const bool rgb = format == FileFormat::kRgbe
+                         ? c != 3
+                         : c == 4 && (format == FileFormat::kPfm || format == FileFormat::kJpeg);
+    Image converted;
+    if (rgb) {
+        converted = to_rgb(image);
+    }
+    const Image& out = rgb ? converted : image;
+    WriteReport rep;
+    if (report != nullptr) {
+        rep = limits_report(format, out, c);
+    }
+    Result<void> written;
     switch (format) {
         case FileFormat::kRgbe:
-            return c == 3 ? write_rgbe(path, image) : write_rgbe(path, to_rgb(image));
+            written = write_rgbe(path, out);
+            break;
         case FileFormat::kPfm:
-            return c == 4 ? write_pfm(path, to_rgb(image)) : write_pfm(path, image);
-        case FileFormat::kExr:
-            return write_exr(path, image, options);
+            written = write_pfm(path, out);
+            break;
         case FileFormat::kJpeg:
-            if (c == 4) {
-                return write_ldr(path, to_rgb(image), options.bits, options.jpeg_quality);
-            }
-            return write_ldr(path, image, options.bits, options.jpeg_quality);
         case FileFormat::kPng:
         case FileFormat::kTiff:
-            return write_ldr(path, image, options.bits, options.jpeg_quality);
+            written = write_ldr(path, out, options.bits, options.jpeg_quality);
+            break;
+        case FileFormat::kExr:
+            break;  // above
     }
-    return make_error(ErrorCode::kInternal, path, "unhandled format");
+    if (written.ok() && report != nullptr) {
+        *report = std::move(rep);
+    }
+    return written;
 }
 
-Result<void> write_image(const std::string& path, Image&& image, const WriteOptions& options) {
+Result<void> write_image(const std::string& path,
+                         Image&& image,
+                         const WriteOptions& options,
+                         WriteReport* report) {
     Image own = std::move(image);
     Result<FileFormat> format = format_from_extension(path);
     const bool ldr = format.ok() && (*format == FileFormat::kPng || *format == FileFormat::kTiff ||
                                      (*format == FileFormat::kJpeg && own.channels() != 4));
     const int c = own.channels();
     if (!ldr || !options.validate().ok() || own.empty() || (c != 1 && c != 3 && c != 4)) {
-        return write_image(path, static_cast<const Image&>(own), options);  // its errors
+        return write_image(path, static_cast<const Image&>(own), options, report);  // its errors
     }
-    return write_ldr(path, std::move(own), options.bits, options.jpeg_quality);
+    WriteReport rep;
+    if (report != nullptr) {
+        rep = limits_report(*format, own, c);  // before the codes overwrite the values
+    }
+    Result<void> written = write_ldr(path, std::move(own), options.bits, options.jpeg_quality);
+    if (written.ok() && report != nullptr) {
+        *report = std::move(rep);
+    }
+    return written;
 }
 
 }  // namespace hdr::io

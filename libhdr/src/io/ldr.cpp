@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "hdr/io/atomic_file.h"
 
 #include "core/huge_pages_impl.h"
+#include "io/sniff_impl.h"
 
 namespace hdr::io {
 namespace {
@@ -47,6 +49,24 @@ const char* depth_name(int depth) {
     }
 }
 
+/// The LDR format a path's extension names (.png, .jpg/.jpeg, .tif/.tiff), if any.
+std::optional<FileFormat> ldr_format_of(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) {
+        return static_cast<char>(std::tolower(ch));
+    });
+    if (ext == ".png") {
+        return FileFormat::kPng;
+    }
+    if (ext == ".jpg" || ext == ".jpeg") {
+        return FileFormat::kJpeg;
+    }
+    if (ext == ".tif" || ext == ".tiff") {
+        return FileFormat::kTiff;
+    }
+    return std::nullopt;
+}
+
 Result<LdrImage> decode_ldr(const std::string& path) {
     HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
     if (bytes.empty()) {
@@ -63,6 +83,15 @@ Result<LdrImage> decode_ldr(const std::string& path) {
         return make_error(ErrorCode::kCorruptData, path, std::string("OpenCV: ") + e.what());
     }
     if (mat.empty()) {
+        // Say what the file is when it is not what its name says (a text file named .jpg).
+        const std::string_view head(bytes.data(), std::min<size_t>(bytes.size(), 16));
+        const std::optional<FileFormat> named = ldr_format_of(path);
+        if (named && detail::sniff_format(head) != named) {
+            return make_error(ErrorCode::kCorruptData,
+                              path,
+                              std::string("not a ") + to_string(*named) +
+                                  " file: " + detail::describe_content(head));
+        }
         return make_error(ErrorCode::kCorruptData,
                           path,
                           "cannot decode as PNG, JPEG or TIFF (corrupt or unknown content)");

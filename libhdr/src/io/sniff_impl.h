@@ -7,7 +7,9 @@
 // target, built from the RGBE sources alone, gets it too.
 
 #include <cctype>
+#include <cstdio>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "hdr/io/image_io.h"
@@ -40,6 +42,39 @@ inline std::optional<FileFormat> sniff_format(std::string_view head) {
         return FileFormat::kRgbe;
     }
     return std::nullopt;
+}
+
+/// What the first bytes of a file say it is, for "not a JPEG file: ..." messages: "content
+/// looks like PNG", "a text file (starts 'hello wor')" or "unknown binary content (first byte
+/// 0x00)"; "an empty file" for no bytes.
+inline std::string describe_content(std::string_view head) {
+    if (head.empty()) {
+        return "an empty file";
+    }
+    if (const std::optional<FileFormat> f = sniff_format(head)) {
+        return std::string("content looks like ") + to_string(*f);
+    }
+    std::string text;
+    bool printable = true;
+    for (const char ch : head.substr(0, 16)) {
+        const auto u = static_cast<unsigned char>(ch);
+        if (ch == '\n' || ch == '\r' || ch == '\t') {
+            text += ' ';
+        } else if (u >= 0x20 && u < 0x7f) {
+            text += ch;
+        } else if (u < 0x80) {
+            printable = false;  // control bytes; UTF-8 lead/continuation bytes count as text
+            break;
+        } else {
+            text += '?';
+        }
+    }
+    if (printable) {
+        return "a text file (starts '" + text + "')";
+    }
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned char>(head[0]));
+    return std::string("unknown binary content (first byte ") + hex + ")";
 }
 
 }  // namespace hdr::io::detail

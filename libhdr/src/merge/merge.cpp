@@ -33,7 +33,7 @@ bool is_power_of_two(int n) {
 }
 
 /// The frames agree in size, channels and depth, and their exposure values are positive,
-/// finite and distinct (errors are kInvalidData naming the frame).
+/// finite and not all equal (errors are kInvalidData naming the frame).
 Result<void> check_frames(std::span<const CodeImage> frames, std::span<const double> exposures) {
     if (frames.size() < 2) {
         return make_error(
@@ -76,13 +76,15 @@ Result<void> check_frames(std::span<const CodeImage> frames, std::span<const dou
             return make_error(
                 ErrorCode::kInvalidData, name, "exposure value must be positive and finite");
         }
-        for (size_t j = 0; j < k; ++j) {
-            if (exposures[j] == exposures[k]) {
-                return make_error(ErrorCode::kInvalidData,
-                                  name,
-                                  "has the same exposure value as frame " + std::to_string(j));
-            }
-        }
+    }
+    // Frames may share an exposure value (they average noise); all equal leaves no range.
+    const auto [lo, hi] = std::minmax_element(exposures.begin(), exposures.end());
+    if (*lo == *hi) {
+        return make_error(ErrorCode::kInvalidData,
+                          "",
+                          "all " + std::to_string(frames.size()) +
+                              " frames have the same exposure value: merging needs at least "
+                              "two different exposures");
     }
     return {};
 }

@@ -43,8 +43,9 @@ struct ExposureInfo {
 /// Reads exposure metadata from any file exiv2 understands (JPEG, TIFF, PNG, raw formats).
 /// A file with no EXIF at all gives an ExposureInfo with nothing set (not an error). Broken
 /// maker notes are skipped (exiv2's warnings are muted: libhdr never prints).
-/// Errors: kIoError when the file cannot be opened or is not an image exiv2 can parse, with
-/// the path and exiv2's reason. Thread-safe.
+/// Errors: kCorruptData when the content is not what the extension names ("a.jpg: not a JPEG
+/// file: a text file (starts 'hello')"); kIoError when the file cannot be opened or is not an
+/// image exiv2 can parse, with the path and exiv2's reason. Thread-safe.
 /// Note: silences exiv2's process-wide log handler on first use.
 Result<ExposureInfo> read_exposure_info(const std::string& path);
 
@@ -77,10 +78,11 @@ Result<std::vector<double>> relative_exposures(std::span<const std::string> path
 Result<std::vector<double>> exposures_from_exif(std::span<const std::string> paths,
                                                 std::vector<std::string>* notes = nullptr);
 
-/// Checks exposure values from any source: positive, finite, and pairwise distinct (two
-/// frames within 0.1% of each other are duplicates: they add no range and usually mean a
-/// wrong time or an ISO change cancelling a shutter change). Errors (kInvalidData) name the
-/// file, and for duplicates both files.
+/// Checks exposure values from any source: positive and finite, and not all equal (within
+/// 0.1% of each other: such a stack has no dynamic range to recover). Frames that share an
+/// exposure value are accepted: they are data, averaging noise (the Nikon D90 bracket in
+/// ../shared/data/stacks/nikon_d90_night has 4 s at ISO 2500 and 2 s at ISO 5000). Errors
+/// (kInvalidData) name the file.
 Result<void> check_exposure_values(std::span<const std::string> paths,
                                    std::span<const double> values);
 

@@ -30,10 +30,17 @@ namespace hdr::io {
 /// OpenEXR decoding failure).
 Result<Image> read_exr(const std::string& path);
 
-/// Writes 1, 3 or 4 channels (Y, RGB, RGBA) as half (`options.half`, rounded to nearest) or
-/// float with `options.exr_compression`, atomically. Data window = display window = the image.
-/// Metadata that cannot become its attribute (kMetaPrimaries not 8 numbers, kMetaPixAspect not
-/// a positive number) is kInvalidData, and nothing is written.
-Result<void> write_exr(const std::string& path, const Image& image, const WriteOptions& options);
+/// Writes 1, 3 or 4 channels (Y, RGB, RGBA) as half (rounded to nearest even) or 32-bit float
+/// with `options.exr_compression`, atomically. The pixel type follows `options.half`: unset
+/// chooses half only when no value would be lost (no finite value becomes infinite or zero,
+/// see WriteOptions::half), else float; forced half clamps instead of overflowing. Either way
+/// `report`, when given, says what was written and what was changed (WriteReport).
+/// Data window = display window = the image. Metadata that cannot become its attribute
+/// (kMetaPrimaries not 8 numbers, kMetaPixAspect not a positive number) is kInvalidData, and
+/// nothing is written.
+Result<void> write_exr(const std::string& path,
+                       const Image& image,
+                       const WriteOptions& options,
+                       WriteReport* report = nullptr);
 
 }  // namespace hdr::io

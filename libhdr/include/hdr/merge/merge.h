@@ -138,11 +138,11 @@ struct MergeResult {
 /// Preconditions (HDR_CHECK): frames.size() == exposures.size(); `progress`, when given, is
 /// called with fractions in [0, 1] from worker threads, serialised.
 /// Errors, with a message naming the frame index: kInvalidData for the data (fewer than two
-/// frames; frames of different size, channel count or bit depth; non-positive, non-finite or
-/// duplicate exposure values; a response whose level count does not fit the frames, see
-/// check_response); a response that fails validate() (its own code); kInvalidArgument for
-/// shifts of the wrong count or larger than the frame, and invalid params.
-/// Thread-safety: reentrant; frames are only read.
+/// frames; frames of different size, channel count or bit depth; non-positive or non-finite
+/// exposure values, or all of them equal (frames that share one are averaged); a response whose
+/// level count does not fit the frames, see check_response); a response that fails validate() (its
+/// own code); kInvalidArgument for shifts of the wrong count or larger than the frame, and invalid
+/// params. Thread-safety: reentrant; frames are only read.
 Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     std::span<const double> exposures,
                                     const response::ResponseCurve& response,
