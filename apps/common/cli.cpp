@@ -9,6 +9,9 @@
 #include "hdr/core/version.h"
 #include "hdr/io/stack_file.h"
 
+#include "common/interrupt.h"
+#include "common/outputs.h"
+
 namespace hdr::cli {
 
 int exit_code_for(const Error& e) {
@@ -37,6 +40,7 @@ void init_app(CLI::App& app, const std::string& tool) {
     app.set_version_flag("--version", std::string(tool) + " (libhdr) " + hdr::version_string());
     app.get_formatter()->column_width(32);
     app.option_defaults()->always_capture_default();
+    remove_temporaries_on_signals();  // common/interrupt.h: no temporary left on Ctrl-C
 }
 
 bool parse(CLI::App& app, int argc, char** argv, int* exit_code) {
@@ -146,9 +150,14 @@ int run_manifest(const std::string& tool,
             std::fprintf(stderr, "%s: %s\n", tool.c_str(), msg.c_str());
         }
     };
+    const std::vector<io::ManifestEntry> mine = io::shard(*all, shard->index, shard->count);
+    // Before any stack: every output's directory (common/outputs.h).
+    if (Result<void> dirs = create_output_directories(manifest, mine); !dirs.ok()) {
+        return report_error(tool, dirs.error());
+    }
     int rc = kExitOk;
     int done = 0, skipped = 0, failed = 0;
-    for (const io::ManifestEntry& e : io::shard(*all, shard->index, shard->count)) {
+    for (const io::ManifestEntry& e : mine) {
         std::error_code ec;
         if (std::filesystem::exists(e.output, ec)) {
             ++skipped;

@@ -37,7 +37,8 @@ int exit_code_for(const Error& e);
 /// Prints "tool: error: message" on stderr and returns the matching exit code.
 int report_error(const std::string& tool, const Error& e);
 
-/// Sets up the app: name, description, and a `--version` flag printing the library version.
+/// Sets up the app: name, description, a `--version` flag printing the library version, and
+/// the SIGINT/SIGTERM/SIGHUP handler that removes temporary files (common/interrupt.h).
 void init_app(CLI::App& app, const std::string& tool);
 
 /// Parses argv; on failure prints CLI11's message and returns its exit code (0 for --help,
@@ -127,7 +128,7 @@ using Outcome = std::optional<Failure>;  ///< nullopt: success
 /// ("I/N"; empty means all), skipping entries whose output already exists (a rerun resumes),
 /// prints each failure with its manifest line and a summary (unless quiet), and returns the
 /// first failure's exit code (kExitOk when all succeeded). Other entries still run after a
-/// failure.
+/// failure. The shard's output directories are created first (common/outputs.h).
 int run_manifest(const std::string& tool,
                  const std::string& manifest,
                  const std::string& shard,

@@ -14,10 +14,12 @@
 #include <vector>
 
 #include "hdr/core/image_stats.h"
+#include "hdr/io/exif.h"
 #include "hdr/io/image_io.h"
 #include "hdr/render/light_probe.h"
 
 #include "common/cli.h"
+#include "common/outputs.h"
 
 namespace {
 
@@ -32,6 +34,8 @@ struct Options {
     bool full_float = false;
     int bits = 8;
     int jpeg_quality = 95;
+    std::vector<std::string> given;  // the format options on the command line, to refuse
+                                     // those that do not apply to the output's format
     bool to_latlong = false;
     bool to_angular = false;
     int probe_width = 0;
@@ -43,6 +47,37 @@ const char* channel_name(int channels, int c) {
         return "Y";
     }
     return c < 4 ? kRgba[c] : "?";
+}
+
+/// The exposure a photograph's EXIF records (time, f-number, ISO), when it records any.
+void print_exposure(const std::string& path) {
+    const hdr::Result<hdr::io::ExposureInfo> info = hdr::io::read_exposure_info(path);
+    if (!info.ok() || (!info->exposure_time && !info->f_number && !info->iso)) {
+        return;
+    }
+    std::cout << "exif:\n";
+    if (info->exposure_time) {
+        const double t = *info->exposure_time;
+        std::cout << "  exposure time = " << t << " s";
+        if (t < 1.0) {
+            std::cout << " (1/" << std::setprecision(4) << 1.0 / t << ")";
+        }
+        std::cout << std::setprecision(6) << "\n";
+    }
+    if (info->f_number) {
+        std::cout << "  f-number = " << *info->f_number << "\n";
+    }
+    if (info->iso) {
+        std::cout << "  ISO = " << *info->iso << " (" << info->iso_tag << ")\n";
+    }
+    if (info->exposure_time && info->iso && info->f_number) {
+        // H = t · ISO / N² (hdr/io/exif.h), the quantity hdr-merge compares between frames.
+        hdr::Result<double> h =
+            hdr::io::exposure_value(*info->exposure_time, *info->iso, *info->f_number);
+        if (h.ok()) {
+            std::cout << "  exposure value t*ISO/N^2 = " << *h << "\n";
+        }
+    }
 }
 
 /// Prints what a person wants to know about a file: to stdout, one fact per line.
@@ -57,6 +92,11 @@ void print_info(const std::string& path, const hdr::Image& image) {
         for (const auto& [key, value] : image.metadata().entries()) {
             std::cout << "  " << key << " = " << value << "\n";
         }
+    }
+    if (format.ok() &&
+        (*format == hdr::io::FileFormat::kJpeg || *format == hdr::io::FileFormat::kTiff ||
+         *format == hdr::io::FileFormat::kPng)) {
+        print_exposure(path);
     }
     const std::vector<hdr::ChannelStats> stats = hdr::compute_channel_stats(image);
     std::cout << std::left << std::setw(9) << "channel" << std::right << std::setw(14) << "min"
@@ -82,11 +122,30 @@ hdr::Result<hdr::io::WriteOptions> write_options(const Options& o) {
     }
     hdr::io::WriteOptions w;
     w.exr_compression = *compression;
-    w.half = !o.full_float;
+    if (o.half || o.full_float) {
+        w.half = o.half;  // else half when every value fits, float otherwise (image_io.h)
+    }
     w.bits = o.bits;
     w.jpeg_quality = o.jpeg_quality;
     HDR_RETURN_IF_ERROR(w.validate());
     return w;
+}
+
+/// Refuses format options that the output's format would ignore (a flag acts or is refused).
+int check_format_options(const Options& o, hdr::io::FileFormat f) {
+    using hdr::io::FileFormat;
+    for (const std::string& flag : o.given) {
+        const bool applies = flag == "--bits" ? f == FileFormat::kPng || f == FileFormat::kTiff
+                             : flag == "--jpeg-quality"
+                                 ? f == FileFormat::kJpeg
+                                 : f == FileFormat::kExr;  // --half, --float, compression
+        if (!applies) {
+            std::cerr << kTool << ": error: " << flag << " does not apply to "
+                      << hdr::io::to_string(f) << " output (" << o.output << ")\n";
+            return hdr::cli::kExitUsage;
+        }
+    }
+    return hdr::cli::kExitOk;
 }
 
 int run(const Options& o) {
@@ -100,13 +159,20 @@ int run(const Options& o) {
     }
     if (!o.output.empty()) {
         // Check the output before reading anything: fail fast and never touch the input.
-        if (hdr::Result<void> r = hdr::cli::check_not_input(o.output, {o.input}); !r.ok()) {
+        if (hdr::Result<void> r = hdr::cli::check_outputs({{"output", o.output}}, {o.input});
+            !r.ok()) {
             return hdr::cli::report_error(kTool, r.error());
         }
-        if (hdr::Result<hdr::io::FileFormat> f = hdr::io::format_from_extension(o.output);
-            !f.ok()) {
+        hdr::Result<hdr::io::FileFormat> f = hdr::io::format_from_extension(o.output);
+        if (!f.ok()) {
             return hdr::cli::report_error(kTool, f.error());
         }
+        if (int rc = check_format_options(o, *f); rc != hdr::cli::kExitOk) {
+            return rc;
+        }
+    } else if (!o.given.empty()) {
+        std::cerr << kTool << ": error: " << o.given.front() << " needs an output file\n";
+        return hdr::cli::kExitUsage;
     }
     hdr::Result<hdr::Image> image = hdr::io::read_image(o.input);
     if (!image.ok()) {
@@ -137,8 +203,12 @@ int run(const Options& o) {
         converted->metadata() = image->metadata();
         image = std::move(converted);
     }
-    if (hdr::Result<void> w = hdr::io::write_image(o.output, *image, *wopts); !w.ok()) {
+    hdr::io::WriteReport report;
+    if (hdr::Result<void> w = hdr::io::write_image(o.output, *image, *wopts, &report); !w.ok()) {
         return hdr::cli::report_error(kTool, w.error());
+    }
+    for (const std::string& n : report.notes) {
+        std::cerr << kTool << ": " << o.output << ": " << n << "\n";
     }
     return hdr::cli::kExitOk;
 }
@@ -149,7 +219,9 @@ int main(int argc, char** argv) {
     CLI::App app{
         "Convert between HDR image formats by file extension (.hdr/.pic/.rgbe, .exr, .pfm, "
         ".png, .jpg, .tif), keeping metadata where the target can hold it; or inspect a file "
-        "with --info. LDR outputs take values in [0, 1] (clamped)."};
+        "with --info. LDR outputs take values in [0, 1] (clamped). Values a format cannot hold "
+        "are clamped or flushed as documented, with a note; EXR is half when every value fits, "
+        "else 32-bit float. Format options that do not apply to the output are refused."};
     hdr::cli::init_app(app, kTool);
     Options o;
     app.add_option("input", o.input, "Input image")->required();
@@ -161,8 +233,11 @@ int main(int argc, char** argv) {
     app.add_option("--exr-compression",
                    o.exr_compression,
                    "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab");
-    auto* half = app.add_flag("--half", o.half, "EXR: store 16-bit half floats (the default)");
-    app.add_flag("--float", o.full_float, "EXR: store 32-bit floats")->excludes(half);
+    auto* half = app.add_flag("--half",
+                              o.half,
+                              "EXR: 16-bit half floats, values past 65504 clamped (default: half "
+                              "when every value fits, else 32-bit float, and a note)");
+    app.add_flag("--float", o.full_float, "EXR: 32-bit floats")->excludes(half);
     app.add_option("--bits", o.bits, "PNG/TIFF output: 8 or 16 bits per channel");
     app.add_option("--jpeg-quality", o.jpeg_quality, "JPEG output quality, 1..100");
     auto* latlong = app.add_flag("--to-latlong",
@@ -178,6 +253,12 @@ int main(int argc, char** argv) {
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {
         return exit_code;
+    }
+    for (const char* flag :
+         {"--exr-compression", "--half", "--float", "--bits", "--jpeg-quality"}) {
+        if (app.count(flag) > 0) {
+            o.given.emplace_back(flag);
+        }
     }
     return run(o);
 }

@@ -2,13 +2,14 @@
 // hdr-merge: a bracketed exposure stack -> one radiance map (response recovered, loaded or
 // linear; optional alignment), or a batch of stacks from a manifest.
 
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include <tbb/global_control.h>
 
-#include "hdr/io/exif.h"
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
 #include "hdr/pipeline/response_csv.h"
@@ -16,6 +17,7 @@
 #include "hdr/plot/response_plot.h"
 
 #include "common/cli.h"
+#include "common/outputs.h"
 
 namespace {
 
@@ -23,9 +25,14 @@ using namespace hdr;
 const char* const kTool = "hdr-merge";
 
 const char* const kManifestHelp = R"(
+Stack files (--stack FILE): 'IMAGE SECONDS [F_NUMBER [ISO]]' lines (0.004 or 1/250; '#'
+comments), or pfstools/hdrgen files ('IMAGE 1/SECONDS F_NUMBER ISO 0', e.g. from jpeg2hdrgen).
+EXR output is half when every value fits half (|v| < 65520), else 32-bit float, and says so;
+--half clamps to 65504 instead, --float always writes float.
+
 Batch mode (--manifest FILE): one stack per line, 'OUTPUT INPUT...', '#' comments, paths
-relative to FILE (double-quote paths with spaces). INPUT is one stack file (*.txt, *.stack:
-'IMAGE SECONDS' lines) or the images themselves (times from EXIF):
+relative to FILE (double-quote paths with spaces). INPUT is one stack file (*.txt, *.stack,
+*.hdrgen) or the images themselves (times from EXIF); output directories are created:
     out/0001.exr  stacks/0001.txt
     out/0002.exr  raw/0002_a.jpg raw/0002_b.jpg raw/0002_c.jpg
 Outputs that already exist are skipped, so a rerun resumes. --shard I/N (0 <= I < N) takes
@@ -33,9 +40,11 @@ stacks I, I+N, I+2N, ... (counting from 0) for N machines or array tasks, e.g.
     sbatch --array=0-15 --wrap 'hdr-merge --manifest m.txt --shard $SLURM_ARRAY_TASK_ID/16'
     parallel -S host1,host2 --wd . hdr-merge --manifest m.txt --shard {}/8 ::: 0 1 2 3 4 5 6 7
 (shared filesystem assumed). Batch mode takes no -o, IMAGEs, --stack, --times or side outputs.
-Exposure values: t * ISO/ISO_0 * (N_0/N)^2 from EXIF (relative to the first frame's ISO and
-f-number), or seconds from --times / the stack file. Exit codes: 0 ok, 1 usage, 2 input/IO,
-3 algorithm failure (batch: the first failure's code; other stacks still run).)";
+Exposure values: t * ISO/ISO_0 * (N_0/N)^2 from EXIF or the stack file's columns (relative to
+the first frame's ISO and f-number), or seconds from --times. Frames may share an exposure
+value (they are averaged); only all-equal exposures are refused. Exit codes: 0 ok, 1 usage,
+2 input/IO, 3 algorithm failure (batch: the first failure's code; other stacks still run);
+interrupted by a signal: 128 + N (130 for Ctrl-C), no temporary file left.)";
 
 using cli::Failure;
 using cli::Outcome;
@@ -55,7 +64,7 @@ struct Options {
     std::string shard, weight = "hat", mean = "arithmetic";
     std::vector<std::string> images;
     bool linear = false, align = false, quiet = false, equal_frame_weights = false;
-    bool no_refine = false;
+    bool no_refine = false, verbose = false, half = false, full_float = false;
     int threads = 0;
     response::DebevecParams debevec;
 };
@@ -66,7 +75,7 @@ void note(const Options& o, const std::string& msg) {
     }
 }
 
-Result<std::vector<double>> parse_times(const std::string& list, size_t count) {
+Result<std::vector<double>> parse_times(const std::string& list) {
     std::vector<double> t;
     std::stringstream ss(list);
     for (std::string item; std::getline(ss, item, ',');) {
@@ -76,20 +85,26 @@ Result<std::vector<double>> parse_times(const std::string& list, size_t count) {
         }
         t.push_back(*v);
     }
-    if (t.size() != count) {
-        return make_error(
-            ErrorCode::kInvalidArgument,
-            "--times",
-            std::to_string(t.size()) + " times for " + std::to_string(count) + " images");
-    }
     return t;
 }
 
-/// One stack: images and their exposure values -> o.output (+ optional side outputs). The
+/// Writes one radiance-like image and passes on what the writer did at its format's limits.
+Result<void> write_hdr(const Options& o, const std::string& path, const Image& image) {
+    io::WriteOptions w;
+    if (o.half || o.full_float) {
+        w.half = o.half;
+    }
+    io::WriteReport report;
+    HDR_RETURN_IF_ERROR(io::write_image(path, image, w, &report));
+    for (const std::string& n : report.notes) {
+        note(o, path + ": " + n);
+    }
+    return {};
+}
+
+/// One stack: its frames and their exposure values -> o.output (+ optional side outputs). The
 /// outputs' names and formats were checked by run_single.
-Result<void> merge_stack(const Options& o,
-                         const std::vector<std::string>& images,
-                         const std::vector<double>& exposures) {
+Result<void> merge_stack(const Options& o, const pipeline::StackFrames& frames) {
     pipeline::StackParams sp;
     sp.response = o.linear                 ? merge::ResponseSource::kLinear
                   : !o.response_in.empty() ? merge::ResponseSource::kGiven
@@ -106,28 +121,30 @@ Result<void> merge_stack(const Options& o,
     sp.merge.confidence = !o.weights_out.empty();
     cli::StageProgress progress(o.quiet);
     Result<merge::StackMergeResult> r =
-        pipeline::merge_stack(images, exposures, sp, progress.callback());
+        pipeline::merge_stack(frames.images, frames.exposures, sp, progress.callback());
     progress.finish();
     if (!r.ok()) {
         return r.error();
     }
     if (r->alignment) {
-        for (size_t k = 0; k < images.size(); ++k) {
+        for (size_t k = 0; k < frames.images.size(); ++k) {
             const merge::FrameAlignment& f = r->alignment->frames[k];
             std::ostringstream line;
-            line << "align: " << images[k] << ": shift " << f.shift
+            line << "align: " << frames.images[k] << ": shift " << f.shift
                  << (static_cast<int>(k) == r->alignment->reference ? " (reference)" : "")
                  << (f.trusted ? "" : " (not measured: " + f.note + ")");
             note(o, line.str());
         }
     }
-    if (r->calibration) {
+    if (r->calibration && o.verbose) {
         note(o, "response: " + r->calibration->to_string());
     }
     if (r->refinement) {
         note(o, "response " + r->refinement->to_string());
     }
-    note(o, "merged " + std::to_string(images.size()) + " frames: " + r->merged.report.to_string());
+    note(o,
+         "merged " + std::to_string(frames.images.size()) +
+             " frames: " + r->merged.report.to_string());
     if (!o.response_out.empty()) {
         HDR_RETURN_IF_ERROR(pipeline::write_response_csv(o.response_out, r->curve));
     }
@@ -136,62 +153,33 @@ Result<void> merge_stack(const Options& o,
         if (!picture.ok()) {
             return picture.error().with_context(o.plot);
         }
-        HDR_RETURN_IF_ERROR(io::write_image(o.plot, *picture));
+        HDR_RETURN_IF_ERROR(io::write_image(o.plot, *picture));  // format by extension
     }
     if (sp.merge.confidence) {
-        HDR_RETURN_IF_ERROR(io::write_image(o.weights_out, r->merged.confidence));
+        HDR_RETURN_IF_ERROR(write_hdr(o, o.weights_out, r->merged.confidence));
     }
     // Last, so that the output's existence means the stack is done (batch mode relies on it).
-    return io::write_image(o.output, r->merged.radiance);
+    return write_hdr(o, o.output, r->merged.radiance);
 }
 
-Outcome run_single(const Options& o) {
-    std::vector<std::string> images = o.images;
-    std::vector<double> exposures;
-    if (!o.stack.empty()) {
-        if (!images.empty() || !o.times.empty()) {
-            return usage(
-                make_error(ErrorCode::kInvalidArgument,
-                           "",
-                           "--stack lists the images and times: give no IMAGEs or --times"));
-        }
-        Result<std::vector<io::StackEntry>> s = io::read_stack_file(o.stack);
-        if (!s.ok()) {
-            return failure(s.error());
-        }
-        for (const io::StackEntry& e : *s) {
-            images.push_back(e.image);
-            exposures.push_back(e.seconds);
-        }
-    } else if (images.empty()) {
-        return usage(
-            make_error(ErrorCode::kInvalidArgument, "", "no images (give IMAGEs or --stack)"));
-    } else if (!o.times.empty()) {
-        Result<std::vector<double>> t = parse_times(o.times, images.size());
-        if (!t.ok()) {
-            return usage(t.error());
-        }
-        exposures = *t;
-    } else {
-        std::vector<std::string> notes;
-        Result<std::vector<double>> e = io::exposures_from_exif(images, &notes);
-        if (!e.ok()) {
-            return failure(e.error());
-        }
-        for (const std::string& n : notes) {
-            note(o, n);
-        }
-        exposures = *e;
+bool is_hdr_format(io::FileFormat f) {
+    return f == io::FileFormat::kRgbe || f == io::FileFormat::kExr || f == io::FileFormat::kPfm;
+}
+
+/// The names and formats of the outputs, all before any work: distinct, not inputs, in
+/// writable directories (cli::check_outputs), and each in a format it can be written in.
+Outcome check_output_names(const Options& o, const std::vector<std::string>& images) {
+    if (Result<void> r = cli::check_outputs({{"-o", o.output},
+                                             {"--response-out", o.response_out},
+                                             {"--plot", o.plot},
+                                             {"--weights-out", o.weights_out}},
+                                            images);
+        !r.ok()) {
+        return failure(r.error());
     }
-    for (const std::string& out : {o.output, o.response_out, o.plot, o.weights_out}) {
-        if (out.empty()) {
-            continue;
-        }
-        if (Result<void> r = cli::check_not_input(out, images); !r.ok()) {
-            return usage(r.error());
-        }
-    }
-    for (const std::string& out : {o.output, o.weights_out}) {
+    bool any_exr = false;
+    for (const auto& [flag, out] :
+         {std::pair{"-o", o.output}, std::pair{"--weights-out", o.weights_out}}) {
         if (out.empty()) {
             continue;
         }
@@ -199,13 +187,83 @@ Outcome run_single(const Options& o) {
         if (!f.ok()) {
             return usage(f.error());
         }
-        if (*f != io::FileFormat::kRgbe && *f != io::FileFormat::kExr &&
-            *f != io::FileFormat::kPfm) {
-            return usage(make_error(
-                ErrorCode::kInvalidArgument, out, "not an HDR format (use .hdr, .exr or .pfm)"));
+        if (!is_hdr_format(*f)) {
+            return usage(
+                make_error(ErrorCode::kInvalidArgument,
+                           out,
+                           std::string(flag) + ": not an HDR format (use .hdr, .exr or .pfm)"));
+        }
+        any_exr = any_exr || *f == io::FileFormat::kExr;
+    }
+    if ((o.half || o.full_float) && !any_exr) {
+        return usage(make_error(ErrorCode::kInvalidArgument,
+                                "",
+                                std::string(o.half ? "--half" : "--float") +
+                                    " applies to .exr outputs only (-o " + o.output + ")"));
+    }
+    if (!o.plot.empty()) {
+        if (Result<io::FileFormat> f = io::format_from_extension(o.plot); !f.ok()) {
+            return usage(f.error().with_context("--plot"));
         }
     }
-    if (Result<void> r = merge_stack(o, images, exposures); !r.ok()) {
+    if (!o.response_out.empty()) {
+        const std::string ext = std::filesystem::path(o.response_out).extension().string();
+        if (ext != ".csv" && ext != ".CSV") {
+            return usage(make_error(ErrorCode::kInvalidArgument,
+                                    o.response_out,
+                                    "--response-out writes CSV text: name it .csv"));
+        }
+    }
+    return std::nullopt;
+}
+
+Outcome run_single(const Options& o) {
+    if (!o.stack.empty() && (!o.images.empty() || !o.times.empty())) {
+        return usage(make_error(ErrorCode::kInvalidArgument,
+                                "",
+                                "--stack lists the images and times: give no IMAGEs or --times"));
+    }
+    if (o.stack.empty() && o.images.empty()) {
+        return usage(
+            make_error(ErrorCode::kInvalidArgument, "", "no images (give IMAGEs or --stack)"));
+    }
+    // The frames' names come first (a stack file is read for them), then every output is
+    // checked, then the exposures are read.
+    Result<pipeline::StackFrames> frames =
+        o.stack.empty() ? Result<pipeline::StackFrames>(pipeline::StackFrames{})
+                        : pipeline::frames_from_stack_file(o.stack);
+    if (!frames.ok()) {
+        return failure(frames.error());
+    }
+    const std::vector<std::string> images = o.stack.empty() ? o.images : frames->images;
+    if (Outcome bad = check_output_names(o, images)) {
+        return bad;
+    }
+    if (!o.times.empty()) {
+        Result<std::vector<double>> t = parse_times(o.times);
+        if (!t.ok()) {
+            return usage(t.error());
+        }
+        frames = pipeline::frames_from_times(images, *t);
+        if (!frames.ok()) {
+            // A count that does not match is the command line's fault (exit 1); equal or bad
+            // values are the data's (exit 2).
+            const Error& e = frames.error();
+            return failure(e.code == ErrorCode::kInvalidArgument ? e.with_context("--times") : e);
+        }
+    } else if (o.stack.empty()) {
+        frames = pipeline::frames_from_exif(images);
+        if (!frames.ok()) {
+            return failure(frames.error());
+        }
+    }
+    for (const std::string& n : frames->notes) {
+        note(o, n);
+    }
+    if (!o.quiet) {
+        std::cerr << frames->table();
+    }
+    if (Result<void> r = merge_stack(o, *frames); !r.ok()) {
         return failure(r.error());
     }
     return std::nullopt;
@@ -229,7 +287,9 @@ int main(int argc, char** argv) {
     Options o;
     app.add_option("IMAGE", o.images, "8/16-bit frames (JPEG, PNG, TIFF) of one stack");
     app.add_option("-o,--output", o.output, "output radiance map: OUT.hdr, OUT.exr or OUT.pfm");
-    app.add_option("--stack", o.stack, "stack file: 'IMAGE SECONDS' lines (0.004 or 1/250)");
+    app.add_option("--stack",
+                   o.stack,
+                   "stack file: 'IMAGE SECONDS [F_NUMBER [ISO]]' lines, or a pfstools .hdrgen");
     app.add_option("--times", o.times, "exposure seconds for the IMAGEs, in order: T1,T2,...");
     app.add_option("--response-out", o.response_out, "write the response CSV (z,r,g,b of ln f^-1)");
     auto* rin = app.add_option("--response-in", o.response_in, "use a saved response CSV");
@@ -248,11 +308,16 @@ int main(int argc, char** argv) {
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")
         ->check(CLI::NonNegativeNumber);
     app.add_flag("--align", o.align, "align frames by translation (Ward 2003 bitmaps)");
-    app.add_option("--plot", o.plot, "write a plot of the response as FILE.png");
+    app.add_option("--plot", o.plot, "write a plot of the response (format by extension)");
     app.add_option("--weights-out", o.weights_out, "write the per-pixel weight sum (confidence)");
     app.add_option("--threads", o.threads, "worker threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
+    auto* half = app.add_flag(
+        "--half", o.half, "EXR: 16-bit half even past 65504 (clamped; default: half if it fits)");
+    app.add_flag("--float", o.full_float, "EXR: 32-bit float (default: half if every value fits)")
+        ->excludes(half);
     app.add_flag("-q,--quiet", o.quiet, "no progress or notes on stderr");
+    app.add_flag("-v,--verbose", o.verbose, "also the response solver's report");
     auto* man = app.add_option("--manifest", o.manifest, "batch mode: a list of stacks (below)");
     app.add_option("--shard", o.shard, "batch mode: take every N-th stack, starting at I (I/N)")
         ->needs(man);

@@ -24,6 +24,7 @@
 #include "hdr/render/renderer.h"
 
 #include "common/cli.h"
+#include "common/outputs.h"
 
 namespace {
 
@@ -138,6 +139,14 @@ int run_combine(const Options& o) {
 }
 
 int run(const Options& o) {
+    // Every output checked before any work (a missing directory, an input): common/outputs.h.
+    std::vector<std::string> inputs = o.combine;
+    if (!o.probe.empty()) {
+        inputs.push_back(o.probe);
+    }
+    if (auto r = hdr::cli::check_outputs({{"-o", o.output}}, inputs); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
     if (!o.combine.empty()) {
         return run_combine(o);
     }

@@ -17,6 +17,7 @@
 #include "hdr/tonemap/ward_histogram.h"
 
 #include "common/cli.h"
+#include "common/outputs.h"
 
 namespace {
 
@@ -139,17 +140,11 @@ int check_files(const Options& o) {
     if (o.bits == 16 && *out_format == io::FileFormat::kJpeg) {
         return usage_error(o.output + ": JPEG holds 8 bits only");
     }
-    std::vector<std::string> inputs{o.input};
-    for (const std::string& out : {o.output, o.histogram_out}) {
-        if (out.empty()) {
-            continue;
-        }
-        if (auto chk = cli::check_not_input(out, inputs); !chk.ok()) {
-            return cli::report_error(kTool, chk.error());
-        }
-    }
-    if (!o.histogram_out.empty() && o.histogram_out == o.output) {
-        return usage_error("--histogram-out must differ from --output");
+    // Not an input, not each other, in writable directories: before any work.
+    if (auto chk =
+            cli::check_outputs({{"-o", o.output}, {"--histogram-out", o.histogram_out}}, {o.input});
+        !chk.ok()) {
+        return cli::report_error(kTool, chk.error());
     }
     return cli::kExitOk;
 }
@@ -266,8 +261,7 @@ int main(int argc, char** argv) {
         return rc;
     }
     if (m.faults.total() > 0) {
-        std::cerr << kTool << ": warning: " << o.input << ": " << m.faults.total()
-                  << " bad pixels replaced by 0 (" << m.faults.to_string() << ")\n";
+        std::cerr << kTool << ": warning: " << o.input << ": " << m.faults.to_string() << "\n";
     }
     return write_outputs(o, std::move(m));
 }

@@ -6,11 +6,13 @@ if(NOT TARGET hdr-merge)
   return()
 endif()
 
-foreach(case help linear recover exif_align bad_input overwrite usage batch)
+foreach(case help linear recover exif_align bad_input overwrite usage batch limits outputs equal
+             stack_files verbose)
   add_test(NAME merge.cli.${case}
     COMMAND ${CMAKE_COMMAND}
       -DCASE=${case}
       -DTOOL=$<TARGET_FILE:hdr-merge>
+      -DCONVERT=$<TARGET_FILE:hdr-convert>
       -DDATA=${HDR_SHARED_DATA_DIR}
       -DSAMPLES=${PROJECT_SOURCE_DIR}/samples/data
       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli-${case}

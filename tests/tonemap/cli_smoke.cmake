@@ -28,7 +28,7 @@ if(CASE STREQUAL "ward")
   run(EXPECT_RC 0 ARGS "${DESK}" -o desk.tif --bits 16 --glare --threads 1 -q)
   # Desk.exr holds negative values: counted and reported on stderr.
   expect_contains("${ERR}" "negative")
-  expect_contains("${ERR}" "bad pixels replaced by 0")
+  expect_contains("${ERR}" "negative pixels replaced by 0")
   run(EXPECT_RC 0 ARGS "${GRACE}" -o g.jpg --gamma 2.2 --ld-max 200 --ld-min 2 -q)
   expect_dir_holds(grace.png hist.png desk.tif g.jpg)
 

@@ -78,15 +78,27 @@ TEST(Display, FaultScanCountsEachPixelOnce) {
     im.at(0, 0, 0) = std::nanf("");
     im.at(0, 0, 1) = -1.0f;  // same pixel: counts as non-finite only
     im.at(1, 0, 2) = -0.5f;
-    im.at(2, 0, 1) = INFINITY;
+    im.at(2, 0, 1) = INFINITY;  // clamped, not replaced
     InputFaults f = detail::scan_faults(im);
-    EXPECT_EQ(f.nonfinite_pixels, 2u);
+    EXPECT_EQ(f.nonfinite_pixels, 1u);
+    EXPECT_EQ(f.clamped_pixels, 1u);
     EXPECT_EQ(f.negative_pixels, 1u);
-    Image clean = detail::sanitized_copy(im);
+    Image clean = detail::sanitized_copy(im, 7.0f);
     for (float v : clean.data()) {
         EXPECT_TRUE(std::isfinite(v) && v >= 0.0f);
     }
+    EXPECT_EQ(clean.at(2, 0, 1), 7.0f);
+    EXPECT_EQ(clean.at(0, 0, 0), 0.0f);
     EXPECT_EQ(clean.at(3, 0, 0), 1.0f);
+    EXPECT_EQ(detail::max_finite_colour(im), 1.0f);
+    // -inf is replaced (there is no "most negative radiance"); NaN beside +inf wins.
+    Image mixed(2, 1, 3, 1.0f);
+    mixed.at(0, 0, 0) = -INFINITY;
+    mixed.at(1, 0, 0) = INFINITY;
+    mixed.at(1, 0, 1) = std::nanf("");
+    InputFaults g = detail::scan_faults(mixed);
+    EXPECT_EQ(g.nonfinite_pixels, 2u);
+    EXPECT_EQ(g.clamped_pixels, 0u);
 }
 
 TEST(Display, OctaveTableInterpolatesSmoothFunctions) {

@@ -118,15 +118,36 @@ TEST(Linear, BadPixelsAreCountedAndNeverReachTheOutput) {
     Image im = grey_image(8, 8, [](int i) { return 1.0f + i; });
     im.at(1, 1, 0) = std::nanf("");
     im.at(2, 2, 1) = -5.0f;
-    im.at(3, 3, 2) = INFINITY;  // would otherwise become the maximum
+    im.at(3, 3, 2) = INFINITY;  // clamped to the largest finite value, 64
     auto r = tonemap_linear(im, LinearParams{});
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r->report.faults.nonfinite_pixels, 2u);
+    EXPECT_EQ(r->report.faults.nonfinite_pixels, 1u);
+    EXPECT_EQ(r->report.faults.clamped_pixels, 1u);
+    EXPECT_EQ(r->report.faults.clamped_to, 64.0);
     EXPECT_EQ(r->report.faults.negative_pixels, 1u);
     for (float v : r->image.data()) {
         ASSERT_TRUE(std::isfinite(v) && v >= 0.0f && v <= 1.0f);
     }
     EXPECT_NEAR(r->report.max_value, 64.0, 1e-4);
+}
+
+TEST(Linear, PlusInfinityIsTheBrightestValueNotABlackHole) {
+    // A half EXR written past 65504 holds +inf where the scene was brightest (issue #20): the
+    // pixel must map like the image's maximum (white), not to 0 (black).
+    Image im = grey_image(8, 8, [](int i) { return 1.0f + i; });
+    for (int c = 0; c < 3; ++c) {
+        im.at(5, 5, c) = INFINITY;
+    }
+    auto r = tonemap_linear(im, linear_out(LinearMode::kWholeRange));
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_EQ(r->report.faults.clamped_pixels, 1u);
+    EXPECT_EQ(r->report.faults.to_string(), "1 +inf pixel clamped to 64");
+    const float* hot = r->image.pixel(5, 5);
+    const float* top = r->image.pixel(7, 7);  // the finite maximum, 64
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(hot[c], top[c]);
+        EXPECT_GT(hot[c], 0.99f);
+    }
 }
 
 TEST(Linear, ZeroAndConstantImagesAreValid) {

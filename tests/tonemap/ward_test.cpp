@@ -407,6 +407,29 @@ TEST(WardHistogram, ZeroConstantAndBadPixels) {
     }
 }
 
+TEST(WardHistogram, PlusInfinityMapsLikeTheBrightestPixelNotToBlack) {
+    // Issue #20: +inf (a half EXR written past 65504) was replaced by 0, a black hole in the
+    // brightest part of the picture. It is clamped to the image's largest finite value.
+    Image im = log_ramp(96, 64, 0.01, 1e4);
+    for (int c = 0; c < 3; ++c) {
+        im.at(90, 30, c) = INFINITY;
+    }
+    for (const bool human : {false, true}) {
+        WardParams p = linear_display();
+        if (human) {
+            p.human = HumanVisibility::all();
+        }
+        auto r = tonemap_ward(im, p);
+        ASSERT_TRUE(r.ok()) << r.error();
+        EXPECT_EQ(r->report.faults.clamped_pixels, 1u);
+        EXPECT_EQ(r->report.faults.nonfinite_pixels, 0u);
+        EXPECT_FLOAT_EQ(static_cast<float>(r->report.faults.clamped_to), im.at(95, 30, 0));
+        // As bright as the brightest column (x = 95 holds the maximum), far from black.
+        EXPECT_GT(out_luma(r->image, 90, 30), 0.9 * out_luma(r->image, 95, 30)) << human;
+        EXPECT_GT(out_luma(r->image, 90, 30), 0.5) << human;
+    }
+}
+
 TEST(WardHuman, ContrastDarkensADimScene) {
     // A dim scene (0.001..10 cd/m²): with the tvi ceiling, less of it is visible (pcond -s).
     Image im = log_ramp(512, 16, 1e-3, 10.0);

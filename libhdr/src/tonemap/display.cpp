@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -52,8 +53,23 @@ double decode_display(double e, const DisplayParams& display) {
 
 std::string InputFaults::to_string() const {
     std::ostringstream os;
-    os << negative_pixels << " negative, " << nonfinite_pixels << " NaN/infinite pixels";
-    return os.str();
+    const char* sep = "";
+    auto pixels = [](size_t n) { return n == 1 ? " pixel" : " pixels"; };
+    if (clamped_pixels > 0) {
+        os << clamped_pixels << " +inf" << pixels(clamped_pixels) << " clamped to "
+           << clamped_to;
+        sep = ", ";
+    }
+    if (nonfinite_pixels > 0) {
+        os << sep << nonfinite_pixels << " NaN/-inf" << pixels(nonfinite_pixels)
+           << " replaced by 0";
+        sep = ", ";
+    }
+    if (negative_pixels > 0) {
+        os << sep << negative_pixels << " negative" << pixels(negative_pixels)
+           << " replaced by 0";
+    }
+    return total() == 0 ? std::string("no bad pixels") : os.str();
 }
 
 std::ostream& operator<<(std::ostream& os, const InputFaults& f) {
@@ -88,14 +104,7 @@ InputFaults scan_faults(const Image& image) {
             for (int y = r.begin(); y < r.end(); ++y) {
                 const float* p = image.row(y);
                 for (int x = 0; x < image.width(); ++x, p += nc) {
-                    bool neg = false;
-                    bool bad = false;
-                    for (int c = 0; c < cc; ++c) {
-                        bad |= !std::isfinite(p[c]);
-                        neg |= p[c] < 0.0f;  // false for NaN
-                    }
-                    acc.nonfinite_pixels += bad;
-                    acc.negative_pixels += neg && !bad;
+                    count_pixel_faults(p, cc, &acc);
                 }
             }
             return acc;
@@ -103,17 +112,41 @@ InputFaults scan_faults(const Image& image) {
         [](InputFaults a, const InputFaults& b) {
             a.negative_pixels += b.negative_pixels;
             a.nonfinite_pixels += b.nonfinite_pixels;
+            a.clamped_pixels += b.clamped_pixels;
             return a;
         });
 }
 
-Image sanitized_copy(const Image& image) {
+float max_finite_colour(const Image& image) {
+    const int nc = image.channels();
+    const int cc = colour_channels(image);
+    return tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, image.height()),
+        0.0f,
+        [&](const tbb::blocked_range<int>& r, float m) {
+            for (int y = r.begin(); y < r.end(); ++y) {
+                const float* p = image.row(y);
+                for (int x = 0; x < image.width(); ++x, p += nc) {
+                    for (int c = 0; c < cc; ++c) {
+                        // NaN and +inf fail the comparison with the largest float.
+                        if (p[c] > m && p[c] <= std::numeric_limits<float>::max()) {
+                            m = p[c];
+                        }
+                    }
+                }
+            }
+            return m;
+        },
+        [](float a, float b) { return std::max(a, b); });
+}
+
+Image sanitized_copy(const Image& image, float inf_value) {
     Image out = image;
-    sanitize_in_place(&out);
+    sanitize_in_place(&out, inf_value);
     return out;
 }
 
-void sanitize_in_place(Image* image) {
+void sanitize_in_place(Image* image, float inf_value) {
     Image& out = *image;
     const int nc = out.channels();
     const int cc = colour_channels(out);
@@ -123,7 +156,9 @@ void sanitize_in_place(Image* image) {
                               float* p = out.row(y);
                               for (int x = 0; x < out.width(); ++x, p += nc) {
                                   for (int c = 0; c < cc; ++c) {
-                                      if (!std::isfinite(p[c]) || p[c] < 0.0f) {
+                                      if (p[c] == std::numeric_limits<float>::infinity()) {
+                                          p[c] = inf_value;
+                                      } else if (!std::isfinite(p[c]) || p[c] < 0.0f) {
                                           p[c] = 0.0f;
                                       }
                                   }

@@ -145,7 +145,7 @@ Result<LinearResult> tonemap_linear_impl(const Image& input,
     detail::run_in_arena(params.threads, [&] {
         rep.faults = detail::scan_faults(input);
         Image clean;
-        const Image& im = detail::sanitised_input(input, owned, rep.faults, &clean);
+        const Image& im = detail::sanitised_input(input, owned, &rep.faults, &clean);
         rep.max_value = max_channel(im);
         rep.white = white_point(im, params, rep.max_value);
         rep.scale = rep.white > 0.0 ? std::exp2(params.exposure_stops) / rep.white : 0.0;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -21,15 +22,36 @@
 
 namespace hdr::tonemap::detail {
 
+/// Adds pixel `p` (its first `cc` colour channels) to `f`, in the first category that applies
+/// (InputFaults): a NaN or -inf channel, else a +inf channel, else a negative one.
+inline void count_pixel_faults(const float* p, int cc, InputFaults* f) {
+    bool replaced = false;
+    bool clamped = false;
+    bool negative = false;
+    for (int c = 0; c < cc; ++c) {
+        const float v = p[c];
+        replaced |= std::isnan(v) || v == -std::numeric_limits<float>::infinity();
+        clamped |= v == std::numeric_limits<float>::infinity();
+        negative |= v < 0.0f;  // false for NaN
+    }
+    f->nonfinite_pixels += replaced;
+    f->clamped_pixels += clamped && !replaced;
+    f->negative_pixels += negative && !replaced && !clamped;
+}
+
 /// Counts negative / non-finite pixels (parallel). Only the first min(channels, 3) channels
 /// count; a 4th (alpha) channel is ignored because it is dropped.
 InputFaults scan_faults(const Image& image);
 
-/// A copy of `image` with NaN/inf and negative colour channels replaced by 0.
-Image sanitized_copy(const Image& image);
+/// The largest finite colour value of `image` (0 when there is none): what +inf becomes.
+float max_finite_colour(const Image& image);
+
+/// A copy of `image` with +inf colour channels set to `inf_value` and NaN, -inf and negative
+/// ones to 0.
+Image sanitized_copy(const Image& image, float inf_value);
 
 /// The same in place.
-void sanitize_in_place(Image* image);
+void sanitize_in_place(Image* image, float inf_value);
 
 /// What every operator takes: kUnsupported unless `image` is non-empty with 1, 3 or 4 channels.
 inline Result<void> check_operator_input(const Image& image) {
@@ -43,21 +65,26 @@ inline Result<void> check_operator_input(const Image& image) {
     return {};
 }
 
-/// The picture an operator reads, with its bad pixels (`faults`, from scan_faults) replaced by
-/// 0: `input` itself when it is clean or when the caller gave it up (`owned` == &input, then
-/// sanitised in place), else a sanitised copy kept in `*clean`.
+/// The picture an operator reads, with its bad pixels (`faults`, from scan_faults) fixed as
+/// InputFaults says: +inf clamped to the largest finite colour value (recorded in
+/// `faults->clamped_to`), NaN, -inf and negative values replaced by 0. `input` itself when it
+/// is clean or when the caller gave it up (`owned` == &input, then sanitised in place), else a
+/// sanitised copy kept in `*clean`.
 inline const Image& sanitised_input(const Image& input,
                                     Image* owned,
-                                    const InputFaults& faults,
+                                    InputFaults* faults,
                                     Image* clean) {
-    if (faults.total() == 0) {
+    if (faults->total() == 0) {
         return input;
     }
+    // One more pass, only for pictures that have +inf (a half EXR written past 65504).
+    const float inf_value = faults->clamped_pixels > 0 ? max_finite_colour(input) : 0.0f;
+    faults->clamped_to = inf_value;
     if (owned != nullptr) {
-        sanitize_in_place(owned);
+        sanitize_in_place(owned, inf_value);
         return input;
     }
-    *clean = sanitized_copy(input);
+    *clean = sanitized_copy(input, inf_value);
     return *clean;
 }
 

@@ -483,15 +483,7 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
                 };
                 if (!clean) {
                     for (int x = 0; x < w; ++x) {
-                        bool neg = false;
-                        bool bad = false;
-                        for (int c = 0; c < cc; ++c) {
-                            const float v = p[static_cast<size_t>(x) * nc + c];
-                            bad |= !std::isfinite(v);
-                            neg |= v < 0.0f;
-                        }
-                        f.nonfinite_pixels += bad;
-                        f.negative_pixels += neg && !bad;
+                        count_pixel_faults(p + static_cast<size_t>(x) * nc, cc, &f);
                     }
                 }
                 for (int i = 0; i < fvx; ++i) {
@@ -524,6 +516,7 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
     for (const InputFaults& f : faults) {
         out.faults.negative_pixels += f.negative_pixels;
         out.faults.nonfinite_pixels += f.nonfinite_pixels;
+        out.faults.clamped_pixels += f.clamped_pixels;
     }
     return out;
 }
@@ -1252,10 +1245,14 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
 
     run_in_arena(params.threads, [&] {
         // Steps 1-2: the foveal image and the scan for bad pixels, one pass.
-        const FovealScan scan = foveal_scan(input, g.fvx, g.fvy);
+        FovealScan scan = foveal_scan(input, g.fvx, g.fvy);
         rep.faults = scan.faults;
         Image clean;
-        const Image& im = sanitised_input(input, owned, rep.faults, &clean);
+        const Image& im = sanitised_input(input, owned, &rep.faults, &clean);
+        if (rep.faults.clamped_pixels > 0) {
+            // The scan counted +inf as 0; the foveal image must see it clamped, as the pass does.
+            scan.foveal = foveal_scan(im, g.fvx, g.fvy).foveal;
+        }
         progress(0.1);
         // Step 3: the histogram; what of step 6 is worth doing; glare's veil on the foveal grid.
         const BrightnessHistogram hist =

@@ -47,15 +47,22 @@ double encode_display(double v, const DisplayParams& display);
 /// Inverse of `encode_display` on [0, 1].
 double decode_display(double e, const DisplayParams& display);
 
-/// Counts of input pixels that are not valid radiance. A pixel counts once per category even
-/// if several of its channels are bad. Such channels are replaced before any arithmetic: NaN
-/// and ±infinity by 0, negative values by 0. They never reach the output.
+/// Counts of input pixels that are not valid radiance, each pixel in one category (the first
+/// that applies: non-finite, clamped, negative). Such channels are fixed before any arithmetic
+/// and never reach the output: +infinity is clamped to the largest finite colour value of the
+/// image (a highlight beyond the file's range stays the brightest thing in the picture, not a
+/// black hole; 0 if the image has no finite positive value), NaN and -infinity are replaced
+/// by 0, negative values by 0.
 struct InputFaults {
-    size_t negative_pixels = 0;   ///< pixels with at least one finite channel < 0
-    size_t nonfinite_pixels = 0;  ///< pixels with at least one NaN or infinite channel
+    size_t negative_pixels = 0;   ///< pixels with a finite channel < 0 (and no other fault)
+    size_t nonfinite_pixels = 0;  ///< pixels with a NaN or -inf channel: replaced by 0
+    size_t clamped_pixels = 0;    ///< pixels with a +inf channel (and no NaN/-inf): clamped
+    double clamped_to = 0.0;      ///< the value +inf was clamped to (when clamped_pixels > 0)
 
-    size_t total() const { return negative_pixels + nonfinite_pixels; }
+    size_t total() const { return negative_pixels + nonfinite_pixels + clamped_pixels; }
 
+    /// "2 +inf pixels clamped to 645120, 1 NaN/-inf pixel replaced by 0, 3 negative pixels
+    /// replaced by 0" (the parts that are not zero; "no bad pixels" when none).
     std::string to_string() const;
 };
 
