@@ -11,7 +11,7 @@ endif()
 # runs hdr-convert (and OpenEXR's own tools on what it wrote) and checks exit codes and files.
 find_program(HDR_EXRHEADER exrheader)
 find_program(HDR_EXRMAKETILED exrmaketiled)
-foreach(case convert info exr_tools bad_input overwrite usage)
+foreach(case convert info exr_tools bad_input overwrite usage limits format_flags exif_info outputs)
   add_test(NAME io.cli.${case}
     COMMAND ${CMAKE_COMMAND}
       -DCASE=${case}

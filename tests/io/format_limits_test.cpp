@@ -264,7 +264,7 @@ TEST(LdrLimits, ClampToZeroOneAndRoundToTheNearestCode) {
         WriteOptions o;
         o.bits = bits;
         WriteReport rep;
-        const std::string path = dir.file("l" + std::to_string(bits) + ".png");
+        const std::string path = dir.file(std::to_string(bits) + "bit.png");
         ASSERT_TRUE(write_image(path, im, o, &rep).ok());
         EXPECT_EQ(rep.clamped, 2u) << bits;
         EXPECT_EQ(rep.negative, 2u) << bits;

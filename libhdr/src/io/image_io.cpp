@@ -91,9 +91,14 @@ WriteReport limits_report(FileFormat format, const Image& image, int source_chan
     rep.format = format;
     const bool ldr =
         format == FileFormat::kPng || format == FileFormat::kJpeg || format == FileFormat::kTiff;
-    // LDR clamps above 1 (the next float after 1.0f is the first value clamped).
+    // LDR clamps above 1 (the next float after 1.0f is the first value clamped). RGBE counts
+    // per pixel, and its values in the same pass.
     const float hi = ldr ? std::nextafter(1.0f, 2.0f) : std::numeric_limits<float>::max();
-    const detail::ValueScan scan = detail::scan_values(image, hi, 0.0f);
+    const float gain = static_cast<float>(image.metadata().get_double(kMetaExposure).value_or(1.0));
+    const detail::RgbeScan px =
+        format == FileFormat::kRgbe ? detail::scan_rgbe(image, gain) : detail::RgbeScan{};
+    const detail::ValueScan scan =
+        format == FileFormat::kRgbe ? px.values : detail::scan_values(image, hi, 0.0f);
     rep.max_finite = scan.max_finite;
     rep.nonfinite = scan.nonfinite();
     std::vector<std::string>& notes = rep.notes;
@@ -102,9 +107,6 @@ WriteReport limits_report(FileFormat format, const Image& image, int source_chan
                         " holds no alpha)");
     }
     if (format == FileFormat::kRgbe) {
-        const float gain =
-            static_cast<float>(image.metadata().get_double(kMetaExposure).value_or(1.0));
-        const detail::RgbeScan px = detail::scan_rgbe(image, gain);
         rep.clamped = px.clamped;
         rep.flushed = px.flushed;
         rep.negative = scan.negative;

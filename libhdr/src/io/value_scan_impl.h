@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <iomanip>
+#include <limits>
 #include <span>
 #include <sstream>
 #include <string>
@@ -95,10 +96,12 @@ inline ValueScan scan_values(const Image& image, float hi, float lo) {
 
 /// RGBE's limits per pixel (the exponent is shared): the largest channel m of each pixel
 /// (times `gain`, the EXPOSURE the writer multiplies in), after negative and NaN channels
-/// become 0. `clamped`: m >= 2^127 (+inf included); `flushed`: 0 < m < 2^-128.
+/// become 0. `clamped`: m >= 2^127 (+inf included); `flushed`: 0 < m < 2^-128. The per-value
+/// counts (negative, NaN, infinities, largest finite) come in the same pass.
 struct RgbeScan {
     size_t clamped = 0;
     size_t flushed = 0;
+    ValueScan values;  ///< as scan_values(rgb, FLT_MAX, 0) would count
 };
 
 inline RgbeScan scan_rgbe(const Image& rgb, float gain) {
@@ -108,23 +111,33 @@ inline RgbeScan scan_rgbe(const Image& rgb, float gain) {
         tbb::blocked_range<int>(0, rgb.height(), 16),
         RgbeScan{},
         [&](const tbb::blocked_range<int>& rows, RgbeScan acc) {
+            float peak = 0.0f;
             for (int y = rows.begin(); y < rows.end(); ++y) {
                 const float* p = rgb.row(y);
                 for (int x = 0; x < rgb.width(); ++x, p += 3) {
                     float m = 0.0f;
                     for (int c = 0; c < 3; ++c) {
-                        const float v = p[c] * gain;
+                        const float raw = p[c];
+                        const float v = raw * gain;
                         m = v > m ? v : m;  // NaN and negatives never win
+                        acc.values.nan += std::isnan(raw);
+                        acc.values.pos_inf += raw == INFINITY;
+                        acc.values.neg_inf += raw == -INFINITY;
+                        acc.values.negative += raw < 0.0f;
+                        const float a = std::fabs(raw);
+                        peak = a > peak && a <= std::numeric_limits<float>::max() ? a : peak;
                     }
                     acc.clamped += m >= big;
                     acc.flushed += m > 0.0f && m < small;
                 }
             }
+            acc.values.max_finite = std::max(acc.values.max_finite, static_cast<double>(peak));
             return acc;
         },
         [](RgbeScan a, const RgbeScan& b) {
             a.clamped += b.clamped;
             a.flushed += b.flushed;
+            a.values = merge_scans(a.values, b.values);
             return a;
         });
 }
