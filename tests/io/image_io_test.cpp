@@ -269,7 +269,8 @@ TEST(ImageIoBadInput, GarbageWithAMandatorySignature) {
     for (const char* name : {"g.exr", "g.pfm", "g.png", "g.jpg", "g.tif"}) {
         const std::string path = dir.file(name);
         write_raw(path, "garbage garbage garbage garbage");
-        expect_error(read_image(path), ErrorCode::kCorruptData, path, "signature");
+        expect_error(
+            read_image(path), ErrorCode::kCorruptData, path, "file: a text file (starts 'garbage");
     }
 }
 
@@ -354,7 +355,7 @@ TEST(CorruptFiles, EachGivesAClearError) {
         {"exr_truncated.exr", ""},
         {"exr_header_cut.exr", ""},
         {"exr_bad_zip_data.exr", "zlib"},
-        {"exr_garbage.exr", "signature"},
+        {"exr_garbage.exr", "not an OpenEXR file: a text file"},
         {"pfm_truncated.pfm", "truncated"},
         {"pfm_negative_size.pfm", "width/height"},
         {"pfm_huge_size.pfm", "truncated"},

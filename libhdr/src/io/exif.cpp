@@ -102,10 +102,10 @@ Result<ExposureInfo> read_exposure_info(const std::string& path) {
         const std::string_view head(buf, static_cast<size_t>(in.gcount()));
         const std::optional<FileFormat> sniffed = detail::sniff_format(head);
         if (sniffed != *named && (sniffed || *named != FileFormat::kRgbe)) {
-            return make_error(ErrorCode::kCorruptData,
-                              path,
-                              std::string("not a ") + to_string(*named) +
-                                  " file: " + detail::describe_content(head));
+            return make_error(
+                ErrorCode::kCorruptData,
+                path,
+                "not " + detail::a_file_of_format(*named) + ": " + detail::describe_content(head));
         }
     }
     try {

@@ -261,10 +261,12 @@ Result<Image> read_image(const std::string& path) {
                               to_string(format) + " (wrong file extension?)");
     }
     if (!content && has_mandatory_signature(format)) {
-        return make_error(ErrorCode::kCorruptData,
-                          path,
-                          std::string("does not start with the ") + to_string(format) +
-                              " signature (corrupt, or another kind of file)");
+        // The same words as read_exposure_info and read_ldr: "not a JPEG file: a text file
+        // (starts 'hello')".
+        return make_error(
+            ErrorCode::kCorruptData,
+            path,
+            "not " + detail::a_file_of_format(format) + ": " + detail::describe_content(head));
     }
     switch (format) {
         case FileFormat::kRgbe:

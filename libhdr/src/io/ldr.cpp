@@ -87,10 +87,10 @@ Result<LdrImage> decode_ldr(const std::string& path) {
         const std::string_view head(bytes.data(), std::min<size_t>(bytes.size(), 16));
         const std::optional<FileFormat> named = ldr_format_of(path);
         if (named && detail::sniff_format(head) != named) {
-            return make_error(ErrorCode::kCorruptData,
-                              path,
-                              std::string("not a ") + to_string(*named) +
-                                  " file: " + detail::describe_content(head));
+            return make_error(
+                ErrorCode::kCorruptData,
+                path,
+                "not " + detail::a_file_of_format(*named) + ": " + detail::describe_content(head));
         }
         return make_error(ErrorCode::kCorruptData,
                           path,

@@ -44,6 +44,12 @@ inline std::optional<FileFormat> sniff_format(std::string_view head) {
     return std::nullopt;
 }
 
+/// "a JPEG file", "an OpenEXR file", ...: for "x.jpg: not a JPEG file: ..." messages.
+inline std::string a_file_of_format(FileFormat f) {
+    const std::string name = to_string(f);
+    return (f == FileFormat::kExr ? "an " : "a ") + name + " file";
+}
+
 /// What the first bytes of a file say it is, for "not a JPEG file: ..." messages: "content
 /// looks like PNG", "a text file (starts 'hello wor')" or "unknown binary content (first byte
 /// 0x00)"; "an empty file" for no bytes.

@@ -22,7 +22,8 @@ namespace hdr::io {
 Result<Image> read_pfm(const std::string& path);
 
 /// Writes 1- or 3-channel images (little-endian, scale -1.0), atomically; other channel
-/// counts are kUnsupported.
+/// counts are kUnsupported. Lossless: every float, subnormals, ±FLT_MAX, NaN and infinities
+/// included, is stored bit for bit (nothing to clamp; see io::WriteReport).
 Result<void> write_pfm(const std::string& path, const Image& image);
 
 }  // namespace hdr::io

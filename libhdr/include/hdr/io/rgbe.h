@@ -77,8 +77,9 @@ Result<Image> read_rgbe(const std::string& path, const RgbeReadOptions& options 
 /// Pixels are encoded like Radiance's `setcolr` (the largest channel's mantissa lies in
 /// 128..255, truncated), so a value read back lies within half a mantissa step of the one
 /// written: |decoded - v| <= 2^(E-137). Negative and NaN channels are written as 0 and values
-/// >= 2^127 are clamped, as RGBE cannot hold them; a pixel whose largest channel is below
-/// 2^-128 is written black.
+/// >= 2^127 ≈ 1.7e38 (+inf included) are clamped to the largest RGBE value, as RGBE cannot
+/// hold them, so no pixel reads back infinite; a pixel whose largest channel is below
+/// 2^-128 ≈ 2.9e-39 is written black. io::write_image counts each case (WriteReport).
 /// Header: `#?RADIANCE`, the kMetaHeaderLine entries in order, `SOFTWARE=libhdr <version>`
 /// (a different kMetaSoftware from the source file is kept before it as a history line),
 /// EXPOSURE= (from kMetaExposure; the pixels are multiplied by it before encoding, so that
