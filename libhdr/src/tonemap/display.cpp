@@ -56,8 +56,7 @@ std::string InputFaults::to_string() const {
     const char* sep = "";
     auto pixels = [](size_t n) { return n == 1 ? " pixel" : " pixels"; };
     if (clamped_pixels > 0) {
-        os << clamped_pixels << " +inf" << pixels(clamped_pixels) << " clamped to "
-           << clamped_to;
+        os << clamped_pixels << " +inf" << pixels(clamped_pixels) << " clamped to " << clamped_to;
         sep = ", ";
     }
     if (nonfinite_pixels > 0) {
@@ -66,8 +65,7 @@ std::string InputFaults::to_string() const {
         sep = ", ";
     }
     if (negative_pixels > 0) {
-        os << sep << negative_pixels << " negative" << pixels(negative_pixels)
-           << " replaced by 0";
+        os << sep << negative_pixels << " negative" << pixels(negative_pixels) << " replaced by 0";
     }
     return total() == 0 ? std::string("no bad pixels") : os.str();
 }
