@@ -30,6 +30,7 @@
 #include "common/options.h"
 #include "common/resources.h"
 #include "flags.h"
+#include "common/outputs.h"
 
 namespace {
 
@@ -299,6 +300,14 @@ int run(const CLI::App& app, const Options& o) {
                                   : o.json           ? hdr_render::Mode::kSlab
                                                      : hdr_render::Mode::kImage;
     if (auto r = hdr_render::check_flags(app, mode, o.medium); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    // Every output checked before any work (a missing directory, an input): common/outputs.h.
+    std::vector<std::string> inputs = o.combine;
+    if (!o.probe.empty()) {
+        inputs.push_back(o.probe);
+    }
+    if (auto r = hdr::cli::check_outputs({{"-o", o.output}}, inputs); !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
     if (mode == hdr_render::Mode::kCombine) {

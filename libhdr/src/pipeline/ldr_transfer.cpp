@@ -59,19 +59,23 @@ Result<Image> decode_ldr_values(Image image, const tonemap::DisplayParams& displ
 Result<void> write_image_encoded(const std::string& path,
                                  const Image& image,
                                  const io::WriteOptions& options,
-                                 const tonemap::DisplayParams& display) {
+                                 const tonemap::DisplayParams& display,
+                                 io::WriteReport* report) {
     HDR_RETURN_IF_ERROR(display.validate());
     const Result<io::FileFormat> format = io::format_from_extension(path);
     if (!format.ok() || !is_ldr_format(*format) ||
         display.transfer == tonemap::TransferFunction::kLinear) {
-        return io::write_image(path, image, options);
+        return io::write_image(path, image, options, report);
     }
     Image encoded = image;
     transform_colour(&encoded, [&](float v) {
-        // NaN stays NaN (the writer turns it into 0); encode_display clamps the rest.
-        return std::isnan(v) ? v : static_cast<float>(tonemap::encode_display(v, display));
+        // Only [0, 1] is encoded (the transfer maps 0 to 0 and 1 to 1). Values outside, and
+        // NaN, pass as they are, so that the writer clamps them and its WriteReport counts
+        // and quotes them in the linear values the caller gave.
+        return !(v > 0.0f && v < 1.0f) ? v
+                                       : static_cast<float>(tonemap::encode_display(v, display));
     });
-    return io::write_image(path, std::move(encoded), options);
+    return io::write_image(path, std::move(encoded), options, report);
 }
 
 }  // namespace hdr::pipeline

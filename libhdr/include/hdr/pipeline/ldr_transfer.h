@@ -30,10 +30,11 @@ Result<Image> decode_ldr_values(Image image, const tonemap::DisplayParams& displ
 /// Writes linear `image` to `path`: to an LDR format through tonemap::encode_display with
 /// `display` (values clamped to [0, 1] first, as write_image does; alpha is not encoded); to
 /// an HDR format as it is. Errors are io::write_image's, and kInvalidArgument for invalid
-/// `display`.
+/// `display`. `report` is io::write_image's (the encoded values' limits when encoded).
 Result<void> write_image_encoded(const std::string& path,
                                  const Image& image,
                                  const io::WriteOptions& options,
-                                 const tonemap::DisplayParams& display);
+                                 const tonemap::DisplayParams& display,
+                                 io::WriteReport* report = nullptr);
 
 }  // namespace hdr::pipeline
