@@ -28,6 +28,7 @@ import pathlib
 import statistics
 import sys
 import tempfile
+import threading
 import time
 
 import numpy as np
@@ -118,6 +119,29 @@ def bench_merge(runs, width, height):
     report(f"{mp} merge: libhdr vs OpenCV (same frames, same response)", res, "python")
     radiance, _ = libhdr.merge(frames, times, curve)
     return radiance
+
+
+def bench_two_threads(runs, width, height):
+    """#16's criterion, as a measurement (not a timed test): two Python threads each running a
+    single-threaded merge take less than twice one such merge when the GIL is released."""
+    frames, times, curve = synthetic_frames(width, height)
+
+    def in_threads(n):
+        ts = [threading.Thread(target=lambda: libhdr.merge(frames, times, curve, threads=1))
+              for _ in range(n)]
+        t0 = time.perf_counter()
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+        return time.perf_counter() - t0
+
+    in_threads(1)  # warm up
+    one = statistics.median(in_threads(1) for _ in range(runs))
+    two = statistics.median(in_threads(2) for _ in range(runs))
+    print(f"\nGIL: one single-threaded merge {one:.3f} s wall, two at once in two threads "
+          f"{two:.3f} s = {two / one:.2f}x (2.00x would mean the GIL serialises them; the "
+          f"load average is {os.getloadavg()[0]:.2f}, and two cores are needed for ~1x)")
 
 
 def bench_tonemap(runs, radiance):
@@ -223,6 +247,7 @@ def main():
     mw, mh = (1200, 900) if args.quick else (4000, 3000)
     rw, rh = (1600, 1200) if args.quick else (4000, 4000)
     radiance = bench_merge(args.runs, mw, mh)
+    bench_two_threads(args.runs, mw // 2, mh // 2)
     bench_tonemap(args.runs, radiance)
     with tempfile.TemporaryDirectory() as d:
         bench_read(args.runs, rw, rh, d)

@@ -318,16 +318,42 @@ TEST(MergeBadInput, DifferentSizesChannelsOrDepths) {
     }
 }
 
-TEST(MergeBadInput, DuplicateOrNonPositiveExposures) {
+TEST(MergeBadInput, NonPositiveOrAllEqualExposures) {
     std::vector<CodeImage> frames = {
         flat_frame(2, 2, 3, 10), flat_frame(2, 2, 3, 20), flat_frame(2, 2, 3, 30)};
-    for (std::vector<double> t : {std::vector<double>{1, 2, 1},
-                                  std::vector<double>{1, 2, 0},
-                                  std::vector<double>{1, 2, NAN}}) {
+    for (std::vector<double> t : {std::vector<double>{1, 2, 0},
+                                  std::vector<double>{1, 2, -1},
+                                  std::vector<double>{1, 2, NAN},
+                                  std::vector<double>{1, 2, INFINITY}}) {
         auto r = merge_exposures(frames, t, ResponseCurve::linear(256));
         ASSERT_FALSE(r.ok());
         EXPECT_EQ(r.error().code, ErrorCode::kInvalidData);
         EXPECT_EQ(r.error().message.rfind("frame 2", 0), 0u) << r.error().message;
+    }
+    auto same = merge_exposures(frames, std::vector<double>{2, 2, 2}, ResponseCurve::linear(256));
+    ASSERT_FALSE(same.ok());
+    EXPECT_EQ(same.error().code, ErrorCode::kInvalidData);
+    EXPECT_NE(same.error().message.find("all 3 frames have the same exposure value"),
+              std::string::npos)
+        << same.error().message;
+}
+
+TEST(MergeBadInput, EqualExposuresAreData) {
+    // Two frames at one exposure value (the Nikon D90's auto-ISO pair) are two measurements
+    // of the same exposure, not an error. A frame repeated exactly adds no information, so the
+    // hat-weighted mean gives the radiance of the stack without the repeat.
+    std::vector<CodeImage> frames = {
+        flat_frame(2, 2, 3, 100), flat_frame(2, 2, 3, 200), flat_frame(2, 2, 3, 100)};
+    auto r = merge_exposures(frames, std::vector<double>{1, 2, 1}, ResponseCurve::linear(256));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const std::vector<CodeImage> pair = {frames[0], frames[1]};
+    auto twice = merge_exposures(pair, std::vector<double>{1, 2}, ResponseCurve::linear(256));
+    ASSERT_TRUE(twice.ok()) << twice.error().message;
+    // The repeated frame carries the same information: the same radiance as without it.
+    for (size_t i = 0; i < r->radiance.data().size(); ++i) {
+        EXPECT_NEAR(r->radiance.data()[i],
+                    twice->radiance.data()[i],
+                    1e-6 * std::abs(twice->radiance.data()[i]));
     }
 }
 

@@ -111,12 +111,18 @@ TEST(MergeFrames, BadInput) {
     ASSERT_FALSE(misfit.ok());
     EXPECT_EQ(misfit.error().code, ErrorCode::kInvalidData);
     EXPECT_EQ(misfit.error().message.rfind("response: ", 0), 0u) << misfit.error();
-    // Duplicate exposure values: the merge's error, naming the frame.
-    std::vector<double> dup = t;
-    dup[2] = dup[1];
-    auto d = merge_frames(s.frames, dup);
+    // A non-positive exposure value: the merge's error, naming the frame.
+    std::vector<double> bad = t;
+    bad[2] = 0.0;
+    auto d = merge_frames(s.frames, bad);
     ASSERT_FALSE(d.ok());
     EXPECT_NE(d.error().message.find("frame 2"), std::string::npos) << d.error();
+    // Every frame at one exposure value leaves no range to recover or merge over (two frames
+    // sharing a value are data: MergeBadInput.EqualExposuresAreData).
+    auto same = merge_frames(s.frames, std::vector<double>(t.size(), t[1]));
+    ASSERT_FALSE(same.ok());
+    EXPECT_NE(same.error().message.find("exposure values are equal"), std::string::npos)
+        << same.error();
 }
 
 }  // namespace

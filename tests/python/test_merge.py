@@ -171,8 +171,11 @@ def test_errors(bracket, tmp_path):
     with pytest.raises(ValueError) as e:
         libhdr.merge(frames, exposures[:2], "linear")
     assert e.value.code == "invalid_argument"
-    with pytest.raises(ValueError) as e:
-        libhdr.merge(frames, [1.0, 1.0, 2.0], "linear")
+    with pytest.raises(ValueError, match="same exposure value") as e:
+        libhdr.merge(frames, [2.0] * len(frames), "linear")
+    assert e.value.code == "invalid_data"
+    with pytest.raises(ValueError, match="positive") as e:
+        libhdr.merge(frames, [1.0, 0.0] + list(exposures[2:]), "linear")
     assert e.value.code == "invalid_data"
     with pytest.raises(ValueError, match="hat.*triangle"):
         libhdr.merge(frames, exposures, weighting="box")
