@@ -5,6 +5,7 @@
 //   mie-props --medium milk --fat 3.5 --protein 3.0 [--homogenization-mpa 20] [--json]
 //   mie-props --medium water --salinity 35 --minerals VF --algae VF [--json]
 //   mie-props --medium ice --temperature -5 --salinity 4 --density 0.9 [--json]
+//   mie-props --medium milk --export pbrt-v4|mitsuba3 FILE [--tabphase-size N] [--export-name S]
 
 #include <algorithm>
 #include <iostream>
@@ -13,12 +14,15 @@
 #include <utility>
 #include <vector>
 
+#include "hdr/io/atomic_file.h"
+#include "hdr/media/export.h"
 #include "hdr/media/ice.h"
 #include "hdr/media/medium_kind.h"
 #include "hdr/media/milk.h"
 #include "hdr/media/natural_water.h"
 
 #include "common/cli.h"
+#include "common/outputs.h"
 #include "modes.h"
 
 namespace mie_props {
@@ -33,7 +37,8 @@ public:
     std::string usage() const override {
         return "--medium milk|water|ice [--fat W --protein W --homogenization-mpa P] "
                "[--salinity S --temperature T --minerals VF --algae VF --density RHO] "
-               "[--first-nm L --last-nm L --step-nm D] [--json]";
+               "[--first-nm L --last-nm L --step-nm D] [--json] "
+               "[--export pbrt-v4|mitsuba3 FILE [--tabphase-size N] [--export-name S]]";
     }
 
     void add_options(CLI::App& app) override {
@@ -57,10 +62,24 @@ public:
         add(app, "--first-nm", first_nm_, "first wavelength, nm (default 375)");
         add(app, "--last-nm", last_nm_, "last wavelength, nm (default 775)");
         add(app, "--step-nm", step_nm_, "wavelength step, nm (default 25)");
+        export_opt_ = app.add_option("--export",
+                                     export_,
+                                     "write the medium for another renderer: FORMAT FILE, FORMAT "
+                                     "one of " +
+                                         hdr::media::export_format_names() +
+                                         " (delta-M-consistent values; see hdr/media/export.h)")
+                          ->expected(2);
+        tabphase_opt_ = app.add_option(
+            "--tabphase-size", tabphase_size_, "--export mitsuba3: tabphase nodes (default 1024)");
+        name_opt_ = app.add_option("--export-name",
+                                   export_name_,
+                                   "--export: the medium's name in the file (default: "
+                                   "the medium)");
     }
 
     bool selected() const override {
-        if (medium_opt_->count() > 0) {
+        if (medium_opt_->count() > 0 || export_opt_->count() > 0 || tabphase_opt_->count() > 0 ||
+            name_opt_->count() > 0) {
             return true;
         }
         for (const auto& [name, opt] : opts_) {
@@ -88,7 +107,12 @@ public:
         if (int rc = check_applicable(*kind); rc != hdr::cli::kExitOk) {
             return rc;
         }
+        std::optional<hdr::media::ExportFormat> format;
+        if (int rc = check_export(&format); rc != hdr::cli::kExitOk) {
+            return rc;
+        }
         hdr::media::MediumOptions options;
+        options.phase_tables = format.has_value();  // the phase function the target can hold
         options.first_nm = first_nm_.value_or(options.first_nm);
         options.last_nm = last_nm_.value_or(options.last_nm);
         options.step_nm = step_nm_.value_or(options.step_nm);
@@ -126,6 +150,18 @@ public:
         progress.finish();
         if (!result.ok()) {
             return hdr::cli::report_error(kTool, result.error());
+        }
+        if (format) {
+            hdr::media::ExportOptions eo;
+            eo.name = export_name_;
+            eo.tabphase_size = tabphase_size_;
+            auto text = hdr::media::export_medium(*result, *format, eo);
+            if (!text.ok()) {
+                return hdr::cli::report_error(kTool, text.error());
+            }
+            if (auto w = hdr::io::write_file_atomically(export_[1], *text); !w.ok()) {
+                return hdr::cli::report_error(kTool, w.error());
+            }
         }
         std::cout << (common.json ? hdr::media::to_json(*result) : result->to_string());
         return hdr::cli::kExitOk;
@@ -166,8 +202,51 @@ private:
         return hdr::cli::kExitOk;
     }
 
+    // --export FORMAT FILE (and its options), checked before any work: the format, the name,
+    // a writable file; --tabphase-size only for mitsuba3, the options only with --export.
+    int check_export(std::optional<hdr::media::ExportFormat>* format) const {
+        auto usage_error = [&](const std::string& msg) {
+            std::cerr << kTool << ": error: " << msg << "\n";
+            return hdr::cli::kExitUsage;
+        };
+        if (export_opt_->count() == 0) {
+            if (tabphase_opt_->count() > 0 || name_opt_->count() > 0) {
+                return usage_error(
+                    std::string(tabphase_opt_->count() ? "--tabphase-size" : "--export-name") +
+                    " applies to --export only");
+            }
+            return hdr::cli::kExitOk;
+        }
+        auto f = hdr::media::parse_export_format(export_[0]);
+        if (!f.ok()) {
+            return hdr::cli::report_error(kTool, f.error().with_context("--export"));
+        }
+        if (tabphase_opt_->count() > 0 && *f != hdr::media::ExportFormat::kMitsuba3) {
+            return usage_error(
+                "--tabphase-size applies to --export mitsuba3 only (pbrt-v4 "
+                "holds one Henyey-Greenstein g)");
+        }
+        hdr::media::ExportOptions eo;
+        eo.name = export_name_;
+        eo.tabphase_size = tabphase_size_;
+        if (auto v = eo.validate(); !v.ok()) {
+            return hdr::cli::report_error(kTool, v.error());
+        }
+        if (auto r = hdr::cli::check_outputs({{"--export", export_[1]}}, {}); !r.ok()) {
+            return hdr::cli::report_error(kTool, r.error());
+        }
+        *format = *f;
+        return hdr::cli::kExitOk;
+    }
+
     std::string medium_;
     CLI::Option* medium_opt_ = nullptr;
+    std::vector<std::string> export_;
+    int tabphase_size_ = 1024;
+    std::string export_name_;
+    CLI::Option* export_opt_ = nullptr;
+    CLI::Option* tabphase_opt_ = nullptr;
+    CLI::Option* name_opt_ = nullptr;
     std::optional<double> fat_, protein_, mpa_, salinity_, temperature_, minerals_, algae_,
         density_, first_nm_, last_nm_, step_nm_;
     std::vector<std::pair<std::string, CLI::Option*>> opts_;

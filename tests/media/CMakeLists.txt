@@ -30,3 +30,11 @@ if(TARGET mie-props)
   set_tests_properties(mie_props_medium_wrong_flag PROPERTIES LABELS media
     PASS_REGULAR_EXPRESSION "--density does not apply to --medium milk")
 endif()
+# --export pbrt-v4|mitsuba3: the written files parsed and checked against --json (issue #14).
+if(TARGET mie-props)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME mie_props_export COMMAND ${Python3_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/export_check.py $<TARGET_FILE:mie-props>
+    ${CMAKE_CURRENT_BINARY_DIR}/export_check)
+  set_tests_properties(mie_props_export PROPERTIES LABELS media)
+endif()
