@@ -112,37 +112,63 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 // standard error (the variants must agree), the seconds per render, and the extrapolated time
 // for 512² at 2 % (and 5 %) luminance noise on two free cores: (CPU-s per render / 2) ·
 // (512² / SIZE²) · (noise / target)² (noise ∝ 1/√spp, cost ∝ pixels · spp).
+// Issue #14's additions, each beside the default (today's exact estimator) with its
+// efficiency 1 / (noise² · CPU s) relative to the default's:
+// - "noise target": RenderParams::noise_target set to the noise the default measured (equal
+//   noise), cap 8× the default's spp: the samples go where the tiles are noisy;
+// - "delta-M f": Medium::delta_m(f), the APPROXIMATION of hdr-render --delta-m (its error
+//   is measured by --delta-m-table, not here; the mean Y printed shows its bias).
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
+    bool noise_target = false;
+    double delta_m = 0.0;
 };
 
 int run_noise(int size, int spp) {
     auto medium = milk(true);
     auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
     const Variant variants[] = {
-        {"no refractive NEE", false, true, false, false},
         {"default", true, true, false, false},
+        {"no refractive NEE", false, true, false, false},
         {"random hero", true, false, false, false},
         {"single wavelength", true, true, true, false},
         {"similarity (approx.)", true, true, false, true},
+        {"noise target (= default's)", true, true, false, false, true},
+        {"delta-M f=0.5 (approx.)", true, true, false, false, false, 0.5},
+        {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
-    std::printf("noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant\n",
-                size,
-                size,
-                spp);
+    double default_noise = 0, default_efficiency = 0;
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    std::printf(
+        "noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant; load "
+        "average %.2f at the start\n",
+        size,
+        size,
+        spp,
+        load[0]);
     for (const Variant& v : variants) {
+        auto used = v.similarity ? similar : medium;
+        if (v.delta_m > 0) {
+            used = std::make_shared<const hdr::render::Medium>(medium->delta_m(v.delta_m).value());
+        }
         auto scene = hdr::render::make_builtin_scene(
-            hdr::render::SceneKind::kMilkGlass, v.similarity ? similar : medium, 1.345f, env, 1.0f);
+            hdr::render::SceneKind::kMilkGlass, used, 1.345f, env, 1.0f);
         hdr::render::RenderParams p;
         p.width = p.height = size;
         p.spp = spp;
+        if (v.noise_target) {
+            p.noise_target = default_noise;
+            p.spp = 8 * spp;
+            p.noise_batch = std::max(2, spp / 2);
+        }
         p.refractive_nee = v.refractive_nee;
         p.stratify_wavelengths = v.stratify;
         p.single_wavelength = v.single;
         std::vector<hdr::Image> im;
-        double seconds = 0, cpu = 0, depth = 0;
+        double seconds = 0, cpu = 0, depth = 0, mean_spp = 0;
         for (uint64_t seed : {1, 2}) {
             p.seed = seed;
             double c0 = cpu_seconds();
@@ -150,6 +176,7 @@ int run_noise(int size, int spp) {
             cpu += cpu_seconds() - c0;
             seconds += r->report.seconds;
             depth = r->report.mean_depth();
+            mean_spp += static_cast<double>(r->report.paths) / (size * size) / 2;
             im.push_back(std::move(r->image));
         }
         // Mask: pixel-centre rays that hit the glass (the camera model of render()).
@@ -197,10 +224,16 @@ int run_noise(int size, int spp) {
         // Extrapolated from CPU time (meaningful on a loaded machine) to two free cores.
         double cpu512 = cpu / 2 * (512.0 * 512.0) / (size * size) / 2.0;
         auto minutes = [&](double target) { return cpu512 * (rel / target) * (rel / target) / 60; };
+        const double efficiency = 1.0 / (rel * rel * cpu / 2);
+        if (std::string(v.name) == "default") {
+            default_noise = rel;
+            default_efficiency = efficiency;
+        }
         std::printf(
             "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
             "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512²: %.0f spp "
-            "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min)\n",
+            "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min); mean spp "
+            "%.1f, efficiency 1/(noise^2 CPU-s) %.3g = %.2fx the default's\n",
             v.name,
             seconds / 2,
             cpu / 2,
@@ -211,10 +244,13 @@ int run_noise(int size, int spp) {
             rel,
             median_rel,
             chroma,
-            spp * (rel / 0.02) * (rel / 0.02),
+            mean_spp * (rel / 0.02) * (rel / 0.02),
             minutes(0.02),
-            spp * (rel / 0.05) * (rel / 0.05),
-            minutes(0.05));
+            mean_spp * (rel / 0.05) * (rel / 0.05),
+            minutes(0.05),
+            mean_spp,
+            efficiency,
+            default_efficiency > 0 ? efficiency / default_efficiency : 0.0);
     }
     return 0;
 }

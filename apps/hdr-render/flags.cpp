@@ -28,7 +28,9 @@ const Names kSceneFlags = {"--medium",
                            "--first-sample",
                            "--size",
                            "--no-refractive-nee",
-                           "--single-wavelength"};
+                           "--single-wavelength",
+                           "--noise-target",
+                           "--variance-output"};
 // The slab's own flags (--scene slab --json).
 const Names kSlabFlags = {"--albedo", "--tau", "--n-rel", "--view-deg"};
 

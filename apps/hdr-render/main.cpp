@@ -7,6 +7,7 @@
 //   hdr-render --scene slab --albedo A --tau T --g G --n-rel N [--view-deg D] --spp N --json
 //   hdr-render --combine PART.exr... -o OUT.exr
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -28,9 +29,9 @@
 
 #include "common/cli.h"
 #include "common/options.h"
+#include "common/outputs.h"
 #include "common/resources.h"
 #include "flags.h"
-#include "common/outputs.h"
 
 namespace {
 
@@ -43,7 +44,8 @@ extern "C" void on_sigint(int) {
 
 struct Options {
     std::string scene = "milk-glass", medium = "milk", probe, output, size = "512x512";
-    std::string phase = "mie";
+    std::string phase = "mie", variance_output;
+    double noise_target = 0.0;
     std::vector<std::string> combine;
     double fat = 3.5, protein = 3.4, homogenization = -1.0;
     double sigma_s = 1.0, sigma_a = 0.01, g = 0.8, ior = 0.0, probe_scale = 1.0;
@@ -210,7 +212,15 @@ int run_slab(const Options& o, hdr::render::SceneKind kind) {
                             "",
                             "--json is the slab validation mode (--scene slab)"));
     }
-    hdr::render::SlabParams sp{o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
+    hdr::render::SlabParams sp;
+    sp.albedo = o.albedo;
+    sp.tau = o.tau;
+    sp.g = o.g;
+    sp.n_rel = o.n_rel;
+    sp.view_deg = o.view_deg;
+    sp.spp = o.spp;
+    sp.seed = o.seed;
+    sp.threads = o.threads;
     sp.similarity = o.similarity;
     hdr::cli::ProgressPrinter progress(std::string(kTool) + ": slab", o.quiet);
     auto r = hdr::render::estimate_slab(sp, progress.callback());
@@ -231,6 +241,8 @@ void set_render_params(const Options& o, hdr::render::RenderParams* rp) {
     rp->refractive_nee = !o.no_refractive_nee;
     rp->single_wavelength = o.single_wavelength;
     rp->scene_label = scene_label(o);
+    rp->noise_target = o.noise_target;
+    rp->variance = !o.variance_output.empty();
     if (o.spp > (1 << 30)) {
         rp->spp = 0;  // rejected by validate()
     }
@@ -254,11 +266,28 @@ int render_and_write(const Options& o,
     }
     if (!o.quiet) {
         std::cerr << kTool << ": " << result->report.to_string() << "\n";
+        if (rp.noise_target > 0) {
+            const auto& ts = result->tile_samples;
+            const auto [lo, hi] = std::minmax_element(ts.begin(), ts.end());
+            double mean = 0, worst = 0;
+            for (size_t i = 0; i < ts.size(); ++i) {
+                mean += ts[i];
+                worst = std::max(worst, result->tile_errors[i]);
+            }
+            std::cerr << kTool << ": noise target " << rp.noise_target << ": " << *lo << ".." << *hi
+                      << " spp per tile (mean " << mean / ts.size()
+                      << "), largest estimated tile error " << worst << "\n";
+        }
     }
     hdr::io::WriteOptions w;
     w.half = false;
     if (auto r = hdr::io::write_image(o.output, result->image, w); !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
+    }
+    if (!o.variance_output.empty()) {
+        if (auto r = hdr::io::write_image(o.variance_output, result->variance, w); !r.ok()) {
+            return hdr::cli::report_error(kTool, r.error());
+        }
     }
     return hdr::cli::kExitOk;
 }
@@ -283,10 +312,15 @@ int run_render(const Options& o, hdr::render::SceneKind kind) {
     if (auto m = hdr::cli::check_memory("--size " + o.size, rp.estimated_bytes()); !m.ok()) {
         return hdr::cli::report_error(kTool, m.error());
     }
-    if (auto f = hdr::cli::check_output_extension(
-            o.output, {hdr::io::FileFormat::kExr, hdr::io::FileFormat::kRgbe});
-        !f.ok()) {
-        return hdr::cli::report_error(kTool, f.error());
+    for (const std::string& out : {o.output, o.variance_output}) {
+        if (out.empty()) {
+            continue;
+        }
+        if (auto f = hdr::cli::check_output_extension(
+                out, {hdr::io::FileFormat::kExr, hdr::io::FileFormat::kRgbe});
+            !f.ok()) {
+            return hdr::cli::report_error(kTool, f.error());
+        }
     }
     auto scene = make_scene(o, kind, static_cast<float>(rp.width) / rp.height);
     if (!scene.ok()) {
@@ -307,7 +341,9 @@ int run(const CLI::App& app, const Options& o) {
     if (!o.probe.empty()) {
         inputs.push_back(o.probe);
     }
-    if (auto r = hdr::cli::check_outputs({{"-o", o.output}}, inputs); !r.ok()) {
+    if (auto r = hdr::cli::check_outputs(
+            {{"-o", o.output}, {"--variance-output", o.variance_output}}, inputs);
+        !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
     if (mode == hdr_render::Mode::kCombine) {
@@ -347,6 +383,14 @@ int main(int argc, char** argv) {
                    o.first_sample,
                    "index of the first sample, to split a render across machines");
     app.add_option("--size", o.size, "image size WxH");
+    app.add_option("--noise-target",
+                   o.noise_target,
+                   "stop each tile when its estimated relative luminance error reaches this "
+                   "(e.g. 0.02), with --spp as the cap; 0: off (see README)");
+    app.add_option("--variance-output",
+                   o.variance_output,
+                   "also write each pixel's estimated variance of its mean (RGB, float EXR or "
+                   ".hdr); its square root is the pixel's standard error");
     app.add_option("--seed", o.seed, "random seed");
     hdr::cli::add_threads_option(app, &o.threads);
     app.add_option("-o,--output",

@@ -168,6 +168,43 @@ TEST(RenderCli, FlagsThatDoNotActAreRefused) {
     EXPECT_EQ(dir.entry_count(), 0u);
 }
 
+// Issue #14: --noise-target stops tiles early (stderr says how far), --variance-output writes
+// the per-pixel variance of the mean; both are refused outside image renders, and a
+// noise-targeted render cannot be combined.
+TEST(RenderCli, NoiseTargetAndVarianceOutput) {
+    hdr::test::TempDir dir;
+    const std::string common = "--scene sphere --medium hg --sigma-s 2 --sigma-a 0.1 --size 16x16 ";
+    CliRun r = run(common + "--spp 256 --noise-target 0.1 --variance-output " +
+                   dir.file("var.exr") + " -o " + dir.file("img.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("noise target 0.1: "), std::string::npos) << r.out;
+    auto img = hdr::io::read_image(dir.file("img.exr"));
+    auto var = hdr::io::read_image(dir.file("var.exr"));
+    ASSERT_TRUE(img.ok() && var.ok());
+    EXPECT_EQ(var->width(), 16);
+    double v = 0;
+    for (float x : var->data()) {
+        EXPECT_GE(x, 0.0f);
+        v += x;
+    }
+    EXPECT_GT(v, 0.0);
+    CliRun c = run("--combine " + dir.file("img.exr") + " -o " + dir.file("sum.exr"));
+    EXPECT_EQ(c.code, 2) << c.out;
+    EXPECT_NE(c.out.find("noise target"), std::string::npos) << c.out;
+    CliRun s = run("--scene slab --json --spp 100 --noise-target 0.1");
+    EXPECT_EQ(s.code, 1);
+    EXPECT_NE(s.out.find("--noise-target does not apply to the slab mode"), std::string::npos)
+        << s.out;
+    CliRun o =
+        run(common + "--variance-output " + dir.file("img.exr") + " -o " + dir.file("img.exr"));
+    EXPECT_EQ(o.code, 1) << o.out;
+    CliRun bad = run(common + "--noise-target 2 -o " + dir.file("bad.exr"));
+    EXPECT_EQ(bad.code, 1) << bad.out;
+    EXPECT_NE(bad.out.find("noise target must lie in [0, 1)"), std::string::npos) << bad.out;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("bad.exr")));
+    EXPECT_FALSE(std::filesystem::exists(dir.file("sum.exr")));
+}
+
 // Issue #20: --size 100000x100000 aborted on an uncaught std::bad_alloc (exit 134); the size is
 // refused before any allocation, with the memory it would take.
 TEST(RenderCli, HugeImagesAreRefusedWithTheirSize) {

@@ -115,6 +115,25 @@ Medium Medium::similarity() const {
     return m;
 }
 
+Result<Medium> Medium::delta_m(double f) const {
+    if (!tabulated()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "delta-M",
+                          "needs a tabulated (e.g. Mie) phase function; a Henyey-Greenstein "
+                          "medium has no forward peak to truncate");
+    }
+    std::vector<TabulatedPhase> tables;
+    std::vector<float> sigma_s;
+    for (size_t i = 0; i < lambda_.size(); ++i) {
+        HDR_ASSIGN_OR_RETURN(TabulatedPhase t, phase_[i].truncated(f));
+        const double g_star = t.mean_cosine();
+        sigma_s.push_back(
+            static_cast<float>(sigma_s_[i] * (1.0 - phase_[i].mean_cosine()) / (1.0 - g_star)));
+        tables.push_back(std::move(t));
+    }
+    return create_tabulated(lambda_, std::move(sigma_s), sigma_a_, std::move(tables));
+}
+
 void Medium::locate(float lambda_nm, int* index, float* t) const {
     const int n = static_cast<int>(lambda_.size());
     if (n == 1 || lambda_nm <= lambda_.front()) {

@@ -218,6 +218,15 @@ Result<Image> combine_partial_renders(std::span<const Image> parts,
                               "no positive integer sample count in its metadata (" +
                                   std::string(kMetaSampleCount) + ")");
         }
+        for (const std::string& l : parts[i].metadata().find_all(kMetaHeaderLine)) {
+            if (l.rfind("NOISE_TARGET=", 0) == 0) {
+                return make_error(ErrorCode::kInvalidData,
+                                  name(i),
+                                  "was rendered to a noise target (" + l +
+                                      "): its pixels hold different sample counts, which a "
+                                      "combination cannot weight");
+            }
+        }
         if (parts[i].width() != parts[0].width() || parts[i].height() != parts[0].height() ||
             parts[i].channels() != parts[0].channels()) {
             return make_error(

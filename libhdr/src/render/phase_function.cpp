@@ -177,6 +177,32 @@ double TabulatedPhase::mean_cosine() const {
     return 2.0 * std::numbers::pi * m;
 }
 
+Result<TabulatedPhase> TabulatedPhase::truncated(double f) const {
+    if (!(f >= 0.0 && f <= 0.99)) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "delta-M",
+                          "truncated fraction f must lie in [0, 0.99], got " + std::to_string(f));
+    }
+    // Mass of the model clipped at level c, 2π Σ trapezoids of min(p, c): increasing in c.
+    auto mass = [&](double c) {
+        double m = 0.0;
+        for (size_t i = 0; i + 1 < mu_.size(); ++i) {
+            m += (std::min(p_[i], c) + std::min(p_[i + 1], c)) * (mu_[i + 1] - mu_[i]);
+        }
+        return std::numbers::pi * m;
+    };
+    double lo = 0.0, hi = *std::max_element(p_.begin(), p_.end());
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+        const double c = 0.5 * (lo + hi);
+        (mass(c) > 1.0 - f ? hi : lo) = c;
+    }
+    std::vector<double> clipped(p_.size());
+    for (size_t i = 0; i < p_.size(); ++i) {
+        clipped[i] = std::min(p_[i], hi);
+    }
+    return from_cosines(mu_, clipped);
+}
+
 Result<PhaseTableSet> PhaseTableSet::create(std::span<const TabulatedPhase> tables) {
     auto bad = [](const std::string& what) {
         return make_error(ErrorCode::kInvalidArgument, "phase table set", what);

@@ -112,21 +112,32 @@ SampleWavelengths sample_wavelengths_for(const RenderParams& params,
     return out;
 }
 
-// Pixel (x, y): the mean RGB of its samples first_sample .. first_sample + spp − 1, sample s
-// drawing from Rng(hash(seed, x, y), s) whatever the thread or tile.
-void render_pixel(const Context& ctx,
-                  const CameraRays& cam,
-                  const RenderParams& params,
-                  int x,
-                  int y,
-                  Image& image,
-                  uint64_t* vertices) {
+// The running sums of one pixel's samples: RGB, their squares, and the squared luminance
+// (for the variance of the pixel's mean and the tile's error estimate).
+struct PixelSums {
+    double sum[3] = {0, 0, 0};
+    double sq[3] = {0, 0, 0};
+    double lum_sq = 0;
+};
+
+constexpr double kLum[3] = {0.2126, 0.7152, 0.0722};  // Rec.709 luminance
+
+// Adds samples first_sample + first .. + first + count − 1 of pixel (x, y) to `acc`, sample s
+// drawing from Rng(hash(seed, x, y), s) whatever the thread, tile or batch.
+void add_pixel_samples(const Context& ctx,
+                       const CameraRays& cam,
+                       const RenderParams& params,
+                       int x,
+                       int y,
+                       int first,
+                       int count,
+                       PixelSums& acc,
+                       uint64_t* vertices) {
     const int w = params.width;
     const int h = params.height;
     uint64_t pixel_seed = splitmix64(params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
-    double acc[3] = {0, 0, 0};
     const double lambda_offset = static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
-    for (int s = 0; s < params.spp; ++s) {
+    for (int s = first; s < first + count; ++s) {
         const uint64_t index = static_cast<uint64_t>(params.first_sample + s);
         Rng rng(pixel_seed, index);
         const SampleWavelengths wl = sample_wavelengths_for(params, lambda_offset, index, rng);
@@ -135,38 +146,108 @@ void render_pixel(const Context& ctx,
         SampledSpectrum l = detail::trace_path(
             ctx, wl.lambdas, cam.eye(), cam.direction(px, py), rng, vertices, wl.r_init, true);
         auto rgb = spectrum_to_rgb(l, wl.lambdas, wl.hero_pdf);
+        double lum = 0;
         for (int c = 0; c < 3; ++c) {
-            acc[c] += rgb[c];
+            acc.sum[c] += rgb[c];
+            acc.sq[c] += static_cast<double>(rgb[c]) * rgb[c];
+            lum += kLum[c] * rgb[c];
         }
-    }
-    for (int c = 0; c < 3; ++c) {
-        image.at(x, y, c) = static_cast<float>(acc[c] / params.spp);
+        acc.lum_sq += lum * lum;
     }
 }
 
-// Tile `tile` of the row-major grid of tile_size² tiles, `tiles_x` across, row by row.
-// Returns false, with the tile unfinished, when `cancel` is set before a row.
+// The unbiased sample variance of n values from their sum and sum of squares (0 for n < 2).
+double sample_variance(double sum, double sq, int n) {
+    return n < 2 ? 0.0 : std::max(0.0, (sq - sum * sum / n) / (n - 1));
+}
+
+// The tile's estimated relative error after n samples per pixel (renderer.h):
+// sqrt(mean_p s²_p / n) / mean_p Ȳ_p; 0 for a black, noiseless tile, infinite for n < 2.
+double tile_error(const std::vector<PixelSums>& sums, int n) {
+    if (n < 2) {
+        return std::numeric_limits<double>::infinity();
+    }
+    double var = 0, mean = 0;
+    for (const PixelSums& p : sums) {
+        const double lum = kLum[0] * p.sum[0] + kLum[1] * p.sum[1] + kLum[2] * p.sum[2];
+        var += sample_variance(lum, p.lum_sq, n) / n;
+        mean += lum / n;
+    }
+    var /= sums.size();
+    mean /= sums.size();
+    if (mean <= 0) {
+        return var > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+    }
+    return std::sqrt(var) / mean;
+}
+
+// What rendering one tile gives beside its pixels.
+struct TileOutcome {
+    int samples = 0;
+    double error = 0;
+    uint64_t vertices = 0;
+    uint64_t paths = 0;
+};
+
+// Tile `tile` of the row-major grid of tile_size² tiles, `tiles_x` across: batches of samples
+// over all its pixels (one batch of spp without a noise target) until the noise target or the
+// cap. Returns false, with the tile unfinished, when `cancel` is set before a row.
 bool render_tile(const Context& ctx,
                  const CameraRays& cam,
                  const RenderParams& params,
                  int tile,
                  int tiles_x,
                  const std::atomic<bool>* cancel,
-                 Image& image,
-                 uint64_t* vertices,
-                 uint64_t* paths) {
+                 RenderResult& out,
+                 TileOutcome* outcome) {
     const int ts = params.tile_size;
     const int x0 = (tile % tiles_x) * ts;
     const int y0 = (tile / tiles_x) * ts;
-    for (int y = y0; y < std::min(y0 + ts, params.height); ++y) {
-        if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-            return false;
+    const int x1 = std::min(x0 + ts, params.width);
+    const int y1 = std::min(y0 + ts, params.height);
+    const int nx = x1 - x0;
+    std::vector<PixelSums> sums(static_cast<size_t>(nx) * (y1 - y0));
+    const bool targeted = params.noise_target > 0;
+    const int batch = targeted ? params.noise_batch : params.spp;
+    int n = 0;
+    while (n < params.spp) {
+        const int k = std::min(batch, params.spp - n);
+        for (int y = y0; y < y1; ++y) {
+            if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+                return false;
+            }
+            for (int x = x0; x < x1; ++x) {
+                add_pixel_samples(ctx,
+                                  cam,
+                                  params,
+                                  x,
+                                  y,
+                                  n,
+                                  k,
+                                  sums[static_cast<size_t>(y - y0) * nx + (x - x0)],
+                                  &outcome->vertices);
+            }
         }
-        for (int x = x0; x < std::min(x0 + ts, params.width); ++x) {
-            render_pixel(ctx, cam, params, x, y, image, vertices);
-            *paths += params.spp;
+        n += k;
+        outcome->paths += static_cast<uint64_t>(k) * sums.size();
+        if (targeted && tile_error(sums, n) <= params.noise_target) {
+            break;
         }
     }
+    for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x) {
+            const PixelSums& p = sums[static_cast<size_t>(y - y0) * nx + (x - x0)];
+            for (int c = 0; c < 3; ++c) {
+                out.image.at(x, y, c) = static_cast<float>(p.sum[c] / n);
+                if (params.variance) {
+                    out.variance.at(x, y, c) =
+                        static_cast<float>(sample_variance(p.sum[c], p.sq[c], n) / n);
+                }
+            }
+        }
+    }
+    outcome->samples = n;
+    outcome->error = n >= 2 ? tile_error(sums, n) : 0.0;
     return true;
 }
 
@@ -175,7 +256,7 @@ bool render_tile(const Context& ctx,
 uint64_t RenderParams::estimated_bytes() const {
     const uint64_t w = width > 0 ? static_cast<uint64_t>(width) : 0;
     const uint64_t h = height > 0 ? static_cast<uint64_t>(height) : 0;
-    return w * h * 3 * sizeof(float);
+    return w * h * 3 * sizeof(float) * (variance ? 2 : 1);
 }
 
 Result<void> RenderParams::validate() const {
@@ -204,6 +285,16 @@ Result<void> RenderParams::validate() const {
     if (scene_label.find('\n') != std::string::npos) {
         return bad("the scene label must be one line");
     }
+    if (!(noise_target >= 0.0 && noise_target < 1.0)) {
+        return bad("noise target must lie in [0, 1) (0: off), got " + format_number(noise_target));
+    }
+    if (noise_batch < 2) {
+        return bad("noise batch must be >= 2 samples per pixel, got " +
+                   std::to_string(noise_batch));
+    }
+    if (variance && spp < 2) {
+        return bad("a variance estimate needs at least 2 samples per pixel");
+    }
     return {};
 }
 
@@ -227,6 +318,9 @@ Result<RenderResult> render(const Scene& scene,
     RenderResult result;
     try {
         result.image = Image(params.width, params.height, 3);
+        if (params.variance) {
+            result.variance = Image(params.width, params.height, 3);
+        }
     } catch (const std::bad_alloc&) {
         return make_error(ErrorCode::kInvalidArgument,
                           "render",
@@ -238,6 +332,8 @@ Result<RenderResult> render(const Scene& scene,
     const int tiles_x = (params.width + ts - 1) / ts;
     const int tiles_y = (params.height + ts - 1) / ts;
     const int tiles = tiles_x * tiles_y;
+    result.tile_samples.assign(tiles, 0);
+    result.tile_errors.assign(tiles, 0.0);
     std::atomic<uint64_t> vertices{0};
     std::atomic<uint64_t> paths{0};
     std::atomic<bool> stopped{false};
@@ -247,32 +343,25 @@ Result<RenderResult> render(const Scene& scene,
     auto start = std::chrono::steady_clock::now();
 
     hdr::detail::run_in_arena(threads, [&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1),
-                          [&](const tbb::blocked_range<int>& range) {
-                              for (int tile = range.begin(); tile != range.end(); ++tile) {
-                                  uint64_t local_vertices = 0;
-                                  uint64_t local_paths = 0;
-                                  if (!render_tile(ctx,
-                                                   cam,
-                                                   params,
-                                                   tile,
-                                                   tiles_x,
-                                                   cancel,
-                                                   result.image,
-                                                   &local_vertices,
-                                                   &local_paths)) {
-                                      stopped = true;
-                                      return;
-                                  }
-                                  vertices += local_vertices;
-                                  paths += local_paths;
-                                  if (progress) {
-                                      std::lock_guard<std::mutex> lock(progress_mutex);
-                                      ++tiles_done;
-                                      progress(static_cast<double>(tiles_done) / tiles);
-                                  }
-                              }
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
+                for (int tile = range.begin(); tile != range.end(); ++tile) {
+                    TileOutcome t;
+                    if (!render_tile(ctx, cam, params, tile, tiles_x, cancel, result, &t)) {
+                        stopped = true;
+                        return;
+                    }
+                    vertices += t.vertices;
+                    paths += t.paths;
+                    result.tile_samples[tile] = t.samples;
+                    result.tile_errors[tile] = t.error;
+                    if (progress) {
+                        std::lock_guard<std::mutex> lock(progress_mutex);
+                        ++tiles_done;
+                        progress(static_cast<double>(tiles_done) / tiles);
+                    }
+                }
+            });
     });
     result.report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -283,6 +372,14 @@ Result<RenderResult> render(const Scene& scene,
     set_sample_count(result.image.metadata(), params.spp);
     set_render_provenance(result.image.metadata(),
                           {params.scene_label, {{params.seed, params.first_sample, params.spp}}});
+    if (params.noise_target > 0 && !stopped) {
+        const auto [lo, hi] =
+            std::minmax_element(result.tile_samples.begin(), result.tile_samples.end());
+        Metadata& m = result.image.metadata();
+        m.add(kMetaHeaderLine, "NOISE_TARGET=" + format_number(params.noise_target));
+        m.add(kMetaHeaderLine,
+              "SAMPLES_PER_PIXEL=" + std::to_string(*lo) + ".." + std::to_string(*hi));
+    }
     return result;
 }
 

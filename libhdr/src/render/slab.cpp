@@ -43,6 +43,16 @@ Scene slab_scene(const SlabParams& p) {
     scene.body.ior = static_cast<float>(p.n_rel);
     Medium medium = Medium::grey(
         static_cast<float>(p.albedo), static_cast<float>(1.0 - p.albedo), static_cast<float>(p.g));
+    if (p.phase) {  // validate() checked that these build
+        medium = std::move(Medium::create_tabulated({550.0f},
+                                                    {static_cast<float>(p.albedo)},
+                                                    {static_cast<float>(1.0 - p.albedo)},
+                                                    {*p.phase}))
+                     .value();
+        if (p.delta_m > 0) {
+            medium = std::move(medium.delta_m(p.delta_m)).value();
+        }
+    }
     scene.body.medium = std::make_shared<Medium>(p.similarity ? medium.similarity() : medium);
     scene.body.shape.kind = ShapeKind::kSlab;
     scene.body.shape.center = Vec3(0.0f, static_cast<float>(-p.tau / 2), 0.0f);
@@ -139,6 +149,10 @@ Result<void> SlabParams::validate() const {
         return bad("spp must be >= 1");
     if (threads < 0)
         return bad("threads must be >= 0");
+    if (delta_m != 0.0 && !phase)
+        return bad("delta-M truncation needs a tabulated phase function");
+    if (!(delta_m >= 0.0 && delta_m <= 0.99))
+        return bad("delta-M fraction must be in [0, 0.99]");
     return {};
 }
 

@@ -65,6 +65,17 @@ public:
     /// approximation: hdr-render uses it only with --similarity.
     Medium similarity() const;
 
+    /// δ-M truncation of the forward peak (Wiscombe 1977, "The delta-M method", J. Atmos.
+    /// Sci. 34: 1408; σ_s → (1 − f) σ_s with the phase function rescaled): at each grid
+    /// wavelength the tabulated phase function is TabulatedPhase::truncated(f), with mean
+    /// cosine g*, and σ_s* = σ_s (1 − g) / (1 − g*), which keeps the reduced scattering
+    /// σ_s (1 − g) and σ_a exactly (Wiscombe's scaling σ_s (1 − f) up to the removed part's
+    /// mean cosine, ≈ 1 − 1e-4 for milk); σ_a unchanged. Paths take ≈ 1/(1 − f) times fewer
+    /// events. An explicit approximation (hdr-render --delta-m; its measured error is in
+    /// apps/hdr-render/README.md). Errors (kInvalidArgument): an HG medium (nothing to
+    /// truncate: use the tabulated form), f outside [0, 0.99].
+    Result<Medium> delta_m(double f) const;
+
     size_t size() const { return lambda_.size(); }
 
     const std::vector<float>& lambda_nm() const { return lambda_; }

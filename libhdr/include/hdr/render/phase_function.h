@@ -59,6 +59,15 @@ public:
     /// Mean cosine ⟨μ⟩ of the (renormalised, interpolated) table, computed exactly.
     double mean_cosine() const;
 
+    /// δ-M truncation of the forward peak (Wiscombe 1977, J. Atmos. Sci. 34: 1408, eq. 2:
+    /// p = f δ(forward) + (1 − f) p*): the table's values are clipped at the level c at which
+    /// the clipped mass is 1 − f (so the part removed is the top of the forward peak, within
+    /// the few nodes of smallest θ where p > c), and renormalised. For Mie's diffraction peak
+    /// (milk fat: ~half the scattering within θ < 3°) the removed part lies at μ ≈ 1, so it
+    /// acts as unscattered light. The same nodes are kept (a PhaseTableSet still applies).
+    /// `f` in [0, 0.99]; kInvalidArgument otherwise.
+    Result<TabulatedPhase> truncated(double f) const;
+
     size_t size() const { return mu_.size(); }
 
     /// The nodes μ_i (increasing, −1 … 1) and the normalised values p_i there (sr⁻¹).

@@ -57,10 +57,25 @@
 /// - Determinism: sample s of pixel (x, y) uses Rng(hash(seed, x, y), s), so an image is
 ///   bit-identical for a given seed whatever the thread count, and sample ranges can be
 ///   rendered separately and combined exactly.
+/// - Noise-targeted rendering (`RenderParams::noise_target`): each tile takes samples in
+///   batches of `noise_batch` per pixel until its estimated relative error (below) is at most
+///   the target, or `spp` (the cap) is reached. The estimate of a tile of P pixels after n
+///   samples is E = sqrt((1/P) Σ_p s²_p / n) / ((1/P) Σ_p Ȳ_p), with Ȳ_p the pixel's mean
+///   luminance (Rec.709 Y) and s²_p the unbiased sample variance of its per-sample luminance:
+///   the standard error of one render's pixels relative to the tile's mean, which is what two
+///   renders with different seeds measure as sqrt(mean (Y₁ − Y₂)² / 2) / mean Y
+///   (tests/render/noise_target_test.cpp checks the two agree within a factor 1.3). The stop
+///   decision uses only the tile's own samples, which depend only on the seed and the sample
+///   indices, so the image is deterministic whatever the thread count, and each pixel of a
+///   tile that took n samples equals that pixel of a fixed render with spp = n (bit for bit).
+///   Like any adaptive stop it is biased in principle (a tile that by chance saw no rare
+///   bright path looks converged early); at least `noise_batch` samples (default 16) are taken
+///   before the first decision to keep that small.
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -94,19 +109,28 @@ struct RenderParams {
     /// Hero wavelengths stratified over each pixel's samples (see render's comment); false
     /// draws them independently per sample. Unbiased either way.
     bool stratify_wavelengths = true;
+    /// Noise-targeted rendering (see above): 0 = off (every pixel takes `spp` samples); else
+    /// the relative error at which a tile stops, in (0, 1), with `spp` as the cap.
+    double noise_target = 0.0;
+    /// Samples per pixel between two stop decisions of noise-targeted rendering, >= 2.
+    int noise_batch = 16;
+    /// Also return each pixel's estimated variance of its mean (RenderResult::variance).
+    /// Needs spp >= 2 (and noise_batch >= 2 with a noise target).
+    bool variance = false;
     /// What is rendered, in words (hdr-render writes its scene, medium and probe flags):
     /// recorded with the image (RenderProvenance) so that combine_partial_renders refuses parts
     /// of different scenes. One line (no newline); empty: not recorded.
     std::string scene_label;
 
-    /// Bytes render() allocates: the width × height float RGB image it returns (the scene's
-    /// medium tables and probe are the caller's). For a check against the machine's memory
-    /// before rendering; sizes beyond kMaxRenderSide count as they are.
+    /// Bytes render() allocates: the width × height float RGB image it returns, twice with
+    /// `variance` (the scene's medium tables and probe are the caller's). For a check against the
+    /// machine's memory before rendering; sizes beyond kMaxRenderSide count as they are.
     uint64_t estimated_bytes() const;
 
     /// kInvalidArgument for a size outside [1, kMaxRenderSide] per side (the message gives
     /// estimated_bytes()), spp < 1, or negative first_sample/threads/max_depth, tile_size < 1,
-    /// or a scene_label with a newline.
+    /// a scene_label with a newline, noise_target outside [0, 1), noise_batch < 2, or
+    /// `variance` with spp < 2.
     Result<void> validate() const;
 };
 
@@ -127,8 +151,18 @@ struct RenderReport {
 
 struct RenderResult {
     /// width × height linear Rec.709 RGB; metadata: kMetaSampleCount = spp and the
-    /// RenderProvenance {scene_label, {seed, first_sample, spp}}.
+    /// RenderProvenance {scene_label, {seed, first_sample, spp}}; with a noise target also the
+    /// header line "NOISE_TARGET=<t>" (its pixels hold different sample counts, so
+    /// combine_partial_renders refuses it) and "SAMPLES_PER_PIXEL=<min>..<max>".
     Image image;
+    /// With RenderParams::variance: per pixel and channel, the estimated variance of the
+    /// pixel's mean, s² / n (s² the unbiased sample variance of the per-sample values, n the
+    /// pixel's samples); its square root is the pixel's standard error. Empty otherwise.
+    Image variance;
+    /// Per tile (row-major, tiles of tile_size²): the samples per pixel taken, and the
+    /// estimated relative error E at the end (the formula above; 0 for a black tile).
+    std::vector<int> tile_samples;
+    std::vector<double> tile_errors;
     RenderReport report;
 };
 
@@ -157,6 +191,12 @@ struct SlabParams {
     /// Render the similarity-theory medium instead (Medium::similarity: σ_s (1 − g),
     /// isotropic) to measure that approximation's error against the exact result.
     bool similarity = false;
+    /// A tabulated phase function (e.g. milk's Mie phase at one wavelength) instead of HG
+    /// with `g` (which is then not used); nullptr: HG.
+    std::shared_ptr<const TabulatedPhase> phase;
+    /// With `phase`: render its δ-M truncation with this fraction f (Medium::delta_m), to
+    /// measure that approximation against the exact phase; 0 = exact.
+    double delta_m = 0.0;
 
     Result<void> validate() const;
 };
@@ -218,7 +258,8 @@ std::optional<RenderProvenance> render_provenance(const Metadata& m);
 /// the same seed and consecutive `first_sample` ranges (or different seeds: then it is the
 /// average of independent estimates). The result's sample count is the total, and its
 /// provenance the parts' ranges. Errors: kInvalidArgument for no parts; kInvalidData for a
-/// part without a positive sample count, of a different shape, and, from the parts'
+/// part without a positive sample count, of a different shape, rendered to a noise target
+/// (header line NOISE_TARGET: its pixels hold different sample counts), and, from the parts'
 /// provenance: parts of different scenes (RENDER_SCENE), parts holding the same samples (the
 /// same seed and overlapping index ranges, e.g. one part given twice: they would be counted
 /// twice), or a part with provenance beside one without (they cannot be checked). Parts that
