@@ -22,6 +22,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include "hdr/media/export.h"
 #include "hdr/media/milk.h"
 #include "hdr/render/renderer.h"
 
@@ -254,10 +255,152 @@ int run_noise(int size, int spp) {
     }
     return 0;
 }
+
+// --delta-m-table [SCALE]: the error table of the δ-M approximation (hdr-render --delta-m) and
+// of the exported media (mie-props --export, rendered by our own estimator with the phase
+// function each target holds) against the exact estimator, on slabs with whole milk's Mie
+// phase function at 550 nm and n = 1.345 (Fresnel faces), normal incidence: total R and T,
+// each ± its standard error, for τ = 1, 10, 100, 1000 and albedo 0.99, 0.999, 0.9999. Paths per
+// quantity: SCALE (default 1) × 200k, 100k, 40k, 20k for the four τ. Also the vertices per
+// path of each, whose ratio to the exact one is the speed-up per path.
+int run_delta_m_table(double scale) {
+    hdr::media::MediumOptions mo;
+    mo.phase_tables = true;
+    auto props = hdr::media::compute_milk(hdr::media::MilkParams{}, mo);
+    if (!props.ok()) {
+        std::fprintf(stderr, "milk: %s\n", props.error().message.c_str());
+        return 1;
+    }
+    size_t k550 = 0;
+    for (size_t i = 0; i < props->wavelengths_nm.size(); ++i) {
+        if (std::abs(props->wavelengths_nm[i] - 550) <
+            std::abs(props->wavelengths_nm[k550] - 550)) {
+            k550 = i;
+        }
+    }
+    // The one-wavelength medium at 550 nm, and what each export writes for it.
+    hdr::media::OpticalProperties one = *props;
+    auto pick = [&](auto& v) { v = {v[k550]}; };
+    pick(one.wavelengths_nm);
+    pick(one.sigma_s_per_mm);
+    pick(one.sigma_a_per_mm);
+    pick(one.sigma_t_per_mm);
+    pick(one.g);
+    one.phase = {props->phase[k550]};
+    auto pbrt = hdr::media::prepare_export(one, hdr::media::ExportFormat::kPbrtV4);
+    auto mitsuba = hdr::media::prepare_export(one, hdr::media::ExportFormat::kMitsuba3);
+    auto exact = hdr::render::TabulatedPhase::from_mie(props->phase[k550]);
+    if (!pbrt.ok() || !mitsuba.ok() || !exact.ok()) {
+        std::fprintf(stderr, "export or phase failed\n");
+        return 1;
+    }
+    std::vector<double> mu_reg;
+    const size_t nreg = mitsuba->tabphase.size();
+    for (size_t i = 0; i < nreg; ++i) {
+        mu_reg.push_back(-1.0 + 2.0 * i / (nreg - 1));
+    }
+    auto reg = hdr::render::TabulatedPhase::from_cosines(mu_reg, mitsuba->tabphase);
+    const double g = exact->mean_cosine();
+    auto shared_exact = std::make_shared<const hdr::render::TabulatedPhase>(*exact);
+    auto shared_reg = std::make_shared<const hdr::render::TabulatedPhase>(*reg);
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    std::printf(
+        "delta-M table: slabs of whole milk's Mie phase at %.0f nm (g = %.4f), n = 1.345, "
+        "normal incidence; pbrt-v4 export HG g* = %.4f, Mitsuba 3 tabphase (%zu nodes) g* = "
+        "%.4f; load average %.2f\n",
+        props->wavelengths_nm[k550],
+        g,
+        pbrt->g,
+        nreg,
+        mitsuba->g,
+        load[0]);
+
+    struct Method {
+        const char* name;
+        double f;    // δ-M fraction, or
+        int target;  // 0 exact/δ-M, 1 pbrt HG, 2 mitsuba table
+    };
+
+    const Method methods[] = {{"exact", 0.0, 0},
+                              {"delta-M f=0.1", 0.1, 0},
+                              {"delta-M f=0.2", 0.2, 0},
+                              {"delta-M f=0.3", 0.3, 0},
+                              {"delta-M f=0.5", 0.5, 0},
+                              {"delta-M f=0.8", 0.8, 0},
+                              {"pbrt-v4 export", 0.0, 1},
+                              {"mitsuba3 export", 0.0, 2}};
+    const double taus[] = {1, 10, 100, 1000};
+    const double paths[] = {200000, 100000, 40000, 20000};
+    for (double albedo : {0.99, 0.999, 0.9999}) {
+        for (int ti = 0; ti < 4; ++ti) {
+            const double tau = taus[ti];
+            double r0 = 0, t0 = 0, v0 = 1;
+            for (const Method& m : methods) {
+                hdr::render::SlabParams sp;
+                sp.n_rel = 1.345;
+                sp.spp = static_cast<int64_t>(paths[ti] * scale);
+                sp.seed = 11;
+                sp.albedo = albedo;
+                sp.tau = tau;
+                if (m.target == 0) {
+                    sp.phase = shared_exact;
+                    sp.delta_m = m.f;
+                } else {
+                    // σ_s* = σ_s (1 − g)/(1 − g*) with σ_t = 1 in the exact slab.
+                    const double gs = m.target == 1 ? pbrt->g : mitsuba->g;
+                    const double ss = albedo * (1 - g) / (1 - gs);
+                    const double st = ss + (1 - albedo);
+                    sp.albedo = ss / st;
+                    sp.tau = tau * st;
+                    if (m.target == 1) {
+                        sp.g = gs;
+                    } else {
+                        sp.phase = shared_reg;
+                    }
+                }
+                const double c0 = cpu_seconds();
+                auto r = hdr::render::estimate_slab(sp);
+                const double cpu = cpu_seconds() - c0;
+                if (!r.ok()) {
+                    std::fprintf(stderr, "slab: %s\n", r.error().message.c_str());
+                    return 1;
+                }
+                const double vpp = r->report.mean_depth();
+                if (m.target == 0 && m.f == 0) {
+                    r0 = r->reflectance;
+                    t0 = r->transmittance;
+                    v0 = vpp;
+                }
+                std::printf(
+                    "  albedo %.4f tau %6.0f %-16s R %.5f ± %.5f (%+6.2f %%)  T %.5f ± %.5f "
+                    "(%+6.2f %%)  %.0f vertices/path (%.2fx fewer), %.1f CPU-s\n",
+                    albedo,
+                    tau,
+                    m.name,
+                    r->reflectance,
+                    r->reflectance_se,
+                    100 * (r->reflectance / r0 - 1),
+                    r->transmittance,
+                    r->transmittance_se,
+                    t0 > 0 ? 100 * (r->transmittance / t0 - 1) : 0.0,
+                    vpp,
+                    v0 / vpp,
+                    cpu);
+                std::fflush(stdout);
+            }
+        }
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    if (argc >= 2 && std::string(argv[1]) == "--delta-m-table") {
+        return run_delta_m_table(argc >= 3 ? std::atof(argv[2]) : 1.0);
+    }
     if (argc >= 2 && std::string(argv[1]) == "--noise") {
         return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64, argc >= 4 ? std::atoi(argv[3]) : 16);
     }

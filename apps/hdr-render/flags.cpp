@@ -30,7 +30,9 @@ const Names kSceneFlags = {"--medium",
                            "--no-refractive-nee",
                            "--single-wavelength",
                            "--noise-target",
-                           "--variance-output"};
+                           "--variance-output",
+                           "--delta-m",
+                           "--delta-m-fraction"};
 // The slab's own flags (--scene slab --json).
 const Names kSlabFlags = {"--albedo", "--tau", "--n-rel", "--view-deg"};
 
@@ -60,11 +62,17 @@ hdr::Result<void> check_flags(const CLI::App& app, Mode mode, const std::string&
     }
     HDR_RETURN_IF_ERROR(
         refuse(app, kSlabFlags, "to image renders (they set the slab of --scene slab --json)"));
+    if (app.count("--delta-m") == 0) {
+        HDR_RETURN_IF_ERROR(refuse(app, {"--delta-m-fraction"}, "without --delta-m"));
+    }
     const std::string why = "to --medium " + medium;
     if (medium == "hg") {
+        HDR_RETURN_IF_ERROR(refuse(app,
+                                   {"--fat", "--protein", "--homogenization-mpa", "--phase"},
+                                   why + " (--sigma-s, --sigma-a and --g set it)"));
         return refuse(app,
-                      {"--fat", "--protein", "--homogenization-mpa", "--phase"},
-                      why + " (--sigma-s, --sigma-a and --g set it)");
+                      {"--delta-m", "--delta-m-fraction"},
+                      why + " (Henyey-Greenstein has no peak to truncate)");
     }
     if (medium == "milk") {
         return refuse(app, {"--sigma-s", "--sigma-a", "--g"}, why + " (those set --medium hg)");

@@ -45,7 +45,8 @@ extern "C" void on_sigint(int) {
 struct Options {
     std::string scene = "milk-glass", medium = "milk", probe, output, size = "512x512";
     std::string phase = "mie", variance_output;
-    double noise_target = 0.0;
+    double noise_target = 0.0, delta_m_fraction = hdr::render::kDefaultDeltaMFraction;
+    bool delta_m = false;
     std::vector<std::string> combine;
     double fat = 3.5, protein = 3.4, homogenization = -1.0;
     double sigma_s = 1.0, sigma_a = 0.01, g = 0.8, ior = 0.0, probe_scale = 1.0;
@@ -140,6 +141,10 @@ hdr::Result<hdr::render::Scene> make_scene(const Options& o,
     if (o.similarity) {
         medium = std::make_shared<const hdr::render::Medium>(medium->similarity());
     }
+    if (o.delta_m) {
+        HDR_ASSIGN_OR_RETURN(hdr::render::Medium m, medium->delta_m(o.delta_m_fraction));
+        medium = std::make_shared<const hdr::render::Medium>(std::move(m));
+    }
     hdr::render::Scene scene = hdr::render::make_builtin_scene(kind, medium, ior, env, aspect);
     scene.environment_scale = static_cast<float>(o.probe_scale);
     return scene;
@@ -163,7 +168,8 @@ std::string scene_label(const Options& o) {
     s += " ior=" + num(o.ior) + " probe=" +
          (o.probe.empty() ? std::string("builtin-sky")
                           : std::filesystem::path(o.probe).filename().string()) +
-         " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "");
+         " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "") +
+         (o.delta_m ? " delta_m=" + num(o.delta_m_fraction) : "");
     return s;
 }
 
@@ -409,6 +415,14 @@ int main(int argc, char** argv) {
                  o.similarity,
                  "APPROXIMATION: similarity theory, sigma_s (1 - g) with isotropic scattering "
                  "(~1/(1-g) fewer events; exact only in the diffusive limit)");
+    app.add_flag("--delta-m",
+                 o.delta_m,
+                 "APPROXIMATION: delta-M truncation of the Mie forward peak (sigma_s -> ~(1 - f) "
+                 "sigma_s, ~1/(1 - f) fewer events); error table in the README");
+    app.add_option("--delta-m-fraction",
+                   o.delta_m_fraction,
+                   "--delta-m: the truncated fraction f in [0, 0.99] (default 0.1: error < 1 % "
+                   "on the README's slabs)");
     app.add_flag("--no-refractive-nee",
                  o.no_refractive_nee,
                  "no next-event estimation through the smooth boundary (to compare noise)");

@@ -205,6 +205,43 @@ TEST(RenderCli, NoiseTargetAndVarianceOutput) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("sum.exr")));
 }
 
+// Issue #14: --delta-m is the δ-M approximation of Mie media (recorded in the scene label, so
+// parts with and without it are not combined); refused where there is no peak to truncate.
+TEST(RenderCli, DeltaMFlags) {
+    hdr::test::TempDir dir;
+    CliRun r =
+        run("--scene box --medium water --size 8x8 --spp 2 --delta-m --delta-m-fraction "
+            "0.2 -q -o " +
+            dir.file("dm.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    auto im = hdr::io::read_image(dir.file("dm.exr"));
+    ASSERT_TRUE(im.ok());
+    auto prov = hdr::render::render_provenance(im->metadata());
+    ASSERT_TRUE(prov.has_value());
+    EXPECT_NE(prov->scene.find("delta_m=0.2"), std::string::npos) << prov->scene;
+
+    struct Case {
+        std::string args, message;
+    };
+
+    const std::string out = " -o " + dir.file("x.exr");
+    const Case cases[] = {
+        {"--scene sphere --medium hg --delta-m" + out, "--delta-m does not apply to --medium hg"},
+        {"--scene sphere --medium milk --delta-m-fraction 0.2" + out,
+         "--delta-m-fraction does not apply without --delta-m"},
+        {"--scene slab --json --spp 100 --delta-m", "--delta-m does not apply to the slab mode"},
+        {"--scene sphere --medium milk --phase hg --delta-m --size 8x8" + out, "tabulated"},
+        {"--scene sphere --medium milk --delta-m --delta-m-fraction 1.5 --size 8x8" + out,
+         "[0, 0.99]"},
+    };
+    for (const Case& c : cases) {
+        CliRun e = run(c.args);
+        EXPECT_EQ(e.code, 1) << c.args << "\n" << e.out;
+        EXPECT_NE(e.out.find(c.message), std::string::npos) << c.args << "\n" << e.out;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
+}
+
 // Issue #20: --size 100000x100000 aborted on an uncaught std::bad_alloc (exit 134); the size is
 // refused before any allocation, with the memory it would take.
 TEST(RenderCli, HugeImagesAreRefusedWithTheirSize) {
