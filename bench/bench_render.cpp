@@ -6,7 +6,9 @@
 // 2 threads against 1. Rates are given per wall-clock second and per CPU second of the process
 // (the latter is meaningful on a loaded, shared machine).
 //
-//   ./build/bench/bench_render [--benchmark_min_time=2]
+//   ./build/bench/bench_render [--benchmark_min_time=2]   (then a short --noise 32 8 comparison)
+//   ./build/bench/bench_render --noise [SIZE] [SPP]        (the figures in the README: 64 16)
+//   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 
 #include <algorithm>
 #include <cmath>
@@ -432,5 +434,8 @@ int main(int argc, char** argv) {
             two.cpu / one.cpu,
             two.busy);
     }
-    return 0;
+    // Issue #14's variants beside the default estimator, from this same run, kept short
+    // (32², 8 spp: ~1 CPU-s per render, noise figures ±10 %); `--noise 64 16` for the README's.
+    std::printf("short comparison (the documented figures: bench_render --noise 64 16):\n");
+    return run_noise(32, 8);
 }
