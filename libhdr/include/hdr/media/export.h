@@ -19,7 +19,7 @@
 ///   Weinman 1976, J. Atmos. Sci. 33: 2452), and g* = (χ₁ − f)/(1 − f).
 /// - Mitsuba 3 (`<medium type="homogeneous">`): spectral albedo and σ_t, and one `tabphase`
 ///   table on a regular grid of cos θ over [−1, 1] (`tabphase_size` nodes). Its last cell
-///   (θ < acos(1 − 2/(N − 1)), 2.6° for N = 1024) cannot resolve the peak either: the table
+///   (θ < acos(1 − 2/(N − 1)), 3.6° for N = 1024) cannot resolve the peak either: the table
 ///   holds the mean phase function at its nodes except at μ = 1, where it takes the value of
 ///   the node before (the peak above it is cut); g* is the exact mean cosine of that table as
 ///   Mitsuba normalises and interpolates it.
