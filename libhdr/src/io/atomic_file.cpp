@@ -17,10 +17,13 @@ namespace {
 // The registry of live temporary paths. A slot holds a heap copy of the path made before the
 // file exists; registration and removal are lock-free exchanges, so that the signal handler
 // (remove_temporary_files) and a writing thread agree on who owns each string: whoever takes
-// it out of the slot. The handler only unlinks (it may not free), so a path it took is leaked,
-// which is fine in a process about to end. Process-wide state by nature: signals are.
+// it out of the slot. The handler only unlinks (it may not free: free is not
+// async-signal-safe); it parks the string it took in g_taken, where the writer's
+// unregistration frees it if the process goes on (a test calls the handler's routine
+// directly), so nothing is lost to LeakSanitizer. Process-wide state by nature: signals are.
 constexpr size_t kSlots = 256;
 std::atomic<char*> g_slots[kSlots];
+std::atomic<char*> g_taken[kSlots];
 static_assert(std::atomic<char*>::is_always_lock_free, "the signal handler needs lock-free slots");
 
 /// Registers `path`; returns the slot index or kSlots when every slot is taken.
@@ -39,7 +42,12 @@ size_t register_temp(const std::string& path) {
 
 void unregister_temp(size_t slot) {
     if (slot < kSlots) {
-        delete[] g_slots[slot].exchange(nullptr);  // null if the handler took it (nothing to free)
+        if (char* mine = g_slots[slot].exchange(nullptr)) {
+            delete[] mine;
+        } else {
+            // The handler took it; once it has parked it (after its unlink), free it here.
+            delete[] g_taken[slot].exchange(nullptr);
+        }
     }
 }
 
@@ -94,9 +102,10 @@ Result<void> write_atomically(const std::string& path,
 }
 
 void remove_temporary_files() noexcept {
-    for (std::atomic<char*>& slot : g_slots) {
-        if (char* p = slot.exchange(nullptr)) {
+    for (size_t i = 0; i < kSlots; ++i) {
+        if (char* p = g_slots[i].exchange(nullptr)) {
             ::unlink(p);
+            g_taken[i].store(p);  // after the unlink: the writer may free it from now on
         }
     }
 }
