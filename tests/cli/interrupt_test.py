@@ -99,7 +99,7 @@ def interrupt_merge(tool, stack, work):
         if not line:
             break
         seen += line
-        if line.startswith(b"calibrating"):
+        if b"calibrating" in line:  # "hdr-merge: calibrating 25%"
             proc.send_signal(signal.SIGINT)
             break
     proc.communicate(timeout=120)

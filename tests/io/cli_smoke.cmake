@@ -114,7 +114,7 @@ elseif(CASE STREQUAL "usage")
   expect_contains("${ERR}" "none, rle, zips, zip, piz")
   run(EXPECT_RC 1 ARGS "${DESK}" out.exr --half --float)
   run(EXPECT_RC 1 ARGS "${DESK}" out.png --bits 12)
-  run(EXPECT_RC 2 ARGS "${DESK}" out.bmp)
+  run(EXPECT_RC 1 ARGS "${DESK}" out.bmp)  # a bad output name is a usage error in every tool
   expect_contains("${ERR}" ".hdr .pic .rgbe .exr")
   run(EXPECT_RC 0 ARGS --help)
   expect_contains("${OUT}" "--exr-compression")
