@@ -12,8 +12,8 @@
 #include "hdr/core/version.h"
 #include "hdr/io/stack_file.h"
 
-#include "common/options.h"
 #include "common/interrupt.h"
+#include "common/options.h"
 #include "common/outputs.h"
 
 namespace hdr::cli {

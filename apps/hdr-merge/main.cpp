@@ -16,8 +16,8 @@
 
 #include "common/cli.h"
 #include "common/options.h"
-#include "common/resources.h"
 #include "common/outputs.h"
+#include "common/resources.h"
 
 namespace {
 

@@ -28,9 +28,9 @@
 
 #include "common/cli.h"
 #include "common/options.h"
+#include "common/outputs.h"
 #include "common/resources.h"
 #include "flags.h"
-#include "common/outputs.h"
 
 namespace {
 
