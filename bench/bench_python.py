@@ -105,13 +105,13 @@ def bench_merge(runs, width, height):
                        "cpp from 8-bit buffers": lambda: T.time_merge(frames, times, curve, True)})
     mp = f"{width * height / 1e6:.0f} MP"
     report(f"{mp} merge (given response): binding vs C++ call", res, "cpp")
-    print("  (cpp: merge_frames on CodeImages already in memory; the binding must first widen\n"
-          "   the uint8 arrays into CodeImages, 16-bit storage, which the C++ API takes. 'cpp\n"
-          "   from 8-bit buffers' is a C++ program starting from the same 8-bit frames with one\n"
-          "   std::vector<uint16_t>(first, last) per frame: 4 KB-page faults make that slower.)")
-    overhead = res["python"][1] - res["cpp"][1] - res["  of which uint8 -> CodeImage"][1]
-    print(f"  binding cost beyond the conversion: {overhead:+.3f} s cpu "
-          f"({100 * overhead / res['cpp'][1]:+.1f} %)")
+    print("  (cpp: merge_frames on CodeImages, 16-bit storage, already in memory. 'cpp from\n"
+          "   8-bit buffers': a C++ program holding the same 8-bit frames, merged in place\n"
+          "   through CodeViews, as the binding does with C-contiguous uint8 arrays; the\n"
+          "   uint8 -> CodeImage row is what a widening copy would cost, which neither pays.)")
+    base = res["cpp from 8-bit buffers"]
+    print(f"  binding vs the same C++ call (8-bit views): {100 * (res['python'][0] / base[0] - 1):+.1f} %"
+          f" wall, {100 * (res['python'][1] / base[1] - 1):+.1f} % cpu")
     res = alternate(max(1, runs // 2),
                     python=lambda: clock(lambda: libhdr.merge(frames, times, curve)),
                     **{"cv2.createMergeDebevec": lambda: clock(

@@ -423,9 +423,12 @@ void register_merge(py::module_& m) {
                                                                      threads},
                                                            nullptr);
             Progress progress(progress_obj);
+            const std::vector<CodeView> views = frames.views();  // in place when contiguous
             auto r = run_released([&] {
-                return merge::merge_frames(
-                    frames.get(), exposures, p, progress.stage_fn(stage_weights(p)));
+                return merge::merge_frames(std::span<const CodeView>(views),
+                                           exposures,
+                                           p,
+                                           progress.stage_fn(stage_weights(p)));
             });
             progress.rethrow();
             return merge_result(unwrap(std::move(r)), confidence, full_output);

@@ -84,18 +84,19 @@ void register_testing(py::module_& t) {
             }
             const std::vector<CodeImage>& shapes = frames.get();
             return timed([&] {
-                // What a C++ program holding 8-bit frames writes: one CodeImage per frame.
-                std::vector<CodeImage> codes;
+                // What a C++ program holding 8-bit frames writes: one CodeView per buffer.
+                std::vector<CodeView> views;
                 for (size_t k = 0; k < buffers.size(); ++k) {
                     const CodeImage& s = shapes[k];
-                    codes.push_back({s.width,
+                    views.push_back({s.width,
                                      s.height,
                                      s.channels,
                                      8,
-                                     std::vector<uint16_t>(buffers[k].first,
-                                                           buffers[k].first + buffers[k].second)});
+                                     buffers[k].first,
+                                     nullptr,
+                                     buffers[k].second});
                 }
-                return merge::merge_frames(codes, exposures, p).ok();
+                return merge::merge_frames(std::span<const CodeView>(views), exposures, p).ok();
             });
         },
         py::arg("frames"),
@@ -104,7 +105,7 @@ void register_testing(py::module_& t) {
         py::arg("from_buffers") = false,
         "merge_frames with libhdr.merge's defaults and a given curve: (wall, cpu) seconds. The "
         "frames are converted to CodeImages before the clock starts, or with from_buffers=True "
-        "inside it, as a C++ program starting from 8-bit buffers would (one vector per frame).");
+        "read in place as CodeViews, as a C++ program starting from 8-bit buffers would.");
 
     t.def(
         "time_frames_conversion",

@@ -396,6 +396,35 @@ std::vector<CodeImage>& FramesArg::get() {
     return frames_;
 }
 
+std::vector<CodeView> FramesArg::views() {
+    std::vector<CodeView> out;
+    for (const Input& in : inputs_) {
+        const std::ptrdiff_t item = in.bits == 8 ? 1 : 2;
+        const bool contiguous = in.stride_c == item && in.stride_x == item * in.channels &&
+                                in.stride_y == in.stride_x * in.width;
+        if (!contiguous) {
+            out.clear();
+            for (const CodeImage& f : get()) {
+                out.push_back(CodeView::of(f));
+            }
+            return out;
+        }
+        CodeView v;
+        v.width = in.width;
+        v.height = in.height;
+        v.channels = in.channels;
+        v.bits = in.bits;
+        v.size = v.pixel_count() * static_cast<size_t>(in.channels);
+        if (in.bits == 8) {
+            v.codes8 = reinterpret_cast<const uint8_t*>(in.data);
+        } else {
+            v.codes16 = reinterpret_cast<const uint16_t*>(in.data);
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
 py::array codes_to_array(CodeImage&& codes) {
     const std::vector<py::ssize_t> shape{codes.height, codes.width, codes.channels};
     if (codes.bits == 8) {

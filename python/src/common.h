@@ -129,6 +129,11 @@ public:
     /// The frames as CodeImages (converted on first call, in parallel).
     std::vector<CodeImage>& get();
 
+    /// The frames as views for the calls that take CodeView (merge_exposures, merge_frames):
+    /// C-contiguous arrays are read in place, 8-bit ones as bytes (no copy, no widening);
+    /// others are converted by get() first.
+    std::vector<CodeView> views();
+
     size_t size() const { return inputs_.size(); }
 
 private:

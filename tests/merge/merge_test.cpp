@@ -209,6 +209,51 @@ TEST(Merge, ProgressIsMonotoneAndEndsAtOne) {
     EXPECT_DOUBLE_EQ(seen.back(), 1.0);
 }
 
+TEST(Merge, EightBitViewsMergeBitForBitLikeCodeImages) {
+    // The same frames as bytes read in place (CodeView::codes8) and as CodeImages (16-bit
+    // storage): one merge, bit for bit, with shifts and the confidence map too.
+    Image radiance = test::make_procedural_radiance(53, 37, 4.0, 5);
+    test::SyntheticStackParams sp;
+    sp.frames = 4;
+    test::SyntheticStack s = test::make_synthetic_stack(radiance, sp);
+    std::vector<std::vector<uint8_t>> bytes;
+    std::vector<CodeView> views;
+    for (const CodeImage& f : s.frames) {
+        ASSERT_EQ(f.bits, 8);
+        bytes.emplace_back(f.data.begin(), f.data.end());
+    }
+    for (size_t k = 0; k < s.frames.size(); ++k) {
+        const CodeImage& f = s.frames[k];
+        views.push_back(
+            {f.width, f.height, f.channels, 8, bytes[k].data(), nullptr, bytes[k].size()});
+    }
+    MergeParams p;
+    p.confidence = true;
+    p.shifts = {{0, 0}, {2, -1}, {0, 0}, {-3, 2}};
+    auto a = merge_exposures(s.frames, s.exposure_values, s.truth, p);
+    auto b = merge_exposures(std::span<const CodeView>(views), s.exposure_values, s.truth, p);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(test::max_abs_diff(a->radiance, b->radiance), 0.0);
+    EXPECT_EQ(test::max_abs_diff(a->confidence, b->confidence), 0.0);
+    EXPECT_EQ(a->report.black_pixels, b->report.black_pixels);
+    EXPECT_EQ(a->report.clipped_pixels, b->report.clipped_pixels);
+
+    // A view that covers the wrong number of values, or claims both storages, names its frame.
+    std::vector<CodeView> bad = views;
+    bad[2].size -= 1;
+    auto short_view = merge_exposures(std::span<const CodeView>(bad), s.exposure_values, s.truth);
+    ASSERT_FALSE(short_view.ok());
+    EXPECT_EQ(short_view.error().code, ErrorCode::kInvalidData);
+    EXPECT_EQ(short_view.error().message.rfind("frame 2: pixel buffer has the wrong size", 0), 0u)
+        << short_view.error().message;
+    bad = views;
+    bad[1].codes16 = s.frames[1].data.data();
+    auto both = merge_exposures(std::span<const CodeView>(bad), s.exposure_values, s.truth);
+    ASSERT_FALSE(both.ok());
+    EXPECT_EQ(both.error().message.rfind("frame 1: a view needs exactly one of", 0), 0u)
+        << both.error().message;
+}
+
 TEST(Merge, ShiftsLineFramesUpWithTheReference) {
     // Frame k is the unshifted frame moved by -shift_k (content at (x + dx, y + dy)); merging
     // with the shifts reproduces the unshifted merge wherever every frame covers the pixel.

@@ -62,6 +62,40 @@ TEST(MergeFrames, RecoveredResponseMatchesTheCallsItChains) {
     EXPECT_EQ(plain->curve.g, rec->curve.g);
 }
 
+TEST(MergeFrames, ViewsGiveTheCodeImageResultsInEveryMode) {
+    // Frames as 8-bit views (read in place for a given or linear response, copied for
+    // recovery or alignment): the same curve and radiance as the CodeImage form, bit for bit.
+    const test::SyntheticStack s = make_stack();
+    std::vector<std::vector<uint8_t>> bytes;
+    std::vector<CodeView> views;
+    for (const CodeImage& f : s.frames) {
+        bytes.emplace_back(f.data.begin(), f.data.end());
+    }
+    for (size_t k = 0; k < s.frames.size(); ++k) {
+        const CodeImage& f = s.frames[k];
+        views.push_back(
+            {f.width, f.height, f.channels, f.bits, bytes[k].data(), nullptr, bytes[k].size()});
+    }
+    for (const ResponseSource src :
+         {ResponseSource::kGiven, ResponseSource::kLinear, ResponseSource::kRecover}) {
+        for (const bool align : {false, true}) {
+            StackMergeParams sp;
+            sp.response = src;
+            sp.response_curve = s.truth;
+            sp.align = align;
+            auto a = merge_frames(s.frames, s.exposure_values, sp);
+            auto b = merge_frames(std::span<const CodeView>(views), s.exposure_values, sp);
+            ASSERT_TRUE(a.ok() && b.ok()) << static_cast<int>(src) << " " << align;
+            EXPECT_EQ(a->curve.g, b->curve.g);
+            expect_same(a->merged.radiance, b->merged.radiance);
+        }
+    }
+    // The counts are checked the same way.
+    auto few = merge_frames(std::span<const CodeView>(views).first(1), s.exposure_values);
+    ASSERT_FALSE(few.ok());
+    EXPECT_EQ(few.error().code, ErrorCode::kInvalidArgument);
+}
+
 TEST(MergeFrames, LinearWithAlignmentAndAGivenResponse) {
     const test::SyntheticStack s = make_stack();
     StackMergeParams sp;

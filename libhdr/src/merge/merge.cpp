@@ -34,21 +34,22 @@ bool is_power_of_two(int n) {
 
 /// The frames agree in size, channels and depth, and their exposure values are positive,
 /// finite and not all equal (errors are kInvalidData naming the frame).
-Result<void> check_frames(std::span<const CodeImage> frames, std::span<const double> exposures) {
+Result<void> check_frames(std::span<const CodeView> frames, std::span<const double> exposures) {
     if (frames.size() < 2) {
         return make_error(
             ErrorCode::kInvalidData,
             "",
             "merging needs at least two exposures, got " + std::to_string(frames.size()));
     }
-    const CodeImage& f0 = frames[0];
+    const CodeView& f0 = frames[0];
     if (f0.width <= 0 || f0.height <= 0 || (f0.channels != 1 && f0.channels != 3) ||
-        (f0.bits != 8 && f0.bits != 16) || f0.data.size() != f0.pixel_count() * f0.channels) {
+        (f0.bits != 8 && f0.bits != 16) || (f0.codes8 == nullptr) == (f0.codes16 == nullptr) ||
+        (f0.codes8 != nullptr && f0.bits != 8)) {
         return make_error(
             ErrorCode::kInvalidData, "frame 0", "not a valid 1- or 3-channel 8/16-bit image");
     }
     for (size_t k = 0; k < frames.size(); ++k) {
-        const CodeImage& f = frames[k];
+        const CodeView& f = frames[k];
         const std::string name = "frame " + std::to_string(k);
         if (f.width != f0.width || f.height != f0.height) {
             return make_error(ErrorCode::kInvalidData,
@@ -69,8 +70,18 @@ Result<void> check_frames(std::span<const CodeImage> frames, std::span<const dou
                 name,
                 std::to_string(f.bits) + "-bit, frame 0 is " + std::to_string(f0.bits) + "-bit");
         }
-        if (f.data.size() != f.pixel_count() * f.channels) {
-            return make_error(ErrorCode::kInvalidData, name, "pixel buffer has the wrong size");
+        if ((f.codes8 == nullptr) == (f.codes16 == nullptr) ||
+            (f.codes8 != nullptr && f.bits != 8)) {
+            return make_error(ErrorCode::kInvalidData,
+                              name,
+                              "a view needs exactly one of codes8 (8-bit) and codes16");
+        }
+        if (f.size != f.pixel_count() * f.channels) {
+            return make_error(ErrorCode::kInvalidData,
+                              name,
+                              "pixel buffer has the wrong size: " + std::to_string(f.size) +
+                                  " values, not " + std::to_string(f.width) + "x" +
+                                  std::to_string(f.height) + "x" + std::to_string(f.channels));
         }
         if (!(exposures[k] > 0.0) || !std::isfinite(exposures[k])) {
             return make_error(
@@ -90,7 +101,7 @@ Result<void> check_frames(std::span<const CodeImage> frames, std::span<const dou
 }
 
 /// One shift per frame (or none), each smaller than the frame (kInvalidArgument).
-Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeImage> frames) {
+Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeView> frames) {
     if (shifts.empty()) {
         return {};
     }
@@ -180,7 +191,7 @@ struct TileStats {
 /// frames, then the quotient or, where no frame exposes a channel well, the fallback.
 class RowMerger {
 public:
-    RowMerger(std::span<const CodeImage> frames,
+    RowMerger(std::span<const CodeView> frames,
               std::span<const double> exposures,
               std::vector<Shift> shifts,
               const FrameTables& tables,
@@ -217,31 +228,15 @@ public:
             }
             const int x0 = std::max(0, s.dx);
             const int x1 = std::min(width_, width_ + s.dx);
-            const uint16_t* src =
-                frames_[k].data.data() + (static_cast<size_t>(sy) * width_ + (x0 - s.dx)) * nc_;
+            const size_t first = (static_cast<size_t>(sy) * width_ + (x0 - s.dx)) * nc_;
             WeightedEstimate* dst = acc.data() + static_cast<size_t>(x0) * nc_;
             const size_t n = static_cast<size_t>(x1 - x0) * nc_;
             const WeightedEstimate* t0 = tables_.lut.data() + k * nc_ * table_size;
-            if (nc_ == 3) {
-                const WeightedEstimate* t1 = t0 + table_size;
-                const WeightedEstimate* t2 = t1 + table_size;
-                for (size_t i = 0; i < n; i += 3) {
-                    const WeightedEstimate a = t0[src[i]];
-                    const WeightedEstimate b = t1[src[i + 1]];
-                    const WeightedEstimate c = t2[src[i + 2]];
-                    dst[i].w += a.w;
-                    dst[i].v += a.v;
-                    dst[i + 1].w += b.w;
-                    dst[i + 1].v += b.v;
-                    dst[i + 2].w += c.w;
-                    dst[i + 2].v += c.v;
-                }
+            const CodeView& f = frames_[k];
+            if (f.codes8) {
+                add_row(f.codes8 + first, n, t0, table_size, dst);
             } else {
-                for (size_t i = 0; i < n; ++i) {
-                    const WeightedEstimate a = t0[src[i]];
-                    dst[i].w += a.w;
-                    dst[i].v += a.v;
-                }
+                add_row(f.codes16 + first, n, t0, table_size, dst);
             }
         }
     }
@@ -278,6 +273,36 @@ public:
     }
 
 private:
+    /// dst[i] += table entry of src[i], for n codes of one frame's row (8- or 16-bit storage).
+    template <typename Code>
+    void add_row(const Code* src,
+                 size_t n,
+                 const WeightedEstimate* t0,
+                 size_t table_size,
+                 WeightedEstimate* dst) const {
+        if (nc_ == 3) {
+            const WeightedEstimate* t1 = t0 + table_size;
+            const WeightedEstimate* t2 = t1 + table_size;
+            for (size_t i = 0; i < n; i += 3) {
+                const WeightedEstimate a = t0[src[i]];
+                const WeightedEstimate b = t1[src[i + 1]];
+                const WeightedEstimate c = t2[src[i + 2]];
+                dst[i].w += a.w;
+                dst[i].v += a.v;
+                dst[i + 1].w += b.w;
+                dst[i + 1].v += b.v;
+                dst[i + 2].w += c.w;
+                dst[i + 2].v += c.v;
+            }
+        } else {
+            for (size_t i = 0; i < n; ++i) {
+                const WeightedEstimate a = t0[src[i]];
+                dst[i].w += a.w;
+                dst[i].v += a.v;
+            }
+        }
+    }
+
     /// Channel c of (x, y) when no frame exposes it well: every covering frame is at code 0 or
     /// at the top code. Clipped in the shortest covering exposure means brighter than it can
     /// record: take its value (a lower bound); otherwise the pixel is black, take the
@@ -314,7 +339,7 @@ private:
             .estimate[(static_cast<size_t>(pick) * nc_ + c) * tables_.levels + code(pick)];
     }
 
-    std::span<const CodeImage> frames_;
+    std::span<const CodeView> frames_;
     std::vector<Shift> shifts_;
     const FrameTables& tables_;
     std::vector<int> by_exposure_;
@@ -325,7 +350,7 @@ private:
     bool log_mean_;
 };
 
-Result<void> check_inputs(std::span<const CodeImage> frames,
+Result<void> check_inputs(std::span<const CodeView> frames,
                           std::span<const double> exposures,
                           const ResponseCurve& response,
                           const MergeParams& params) {
@@ -428,6 +453,19 @@ std::string MergeReport::to_string() const {
 }
 
 Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
+                                    std::span<const double> exposures,
+                                    const ResponseCurve& response,
+                                    const MergeParams& params,
+                                    const ProgressFn& progress) {
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        views.push_back(CodeView::of(f));
+    }
+    return merge_exposures(std::span<const CodeView>(views), exposures, response, params, progress);
+}
+
+Result<MergeResult> merge_exposures(std::span<const CodeView> frames,
                                     std::span<const double> exposures,
                                     const ResponseCurve& response,
                                     const MergeParams& params,

@@ -26,4 +26,39 @@ struct CodeImage {
     size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };
 
+/// A frame's code values in memory the caller owns, read in place (no copy): the form the
+/// merge takes when frames come from elsewhere, e.g. a NumPy uint8 array or an 8-bit decoder's
+/// buffer, which a CodeImage would first have to widen to 16-bit storage. Exactly one of
+/// `codes8` (values stored as bytes; `bits` must be 8) and `codes16` is set; both point at
+/// width·height·channels values, interleaved, row-major.
+struct CodeView {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+    int bits = 8;
+    const uint8_t* codes8 = nullptr;
+    const uint16_t* codes16 = nullptr;
+    size_t size = 0;  ///< the number of values the pointer covers
+
+    int levels() const { return 1 << bits; }
+
+    size_t pixel_count() const { return static_cast<size_t>(width) * height; }
+
+    uint16_t at(int x, int y, int c) const {
+        const size_t i = (static_cast<size_t>(y) * width + x) * channels + c;
+        return codes8 ? codes8[i] : codes16[i];
+    }
+
+    /// A view of `image` (which must outlive it).
+    static CodeView of(const CodeImage& image) {
+        return {image.width,
+                image.height,
+                image.channels,
+                image.bits,
+                nullptr,
+                image.data.data(),
+                image.data.size()};
+    }
+};
+
 }  // namespace hdr

@@ -149,6 +149,15 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     const MergeParams& params = {},
                                     const ProgressFn& progress = {});
 
+/// The same merge of frames held elsewhere, read in place (core/code_image.h's CodeView: e.g.
+/// 8-bit frames as bytes, never widened). Same results bit for bit, same errors ("frame K: the
+/// view covers N values, not W·H·C" for a view whose size does not match).
+Result<MergeResult> merge_exposures(std::span<const CodeView> frames,
+                                    std::span<const double> exposures,
+                                    const response::ResponseCurve& response,
+                                    const MergeParams& params = {},
+                                    const ProgressFn& progress = {});
+
 /// Whether `response` can merge frames of `bits` bits: valid, a power-of-two level count, and
 /// no more levels than the frames have codes (fewer is fine: g is interpolated). Errors: the
 /// response's validate() error, or kInvalidData describing the misfit; the caller adds the file
