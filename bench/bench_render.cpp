@@ -6,7 +6,9 @@
 // 2 threads against 1. Rates are given per wall-clock second and per CPU second of the process
 // (the latter is meaningful on a loaded, shared machine).
 //
-//   ./build/bench/bench_render [--benchmark_min_time=2]
+//   ./build/bench/bench_render [--benchmark_min_time=2]   (then a short --noise 32 8 comparison)
+//   ./build/bench/bench_render --noise [SIZE] [SPP]        (the figures in the README: 64 16)
+//   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +24,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include "hdr/media/export.h"
 #include "hdr/media/milk.h"
 #include "hdr/render/renderer.h"
 
@@ -112,37 +115,63 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 // standard error (the variants must agree), the seconds per render, and the extrapolated time
 // for 512² at 2 % (and 5 %) luminance noise on two free cores: (CPU-s per render / 2) ·
 // (512² / SIZE²) · (noise / target)² (noise ∝ 1/√spp, cost ∝ pixels · spp).
+// Issue #14's additions, each beside the default (today's exact estimator) with its
+// efficiency 1 / (noise² · CPU s) relative to the default's:
+// - "noise target": RenderParams::noise_target set to the noise the default measured (equal
+//   noise), cap 8× the default's spp: the samples go where the tiles are noisy;
+// - "delta-M f": Medium::delta_m(f), the APPROXIMATION of hdr-render --delta-m (its error
+//   is measured by --delta-m-table, not here; the mean Y printed shows its bias).
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
+    bool noise_target = false;
+    double delta_m = 0.0;
 };
 
 int run_noise(int size, int spp) {
     auto medium = milk(true);
     auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
     const Variant variants[] = {
-        {"no refractive NEE", false, true, false, false},
         {"default", true, true, false, false},
+        {"no refractive NEE", false, true, false, false},
         {"random hero", true, false, false, false},
         {"single wavelength", true, true, true, false},
         {"similarity (approx.)", true, true, false, true},
+        {"noise target (= default's)", true, true, false, false, true},
+        {"delta-M f=0.5 (approx.)", true, true, false, false, false, 0.5},
+        {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
-    std::printf("noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant\n",
-                size,
-                size,
-                spp);
+    double default_noise = 0, default_efficiency = 0;
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    std::printf(
+        "noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant; load "
+        "average %.2f at the start\n",
+        size,
+        size,
+        spp,
+        load[0]);
     for (const Variant& v : variants) {
+        auto used = v.similarity ? similar : medium;
+        if (v.delta_m > 0) {
+            used = std::make_shared<const hdr::render::Medium>(medium->delta_m(v.delta_m).value());
+        }
         auto scene = hdr::render::make_builtin_scene(
-            hdr::render::SceneKind::kMilkGlass, v.similarity ? similar : medium, 1.345f, env, 1.0f);
+            hdr::render::SceneKind::kMilkGlass, used, 1.345f, env, 1.0f);
         hdr::render::RenderParams p;
         p.width = p.height = size;
         p.spp = spp;
+        if (v.noise_target) {
+            p.noise_target = default_noise;
+            p.spp = 8 * spp;
+            p.noise_batch = std::max(2, spp / 2);
+        }
         p.refractive_nee = v.refractive_nee;
         p.stratify_wavelengths = v.stratify;
         p.single_wavelength = v.single;
         std::vector<hdr::Image> im;
-        double seconds = 0, cpu = 0, depth = 0;
+        double seconds = 0, cpu = 0, depth = 0, mean_spp = 0;
         for (uint64_t seed : {1, 2}) {
             p.seed = seed;
             double c0 = cpu_seconds();
@@ -150,6 +179,7 @@ int run_noise(int size, int spp) {
             cpu += cpu_seconds() - c0;
             seconds += r->report.seconds;
             depth = r->report.mean_depth();
+            mean_spp += static_cast<double>(r->report.paths) / (size * size) / 2;
             im.push_back(std::move(r->image));
         }
         // Mask: pixel-centre rays that hit the glass (the camera model of render()).
@@ -197,10 +227,16 @@ int run_noise(int size, int spp) {
         // Extrapolated from CPU time (meaningful on a loaded machine) to two free cores.
         double cpu512 = cpu / 2 * (512.0 * 512.0) / (size * size) / 2.0;
         auto minutes = [&](double target) { return cpu512 * (rel / target) * (rel / target) / 60; };
+        const double efficiency = 1.0 / (rel * rel * cpu / 2);
+        if (std::string(v.name) == "default") {
+            default_noise = rel;
+            default_efficiency = efficiency;
+        }
         std::printf(
             "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
             "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512²: %.0f spp "
-            "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min)\n",
+            "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min); mean spp "
+            "%.1f, efficiency 1/(noise^2 CPU-s) %.3g = %.2fx the default's\n",
             v.name,
             seconds / 2,
             cpu / 2,
@@ -211,17 +247,162 @@ int run_noise(int size, int spp) {
             rel,
             median_rel,
             chroma,
-            spp * (rel / 0.02) * (rel / 0.02),
+            mean_spp * (rel / 0.02) * (rel / 0.02),
             minutes(0.02),
-            spp * (rel / 0.05) * (rel / 0.05),
-            minutes(0.05));
+            mean_spp * (rel / 0.05) * (rel / 0.05),
+            minutes(0.05),
+            mean_spp,
+            efficiency,
+            default_efficiency > 0 ? efficiency / default_efficiency : 0.0);
     }
     return 0;
 }
+
+// --delta-m-table [SCALE]: the error table of the δ-M approximation (hdr-render --delta-m) and
+// of the exported media (mie-props --export, rendered by our own estimator with the phase
+// function each target holds) against the exact estimator, on slabs with whole milk's Mie
+// phase function at 550 nm and n = 1.345 (Fresnel faces), normal incidence: total R and T,
+// each ± its standard error, for τ = 1, 10, 100, 1000 and albedo 0.99, 0.999, 0.9999. Paths per
+// quantity: SCALE (default 1) × 200k, 100k, 40k, 20k for the four τ. Also the vertices per
+// path of each, whose ratio to the exact one is the speed-up per path.
+int run_delta_m_table(double scale) {
+    hdr::media::MediumOptions mo;
+    mo.phase_tables = true;
+    auto props = hdr::media::compute_milk(hdr::media::MilkParams{}, mo);
+    if (!props.ok()) {
+        std::fprintf(stderr, "milk: %s\n", props.error().message.c_str());
+        return 1;
+    }
+    size_t k550 = 0;
+    for (size_t i = 0; i < props->wavelengths_nm.size(); ++i) {
+        if (std::abs(props->wavelengths_nm[i] - 550) <
+            std::abs(props->wavelengths_nm[k550] - 550)) {
+            k550 = i;
+        }
+    }
+    // The one-wavelength medium at 550 nm, and what each export writes for it.
+    hdr::media::OpticalProperties one = *props;
+    auto pick = [&](auto& v) { v = {v[k550]}; };
+    pick(one.wavelengths_nm);
+    pick(one.sigma_s_per_mm);
+    pick(one.sigma_a_per_mm);
+    pick(one.sigma_t_per_mm);
+    pick(one.g);
+    one.phase = {props->phase[k550]};
+    auto pbrt = hdr::media::prepare_export(one, hdr::media::ExportFormat::kPbrtV4);
+    auto mitsuba = hdr::media::prepare_export(one, hdr::media::ExportFormat::kMitsuba3);
+    auto exact = hdr::render::TabulatedPhase::from_mie(props->phase[k550]);
+    if (!pbrt.ok() || !mitsuba.ok() || !exact.ok()) {
+        std::fprintf(stderr, "export or phase failed\n");
+        return 1;
+    }
+    std::vector<double> mu_reg;
+    const size_t nreg = mitsuba->tabphase.size();
+    for (size_t i = 0; i < nreg; ++i) {
+        mu_reg.push_back(-1.0 + 2.0 * i / (nreg - 1));
+    }
+    auto reg = hdr::render::TabulatedPhase::from_cosines(mu_reg, mitsuba->tabphase);
+    const double g = exact->mean_cosine();
+    auto shared_exact = std::make_shared<const hdr::render::TabulatedPhase>(*exact);
+    auto shared_reg = std::make_shared<const hdr::render::TabulatedPhase>(*reg);
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    std::printf(
+        "delta-M table: slabs of whole milk's Mie phase at %.0f nm (g = %.4f), n = 1.345, "
+        "normal incidence; pbrt-v4 export HG g* = %.4f, Mitsuba 3 tabphase (%zu nodes) g* = "
+        "%.4f; load average %.2f\n",
+        props->wavelengths_nm[k550],
+        g,
+        pbrt->g,
+        nreg,
+        mitsuba->g,
+        load[0]);
+
+    struct Method {
+        const char* name;
+        double f;    // δ-M fraction, or
+        int target;  // 0 exact/δ-M, 1 pbrt HG, 2 mitsuba table
+    };
+
+    const Method methods[] = {{"exact", 0.0, 0},
+                              {"delta-M f=0.1", 0.1, 0},
+                              {"delta-M f=0.2", 0.2, 0},
+                              {"delta-M f=0.3", 0.3, 0},
+                              {"delta-M f=0.5", 0.5, 0},
+                              {"delta-M f=0.8", 0.8, 0},
+                              {"pbrt-v4 export", 0.0, 1},
+                              {"mitsuba3 export", 0.0, 2}};
+    const double taus[] = {1, 10, 100, 1000};
+    const double paths[] = {200000, 100000, 40000, 20000};
+    for (double albedo : {0.99, 0.999, 0.9999}) {
+        for (int ti = 0; ti < 4; ++ti) {
+            const double tau = taus[ti];
+            double r0 = 0, t0 = 0, v0 = 1;
+            for (const Method& m : methods) {
+                hdr::render::SlabParams sp;
+                sp.n_rel = 1.345;
+                sp.spp = static_cast<int64_t>(paths[ti] * scale);
+                sp.seed = 11;
+                sp.albedo = albedo;
+                sp.tau = tau;
+                if (m.target == 0) {
+                    sp.phase = shared_exact;
+                    sp.delta_m = m.f;
+                } else {
+                    // σ_s* = σ_s (1 − g)/(1 − g*) with σ_t = 1 in the exact slab.
+                    const double gs = m.target == 1 ? pbrt->g : mitsuba->g;
+                    const double ss = albedo * (1 - g) / (1 - gs);
+                    const double st = ss + (1 - albedo);
+                    sp.albedo = ss / st;
+                    sp.tau = tau * st;
+                    if (m.target == 1) {
+                        sp.g = gs;
+                    } else {
+                        sp.phase = shared_reg;
+                    }
+                }
+                const double c0 = cpu_seconds();
+                auto r = hdr::render::estimate_slab(sp);
+                const double cpu = cpu_seconds() - c0;
+                if (!r.ok()) {
+                    std::fprintf(stderr, "slab: %s\n", r.error().message.c_str());
+                    return 1;
+                }
+                const double vpp = r->report.mean_depth();
+                if (m.target == 0 && m.f == 0) {
+                    r0 = r->reflectance;
+                    t0 = r->transmittance;
+                    v0 = vpp;
+                }
+                std::printf(
+                    "  albedo %.4f tau %6.0f %-16s R %.5f ± %.5f (%+6.2f %%)  T %.5f ± %.5f "
+                    "(%+6.2f %%)  %.0f vertices/path (%.2fx fewer), %.1f CPU-s\n",
+                    albedo,
+                    tau,
+                    m.name,
+                    r->reflectance,
+                    r->reflectance_se,
+                    100 * (r->reflectance / r0 - 1),
+                    r->transmittance,
+                    r->transmittance_se,
+                    t0 > 0 ? 100 * (r->transmittance / t0 - 1) : 0.0,
+                    vpp,
+                    v0 / vpp,
+                    cpu);
+                std::fflush(stdout);
+            }
+        }
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    if (argc >= 2 && std::string(argv[1]) == "--delta-m-table") {
+        return run_delta_m_table(argc >= 3 ? std::atof(argv[2]) : 1.0);
+    }
     if (argc >= 2 && std::string(argv[1]) == "--noise") {
         return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64, argc >= 4 ? std::atoi(argv[3]) : 16);
     }
@@ -253,5 +434,8 @@ int main(int argc, char** argv) {
             two.cpu / one.cpu,
             two.busy);
     }
-    return 0;
+    // Issue #14's variants beside the default estimator, from this same run, kept short
+    // (32², 8 spp: ~1 CPU-s per render, noise figures ±10 %); `--noise 64 16` for the README's.
+    std::printf("short comparison (the documented figures: bench_render --noise 64 16):\n");
+    return run_noise(32, 8);
 }

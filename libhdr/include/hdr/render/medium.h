@@ -26,6 +26,11 @@
 
 namespace hdr::render {
 
+/// The δ-M fraction hdr-render --delta-m uses unless told otherwise: the largest of those
+/// measured (0.1, 0.2, 0.3, 0.5, 0.8) whose slab errors against the exact estimator stay
+/// below 1 % for whole milk's Mie phase (apps/hdr-render/README.md, "δ-M").
+inline constexpr double kDefaultDeltaMFraction = 0.1;
+
 class Medium {
 public:
     /// A medium with a Henyey–Greenstein phase function of asymmetry g(λ) at each grid
@@ -64,6 +69,17 @@ public:
     /// Paths then take ~1/(1 − g) times fewer events (about 12× for whole milk). An explicit
     /// approximation: hdr-render uses it only with --similarity.
     Medium similarity() const;
+
+    /// δ-M truncation of the forward peak (Wiscombe 1977, "The delta-M method", J. Atmos.
+    /// Sci. 34: 1408; σ_s → (1 − f) σ_s with the phase function rescaled): at each grid
+    /// wavelength the tabulated phase function is TabulatedPhase::truncated(f), with mean
+    /// cosine g*, and σ_s* = σ_s (1 − g) / (1 − g*), which keeps the reduced scattering
+    /// σ_s (1 − g) and σ_a exactly (Wiscombe's scaling σ_s (1 − f) up to the removed part's
+    /// mean cosine, ≈ 1 − 1e-4 for milk); σ_a unchanged. Paths take ≈ 1/(1 − f) times fewer
+    /// events. An explicit approximation (hdr-render --delta-m; its measured error is in
+    /// apps/hdr-render/README.md). Errors (kInvalidArgument): an HG medium (nothing to
+    /// truncate: use the tabulated form), f outside [0, 0.99].
+    Result<Medium> delta_m(double f) const;
 
     size_t size() const { return lambda_.size(); }
 
