@@ -28,7 +28,7 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs photo)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs photo video)
 find_package(OpenEXR 3 REQUIRED CONFIG)
 find_package(Ceres 2 REQUIRED)
 find_package(TBB REQUIRED CONFIG)

@@ -8,9 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include "hdr/io/image_io.h"
+
 #include "merge/merge_test_util.h"
 #include "support/synthetic_stack.h"
 #include "support/test_support.h"
+#include "support/warped_stack.h"
 
 namespace hdr::merge {
 namespace {
@@ -160,6 +163,161 @@ TEST(AlignBadInput, MismatchedFramesAndParams) {
     p = {};
     p.reference = 99;
     EXPECT_FALSE(align_translation(s.frames, s.exposure_values, p).ok());
+}
+
+}  // namespace
+}  // namespace hdr::merge
+
+// --- Beyond translation: ECC similarity and homography warps (align_frames, warp_frames) ---
+
+namespace hdr::merge {
+namespace {
+
+/// The Desk photograph (a real HDR scene with texture), RGB.
+Image desk_scene() {
+    auto r = io::read_image(test::shared_data("hdr/Desk.exr"));
+    EXPECT_TRUE(r.ok()) << r.error();
+    if (!r.ok()) {
+        return {};
+    }
+    Image rgb(r->width(), r->height(), 3);
+    for (size_t i = 0; i < rgb.pixel_count(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+            rgb.data()[i * 3 + c] = std::max(0.0f, r->data()[i * r->channels() + c]);
+        }
+    }
+    return rgb;
+}
+
+constexpr int kW = 480;
+constexpr int kH = 360;
+
+/// Hand-held motion: rotations up to 1.5°, shifts up to 9 px, a little perspective.
+std::vector<Warp> handheld_warps(bool perspective) {
+    const double x0 = 80;
+    const double y0 = 250;
+    const double p = perspective ? 1.0 : 0.0;
+    return {test::make_warp(x0, y0, kW, kH, 1.2, 1.0, 6, -4, p * 2e-5, p * -1e-5),
+            test::make_warp(x0, y0, kW, kH, -0.6, 1.0, -3, 5, p * -1e-5, 0),
+            test::make_warp(x0, y0, kW, kH, 0.0, 1.0, 0, 0, 0, 0),
+            test::make_warp(x0, y0, kW, kH, 0.8, perspective ? 1.0 : 1.01, 9, 2, 0, p * 2e-5),
+            test::make_warp(
+                x0, y0, kW, kH, -1.5, perspective ? 1.0 : 0.99, -5, -7, p * 1e-5, p * 1e-5)};
+}
+
+void expect_recovered(const AlignResult& r, const test::WarpedStack& s, double max_rms) {
+    const int ref = r.report.reference;
+    double worst = 0;
+    for (size_t k = 0; k < s.frames.size(); ++k) {
+        const FrameAlignment& f = r.report.frames[k];
+        EXPECT_FALSE(f.dropped) << "frame " << k << ": " << f.note;
+        const double e =
+            test::corner_rms(f.warp, test::true_alignment(s, static_cast<int>(k), ref), kW, kH);
+        worst = std::max(worst, e);
+        std::printf("[align] %s frame %zu: corner RMS error %.3f px (ECC correlation %.4f)\n",
+                    to_string(r.report.model),
+                    k,
+                    e,
+                    f.correlation);
+        EXPECT_LE(e, max_rms) << "frame " << k << "\n" << r.report.to_string();
+    }
+    std::printf("[align] %s: worst corner RMS error %.3f px (bound %.1f)\n",
+                to_string(r.report.model),
+                worst,
+                max_rms);
+}
+
+TEST(AlignWarp, RecoversKnownHomographies) {
+    const Image scene = desk_scene();
+    ASSERT_FALSE(scene.empty());
+    const test::WarpedStack s = test::make_warped_stack(scene, handheld_warps(true), kW, kH, {});
+    AlignParams p;
+    p.model = AlignModel::kHomography;
+    auto r = align_frames(s.frames, s.exposure_values, p);
+    ASSERT_TRUE(r.ok()) << r.error();
+    expect_recovered(*r, s, 0.3);
+}
+
+TEST(AlignWarp, RecoversKnownSimilarities) {
+    const Image scene = desk_scene();
+    ASSERT_FALSE(scene.empty());
+    const test::WarpedStack s = test::make_warped_stack(scene, handheld_warps(false), kW, kH, {});
+    AlignParams p;
+    p.model = AlignModel::kSimilarity;
+    auto r = align_frames(s.frames, s.exposure_values, p);
+    ASSERT_TRUE(r.ok()) << r.error();
+    expect_recovered(*r, s, 0.3);
+}
+
+TEST(AlignWarp, TranslationOnlyCannotFollowRotation) {
+    // The bound above can fail: translation alone leaves pixels of error at the corners.
+    const Image scene = desk_scene();
+    ASSERT_FALSE(scene.empty());
+    const test::WarpedStack s = test::make_warped_stack(scene, handheld_warps(true), kW, kH, {});
+    auto r = align_frames(s.frames, s.exposure_values, {});
+    ASSERT_TRUE(r.ok()) << r.error();
+    const int ref = r->report.reference;
+    EXPECT_GT(test::corner_rms(r->report.frames[0].warp, test::true_alignment(s, 0, ref), kW, kH),
+              2.0);
+}
+
+TEST(AlignWarp, UnrelatedFrameIsDroppedWithANote) {
+    const Image scene = desk_scene();
+    ASSERT_FALSE(scene.empty());
+    test::WarpedStack s = test::make_warped_stack(scene, handheld_warps(true), kW, kH, {});
+    // Frame 4 shows another scene altogether.
+    const Image other = test::make_procedural_radiance(kW, kH, 3.0, 99);
+    s.frames[4] = test::make_synthetic_stack(other, {}).frames[4];
+    AlignParams p;
+    p.model = AlignModel::kHomography;
+    auto r = align_frames(s.frames, s.exposure_values, p);
+    ASSERT_TRUE(r.ok()) << r.error();
+    std::printf("%s\n", r->report.to_string().c_str());
+    EXPECT_TRUE(r->report.frames[4].dropped);
+    EXPECT_FALSE(r->report.frames[4].note.empty());
+    for (int k = 0; k < 4; ++k) {
+        EXPECT_FALSE(r->report.frames[static_cast<size_t>(k)].dropped) << k;
+    }
+    auto w = warp_frames(s.frames, r->report);
+    ASSERT_TRUE(w.ok()) << w.error();
+    EXPECT_EQ(w->kept, (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(AlignWarp, WarpFramesResamplesAndMarksCoverage) {
+    // An integer translation is resampled exactly; outside the frame coverage is 0.
+    CodeImage f{8, 6, 1, 8, {}};
+    for (int i = 0; i < 48; ++i) {
+        f.data.push_back(static_cast<uint16_t>(i * 5));
+    }
+    AlignReport rep;
+    rep.reference = 0;
+    rep.frames.resize(2);
+    rep.frames[1].warp = {1, 0, -2, 0, 1, -1, 0, 0, 1};  // Shift (2, 1)
+    auto w = warp_frames(std::vector<CodeImage>{f, f}, rep);
+    ASSERT_TRUE(w.ok()) << w.error();
+    const CodeImage& g = w->frames[1];
+    for (int y = 0; y < 6; ++y) {
+        for (int x = 0; x < 8; ++x) {
+            const bool inside = x >= 2 && y >= 1;
+            EXPECT_EQ(w->coverage[1].at(x, y), inside ? 1.0f : 0.0f) << x << "," << y;
+            if (inside) {
+                EXPECT_EQ(g.at(x, y, 0), f.at(x - 2, y - 1, 0)) << x << "," << y;
+            }
+        }
+    }
+    EXPECT_EQ(common_coverage(w->coverage, 8, 6), (std::array<int, 4>{2, 1, 6, 5}));
+}
+
+TEST(AlignWarp, ModelNamesAndParams) {
+    EXPECT_EQ(*parse_align_model("homography"), AlignModel::kHomography);
+    EXPECT_EQ(*parse_align_model("similarity"), AlignModel::kSimilarity);
+    EXPECT_EQ(*parse_align_model("translation"), AlignModel::kTranslation);
+    auto bad = parse_align_model("affine");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("homography"), std::string::npos);
+    AlignParams p;
+    p.min_correlation = 1.5;
+    EXPECT_EQ(p.validate().error().code, ErrorCode::kInvalidArgument);
 }
 
 }  // namespace

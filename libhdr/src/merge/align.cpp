@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <tbb/parallel_for.h>
 
 namespace hdr::merge {
@@ -110,6 +111,7 @@ cv::Mat shifted(const cv::Mat& src, int dx, int dy) {
 struct PairResult {
     Shift shift;
     bool trusted = true;
+    bool measurable = true;
     double percentile = 0.5;
     double bit_error = 0;
     std::string note;
@@ -135,6 +137,7 @@ PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& par
     }
     if (best_margin < params.min_margin) {
         r.trusted = false;
+        r.measurable = false;
         r.note = "frame nearly black or clipped: best threshold only " +
                  std::to_string(best_margin) + " codes from an end";
         return r;
@@ -188,6 +191,7 @@ PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& par
     const double frac = informative / static_cast<double>(a.levels[0].total());
     if (frac < params.min_informative_fraction) {
         r.trusted = false;
+        r.measurable = false;
         r.note = "too few informative pixels (" + std::to_string(frac * 100.0) + "%)";
     } else if (std::abs(sx) >= limit || std::abs(sy) >= limit) {
         r.trusted = false;
@@ -264,7 +268,50 @@ Result<void> AlignParams::validate() const {
         return make_error(
             ErrorCode::kInvalidArgument, "", "align min_informative_fraction must be in [0, 1)");
     }
+    if (ecc_max_size < 64 || ecc_max_size > 16384) {
+        return make_error(
+            ErrorCode::kInvalidArgument, "", "align ecc_max_size must be in 64..16384");
+    }
+    if (ecc_iterations < 1 || ecc_iterations > 1000) {
+        return make_error(
+            ErrorCode::kInvalidArgument, "", "align ecc_iterations must be in 1..1000");
+    }
+    if (!(min_correlation > 0.0 && min_correlation < 1.0)) {
+        return make_error(
+            ErrorCode::kInvalidArgument, "", "align min_correlation must be in (0, 1)");
+    }
+    if (!(max_motion > 0.0 && max_motion <= 1.0)) {
+        return make_error(ErrorCode::kInvalidArgument, "", "align max_motion must be in (0, 1]");
+    }
     return {};
+}
+
+Result<AlignModel> parse_align_model(const std::string& name) {
+    if (name == "translation") {
+        return AlignModel::kTranslation;
+    }
+    if (name == "similarity") {
+        return AlignModel::kSimilarity;
+    }
+    if (name == "homography") {
+        return AlignModel::kHomography;
+    }
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "",
+        "unknown alignment model '" + name + "' (valid: translation, similarity, homography)");
+}
+
+const char* to_string(AlignModel m) {
+    switch (m) {
+        case AlignModel::kTranslation:
+            return "translation";
+        case AlignModel::kSimilarity:
+            return "similarity";
+        case AlignModel::kHomography:
+            return "homography";
+    }
+    return "?";
 }
 
 std::string AlignReport::to_string() const {
@@ -277,7 +324,16 @@ std::string AlignReport::to_string() const {
             s << " vs frame " << f.aligned_to << " (p" << std::lround(f.percentile * 100)
               << ", bit error " << f.bit_error << ")";
         }
-        if (!f.trusted) {
+        if (model != AlignModel::kTranslation && static_cast<int>(k) != reference) {
+            s << ", " << merge::to_string(model) << " [";
+            for (size_t i = 0; i < 9; ++i) {
+                s << (i ? (i % 3 ? ", " : "; ") : "") << f.warp[i];
+            }
+            s << "], ECC correlation " << f.correlation;
+        }
+        if (f.dropped) {
+            s << " DROPPED: " << f.note;
+        } else if (!f.trusted) {
             s << " NOT TRUSTED: " << f.note;
         }
     }
@@ -339,6 +395,7 @@ Result<AlignResult> align_translation(std::span<const CodeImage> frames,
         fa.percentile = pr.percentile;
         fa.bit_error = pr.bit_error;
         fa.trusted = pr.trusted;
+        fa.measurable = pr.measurable;
         fa.note = pr.note;
         fa.shift = pr.trusted ? Shift{base.dx + pr.shift.dx, base.dy + pr.shift.dy} : base;
     };
@@ -355,6 +412,485 @@ Result<AlignResult> align_translation(std::span<const CodeImage> frames,
     }
     out.report = std::move(report);
     return out;
+}
+
+}  // namespace hdr::merge
+
+// --- Warps beyond translation (align_frames, warp_frames) ---
+
+namespace hdr::merge {
+namespace {
+
+using Mat3 = cv::Matx33d;
+
+Warp to_warp(const Mat3& m) {
+    Warp w;
+    for (int i = 0; i < 9; ++i) {
+        w[static_cast<size_t>(i)] = m.val[i] / m.val[8];
+    }
+    return w;
+}
+
+Mat3 translation_warp(const Shift& s) {
+    return Mat3(1, 0, -s.dx, 0, 1, -s.dy, 0, 0, 1);
+}
+
+/// The warp in the coordinates of an image scaled by `f` (p' = f p): S W S⁻¹.
+Mat3 rescaled(const Mat3& w, double f) {
+    const Mat3 s(f, 0, 0, 0, f, 0, 0, 0, 1);
+    const Mat3 si(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1);
+    return s * w * si;
+}
+
+/// The exposure-invariant image of a frame (see align.h): its grey replaced by its rank, at
+/// scale `f`, and the mask of pixels that are neither clipped nor black (255 = valid).
+struct RankImage {
+    cv::Mat rank;  ///< CV_32F in [0, 1]
+    cv::Mat mask;  ///< CV_8U
+};
+
+RankImage rank_image(const CodeImage& f, double scale) {
+    const int top = f.levels() - 1;
+    cv::Mat grey(f.height, f.width, CV_16U);
+    cv::Mat valid(f.height, f.width, CV_8U);
+    std::vector<double> hist(static_cast<size_t>(f.levels()), 0.0);
+    const int lo = std::max(1, top / 50);
+    const int hi = top - std::max(1, top / 50);
+    for (int y = 0; y < f.height; ++y) {
+        const uint16_t* src = f.data.data() + static_cast<size_t>(y) * f.width * f.channels;
+        auto* g = grey.ptr<uint16_t>(y);
+        auto* v = valid.ptr<uint8_t>(y);
+        for (int x = 0; x < f.width; ++x) {
+            unsigned value;
+            unsigned peak;
+            if (f.channels == 3) {
+                const unsigned r = src[3 * x];
+                const unsigned gg = src[3 * x + 1];
+                const unsigned b = src[3 * x + 2];
+                value = (54 * r + 183 * gg + 19 * b) >> 8;
+                peak = std::max({r, gg, b});
+            } else {
+                value = src[x];
+                peak = value;
+            }
+            g[x] = static_cast<uint16_t>(value);
+            v[x] =
+                (peak < static_cast<unsigned>(hi) && value > static_cast<unsigned>(lo)) ? 255 : 0;
+            hist[value] += 1.0;
+        }
+    }
+    // Mid-ranks: rank(v) = fraction of pixels below v plus half of those at v. A tie group
+    // (all the clipped pixels, all the black ones) then takes the mean rank its pixels have in
+    // a frame that resolves them, so the edge of a clipped region lies where it lies there, and
+    // smoothing does not move it (with upper ranks it moved by ~0.3 px).
+    std::vector<float> cdf(hist.size());
+    double acc = 0;
+    const double n = static_cast<double>(f.pixel_count());
+    for (size_t i = 0; i < hist.size(); ++i) {
+        cdf[i] = static_cast<float>((acc + 0.5 * hist[i]) / n);
+        acc += hist[i];
+    }
+    cv::Mat rank(f.height, f.width, CV_32F);
+    for (int y = 0; y < f.height; ++y) {
+        const auto* g = grey.ptr<uint16_t>(y);
+        auto* r = rank.ptr<float>(y);
+        for (int x = 0; x < f.width; ++x) {
+            r[x] = cdf[g[x]];
+        }
+    }
+    RankImage out;
+    if (scale < 1.0) {
+        const cv::Size size(std::max(8, static_cast<int>(std::lround(f.width * scale))),
+                            std::max(8, static_cast<int>(std::lround(f.height * scale))));
+        cv::resize(rank, out.rank, size, 0, 0, cv::INTER_AREA);
+        cv::Mat vf;
+        cv::resize(valid, vf, size, 0, 0, cv::INTER_AREA);
+        cv::compare(vf, 254, out.mask, cv::CMP_GE);
+    } else {
+        out.rank = rank;
+        out.mask = valid;
+    }
+    return out;
+}
+
+/// A pyramid of rank images, [0] the finest (the working scale).
+struct RankPyramid {
+    std::vector<RankImage> levels;
+    std::vector<double> scale;  ///< each level's scale relative to the full frame
+};
+
+RankPyramid rank_pyramid(const CodeImage& f, int max_size) {
+    RankPyramid p;
+    const double s0 = std::min(1.0, static_cast<double>(max_size) / std::max(f.width, f.height));
+    p.levels.push_back(rank_image(f, s0));
+    p.scale.push_back(static_cast<double>(p.levels[0].rank.cols) / f.width);
+    // Halve down to 200-400 px on the longer side: coarse levels absorb rotations that the
+    // translation start leaves (1° is 17 px at the corners of a 1000 px frame). Smaller levels
+    // have too few pixels for 4-8 parameters (ECC then zooms into a patch).
+    while (std::max(p.levels.back().rank.cols, p.levels.back().rank.rows) >= 400) {
+        const RankImage& prev = p.levels.back();
+        RankImage next;
+        cv::pyrDown(prev.rank, next.rank);
+        cv::Mat mf;
+        prev.mask.convertTo(mf, CV_32F, 1.0 / 255.0);
+        cv::pyrDown(mf, mf);
+        cv::compare(mf, 0.99, next.mask, cv::CMP_GE);
+        p.scale.push_back(p.scale.back() * next.rank.cols / static_cast<double>(prev.rank.cols));
+        p.levels.push_back(std::move(next));
+    }
+    return p;
+}
+
+/// The nearest similarity (rotation, uniform scale, translation) to an affine warp.
+void project_to_similarity(cv::Mat& w) {
+    const float a = w.at<float>(0, 0);
+    const float b = w.at<float>(0, 1);
+    const float c = w.at<float>(1, 0);
+    const float d = w.at<float>(1, 1);
+    const float p = 0.5f * (a + d);
+    const float q = 0.5f * (c - b);
+    w.at<float>(0, 0) = p;
+    w.at<float>(0, 1) = -q;
+    w.at<float>(1, 0) = q;
+    w.at<float>(1, 1) = p;
+}
+
+struct PairWarp {
+    Mat3 warp = Mat3::eye();  ///< template (anchor) coordinates -> frame coordinates
+    double correlation = 0;
+    bool ok = false;
+    /// Not ok because too few pixels are informative in both frames (inherit, do not drop).
+    bool unmeasurable = false;
+    std::string note;
+};
+
+/// ECC of `frame` against `anchor`, coarse to fine, from `start` (full-size coordinates).
+PairWarp ecc_pair(const RankPyramid& anchor,
+                  const RankPyramid& frame,
+                  const Mat3& start,
+                  const AlignParams& params) {
+    PairWarp r;
+    const bool homography = params.model == AlignModel::kHomography;
+    Mat3 w = start;
+    const cv::TermCriteria criteria(
+        cv::TermCriteria::COUNT + cv::TermCriteria::EPS, params.ecc_iterations, 1e-6);
+    for (int lev = static_cast<int>(anchor.levels.size()) - 1; lev >= 0; --lev) {
+        const RankImage& t = anchor.levels[static_cast<size_t>(lev)];
+        const RankImage& in = frame.levels[static_cast<size_t>(lev)];
+        const double f = anchor.scale[static_cast<size_t>(lev)];
+        const Mat3 wl = rescaled(w, f);
+        // The coarse levels fit a rigid motion (3 parameters, stable where few pixels are
+        // informative), the finest the asked model; a homography's perspective terms carry
+        // over from the start warp unchanged until then.
+        const bool finest = lev == 0;
+        const int motion = !finest      ? cv::MOTION_EUCLIDEAN
+                           : homography ? cv::MOTION_HOMOGRAPHY
+                                        : cv::MOTION_AFFINE;
+        const bool full = motion == cv::MOTION_HOMOGRAPHY;
+        cv::Mat m(full ? 3 : 2, 3, CV_32F);
+        for (int i = 0; i < m.rows; ++i) {
+            for (int j = 0; j < 3; ++j) {
+                m.at<float>(i, j) = static_cast<float>(wl(i, j) / wl(2, 2));
+            }
+        }
+        // Enough pixels that are neither clipped nor black in both frames (the anchor's mask
+        // taken to the frame through the current warp)? Otherwise the pair cannot be measured.
+        // The masks only decide that: ECC itself runs unmasked, because mid-ranks keep the
+        // edges of clipped and black regions where they are in both frames, and masking them
+        // out removed the edges that fix rotation (corner errors 0.4-1 px instead of 0.1-0.2).
+        cv::Mat anchor_mask;
+        cv::warpPerspective(t.mask,
+                            anchor_mask,
+                            cv::Mat(wl),
+                            in.mask.size(),
+                            cv::INTER_NEAREST,
+                            cv::BORDER_CONSTANT,
+                            0);
+        cv::Mat mask;
+        cv::bitwise_and(in.mask, anchor_mask, mask);
+        if (cv::countNonZero(mask) < std::max<int>(400, static_cast<int>(0.02 * mask.total()))) {
+            r.unmeasurable = true;
+            r.note = "too few pixels that are neither clipped nor black in both frames";
+            return r;
+        }
+        try {
+            // Smoothing (ECC's Gaussian prefilter) at the coarse levels only: at the finest it
+            // biased the warp by 0.1-0.4 px at the corners on the synthetic stacks.
+            r.correlation = cv::findTransformECC(
+                t.rank, in.rank, m, motion, criteria, cv::noArray(), finest ? 1 : 5);
+        } catch (const cv::Exception& e) {
+            r.note = std::string("ECC did not converge (") + e.err + ")";
+            return r;
+        }
+        if (finest && params.model == AlignModel::kSimilarity) {
+            project_to_similarity(m);
+        }
+        Mat3 back = wl * (1.0 / wl(2, 2));
+        for (int i = 0; i < m.rows; ++i) {
+            for (int j = 0; j < 3; ++j) {
+                back(i, j) = m.at<float>(i, j);
+            }
+        }
+        w = rescaled(back, 1.0 / f);
+    }
+    r.warp = w * (1.0 / w(2, 2));
+    r.ok = true;
+    return r;
+}
+
+/// The largest corner displacement of `w` after removing the mean displacement, over the frame
+/// diagonal: how far the warp is from a pure translation.
+double non_translational_motion(const Mat3& w, int width, int height) {
+    const std::array<cv::Vec3d, 4> corners = {cv::Vec3d(0, 0, 1),
+                                              cv::Vec3d(width - 1, 0, 1),
+                                              cv::Vec3d(0, height - 1, 1),
+                                              cv::Vec3d(width - 1, height - 1, 1)};
+    std::array<cv::Vec2d, 4> d;
+    cv::Vec2d mean(0, 0);
+    for (size_t i = 0; i < 4; ++i) {
+        const cv::Vec3d q = w * corners[i];
+        d[i] = cv::Vec2d(q[0] / q[2] - corners[i][0], q[1] / q[2] - corners[i][1]);
+        mean += d[i] * 0.25;
+    }
+    double worst = 0;
+    for (const cv::Vec2d& v : d) {
+        worst = std::max(worst, cv::norm(v - mean));
+    }
+    return worst / std::hypot(width, height);
+}
+
+}  // namespace
+
+Result<AlignResult> align_frames(std::span<const CodeImage> frames,
+                                 std::span<const double> exposures,
+                                 const AlignParams& params) {
+    HDR_ASSIGN_OR_RETURN(AlignResult base, align_translation(frames, exposures, params));
+    AlignReport& report = base.report;
+    report.model = params.model;
+    for (FrameAlignment& f : report.frames) {
+        f.warp = to_warp(translation_warp(f.shift));
+    }
+    if (params.model == AlignModel::kTranslation) {
+        // A measurable frame whose shift reached the search limit is misaligned beyond what
+        // the bitmaps can search, or shows another scene: dropped, not merged blurred.
+        for (FrameAlignment& f : report.frames) {
+            if (!f.trusted && f.measurable) {
+                f.dropped = true;
+            }
+        }
+        return base;
+    }
+    const int n = static_cast<int>(frames.size());
+    const int ref = report.reference;
+    std::vector<RankPyramid> pyr(static_cast<size_t>(n));
+    try {
+        tbb::parallel_for(0, n, [&](int k) {
+            pyr[static_cast<size_t>(k)] =
+                rank_pyramid(frames[static_cast<size_t>(k)], params.ecc_max_size);
+        });
+    } catch (const cv::Exception& e) {
+        return make_error(ErrorCode::kInternal, "alignment", e.what());
+    }
+    // Exposure order outwards from the reference, as align_translation chains.
+    std::vector<int> order(static_cast<size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
+    });
+    const int ref_pos =
+        static_cast<int>(std::find(order.begin(), order.end(), ref) - order.begin());
+    // ECC starts from the bitmaps' translations (place() overwrites the report's shifts).
+    const std::vector<Shift> mtb = base.shifts;
+    auto pair_for = [&](int k, int anchor) {
+        const Shift& sk = mtb[static_cast<size_t>(k)];
+        const Shift& sa = mtb[static_cast<size_t>(anchor)];
+        const Shift d{sk.dx - sa.dx, sk.dy - sa.dy};
+        return ecc_pair(pyr[static_cast<size_t>(anchor)],
+                        pyr[static_cast<size_t>(k)],
+                        translation_warp(d),
+                        params);
+    };
+    // Every frame against its neighbour, in parallel; a frame whose neighbour is dropped is
+    // redone below against the nearest kept frame.
+    std::vector<PairWarp> pairs(static_cast<size_t>(n));
+    try {
+        tbb::parallel_for(0, n, [&](int k) {
+            const FrameAlignment& f = report.frames[static_cast<size_t>(k)];
+            if (k != ref && f.measurable) {
+                pairs[static_cast<size_t>(k)] = pair_for(k, f.aligned_to);
+            }
+        });
+    } catch (const cv::Exception& e) {
+        return make_error(ErrorCode::kInternal, "alignment", e.what());
+    }
+    std::vector<Mat3> warps(static_cast<size_t>(n), Mat3::eye());
+    auto place = [&](int k) {
+        FrameAlignment& f = report.frames[static_cast<size_t>(k)];
+        int anchor = f.aligned_to;
+        while (anchor != ref && report.frames[static_cast<size_t>(anchor)].dropped) {
+            anchor = report.frames[static_cast<size_t>(anchor)].aligned_to;
+        }
+        // A measurable frame whose translation hit the search limit still gets ECC, from its
+        // anchor's position: it is kept only if ECC finds it.
+        const PairWarp pw = !f.measurable            ? PairWarp{}
+                            : anchor == f.aligned_to ? pairs[static_cast<size_t>(k)]
+                                                     : pair_for(k, anchor);
+        if (!f.measurable || pw.unmeasurable) {
+            // Too dark or clipped to measure: the anchor's warp (as in translation).
+            warps[static_cast<size_t>(k)] = warps[static_cast<size_t>(anchor)];
+            if (pw.unmeasurable) {
+                f.trusted = false;
+                f.measurable = false;
+                f.note = pw.note;
+            }
+        } else {
+            if (!f.trusted) {
+                f.trusted = true;
+                f.note.clear();
+            }
+            f.correlation = pw.correlation;
+            const double motion =
+                pw.ok ? non_translational_motion(pw.warp, frames[0].width, frames[0].height) : 0.0;
+            if (!pw.ok) {
+                f.dropped = true;
+                f.note = pw.note;
+            } else if (pw.correlation < params.min_correlation) {
+                f.dropped = true;
+                f.note = "ECC correlation " + std::to_string(pw.correlation) + " below " +
+                         std::to_string(params.min_correlation);
+            } else if (motion > params.max_motion) {
+                f.dropped = true;
+                f.note = "implausible warp: corners move " + std::to_string(motion * 100.0) +
+                         "% of the diagonal beyond a translation";
+            }
+            // x_k = W_pair x_anchor and x_anchor = W_anchor x_ref.
+            warps[static_cast<size_t>(k)] = pw.warp * warps[static_cast<size_t>(anchor)];
+            f.aligned_to = anchor;
+        }
+        f.warp = to_warp(warps[static_cast<size_t>(k)]);
+        f.shift = {static_cast<int>(std::lround(-f.warp[2])),
+                   static_cast<int>(std::lround(-f.warp[5]))};
+    };
+    try {
+        for (int i = ref_pos + 1; i < n; ++i) {
+            place(order[static_cast<size_t>(i)]);
+        }
+        for (int i = ref_pos - 1; i >= 0; --i) {
+            place(order[static_cast<size_t>(i)]);
+        }
+    } catch (const cv::Exception& e) {
+        return make_error(ErrorCode::kInternal, "alignment", e.what());
+    }
+    AlignResult out;
+    for (const FrameAlignment& f : report.frames) {
+        out.shifts.push_back(f.shift);
+    }
+    out.report = std::move(report);
+    return out;
+}
+
+Result<WarpedFrames> warp_frames(std::span<const CodeImage> frames, const AlignReport& report) {
+    HDR_CHECK(report.frames.size() == frames.size())
+        << report.frames.size() << " alignments for " << frames.size() << " frames";
+    WarpedFrames out;
+    for (size_t k = 0; k < frames.size(); ++k) {
+        HDR_CHECK(frames[k].width == frames[0].width && frames[k].height == frames[0].height &&
+                  frames[k].channels == frames[0].channels);
+        if (!report.frames[k].dropped) {
+            out.kept.push_back(static_cast<int>(k));
+        }
+    }
+    const int w = frames[0].width;
+    const int h = frames[0].height;
+    out.frames.resize(out.kept.size());
+    out.coverage.resize(out.kept.size());
+    try {
+        tbb::parallel_for(size_t{0}, out.kept.size(), [&](size_t i) {
+            const size_t k = static_cast<size_t>(out.kept[i]);
+            const CodeImage& f = frames[k];
+            const Warp& wp = report.frames[k].warp;
+            if (wp == kIdentityWarp) {
+                out.frames[i] = f;
+                out.coverage[i] = Image(w, h, 1, 1.0f);
+                return;
+            }
+            const cv::Mat m(3, 3, CV_64F, const_cast<double*>(wp.data()));
+            const cv::Mat src(h, w, CV_16UC(f.channels), const_cast<uint16_t*>(f.data.data()));
+            CodeImage dst = f;
+            cv::Mat dm(h, w, CV_16UC(f.channels), dst.data.data());
+            cv::warpPerspective(src,
+                                dm,
+                                m,
+                                src.size(),
+                                cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                                cv::BORDER_REPLICATE);
+            const cv::Mat ones(h, w, CV_32F, cv::Scalar(1.0f));
+            cv::Mat cov;
+            cv::warpPerspective(ones,
+                                cov,
+                                m,
+                                ones.size(),
+                                cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                                cv::BORDER_CONSTANT,
+                                0);
+            Image c(w, h, 1);
+            for (int y = 0; y < h; ++y) {
+                const auto* s = cov.ptr<float>(y);
+                float* d = c.row(y);
+                for (int x = 0; x < w; ++x) {
+                    d[x] = s[x] >= 0.999f ? 1.0f : 0.0f;
+                }
+            }
+            out.frames[i] = std::move(dst);
+            out.coverage[i] = std::move(c);
+        });
+    } catch (const cv::Exception& e) {
+        return make_error(ErrorCode::kInternal, "warping", e.what());
+    }
+    return out;
+}
+
+std::array<int, 4> common_coverage(std::span<const Image> coverage, int width, int height) {
+    int x0 = 0;
+    int y0 = 0;
+    int x1 = width;
+    int y1 = height;
+    auto holes_in = [&](int ax, int ay, int bx, int by) {
+        size_t holes = 0;
+        for (const Image& c : coverage) {
+            for (int y = ay; y < by; ++y) {
+                for (int x = ax; x < bx; ++x) {
+                    holes += c.at(x, y) < 1.0f;
+                }
+            }
+        }
+        return holes;
+    };
+    while (x1 - x0 > 1 && y1 - y0 > 1) {
+        const std::array<size_t, 4> holes = {holes_in(x0, y0, x1, y0 + 1),   // top
+                                             holes_in(x0, y1 - 1, x1, y1),   // bottom
+                                             holes_in(x0, y0, x0 + 1, y1),   // left
+                                             holes_in(x1 - 1, y0, x1, y1)};  // right
+        const auto worst = std::max_element(holes.begin(), holes.end());
+        if (*worst == 0) {
+            break;
+        }
+        switch (worst - holes.begin()) {
+            case 0:
+                ++y0;
+                break;
+            case 1:
+                --y1;
+                break;
+            case 2:
+                ++x0;
+                break;
+            default:
+                --x1;
+                break;
+        }
+    }
+    return {x0, y0, x1 - x0, y1 - y0};
 }
 
 }  // namespace hdr::merge

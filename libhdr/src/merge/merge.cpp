@@ -14,6 +14,7 @@
 
 #include "core/parallel_impl.h"
 #include "merge/curve_impl.h"
+#include "merge/merge_impl.h"
 
 namespace hdr::merge {
 namespace {
@@ -109,6 +110,40 @@ Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeIma
     return {};
 }
 
+/// One weight map per frame (or none), each the frames' size with 1 or `channels` channels
+/// and finite, non-negative values (kInvalidArgument naming the frame).
+Result<void> check_frame_weights(std::span<const Image> weights,
+                                 std::span<const CodeImage> frames) {
+    if (weights.empty()) {
+        return {};
+    }
+    if (weights.size() != frames.size()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          std::to_string(weights.size()) + " frame weight maps for " +
+                              std::to_string(frames.size()) + " frames");
+    }
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const Image& w = weights[k];
+        const std::string name = "frame " + std::to_string(k) + " weights";
+        if (w.width() != frames[0].width || w.height() != frames[0].height ||
+            (w.channels() != 1 && w.channels() != frames[0].channels)) {
+            return make_error(ErrorCode::kInvalidArgument,
+                              name,
+                              w.to_string() +
+                                  " does not match the frames' size, or has neither "
+                                  "1 nor the frames' channel count");
+        }
+        for (float v : w.data()) {
+            if (!(v >= 0.0f) || !std::isfinite(v)) {
+                return make_error(
+                    ErrorCode::kInvalidArgument, name, "weights must be finite and >= 0");
+            }
+        }
+    }
+    return {};
+}
+
 /// The per-frame lookup tables of merge.h's "Implementation": for frame k, channel c and code
 /// z, at index (k·channels + c)·levels + z, the weight and weighted estimate of D&M eq. (6)
 /// and the unweighted estimate f⁻¹(z)/Δt_k for the fallback of pixels no frame exposes well.
@@ -181,10 +216,12 @@ public:
     RowMerger(std::span<const CodeImage> frames,
               std::span<const double> exposures,
               std::vector<Shift> shifts,
+              std::span<const Image> frame_weights,
               const FrameTables& tables,
               bool log_mean)
         : frames_(frames),
           shifts_(std::move(shifts)),
+          frame_weights_(frame_weights),
           tables_(tables),
           by_exposure_(frames.size()),
           width_(frames[0].width),
@@ -220,6 +257,10 @@ public:
             WeightedEstimate* dst = acc.data() + static_cast<size_t>(x0) * nc_;
             const size_t n = static_cast<size_t>(x1 - x0) * nc_;
             const WeightedEstimate* t0 = tables_.lut.data() + k * nc_ * table_size;
+            if (!frame_weights_.empty()) {
+                accumulate_weighted(k, y, x0, src, dst, n, t0);
+                continue;
+            }
             if (nc_ == 3) {
                 const WeightedEstimate* t1 = t0 + table_size;
                 const WeightedEstimate* t2 = t1 + table_size;
@@ -276,6 +317,46 @@ public:
     }
 
 private:
+    /// accumulate() for one frame with a weight map (MergeParams::frame_weights): each table
+    /// entry scaled by the map's weight at the output pixel (1 channel) or sample.
+    void accumulate_weighted(size_t k,
+                             int y,
+                             int x0,
+                             const uint16_t* src,
+                             WeightedEstimate* dst,
+                             size_t n,
+                             const WeightedEstimate* t0) const {
+        const Image& wm = frame_weights_[k];
+        const size_t table_size = tables_.levels;
+        if (wm.channels() == 1) {
+            const float* fw = wm.row(y) + x0;
+            for (size_t i = 0; i < n; ++i) {
+                const size_t c = i % static_cast<size_t>(nc_);
+                const WeightedEstimate a = t0[c * table_size + src[i]];
+                const float m = fw[i / static_cast<size_t>(nc_)];
+                dst[i].w += m * a.w;
+                dst[i].v += m * a.v;
+            }
+        } else {
+            const float* fw = wm.row(y) + static_cast<size_t>(x0) * nc_;
+            for (size_t i = 0; i < n; ++i) {
+                const size_t c = i % static_cast<size_t>(nc_);
+                const WeightedEstimate a = t0[c * table_size + src[i]];
+                dst[i].w += fw[i] * a.w;
+                dst[i].v += fw[i] * a.v;
+            }
+        }
+    }
+
+    /// The weight map of frame k at output (x, y), channel c (1 without maps).
+    float frame_weight(size_t k, int x, int y, int c) const {
+        if (frame_weights_.empty()) {
+            return 1.0f;
+        }
+        const Image& wm = frame_weights_[k];
+        return wm.at(x, y, wm.channels() == 1 ? 0 : c);
+    }
+
     /// Channel c of (x, y) when no frame exposes it well: every covering frame is at code 0 or
     /// at the top code. Clipped in the shortest covering exposure means brighter than it can
     /// record: take its value (a lower bound); otherwise the pixel is black, take the
@@ -283,17 +364,25 @@ private:
     float fallback(int x, int y, int c, bool& clipped, bool& black) const {
         int shortest = -1;
         int longest = -1;
-        for (int k : by_exposure_) {
-            const Shift s = shifts_[static_cast<size_t>(k)];
-            const int sx = x - s.dx;
-            const int sy = y - s.dy;
-            if (sx < 0 || sx >= width_ || sy < 0 || sy >= height_) {
-                continue;
+        // Frames whose weight map is 0 here (a ghost, no warped data, a clipped raw channel)
+        // are skipped, unless every frame's is.
+        for (const bool use_maps : {true, false}) {
+            for (int k : by_exposure_) {
+                const Shift s = shifts_[static_cast<size_t>(k)];
+                const int sx = x - s.dx;
+                const int sy = y - s.dy;
+                if (sx < 0 || sx >= width_ || sy < 0 || sy >= height_ ||
+                    (use_maps && frame_weight(static_cast<size_t>(k), x, y, c) <= 0.0f)) {
+                    continue;
+                }
+                if (shortest < 0) {
+                    shortest = k;
+                }
+                longest = k;
             }
-            if (shortest < 0) {
-                shortest = k;
+            if (shortest >= 0 || frame_weights_.empty()) {
+                break;
             }
-            longest = k;
         }
         if (shortest < 0) {
             // No frame covers the pixel (possible only when no shift is zero).
@@ -314,6 +403,7 @@ private:
 
     std::span<const CodeImage> frames_;
     std::vector<Shift> shifts_;
+    std::span<const Image> frame_weights_;
     const FrameTables& tables_;
     std::vector<int> by_exposure_;
     int width_;
@@ -323,19 +413,20 @@ private:
     bool log_mean_;
 };
 
-Result<void> check_inputs(std::span<const CodeImage> frames,
-                          std::span<const double> exposures,
-                          const ResponseCurve& response,
-                          const MergeParams& params) {
+}  // namespace
+
+Result<void> detail::check_merge_inputs(std::span<const CodeImage> frames,
+                                        std::span<const double> exposures,
+                                        const ResponseCurve& response,
+                                        const MergeParams& params) {
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(check_frames(frames, exposures));
     if (Result<void> fit = check_response(response, frames[0].bits); !fit.ok()) {
         return fit.error().with_context("response");
     }
-    return check_shifts(params.shifts, frames);
+    HDR_RETURN_IF_ERROR(check_shifts(params.shifts, frames));
+    return check_frame_weights(params.frame_weights, frames);
 }
-
-}  // namespace
 
 Result<void> check_response(const ResponseCurve& response, int bits) {
     HDR_RETURN_IF_ERROR(response.validate());
@@ -432,13 +523,17 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     const ProgressFn& progress) {
     HDR_CHECK(frames.size() == exposures.size())
         << frames.size() << " frames, " << exposures.size() << " exposures";
-    HDR_RETURN_IF_ERROR(check_inputs(frames, exposures, response, params));
+    HDR_RETURN_IF_ERROR(detail::check_merge_inputs(frames, exposures, response, params));
     const int width = frames[0].width;
     const int height = frames[0].height;
     const int nc = frames[0].channels;
     const FrameTables tables = build_tables(exposures, response, params, nc, frames[0].levels());
-    const RowMerger merger(
-        frames, exposures, params.shifts, tables, params.mean == MergeMean::kLog);
+    const RowMerger merger(frames,
+                           exposures,
+                           params.shifts,
+                           params.frame_weights,
+                           tables,
+                           params.mean == MergeMean::kLog);
 
     MergeResult result;
     result.radiance = Image(width, height, nc);

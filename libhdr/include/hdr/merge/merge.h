@@ -100,6 +100,16 @@ struct MergeParams {
     bool confidence = false;
     /// One shift per frame (empty: no shifts). See Shift.
     std::vector<Shift> shifts;
+    /// Per-frame, per-pixel weight multipliers (empty: none), one Image per frame, each the
+    /// frames' size with 1 channel (one weight per pixel) or the frames' channel count (one per
+    /// sample), values finite and >= 0, indexed in output (aligned) coordinates: frame k's
+    /// sample at (x, y) gets weight w_k · frame_weights[k](x, y). This is how deghosting
+    /// (hdr/merge/deghost.h: 0 where a frame disagrees with the reference), warped alignment
+    /// (0 where a warped frame has no data) and raw clipping masks (0 for a clipped channel)
+    /// reach the merge. Where every frame's weight is 0 in a channel, the fallback (see the file
+    /// comment) picks among the frames whose multiplier there is > 0 (so a deghosted merge falls
+    /// back to the reference, whose multiplier is 1), or among all frames if none is.
+    std::vector<Image> frame_weights;
     /// Worker threads; 0 uses oneTBB's default (all cores). Must be >= 0.
     int threads = 0;
     /// Rows per parallel work item; 0 picks a size from the image width. Must be >= 0.
@@ -141,7 +151,8 @@ struct MergeResult {
 /// frames; frames of different size, channel count or bit depth; non-positive, non-finite or
 /// duplicate exposure values; a response whose level count does not fit the frames, see
 /// check_response); a response that fails validate() (its own code); kInvalidArgument for
-/// shifts of the wrong count or larger than the frame, and invalid params.
+/// shifts of the wrong count or larger than the frame, frame_weights of the wrong count, size
+/// or channels or with negative or non-finite values, and invalid params.
 /// Thread-safety: reentrant; frames are only read.
 Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     std::span<const double> exposures,
