@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "hdr/io/image_io.h"
+#include "hdr/merge/stack.h"
 
 #include "merge/merge_test_util.h"
 #include "support/synthetic_stack.h"
@@ -318,6 +319,90 @@ TEST(AlignWarp, ModelNamesAndParams) {
     AlignParams p;
     p.min_correlation = 1.5;
     EXPECT_EQ(p.validate().error().code, ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace hdr::merge
+
+namespace hdr::merge {
+namespace {
+
+TEST(MergeFramesAlign, DetectsAMisalignedStackByDefault) {
+    Image scene = test::load_radiance_hdr(test::shared_data("hdr/uffizi.hdr"));
+    ASSERT_FALSE(scene.empty());
+    std::vector<double> times;
+    const std::vector<CodeImage> shifted =
+        shifted_stack(scene, {{3, -2}, {0, 0}, {-5, 1}, {6, 4}, {-2, -6}}, 8, &times);
+    StackMergeParams sp;
+    sp.response = ResponseSource::kLinear;
+    auto r = merge_frames(shifted, times, sp);
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_TRUE(r->misalignment_detected);
+    ASSERT_TRUE(r->alignment.has_value());
+    EXPECT_GE(r->measured_shift_px, 5);
+    const std::vector<CodeImage> still = shifted_stack(scene, std::vector<Shift>(5), 8, &times);
+    auto s = merge_frames(still, times, sp);
+    ASSERT_TRUE(s.ok()) << s.error();
+    EXPECT_FALSE(s->misalignment_detected);
+    EXPECT_FALSE(s->alignment.has_value());
+    EXPECT_EQ(s->measured_shift_px, 0);
+    sp.detect_misalignment = false;
+    auto off = merge_frames(shifted, times, sp);
+    ASSERT_TRUE(off.ok()) << off.error();
+    EXPECT_FALSE(off->alignment.has_value());
+}
+
+TEST(MergeFramesAlign, StLouisIsDetectedAsMisaligned) {
+    const std::string dir = "stacks/stlouis_arch/";
+    std::vector<CodeImage> frames;
+    for (const char* n : {"StLouisArchMultExpEV-4.72.jpeg",
+                          "StLouisArchMultExpEV-1.82.jpeg",
+                          "StLouisArchMultExpEV+1.51.jpeg",
+                          "StLouisArchMultExpEV+4.09.jpeg"}) {
+        frames.push_back(test::load_codes(test::shared_data(dir + n), 2));
+        ASSERT_GT(frames.back().width, 0);
+    }
+    StackMergeParams sp;
+    sp.response = ResponseSource::kLinear;
+    auto r = merge_frames(frames, std::vector<double>{1.0 / 30, 0.25, 2.5, 15.0}, sp);
+    ASSERT_TRUE(r.ok()) << r.error();
+    std::printf("[align] St. Louis at 1/2 scale: largest measured shift %d px, aligned: %s\n",
+                r->measured_shift_px,
+                r->misalignment_detected ? "yes" : "no");
+    EXPECT_TRUE(r->misalignment_detected);
+}
+
+TEST(MergeFramesAlign, HomographyWarpsCoverageAndDroppedFrames) {
+    const Image scene = desk_scene();
+    ASSERT_FALSE(scene.empty());
+    test::WarpedStack s = test::make_warped_stack(scene, handheld_warps(true), kW, kH, {});
+    s.frames[4] =
+        test::make_synthetic_stack(test::make_procedural_radiance(kW, kH, 3.0, 99), {}).frames[4];
+    StackMergeParams sp;
+    sp.align = true;
+    sp.alignment.model = AlignModel::kHomography;
+    sp.merge.confidence = true;
+    auto r = merge_frames(s.frames, s.exposure_values, sp);
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_EQ(r->kept, (std::vector<int>{0, 1, 2, 3}));
+    ASSERT_TRUE(r->alignment.has_value());
+    EXPECT_TRUE(r->alignment->frames[4].dropped);
+    for (float v : r->merged.radiance.data()) {
+        ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+    }
+    // Deghosting against the dropped frame is refused, naming it.
+    sp.deghost = true;
+    sp.deghosting.reference = 4;
+    auto bad = merge_frames(s.frames, s.exposure_values, sp);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, ErrorCode::kInvalidData);
+    EXPECT_NE(bad.error().message.find("reference frame 4"), std::string::npos);
+    sp.deghosting.reference = -1;
+    auto dg = merge_frames(s.frames, s.exposure_values, sp);
+    ASSERT_TRUE(dg.ok()) << dg.error();
+    ASSERT_TRUE(dg->deghost.has_value());
+    EXPECT_EQ(dg->deghost->report.rejected_fraction.size(), 5u);
+    EXPECT_EQ(dg->deghost->report.rejected_fraction[4], 1.0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "hdr/merge/merge.h"
 #include "hdr/merge/stack.h"
 
+#include "merge/merge_test_util.h"
 #include "support/moving_stack.h"
 #include "support/synthetic_stack.h"
 
@@ -325,6 +326,109 @@ TEST(FrameWeights, BadMapsAreRejected) {
     p.frame_weights[1].at(3, 3) = -1.0f;
     EXPECT_EQ(merge_exposures(s.frames, s.exposure_values, s.truth, p).error().code,
               ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace hdr::merge
+
+namespace hdr::merge {
+namespace {
+
+TEST(MergeFramesDeghost, RecoveredResponseMeetsTheBoundsToo) {
+    // The whole chain as hdr-merge runs it: the response recovered from the moving stack
+    // itself (without the pixels rank_motion_mask finds moving), refined, then deghosting.
+    // Errors after removing each channel's scale (a recovered response has its own).
+    const Scenario sc = make_scenario();
+    const test::MovingStack& ms = sc.ms;
+    const test::SyntheticStack& st = ms.stack;
+    StackMergeParams sp;
+    auto plain = merge_frames(st.frames, st.exposure_values, sp);
+    ASSERT_TRUE(plain.ok()) << plain.error();
+    EXPECT_FALSE(plain->deghost.has_value());
+    EXPECT_FALSE(plain->misalignment_detected);  // moving objects are not camera shake
+    sp.deghost = true;
+    auto dg = merge_frames(st.frames, st.exposure_values, sp);
+    ASSERT_TRUE(dg.ok()) << dg.error();
+    ASSERT_TRUE(dg->deghost.has_value());
+    const int ref = dg->deghost->report.reference;
+    EXPECT_EQ(ref, 2);
+    EXPECT_EQ(dg->deghost->weights.size(), st.frames.size());
+    auto still = merge_frames(ms.still.frames, ms.still.exposure_values, StackMergeParams{});
+    ASSERT_TRUE(still.ok()) << still.error();
+
+    const Image& truth = ms.scenes[static_cast<size_t>(ref)];
+    const std::vector<uint8_t> exposed = test::exposed_samples(truth, st);
+    std::vector<uint8_t> moving_seen = ms.moving;
+    const std::vector<uint8_t> ref_ok = well_exposed(st.frames[static_cast<size_t>(ref)]);
+    for (size_t i = 0; i < moving_seen.size(); ++i) {
+        moving_seen[i] = moving_seen[i] && ref_ok[i];
+    }
+    const std::vector<uint8_t> m_moving = both(moving_seen, exposed);
+    const std::vector<uint8_t> m_static = both(negate(ms.moving), exposed);
+    test::SyntheticStack with_curve = st;
+    with_curve.truth = dg->curve;
+    const Image ref_alone = single_frame(with_curve, static_cast<size_t>(ref));
+    const double e_single = test::log_rms_after_scale(ref_alone, truth, m_moving);
+    const double e_moving = test::log_rms_after_scale(dg->merged.radiance, truth, m_moving);
+    const double e_blend = test::log_rms_after_scale(plain->merged.radiance, truth, m_moving);
+    const double e_static = test::log_rms_after_scale(dg->merged.radiance, truth, m_static);
+    const double e_still = test::log_rms_after_scale(still->merged.radiance, truth, m_static);
+    const double e_static_plain =
+        test::log_rms_after_scale(plain->merged.radiance, truth, m_static);
+    std::printf(
+        "[deghost] merge_frames (recovered response): moving regions %.4f, reference "
+        "alone %.4f (ratio %.3f, bound 1.5), without deghosting %.4f; static regions "
+        "%.4f, static stack %.4f (ratio %.3f, bound 1.2), without deghosting %.4f\n",
+        e_moving,
+        e_single,
+        e_moving / e_single,
+        e_blend,
+        e_static,
+        e_still,
+        e_static / e_still,
+        e_static_plain);
+    EXPECT_LE(e_moving, 1.5 * e_single);
+    EXPECT_LE(e_static, 1.2 * e_still);
+    // Without deghosting the moving objects also spoil the response, and so the static parts.
+    EXPECT_GT(e_static_plain, 2.0 * e_still);
+
+    sp.deghosting.reference = 3;
+    auto r3 = merge_frames(st.frames, st.exposure_values, sp);
+    ASSERT_TRUE(r3.ok()) << r3.error();
+    EXPECT_EQ(r3->deghost->report.reference, 3);
+    sp.deghosting.reference = 7;
+    EXPECT_EQ(merge_frames(st.frames, st.exposure_values, sp).error().code,
+              ErrorCode::kInvalidData);
+}
+
+TEST(MergeFramesDeghost, RankMotionMaskFindsTheObjectsWithoutAResponse) {
+    const Scenario sc = make_scenario();
+    auto m = rank_motion_mask(sc.ms.stack.frames, sc.ms.stack.exposure_values);
+    ASSERT_TRUE(m.ok()) << m.error();
+    size_t flagged = 0;
+    size_t flagged_moving = 0;
+    for (size_t i = 0; i < m->pixel_count(); ++i) {
+        flagged += m->data()[i] > 0.0f;
+        flagged_moving += m->data()[i] > 0.0f && sc.ms.moving[i];
+    }
+    const size_t moving =
+        static_cast<size_t>(std::count(sc.ms.moving.begin(), sc.ms.moving.end(), 1));
+    auto still = rank_motion_mask(sc.ms.still.frames, sc.ms.still.exposure_values);
+    ASSERT_TRUE(still.ok()) << still.error();
+    size_t flagged_still = 0;
+    for (float v : still->data()) {
+        flagged_still += v > 0.0f;
+    }
+    std::printf(
+        "[deghost] rank motion mask: %zu of %zu moving pixels flagged, %zu pixels in "
+        "all; %zu on the static stack (of %zu)\n",
+        flagged_moving,
+        moving,
+        flagged,
+        flagged_still,
+        still->pixel_count());
+    EXPECT_GT(flagged_moving, moving * 7 / 10);
+    EXPECT_LT(flagged_still, still->pixel_count() / 100);
 }
 
 }  // namespace

@@ -114,6 +114,7 @@ struct PairResult {
     bool measurable = true;
     double percentile = 0.5;
     double bit_error = 0;
+    double bit_error_unshifted = 0;
     std::string note;
 };
 
@@ -184,6 +185,13 @@ PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& par
         sy = by;
         if (lev == 0) {
             r.bit_error = informative > 0 ? best_err / informative : 1.0;
+            // The same measure without any shift, to tell a real misalignment (which the shift
+            // explains) from moving objects or noise (which it does not).
+            cv::bitwise_xor(tba, tbb, diff);
+            cv::bitwise_and(eba, ebb, mask);
+            cv::bitwise_and(diff, mask, diff);
+            const double inf0 = cv::countNonZero(mask);
+            r.bit_error_unshifted = inf0 > 0 ? cv::countNonZero(diff) / inf0 : 1.0;
         }
     }
     r.shift = {sx, sy};
@@ -322,7 +330,7 @@ std::string AlignReport::to_string() const {
         s << "\n  frame " << k << ": shift " << f.shift;
         if (static_cast<int>(k) != reference) {
             s << " vs frame " << f.aligned_to << " (p" << std::lround(f.percentile * 100)
-              << ", bit error " << f.bit_error << ")";
+              << ", bit error " << f.bit_error << ", unshifted " << f.bit_error_unshifted << ")";
         }
         if (model != AlignModel::kTranslation && static_cast<int>(k) != reference) {
             s << ", " << merge::to_string(model) << " [";
@@ -394,6 +402,7 @@ Result<AlignResult> align_translation(std::span<const CodeImage> frames,
         fa.aligned_to = nb;
         fa.percentile = pr.percentile;
         fa.bit_error = pr.bit_error;
+        fa.bit_error_unshifted = pr.bit_error_unshifted;
         fa.trusted = pr.trusted;
         fa.measurable = pr.measurable;
         fa.note = pr.note;

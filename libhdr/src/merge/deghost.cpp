@@ -752,6 +752,168 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
     return out;
 }
 
+Result<Image> rank_motion_mask(std::span<const CodeImage> frames,
+                               std::span<const double> exposures,
+                               const MergeParams& merge,
+                               int reference,
+                               double threshold,
+                               int dilate) {
+    HDR_CHECK(frames.size() == exposures.size())
+        << frames.size() << " frames, " << exposures.size() << " exposures";
+    if (!(threshold > 0.0 && threshold < 1.0) || dilate < 0 || dilate > 64) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "motion mask",
+                          "threshold must be in (0, 1) and dilate in 0..64");
+    }
+    if (frames.empty()) {
+        return make_error(ErrorCode::kInvalidData, "", "no frames");
+    }
+    const ResponseCurve linear = ResponseCurve::linear(frames[0].levels());
+    HDR_RETURN_IF_ERROR(detail::check_merge_inputs(frames, exposures, linear, merge));
+    const int n = static_cast<int>(frames.size());
+    if (reference >= n) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "motion mask",
+                          "reference frame " + std::to_string(reference) + " out of range");
+    }
+    const int w = frames[0].width;
+    const int h = frames[0].height;
+    const int nc = frames[0].channels;
+    const int top = frames[0].levels() - 1;
+    const CodeScale scale = make_scale(linear, merge, top + 1, nc);
+    const int ref = reference >= 0 ? reference : best_exposed(frames, merge, scale);
+    // Per frame: grey (as Ward's bitmaps) and its cumulative histogram, so that a code's pixels
+    // hold ranks [below(g), upto(g)] (its tie group). A pixel with a clipped channel may be
+    // anywhere above its rank, [below(g), 1]; a dark one (grey under 6% of the range, where one
+    // code of noise moves a dark frame's rank by several percent) anywhere below, [0, upto(g)].
+    // Two frames disagree at a pixel by the gap between their intervals (0 when they overlap),
+    // so a pixel clipped in one frame still counts against a frame that shows it darker.
+    auto grey_at = [&](const CodeImage& f, int x, int y) {
+        const uint16_t* p = f.data.data() + (static_cast<size_t>(y) * w + x) * nc;
+        return nc == 3 ? (54u * p[0] + 183u * p[1] + 19u * p[2]) >> 8 : static_cast<unsigned>(p[0]);
+    };
+    auto clipped_at = [&](const CodeImage& f, int x, int y) {
+        const uint16_t* p = f.data.data() + (static_cast<size_t>(y) * w + x) * nc;
+        for (int c = 0; c < nc; ++c) {
+            if (p[c] >= scale.z_top) {
+                return true;
+            }
+        }
+        return false;
+    };
+    const unsigned dark = static_cast<unsigned>(0.06 * top);
+    std::vector<std::vector<float>> upto(static_cast<size_t>(n));
+    tbb::parallel_for(0, n, [&](int k) {
+        const CodeImage& f = frames[static_cast<size_t>(k)];
+        std::vector<double> hist(static_cast<size_t>(top) + 1, 0.0);
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                hist[grey_at(f, x, y)] += 1.0;
+            }
+        }
+        std::vector<float>& u = upto[static_cast<size_t>(k)];
+        u.resize(hist.size());
+        double acc = 0;
+        for (size_t i = 0; i < hist.size(); ++i) {
+            acc += hist[i];
+            u[i] = static_cast<float>(acc / f.pixel_count());
+        }
+    });
+
+    struct Interval {
+        float lo, hi;
+    };
+
+    auto interval = [&](int k, int x, int y) {
+        const CodeImage& f = frames[static_cast<size_t>(k)];
+        const std::vector<float>& u = upto[static_cast<size_t>(k)];
+        const unsigned g = grey_at(f, x, y);
+        const float below = g > 0 ? u[g - 1] : 0.0f;
+        if (clipped_at(f, x, y)) {
+            return Interval{below, 1.0f};
+        }
+        if (g <= dark) {
+            return Interval{0.0f, u[g]};
+        }
+        return Interval{below, u[g]};
+    };
+    cv::Mat motion = cv::Mat::zeros(h, w, CV_8U);
+    const int box = 7;
+    try {
+        for (int k = 0; k < n; ++k) {
+            if (k == ref) {
+                continue;
+            }
+            const Shift sk = merge.shifts.empty() ? Shift{} : merge.shifts[static_cast<size_t>(k)];
+            const Shift sr =
+                merge.shifts.empty() ? Shift{} : merge.shifts[static_cast<size_t>(ref)];
+            cv::Mat diff(h, w, CV_32F);
+            cv::Mat seen(h, w, CV_32F);
+            tbb::parallel_for(0, h, [&](int y) {
+                auto* d = diff.ptr<float>(y);
+                auto* s = seen.ptr<float>(y);
+                for (int x = 0; x < w; ++x) {
+                    d[x] = 0.0f;
+                    s[x] = 0.0f;
+                    const int kx = x - sk.dx;
+                    const int ky = y - sk.dy;
+                    const int rx = x - sr.dx;
+                    const int ry = y - sr.dy;
+                    if (kx < 0 || ky < 0 || kx >= w || ky >= h || rx < 0 || ry < 0 || rx >= w ||
+                        ry >= h) {
+                        continue;
+                    }
+                    const Interval ik = interval(k, kx, ky);
+                    const Interval ir = interval(ref, rx, ry);
+                    d[x] = std::max({0.0f, ik.lo - ir.hi, ir.lo - ik.hi});
+                    s[x] = 1.0f;
+                }
+            });
+            cv::boxFilter(diff,
+                          diff,
+                          CV_32F,
+                          cv::Size(box, box),
+                          cv::Point(-1, -1),
+                          false,
+                          cv::BORDER_REFLECT);
+            cv::boxFilter(seen,
+                          seen,
+                          CV_32F,
+                          cv::Size(box, box),
+                          cv::Point(-1, -1),
+                          false,
+                          cv::BORDER_REFLECT);
+            for (int y = 0; y < h; ++y) {
+                const auto* d = diff.ptr<float>(y);
+                const auto* s = seen.ptr<float>(y);
+                auto* m = motion.ptr<uint8_t>(y);
+                for (int x = 0; x < w; ++x) {
+                    if (s[x] > 0.0f && d[x] > static_cast<float>(threshold) * s[x]) {
+                        m[x] = 255;
+                    }
+                }
+            }
+        }
+        if (dilate > 0) {
+            cv::dilate(motion,
+                       motion,
+                       cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                                 cv::Size(2 * dilate + 1, 2 * dilate + 1)));
+        }
+    } catch (const cv::Exception& e) {
+        return make_error(ErrorCode::kInternal, "motion mask", e.what());
+    }
+    Image out(w, h, 1);
+    for (int y = 0; y < h; ++y) {
+        const auto* m = motion.ptr<uint8_t>(y);
+        float* o = out.row(y);
+        for (int x = 0; x < w; ++x) {
+            o[x] = m[x] ? 1.0f : 0.0f;
+        }
+    }
+    return out;
+}
+
 Image ghost_mask(const DeghostResult& result) {
     const std::vector<Image>& ws = result.weights;
     HDR_CHECK(ws.size() >= 2) << ws.size() << " weight maps";

@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "hdr/merge/stack.h"
 
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <numeric>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,11 +39,211 @@ Result<void> recover_response(std::span<const CodeImage> frames,
     RefineParams rp = params.refinement;
     rp.merge = mp;
     rp.merge.shifts.clear();
+    rp.merge.frame_weights.clear();
     HDR_ASSIGN_OR_RETURN(
         RefineResult refined,
         refine_response(frames, exposures, out->curve, rp, stage(progress, "refining")));
     out->curve = std::move(refined.curve);
     out->refinement = refined.report;
+    return {};
+}
+
+/// The frames and exposure values that go on to the response and the merge, after alignment.
+struct AlignedStack {
+    std::vector<CodeImage> storage;  ///< warped or kept copies, when the input does not do
+    std::vector<double> exposures;
+    std::vector<int> kept;
+    std::span<const CodeImage> frames;
+    /// For warped frames: the region every one covers (x0, y0, w, h), for response recovery.
+    std::optional<std::array<int, 4>> common;
+};
+
+/// Whether a measured translation says the stack is misaligned (see detect_misalignment): a
+/// frame the bitmaps cannot place, or a pair shifted by at least `px` whose shift removes at
+/// least a fifth of the pair's differing bits. Moving objects bias the bitmaps' shift by a pixel
+/// or two without explaining the differences (the synthetic moving stacks of
+/// tests/merge/deghost_test.cpp); a real shift explains most of them.
+bool misaligned(const AlignReport& r, int px) {
+    for (size_t k = 0; k < r.frames.size(); ++k) {
+        const FrameAlignment& f = r.frames[k];
+        if (f.dropped) {
+            return true;
+        }
+        if (!f.trusted || static_cast<int>(k) == r.reference) {
+            continue;
+        }
+        const Shift base = r.frames[static_cast<size_t>(f.aligned_to)].shift;
+        const int pair = std::max(std::abs(f.shift.dx - base.dx), std::abs(f.shift.dy - base.dy));
+        if (pair >= px && f.bit_error <= 0.8 * f.bit_error_unshifted) {
+            return true;
+        }
+    }
+    return false;
+}
+
+/// Alignment (asked or detected) of `frames`: fills `mp` (shifts, coverage weights), `out`
+/// (report, aligned, kept) and returns the frames to merge.
+Result<AlignedStack> align_stack(std::span<const CodeImage> frames,
+                                 std::span<const double> exposures,
+                                 const StackMergeParams& params,
+                                 MergeParams& mp,
+                                 StackMergeResult& out) {
+    AlignedStack st;
+    st.frames = frames;
+    st.exposures.assign(exposures.begin(), exposures.end());
+    st.kept.resize(frames.size());
+    std::iota(st.kept.begin(), st.kept.end(), 0);
+    if (!params.align && !params.detect_misalignment) {
+        return st;
+    }
+    AlignParams ap = params.alignment;
+    if (!params.align) {
+        ap.model = AlignModel::kTranslation;
+    }
+    HDR_ASSIGN_OR_RETURN(AlignResult aligned, align_frames(frames, exposures, ap));
+    if (!params.align) {
+        for (const FrameAlignment& f : aligned.report.frames) {
+            if (f.trusted) {
+                out.measured_shift_px =
+                    std::max({out.measured_shift_px, std::abs(f.shift.dx), std::abs(f.shift.dy)});
+            }
+        }
+        if (!misaligned(aligned.report, params.misalignment_px)) {
+            return st;
+        }
+        out.misalignment_detected = true;
+    }
+    out.alignment = aligned.report;
+    const AlignReport& rep = aligned.report;
+    if (rep.model != AlignModel::kTranslation) {
+        HDR_ASSIGN_OR_RETURN(WarpedFrames w, warp_frames(frames, rep));
+        st.storage = std::move(w.frames);
+        mp.frame_weights = std::move(w.coverage);
+        st.kept = std::move(w.kept);
+        st.common = common_coverage(mp.frame_weights, frames[0].width, frames[0].height);
+    } else {
+        st.kept.clear();
+        for (size_t k = 0; k < frames.size(); ++k) {
+            if (!rep.frames[k].dropped) {
+                st.kept.push_back(static_cast<int>(k));
+                mp.shifts.push_back(aligned.shifts[k]);
+            }
+        }
+        if (st.kept.size() != frames.size()) {
+            for (int k : st.kept) {
+                st.storage.push_back(frames[static_cast<size_t>(k)]);
+            }
+        }
+    }
+    if (!st.storage.empty()) {
+        st.frames = st.storage;
+        st.exposures.clear();
+        for (int k : st.kept) {
+            st.exposures.push_back(exposures[static_cast<size_t>(k)]);
+        }
+    }
+    if (st.kept.size() < 2) {
+        return make_error(ErrorCode::kInvalidData,
+                          "",
+                          "the alignment dropped all frames but " + std::to_string(st.kept.size()) +
+                              " (merging needs two): " + rep.to_string());
+    }
+    return st;
+}
+
+/// The frames cut to `rect` (x0, y0, w, h).
+std::vector<CodeImage> crops_of(std::span<const CodeImage> frames, const std::array<int, 4>& rect) {
+    const std::vector<Shift> none(frames.size());
+    std::vector<CodeImage> out;
+    for (const CodeImage& f : frames) {
+        CodeImage c;
+        c.width = rect[2];
+        c.height = rect[3];
+        c.channels = f.channels;
+        c.bits = f.bits;
+        for (int y = rect[1]; y < rect[1] + rect[3]; ++y) {
+            const uint16_t* row =
+                f.data.data() + (static_cast<size_t>(y) * f.width + rect[0]) * f.channels;
+            c.data.insert(c.data.end(), row, row + static_cast<size_t>(rect[2]) * f.channels);
+        }
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
+/// The frames response recovery sees: the aligned crops (every pixel of a crop is the same
+/// scene point in every frame) of `frames` (st.frames or a copy of them).
+std::vector<CodeImage> fit_frames(const AlignedStack& st,
+                                  const MergeParams& mp,
+                                  std::span<const CodeImage> frames) {
+    if (!mp.shifts.empty()) {
+        return aligned_crops(frames, mp.shifts);
+    }
+    if (st.common) {
+        return crops_of(frames, *st.common);
+    }
+    return {frames.begin(), frames.end()};
+}
+
+/// A copy of the frames with every scene point where `mask` (output coordinates) is set put to
+/// code 0 in every frame, which response recovery ignores (sample selection drops pixels
+/// clipped in every frame, and refinement pixels of zero confidence).
+std::vector<CodeImage> without(const AlignedStack& st, const MergeParams& mp, const Image& mask) {
+    std::vector<CodeImage> out(st.frames.begin(), st.frames.end());
+    const int w = out[0].width;
+    const int h = out[0].height;
+    const int nc = out[0].channels;
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            if (mask.at(x, y) <= 0.0f) {
+                continue;
+            }
+            for (size_t k = 0; k < out.size(); ++k) {
+                const Shift s = mp.shifts.empty() ? Shift{} : mp.shifts[k];
+                const int sx = x - s.dx;
+                const int sy = y - s.dy;
+                if (sx >= 0 && sy >= 0 && sx < w && sy < h) {
+                    std::fill_n(
+                        out[k].data.begin() + (static_cast<std::ptrdiff_t>(sy) * w + sx) * nc,
+                        nc,
+                        uint16_t{0});
+                }
+            }
+        }
+    }
+    return out;
+}
+
+/// The deghosting reference as an index into the kept frames (-1: best exposed), or -2 when
+/// the alignment dropped it.
+int reference_index(const AlignedStack& st, const StackMergeParams& params) {
+    if (params.deghosting.reference < 0) {
+        return -1;
+    }
+    const auto it = std::find(st.kept.begin(), st.kept.end(), params.deghosting.reference);
+    return it == st.kept.end() ? -2 : static_cast<int>(it - st.kept.begin());
+}
+
+/// Deghosting of the kept frames: the weights go to mp.frame_weights (replacing the coverage,
+/// which they include), the result to `out` with input indices.
+Result<void> deghost_stack(const AlignedStack& st,
+                           size_t inputs,
+                           const StackMergeParams& params,
+                           MergeParams& mp,
+                           StackMergeResult& out) {
+    DeghostParams dp = params.deghosting;
+    dp.reference = reference_index(st, params);
+    HDR_ASSIGN_OR_RETURN(DeghostResult dg,
+                         deghost_weights(st.frames, st.exposures, out.curve, mp, dp));
+    mp.frame_weights = dg.weights;
+    // Back to input indices.
+    dg.report.reference = st.kept[static_cast<size_t>(dg.report.reference)];
+    std::vector<double> rejected(inputs, 1.0);
+    for (size_t i = 0; i < st.kept.size(); ++i) {
+        rejected[static_cast<size_t>(st.kept[i])] = dg.report.rejected_fraction[i];
+    }
+    dg.report.rejected_fraction = std::move(rejected);
+    out.deghost = std::move(dg);
     return {};
 }
 
@@ -63,10 +268,13 @@ Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
 
     StackMergeResult out;
     MergeParams mp = params.merge;
-    if (params.align) {
-        HDR_ASSIGN_OR_RETURN(AlignResult aligned, align_translation(frames, exposures));
-        mp.shifts = std::move(aligned.shifts);
-        out.alignment = std::move(aligned.report);
+    HDR_ASSIGN_OR_RETURN(const AlignedStack st, align_stack(frames, exposures, params, mp, out));
+    out.kept = st.kept;
+    if (params.deghost && reference_index(st, params) == -2) {
+        return make_error(ErrorCode::kInvalidData,
+                          "deghost",
+                          "reference frame " + std::to_string(params.deghosting.reference) +
+                              " was dropped by the alignment or does not exist");
     }
 
     const int bits = frames[0].bits;
@@ -80,22 +288,30 @@ Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
             }
             out.curve = params.response_curve;
             break;
-        case ResponseSource::kRecover: {
-            // Recovery sees the aligned crops: every pixel of a crop is the same scene point
-            // in every frame.
-            std::vector<CodeImage> crops;
-            if (!mp.shifts.empty()) {
-                crops = aligned_crops(frames, mp.shifts);
+        case ResponseSource::kRecover:
+            if (params.deghost) {
+                // Moving objects corrupt the recovered response (the sample selection fills its
+                // rare brightness bins with them): recover it without the pixels that the
+                // response-free rank test finds moving.
+                HDR_ASSIGN_OR_RETURN(
+                    const Image moving,
+                    rank_motion_mask(st.frames, st.exposures, mp, reference_index(st, params)));
+                const std::vector<CodeImage> still = without(st, mp, moving);
+                HDR_RETURN_IF_ERROR(recover_response(
+                    fit_frames(st, mp, still), st.exposures, params, mp, progress, &out));
+            } else {
+                HDR_RETURN_IF_ERROR(recover_response(
+                    fit_frames(st, mp, st.frames), st.exposures, params, mp, progress, &out));
             }
-            const std::span<const CodeImage> fit =
-                crops.empty() ? frames : std::span<const CodeImage>(crops);
-            HDR_RETURN_IF_ERROR(recover_response(fit, exposures, params, mp, progress, &out));
             break;
-        }
+    }
+    if (params.deghost) {
+        HDR_RETURN_IF_ERROR(deghost_stack(st, frames.size(), params, mp, out));
     }
 
     HDR_ASSIGN_OR_RETURN(
-        out.merged, merge_exposures(frames, exposures, out.curve, mp, stage(progress, "merging")));
+        out.merged,
+        merge_exposures(st.frames, st.exposures, out.curve, mp, stage(progress, "merging")));
     return out;
 }
 

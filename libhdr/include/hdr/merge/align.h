@@ -115,7 +115,8 @@ struct FrameAlignment {
     int aligned_to = -1;     ///< the neighbour frame it was compared with (-1: the reference)
     double percentile = 0;   ///< threshold percentile used for the pair, in (0, 1)
     double bit_error = 0;    ///< differing informative bits at the best shift / informative bits
-    std::string note;        ///< why it is not trusted, empty otherwise
+    double bit_error_unshifted = 0;  ///< the same with no shift between the pair
+    std::string note;                ///< why it is not trusted, empty otherwise
 };
 
 /// How the alignment went, frame by frame.

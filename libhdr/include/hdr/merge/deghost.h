@@ -141,6 +141,24 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
                                       const MergeParams& merge = {},
                                       const DeghostParams& params = {});
 
+/// Where things moved, found without a response, for recovering one from a moving scene
+/// (moving objects otherwise corrupt it: on the synthetic moving stacks of the tests the
+/// recovered curve is 0.2 ln units off, against 0.01 on the same stack without them). In the
+/// manner of Pece & Kautz 2010 ("Bitmap movement detection: HDR for dynamic scenes", CVMP),
+/// who compare median threshold bitmaps across exposures: a monotone response keeps the order
+/// of a static scene's pixels, so each frame's mid-rank image (align.h) agrees with the
+/// reference's wherever neither is clipped or black; the mask is 1 where the patch mean of
+/// |rank_k − rank_R| exceeds `threshold` for some frame k, grown by `dilate` pixels.
+/// Reference as DeghostParams::reference (-1: best exposed); merge.shifts are honoured.
+/// Returns a 1-channel mask of the frames' size. Errors: as deghost_weights (without a
+/// response), kInvalidArgument for threshold outside (0, 1) or dilate outside 0..64.
+Result<Image> rank_motion_mask(std::span<const CodeImage> frames,
+                               std::span<const double> exposures,
+                               const MergeParams& merge = {},
+                               int reference = -1,
+                               double threshold = 0.08,
+                               int dilate = 4);
+
 /// An image to look at (`hdr-merge --ghost-mask`): 1 channel, the frames' size, the fraction
 /// of the non-reference frames rejected at each pixel, Σ_{k≠R} (1 − w_k) / (N − 1): 0 where
 /// every frame agrees with the reference, 1 where the merge used the reference alone.

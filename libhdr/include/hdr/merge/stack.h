@@ -18,6 +18,7 @@
 #include "hdr/core/code_image.h"
 #include "hdr/core/error.h"
 #include "hdr/merge/align.h"
+#include "hdr/merge/deghost.h"
 #include "hdr/merge/merge.h"
 #include "hdr/merge/refine.h"
 #include "hdr/response/debevec.h"
@@ -37,9 +38,24 @@ struct StackMergeParams {
     /// For kGiven: the response to merge with; its level count must fit the frames
     /// (check_response).
     response::ResponseCurve response_curve;
-    /// Align the frames by translation first (align.h); the shifts go to the merge, and the
-    /// response is recovered on the aligned crops.
+    /// Align the frames first (align.h, align_frames with `alignment`, whose model is
+    /// translation by default): translation shifts go to the merge; similarity and homography
+    /// warps resample the frames (warp_frames) and their coverage goes to
+    /// merge.frame_weights. The response is recovered on the region every aligned frame
+    /// covers. Frames the alignment drops are left out of the merge (StackMergeResult::kept).
     bool align = false;
+    /// When `align` is false: measure the translation anyway (align_translation, about a
+    /// tenth of a merge) and align by translation if some frame is off by at least
+    /// `misalignment_px` pixels in x or y, or cannot be aligned
+    /// (StackMergeResult::misalignment_detected says so). The tripod stacks of the tests measure 0
+    /// px and are left alone; the hand-held St. Louis stack measures 9-10 px and is aligned.
+    bool detect_misalignment = true;
+    int misalignment_px = 2;
+    AlignParams alignment;
+    /// Ghost-free merging (deghost.h) once the response is known: weights against a
+    /// reference frame go to merge.frame_weights. `deghosting.reference` is an input index.
+    bool deghost = false;
+    DeghostParams deghosting;
     response::DebevecParams debevec;  ///< for kRecover
     /// For kRecover: refine the recovered curve against the frames (refine.h), so that the
     /// map predicts the photographs (re-exposure error on the real stacks of the tests 2–16%
@@ -56,17 +72,29 @@ struct StackMergeResult {
     std::optional<response::ResponseReport> calibration;
     /// The refinement's report when the response was recovered and refined.
     std::optional<RefineReport> refinement;
-    /// The alignment when `align`.
+    /// The alignment when the frames were aligned (`align`, or a detected misalignment).
     std::optional<AlignReport> alignment;
+    /// Whether alignment was applied because detect_misalignment found the stack misaligned.
+    bool misalignment_detected = false;
+    /// With detect_misalignment (and no `align`): the largest translation measured, pixels in x
+    /// or y (0 for a tripod stack), whether or not it led to alignment.
+    int measured_shift_px = 0;
+    /// The input indices of the frames merged: all of them, unless the alignment dropped some.
+    std::vector<int> kept;
+    /// The ghost weights when `deghost`, one map per kept frame (report.reference and
+    /// rejected_fraction by input index).
+    std::optional<DeghostResult> deghost;
 };
 
 /// Merges `frames` (8- or 16-bit, same size and channels), taken with relative exposure values
-/// `exposures` (seconds or t·ISO/N², any order): align (if asked), response, refinement (for
-/// kRecover, if asked), merge, in that order, each as the function of its header.
+/// `exposures` (seconds or t·ISO/N², any order): align (if asked or detected), response,
+/// refinement (for kRecover, if asked), deghosting (if asked), merge, in that order, each as
+/// the function of its header.
 /// Errors: kInvalidArgument when the counts differ or a parameter is invalid; kInvalidData for
-/// fewer than two frames, a given response whose level count does not fit the frames
-/// ("response: ..."), and whatever align_translation, recover_response_debevec,
-/// refine_response or merge_exposures reject (frames that differ, bad exposure values; the
+/// fewer than two frames (also after the alignment dropped some), a given response whose level
+/// count does not fit the frames ("response: ..."), a deghosting reference that the alignment
+/// dropped, and whatever align_frames, recover_response_debevec, refine_response,
+/// deghost_weights or merge_exposures reject (frames that differ, bad exposure values; the
 /// messages name the frame index). Deterministic; multithreaded inside each step.
 Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
                                       std::span<const double> exposures,
