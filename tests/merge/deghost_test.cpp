@@ -16,7 +16,9 @@
 
 #include "merge/merge_test_util.h"
 #include "support/moving_stack.h"
+#include "support/reexposure.h"
 #include "support/synthetic_stack.h"
+#include "support/test_support.h"
 
 namespace hdr::merge {
 namespace {
@@ -430,6 +432,141 @@ TEST(MergeFramesDeghost, RankMotionMaskFindsTheObjectsWithoutAResponse) {
     EXPECT_GT(flagged_moving, moving * 7 / 10);
     EXPECT_LT(flagged_still, still->pixel_count() / 100);
 }
+
+}  // namespace
+}  // namespace hdr::merge
+
+// --- The real stacks: deghosting and warped alignment on photographs (all static but St. Louis,
+// which is hand-held), measured by re-exposure (in-sample: every frame predicted by the map). ---
+
+namespace hdr::merge {
+namespace {
+
+struct RealCase {
+    const char* name;
+    std::vector<const char*> files;
+    std::vector<double> times;
+    int downscale;
+};
+
+class RealStacksDeghost : public ::testing::TestWithParam<RealCase> {};
+
+TEST_P(RealStacksDeghost, DeghostingAndWarpsKeepTheMapPredictive) {
+    const RealCase& rc = GetParam();
+    std::vector<CodeImage> frames;
+    for (const char* f : rc.files) {
+        frames.push_back(test::load_codes(
+            test::shared_data(std::string("stacks/") + rc.name + "/" + f), rc.downscale));
+        ASSERT_GT(frames.back().width, 0) << f;
+    }
+    auto run = [&](bool deghost, AlignModel model) {
+        StackMergeParams sp;
+        sp.deghost = deghost;
+        if (model != AlignModel::kTranslation) {
+            sp.align = true;
+            sp.alignment.model = model;
+        }
+        auto r = merge_frames(frames, rc.times, sp);
+        EXPECT_TRUE(r.ok()) << r.error();
+        return r;
+    };
+    auto plain = run(false, AlignModel::kTranslation);
+    auto dg = run(true, AlignModel::kTranslation);
+    auto dgh = run(true, AlignModel::kHomography);
+    ASSERT_TRUE(plain.ok() && dg.ok() && dgh.ok());
+    // Each map re-exposed into the frames it was merged from (aligned, when aligned).
+    auto score = [&](const StackMergeResult& r) {
+        std::vector<CodeImage> used;
+        std::vector<double> t;
+        for (int k : r.kept) {
+            used.push_back(frames[static_cast<size_t>(k)]);
+            t.push_back(rc.times[static_cast<size_t>(k)]);
+        }
+        if (r.alignment && r.alignment->model != AlignModel::kTranslation) {
+            AlignReport kept_report = *r.alignment;
+            auto w = warp_frames(frames, kept_report);
+            EXPECT_TRUE(w.ok());
+            return test::reexposure_rms(r.merged.radiance, r.curve, w->frames, t);
+        }
+        if (r.alignment) {
+            std::vector<Shift> shifts;
+            for (int k : r.kept) {
+                shifts.push_back(r.alignment->frames[static_cast<size_t>(k)].shift);
+            }
+            // Re-expose the map's common region into each frame's crop.
+            const std::vector<CodeImage> crops = aligned_crops(used, shifts);
+            int x0 = 0;
+            int y0 = 0;
+            for (const Shift& s : shifts) {
+                x0 = std::max(x0, s.dx);
+                y0 = std::max(y0, s.dy);
+            }
+            const Image map = Image::from_view(
+                r.merged.radiance.view().crop(x0, y0, crops[0].width, crops[0].height));
+            return test::reexposure_rms(map, r.curve, crops, t);
+        }
+        return test::reexposure_rms(r.merged.radiance, r.curve, used, t);
+    };
+    std::printf("[ %s ] homography alignment: %s\n", rc.name, dgh->alignment->to_string().c_str());
+    const double e_plain = score(*plain);
+    const double e_dg = score(*dg);
+    const double e_dgh = score(*dgh);
+    double worst_rejected = 0;
+    for (double f : dg->deghost->report.rejected_fraction) {
+        worst_rejected = std::max(worst_rejected, f);
+    }
+    std::printf(
+        "[ %s ] re-exposure RMS code values: default %.2f, --deghost %.2f (ratio %.3f; "
+        "most rejected in a frame %.1f%%), --deghost --align-model homography %.2f "
+        "(%zu of %zu frames kept)\n",
+        rc.name,
+        e_plain,
+        e_dg,
+        e_dg / e_plain,
+        100.0 * worst_rejected,
+        e_dgh,
+        dgh->kept.size(),
+        frames.size());
+    // Deghosting keeps the map within 15% of the default's re-exposure error.
+    EXPECT_LE(e_dg, 1.15 * e_plain);
+    EXPECT_LE(e_dgh, 1.25 * e_plain);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedData,
+    RealStacksDeghost,
+    ::testing::Values(RealCase{"memorial",
+                               {"memorial0061.png",
+                                "memorial0063.png",
+                                "memorial0065.png",
+                                "memorial0067.png",
+                                "memorial0069.png",
+                                "memorial0071.png",
+                                "memorial0073.png"},
+                               {32, 8, 2, 0.5, 0.125, 1.0 / 32, 1.0 / 128},
+                               2},
+                      RealCase{"canon_s45",
+                               {"img01.jpg",
+                                "img03.jpg",
+                                "img05.jpg",
+                                "img07.jpg",
+                                "img09.jpg",
+                                "img11.jpg",
+                                "img13.jpg"},
+                               {13, 4, 1, 0.3, 1.0 / 60, 1.0 / 320, 1.0 / 1000},
+                               2},
+                      RealCase{"stlouis_arch",
+                               {"StLouisArchMultExpEV-4.72.jpeg",
+                                "StLouisArchMultExpEV-1.82.jpeg",
+                                "StLouisArchMultExpEV+1.51.jpeg",
+                                "StLouisArchMultExpEV+4.09.jpeg"},
+                               {1.0 / 30, 0.25, 2.5, 15},
+                               2},
+                      RealCase{"nikon_d90_night",
+                               {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
+                               {4.0, 2.56, 1.28, 0.64},
+                               4}),
+    [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace hdr::merge

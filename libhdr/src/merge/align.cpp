@@ -288,6 +288,13 @@ Result<void> AlignParams::validate() const {
         return make_error(
             ErrorCode::kInvalidArgument, "", "align min_correlation must be in (0, 1)");
     }
+    if (!(min_gain >= 0.0 && min_gain < 1.0)) {
+        return make_error(ErrorCode::kInvalidArgument, "", "align min_gain must be in [0, 1)");
+    }
+    if (!(min_informative_for_drop >= 0.0 && min_informative_for_drop <= 1.0)) {
+        return make_error(
+            ErrorCode::kInvalidArgument, "", "align min_informative_for_drop must be in [0, 1]");
+    }
     if (!(max_motion > 0.0 && max_motion <= 1.0)) {
         return make_error(ErrorCode::kInvalidArgument, "", "align max_motion must be in (0, 1]");
     }
@@ -343,6 +350,8 @@ std::string AlignReport::to_string() const {
             s << " DROPPED: " << f.note;
         } else if (!f.trusted) {
             s << " NOT TRUSTED: " << f.note;
+        } else if (!f.note.empty()) {
+            s << " (" << f.note << ")";
         }
     }
     return s.str();
@@ -550,18 +559,19 @@ RankPyramid rank_pyramid(const CodeImage& f, int max_size) {
     return p;
 }
 
-/// The nearest similarity (rotation, uniform scale, translation) to an affine warp.
+/// The nearest similarity (rotation, uniform scale, translation) to an affine warp (2×3,
+/// CV_64F): the conformal part of its 2×2 block, in the least-squares sense.
 void project_to_similarity(cv::Mat& w) {
-    const float a = w.at<float>(0, 0);
-    const float b = w.at<float>(0, 1);
-    const float c = w.at<float>(1, 0);
-    const float d = w.at<float>(1, 1);
-    const float p = 0.5f * (a + d);
-    const float q = 0.5f * (c - b);
-    w.at<float>(0, 0) = p;
-    w.at<float>(0, 1) = -q;
-    w.at<float>(1, 0) = q;
-    w.at<float>(1, 1) = p;
+    const double a = w.at<double>(0, 0);
+    const double b = w.at<double>(0, 1);
+    const double c = w.at<double>(1, 0);
+    const double d = w.at<double>(1, 1);
+    const double p = 0.5 * (a + d);
+    const double q = 0.5 * (c - b);
+    w.at<double>(0, 0) = p;
+    w.at<double>(0, 1) = -q;
+    w.at<double>(1, 0) = q;
+    w.at<double>(1, 1) = p;
 }
 
 struct PairWarp {
@@ -570,8 +580,35 @@ struct PairWarp {
     bool ok = false;
     /// Not ok because too few pixels are informative in both frames (inherit, do not drop).
     bool unmeasurable = false;
+    /// Fraction of the pixels informative (neither clipped nor black) in both frames.
+    double informative = 0;
     std::string note;
 };
+
+/// ECC at one level from `wl` (that level's coordinates) with `motion`; returns the warp in
+/// those coordinates and the correlation, or throws cv::Exception.
+std::pair<Mat3, double> ecc_level(const cv::Mat& t,
+                                  const cv::Mat& in,
+                                  const Mat3& wl,
+                                  int motion,
+                                  const cv::TermCriteria& criteria,
+                                  int blur) {
+    const bool full = motion == cv::MOTION_HOMOGRAPHY;
+    cv::Mat m(full ? 3 : 2, 3, CV_32F);
+    for (int i = 0; i < m.rows; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            m.at<float>(i, j) = static_cast<float>(wl(i, j) / wl(2, 2));
+        }
+    }
+    const double rho = cv::findTransformECC(t, in, m, motion, criteria, cv::noArray(), blur);
+    Mat3 back = wl * (1.0 / wl(2, 2));
+    for (int i = 0; i < m.rows; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            back(i, j) = m.at<float>(i, j);
+        }
+    }
+    return {back, rho};
+}
 
 /// ECC of `frame` against `anchor`, coarse to fine, from `start` (full-size coordinates).
 PairWarp ecc_pair(const RankPyramid& anchor,
@@ -595,13 +632,6 @@ PairWarp ecc_pair(const RankPyramid& anchor,
         const int motion = !finest      ? cv::MOTION_EUCLIDEAN
                            : homography ? cv::MOTION_HOMOGRAPHY
                                         : cv::MOTION_AFFINE;
-        const bool full = motion == cv::MOTION_HOMOGRAPHY;
-        cv::Mat m(full ? 3 : 2, 3, CV_32F);
-        for (int i = 0; i < m.rows; ++i) {
-            for (int j = 0; j < 3; ++j) {
-                m.at<float>(i, j) = static_cast<float>(wl(i, j) / wl(2, 2));
-            }
-        }
         // Enough pixels that are neither clipped nor black in both frames (the anchor's mask
         // taken to the frame through the current warp)? Otherwise the pair cannot be measured.
         // The masks only decide that: ECC itself runs unmasked, because mid-ranks keep the
@@ -617,7 +647,9 @@ PairWarp ecc_pair(const RankPyramid& anchor,
                             0);
         cv::Mat mask;
         cv::bitwise_and(in.mask, anchor_mask, mask);
-        if (cv::countNonZero(mask) < std::max<int>(400, static_cast<int>(0.02 * mask.total()))) {
+        const int informative = cv::countNonZero(mask);
+        r.informative = static_cast<double>(informative) / static_cast<double>(mask.total());
+        if (informative < std::max<int>(400, static_cast<int>(0.02 * mask.total()))) {
             r.unmeasurable = true;
             r.note = "too few pixels that are neither clipped nor black in both frames";
             return r;
@@ -625,22 +657,39 @@ PairWarp ecc_pair(const RankPyramid& anchor,
         try {
             // Smoothing (ECC's Gaussian prefilter) at the coarse levels only: at the finest it
             // biased the warp by 0.1-0.4 px at the corners on the synthetic stacks.
-            r.correlation = cv::findTransformECC(
-                t.rank, in.rank, m, motion, criteria, cv::noArray(), finest ? 1 : 5);
+            auto [wn, rho] = ecc_level(t.rank, in.rank, wl, motion, criteria, finest ? 1 : 5);
+            if (finest && params.model == AlignModel::kSimilarity) {
+                cv::Mat a(2, 3, CV_64F);
+                for (int i = 0; i < 2; ++i) {
+                    for (int j = 0; j < 3; ++j) {
+                        a.at<double>(i, j) = wn(i, j);
+                    }
+                }
+                project_to_similarity(a);
+                for (int i = 0; i < 2; ++i) {
+                    for (int j = 0; j < 3; ++j) {
+                        wn(i, j) = a.at<double>(i, j);
+                    }
+                }
+            }
+            r.correlation = rho;
+            if (finest && params.min_gain > 0.0) {
+                // Occam: the full model must beat a (sub-pixel) translation by min_gain in
+                // correlation, or the translation is kept (on tripod stacks the extra degrees
+                // of freedom fit noise and tilt the frame by a pixel or two at the corners).
+                auto [wt, rho_t] =
+                    ecc_level(t.rank, in.rank, wl, cv::MOTION_TRANSLATION, criteria, 1);
+                if (rho - rho_t < params.min_gain) {
+                    wn = wt;
+                    r.correlation = rho_t;
+                    r.note = "no better than a translation";
+                }
+            }
+            w = rescaled(wn, 1.0 / f);
         } catch (const cv::Exception& e) {
             r.note = std::string("ECC did not converge (") + e.err + ")";
             return r;
         }
-        if (finest && params.model == AlignModel::kSimilarity) {
-            project_to_similarity(m);
-        }
-        Mat3 back = wl * (1.0 / wl(2, 2));
-        for (int i = 0; i < m.rows; ++i) {
-            for (int j = 0; j < 3; ++j) {
-                back(i, j) = m.at<float>(i, j);
-            }
-        }
-        w = rescaled(back, 1.0 / f);
     }
     r.warp = w * (1.0 / w(2, 2));
     r.ok = true;
@@ -741,17 +790,34 @@ Result<AlignResult> align_frames(std::span<const CodeImage> frames,
         }
         // A measurable frame whose translation hit the search limit still gets ECC, from its
         // anchor's position: it is kept only if ECC finds it.
-        const PairWarp pw = !f.measurable            ? PairWarp{}
-                            : anchor == f.aligned_to ? pairs[static_cast<size_t>(k)]
-                                                     : pair_for(k, anchor);
+        PairWarp pw = !f.measurable            ? PairWarp{}
+                      : anchor == f.aligned_to ? pairs[static_cast<size_t>(k)]
+                                               : pair_for(k, anchor);
+        // ECC failing on a pair with few informative pixels (a frame black but for a window)
+        // says nothing about alignment: treat it as unmeasurable, not as a frame to drop.
+        if (!pw.unmeasurable && pw.informative < params.min_informative_for_drop &&
+            (!pw.ok || pw.correlation < params.min_correlation)) {
+            pw.unmeasurable = true;
+            pw.note = "ECC failed with only " + std::to_string(pw.informative * 100.0) +
+                      "% informative pixels";
+        }
         if (!f.measurable || pw.unmeasurable) {
-            // Too dark or clipped to measure: the anchor's warp (as in translation).
-            warps[static_cast<size_t>(k)] = warps[static_cast<size_t>(anchor)];
-            if (pw.unmeasurable) {
-                f.trusted = false;
+            // Too dark or clipped for ECC: the anchor's warp, moved by the bitmaps' translation
+            // of the pair when the bitmaps could measure it (the dark St. Louis frames: ECC has
+            // too few usable pixels, the bitmaps find their 7-8 px), else unmoved (as in
+            // translation).
+            Mat3 pair = Mat3::eye();
+            if (f.trusted) {
+                const Shift& sk = mtb[static_cast<size_t>(k)];
+                const Shift& sa = mtb[static_cast<size_t>(anchor)];
+                pair = translation_warp({sk.dx - sa.dx, sk.dy - sa.dy});
+                f.note = pw.note + "; kept the bitmaps' translation";
+            } else if (pw.unmeasurable) {
                 f.measurable = false;
                 f.note = pw.note;
             }
+            warps[static_cast<size_t>(k)] = pair * warps[static_cast<size_t>(anchor)];
+            f.aligned_to = anchor;
         } else {
             if (!f.trusted) {
                 f.trusted = true;

@@ -26,6 +26,8 @@ using detail::g_at;
 using response::ResponseCurve;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+/// The upper quartile of χ² with one degree of freedom.
+constexpr float kChi2Quartile3 = 1.3233f;
 
 /// What one code of one frame and channel says about the radiance (eq. D1) and how noisy that
 /// is (eq. D2): the interval [lo, hi] of radiances E that produce it, its variance in E², and
@@ -529,9 +531,12 @@ Result<void> DeghostParams::validate() const {
 
 std::string DeghostReport::to_string() const {
     std::ostringstream s;
-    s << "reference frame " << reference << ", noise " << noise.to_string() << ", rejected";
+    s << "reference frame " << reference << ", noise " << noise.to_string() << "; rejected";
     for (size_t k = 0; k < rejected_fraction.size(); ++k) {
         s << (k ? ", " : " ") << "frame " << k << " " << rejected_fraction[k] * 100.0 << "%";
+        if (k < noise_factor.size() && noise_factor[k] > 1.0) {
+            s << " (noise x" << noise_factor[k] << ")";
+        }
     }
     if (!note.empty()) {
         s << " (" << note << ")";
@@ -596,6 +601,7 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
     std::vector<cv::Mat> weight(static_cast<size_t>(n));
     weight[static_cast<size_t>(ref)] = cv::Mat::ones(h, w, CV_32F);
     report.rejected_fraction.assign(static_cast<size_t>(n), 0.0);
+    report.noise_factor.assign(static_cast<size_t>(n), 1.0);
     // A clamp on d² so that one outlying sample cannot reject a whole patch alone.
     const float d2_max = static_cast<float>(4.0 * params.reject);
     const int box = 2 * params.patch_radius + 1;
@@ -607,6 +613,41 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
         std::fill(anchor.begin(), anchor.end(), static_cast<uint8_t>(ref));
         for (int pos = ref_pos + step; pos >= 0 && pos < n; pos += step) {
             const size_t k = static_cast<size_t>(order[static_cast<size_t>(pos)]);
+            // Per-frame calibration of the test (Granados et al.'s point that the noise must be
+            // known per image): over the samples that both frames expose well, the upper
+            // quartile of d² should be that of χ²₁ (1.32) if the model holds; where it is larger
+            // (a response that fits some exposures worse than the reference, film or JPEG
+            // processing that differs between frames, heavy tails) every d² of the frame is
+            // divided by the ratio. Moving objects, fewer than a quarter of the samples, barely
+            // move the quartile.
+            std::vector<float> point_d2;
+            const int grid =
+                std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 100000.0)));
+            for (int y = 0; y < h; y += grid) {
+                for (int x = 0; x < w; x += grid) {
+                    const size_t base = (static_cast<size_t>(y) * w + x) * nc;
+                    for (int c = 0; c < nc; ++c) {
+                        const int zk = reader.code(k, x, y, c);
+                        const size_t a = anchor[base + static_cast<size_t>(c)];
+                        const int za = reader.code(a, x, y, c);
+                        if (zk < 0 || za < 0 || !entry(k, c, zk).point || !entry(a, c, za).point) {
+                            continue;
+                        }
+                        const CodeEntry& ek = entry(k, c, zk);
+                        const CodeEntry& ea = entry(a, c, za);
+                        const float gap = ek.lo - ea.lo;
+                        point_d2.push_back(gap * gap / (ek.var + ea.var));
+                    }
+                }
+            }
+            float calib = 1.0f;
+            if (point_d2.size() >= 100) {
+                auto q3 = point_d2.begin() + static_cast<std::ptrdiff_t>(point_d2.size() * 3 / 4);
+                std::nth_element(point_d2.begin(), q3, point_d2.end());
+                calib = std::max(1.0f, *q3 / kChi2Quartile3);
+            }
+            report.noise_factor[k] = calib;
+            const float inv_calib = 1.0f / calib;
             // d² summed over the channels both frames see, and how many they are.
             tbb::parallel_for(0, h, [&](int y) {
                 auto* sd = sum_d2.ptr<float>(y);
@@ -625,7 +666,7 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
                         const CodeEntry& ek = entry(k, c, zk);
                         const CodeEntry& ea = entry(a, c, za);
                         const float gap = std::max({0.0f, ek.lo - ea.hi, ea.lo - ek.hi});
-                        acc += std::min(d2_max, gap * gap / (ek.var + ea.var));
+                        acc += std::min(d2_max, inv_calib * gap * gap / (ek.var + ea.var));
                         seen += 1.0f;
                     }
                     sd[x] = acc;
@@ -676,25 +717,21 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
                 cv::GaussianBlur(
                     wk, wk, cv::Size(0, 0), params.smooth_sigma, 0, cv::BORDER_REPLICATE);
             }
-            // Agreeing with a rejected anchor is no evidence: take the smallest anchor weight
-            // over the channels; then move censored anchors on to this frame where it is
-            // kept and well exposed.
+            // Move censored anchors on to this frame where it is kept and well exposed. An
+            // anchor is thus always a frame kept at that pixel, so agreeing with it is evidence
+            // (its weight is not multiplied in: soft weights of 0.8-0.95 multiplied along the
+            // chain of a 16-frame stack rejected static pixels of the middle frames).
             size_t covered = 0;
             size_t rejected = 0;
             for (int y = 0; y < h; ++y) {
                 auto* o = wk.ptr<float>(y);
                 for (int x = 0; x < w; ++x) {
                     const size_t base = (static_cast<size_t>(y) * w + x) * nc;
-                    float anchor_w = 1.0f;
                     bool seen = false;
                     for (int c = 0; c < nc; ++c) {
-                        const size_t a = anchor[base + static_cast<size_t>(c)];
-                        if (a != static_cast<size_t>(ref)) {
-                            anchor_w = std::min(anchor_w, weight[a].at<float>(y, x));
-                        }
                         seen = seen || reader.code(k, x, y, c) >= 0;
                     }
-                    o[x] = std::clamp(o[x] * anchor_w, 0.0f, 1.0f);
+                    o[x] = std::clamp(o[x], 0.0f, 1.0f);
                     if (seen) {
                         ++covered;
                         rejected += o[x] < 0.5f;
@@ -883,12 +920,33 @@ Result<Image> rank_motion_mask(std::span<const CodeImage> frames,
                           cv::Point(-1, -1),
                           false,
                           cv::BORDER_REFLECT);
+            // The pair's own level of disagreement: real stacks differ everywhere a little
+            // (noise, film, JPEG, sub-pixel registration; on the Memorial stack a fixed
+            // threshold flagged 95% of the pixels). A pixel is flagged when its patch differs by
+            // more than `threshold` and by more than 4 times the pair's median patch difference.
+            std::vector<float> means;
+            means.reserve(static_cast<size_t>(w) * h / 16 + 1);
+            for (int y = 0; y < h; y += 4) {
+                const auto* d = diff.ptr<float>(y);
+                const auto* s = seen.ptr<float>(y);
+                for (int x = 0; x < w; x += 4) {
+                    if (s[x] > 0.0f) {
+                        means.push_back(d[x] / s[x]);
+                    }
+                }
+            }
+            float limit = static_cast<float>(threshold);
+            if (!means.empty()) {
+                auto mid = means.begin() + static_cast<std::ptrdiff_t>(means.size() / 2);
+                std::nth_element(means.begin(), mid, means.end());
+                limit = std::max(limit, 4.0f * *mid);
+            }
             for (int y = 0; y < h; ++y) {
                 const auto* d = diff.ptr<float>(y);
                 const auto* s = seen.ptr<float>(y);
                 auto* m = motion.ptr<uint8_t>(y);
                 for (int x = 0; x < w; ++x) {
-                    if (s[x] > 0.0f && d[x] > static_cast<float>(threshold) * s[x]) {
+                    if (s[x] > 0.0f && d[x] > limit * s[x]) {
                         m[x] = 255;
                     }
                 }

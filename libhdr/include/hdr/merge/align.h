@@ -84,6 +84,13 @@ struct AlignParams {
     int ecc_iterations = 300;
     /// A pair whose final ECC correlation coefficient is below this is dropped. (0, 1).
     double min_correlation = 0.8;
+    /// The similarity or homography must raise the ECC correlation by at least this much over
+    /// the best (sub-pixel) translation, or the translation is kept. [0, 1).
+    double min_gain = 0.002;
+    /// A pair that fails ECC (no convergence, low correlation) is dropped only if at least this
+    /// fraction of its pixels is informative in both frames; with fewer (a frame black but for
+    /// its windows) it is unmeasurable and inherits. [0, 1].
+    double min_informative_for_drop = 0.1;
     /// A warp that moves a corner of the frame by more than this fraction of the diagonal
     /// (beyond the translation search) is dropped as implausible. (0, 1].
     double max_motion = 0.1;

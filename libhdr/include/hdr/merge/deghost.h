@@ -44,9 +44,16 @@
 ///    noise model, less where samples are censored).
 ///  - Weight (eq. D5): w_k = 1 for m <= accept, 0 for m >= reject, smoothstep in between;
 ///    then eroded by `dilate` pixels (so the rim of a moving object, which a patch only half
-///    covers, is rejected too) and blurred with a Gaussian of `smooth_sigma` (no seams), and
-///    multiplied by the anchor's weight (a frame agreeing only with a rejected frame is
-///    rejected). The reference's weight is 1.
+///    covers, is rejected too) and blurred with a Gaussian of `smooth_sigma` (no seams). An
+///    anchor moves on to frame k only where w_k >= 0.5, so a frame is never judged against a
+///    rejected one. The reference's weight is 1.
+///
+/// Calibration: per frame, the upper quartile of d² over the samples both it and its anchors
+/// expose well is compared with that of χ²₁ (1.32); if larger, the frame's d² are divided by
+/// the ratio (DeghostReport::noise_factor). The fitted model is a property of the sensor, but
+/// real stacks also disagree systematically between exposures (a response that fits some
+/// frames worse, film scans, per-frame JPEG processing), which would otherwise reject static
+/// pixels wholesale in the frames furthest from the reference.
 ///
 /// Noise fit (eq. D4): on up to `noise_samples` pixels where both frame k and the reference are
 /// well exposed, the gaps E_k − E_R are binned by the reference's level; a robust variance per
@@ -89,8 +96,8 @@ struct DeghostParams {
     int patch_radius = 2;
     /// Patch statistic m (mean d², see the file comment) at or below which a frame is fully
     /// kept, and at or above which it is dropped. 0 < accept < reject.
-    double accept = 3.0;
-    double reject = 8.0;
+    double accept = 6.0;
+    double reject = 16.0;
     /// Rejected regions grow by this many pixels (erosion of the weights). 0..64.
     int dilate = 2;
     /// Standard deviation of the Gaussian that smooths the weight maps, pixels (0: none). 0..32.
@@ -114,6 +121,8 @@ struct DeghostReport {
     /// Per input frame: the fraction of the pixels it covers where its weight is below 0.5
     /// (0 for the reference).
     std::vector<double> rejected_fraction;
+    /// Per input frame: the factor its test variance was scaled by (>= 1; see "Calibration").
+    std::vector<double> noise_factor;
     /// Why the noise model is a default rather than fitted (too little data), else empty.
     std::string note;
 
@@ -148,7 +157,9 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
 /// who compare median threshold bitmaps across exposures: a monotone response keeps the order
 /// of a static scene's pixels, so each frame's mid-rank image (align.h) agrees with the
 /// reference's wherever neither is clipped or black; the mask is 1 where the patch mean of
-/// |rank_k − rank_R| exceeds `threshold` for some frame k, grown by `dilate` pixels.
+/// the rank difference (the gap between the two pixels' rank intervals, clipped and black
+/// pixels having open ones) exceeds both `threshold` and 4 times its median over the frame,
+/// for some frame k, grown by `dilate` pixels.
 /// Reference as DeghostParams::reference (-1: best exposed); merge.shifts are honoured.
 /// Returns a 1-channel mask of the frames' size. Errors: as deghost_weights (without a
 /// response), kInvalidArgument for threshold outside (0, 1) or dilate outside 0..64.
