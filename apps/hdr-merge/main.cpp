@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // hdr-merge: a bracketed exposure stack -> one radiance map (response recovered, loaded or
-// linear; optional alignment), or a batch of stacks from a manifest.
+// linear; alignment by translation or ECC warps, detected by default; ghost-free merging), or a
+// batch of stacks from a manifest.
 
 #include <filesystem>
 #include <iostream>
@@ -14,10 +15,11 @@
 #include "hdr/pipeline/stack.h"
 #include "hdr/plot/response_plot.h"
 
+#include "capture.h"
 #include "common/cli.h"
 #include "common/options.h"
-#include "common/resources.h"
 #include "common/outputs.h"
+#include "common/resources.h"
 
 namespace {
 
@@ -63,10 +65,11 @@ struct Options {
     std::string output, stack, times, response_out, response_in, plot, weights_out, manifest;
     std::string shard, weight = "hat", mean = "arithmetic";
     std::vector<std::string> images;
-    bool linear = false, align = false, quiet = false, equal_frame_weights = false;
+    bool linear = false, quiet = false, equal_frame_weights = false;
     bool no_refine = false, verbose = false, half = false, full_float = false;
     int threads = 0;
     response::DebevecParams debevec;
+    hdr_merge::CaptureOptions capture;
 };
 
 void note(const Options& o, const std::string& msg) {
@@ -110,7 +113,7 @@ Result<void> merge_stack(const Options& o, const pipeline::StackFrames& frames) 
                   : !o.response_in.empty() ? merge::ResponseSource::kGiven
                                            : merge::ResponseSource::kRecover;
     sp.response_file = o.response_in;
-    sp.align = o.align;
+    hdr_merge::apply_capture(o.capture, &sp);
     sp.debevec = o.debevec;
     sp.debevec.threads = o.threads;
     sp.merge.weighting = o.debevec.weighting;
@@ -126,15 +129,8 @@ Result<void> merge_stack(const Options& o, const pipeline::StackFrames& frames) 
     if (!r.ok()) {
         return r.error();
     }
-    if (r->alignment) {
-        for (size_t k = 0; k < frames.images.size(); ++k) {
-            const merge::FrameAlignment& f = r->alignment->frames[k];
-            std::ostringstream line;
-            line << "align: " << frames.images[k] << ": shift " << f.shift
-                 << (static_cast<int>(k) == r->alignment->reference ? " (reference)" : "")
-                 << (f.trusted ? "" : " (not measured: " + f.note + ")");
-            note(o, line.str());
-        }
+    for (const std::string& line : hdr_merge::capture_notes(*r, frames.images)) {
+        note(o, line);
     }
     if (r->calibration && o.verbose) {
         note(o, "response: " + r->calibration->to_string());
@@ -142,9 +138,11 @@ Result<void> merge_stack(const Options& o, const pipeline::StackFrames& frames) 
     if (r->refinement) {
         note(o, "response " + r->refinement->to_string());
     }
+    const size_t dropped = frames.images.size() - r->kept.size();
     note(o,
-         "merged " + std::to_string(frames.images.size()) +
-             " frames: " + r->merged.report.to_string());
+         "merged " + std::to_string(r->kept.size()) + " frames" +
+             (dropped ? " (" + std::to_string(dropped) + " dropped by the alignment)" : "") + ": " +
+             r->merged.report.to_string());
     if (!o.response_out.empty()) {
         HDR_RETURN_IF_ERROR(pipeline::write_response_csv(o.response_out, r->curve));
     }
@@ -157,6 +155,9 @@ Result<void> merge_stack(const Options& o, const pipeline::StackFrames& frames) 
     }
     if (sp.merge.confidence) {
         HDR_RETURN_IF_ERROR(write_hdr(o, o.weights_out, r->merged.confidence));
+    }
+    if (!o.capture.ghost_mask.empty()) {
+        HDR_RETURN_IF_ERROR(write_hdr(o, o.capture.ghost_mask, merge::ghost_mask(*r->deghost)));
     }
     // Last, so that the output's existence means the stack is done (batch mode relies on it).
     return write_hdr(o, o.output, r->merged.radiance);
@@ -172,7 +173,8 @@ Outcome check_output_names(const Options& o, const std::vector<std::string>& ima
     if (Result<void> r = cli::check_outputs({{"-o", o.output},
                                              {"--response-out", o.response_out},
                                              {"--plot", o.plot},
-                                             {"--weights-out", o.weights_out}},
+                                             {"--weights-out", o.weights_out},
+                                             {"--ghost-mask", o.capture.ghost_mask}},
                                             images);
         !r.ok()) {
         return failure(r.error());
@@ -205,9 +207,13 @@ Outcome check_output_names(const Options& o, const std::vector<std::string>& ima
                                 std::string(o.half ? "--half" : "--float") +
                                     " applies to .exr outputs only (-o " + o.output + ")"));
     }
-    if (!o.plot.empty()) {
-        if (Result<io::FileFormat> f = io::format_from_extension(o.plot); !f.ok()) {
-            return usage(f.error().with_context("--plot"));
+    for (const auto& [flag, out] :
+         {std::pair{"--plot", o.plot}, std::pair{"--ghost-mask", o.capture.ghost_mask}}) {
+        if (out.empty()) {
+            continue;
+        }
+        if (Result<io::FileFormat> f = io::format_from_extension(out); !f.ok()) {
+            return usage(f.error().with_context(flag));
         }
     }
     if (!o.response_out.empty()) {
@@ -261,6 +267,9 @@ Outcome run_single(const Options& o) {
             return failure(frames.error());
         }
     }
+    if (Result<void> r = hdr_merge::check_reference(o.capture, frames->images.size()); !r.ok()) {
+        return usage(r.error());
+    }
     for (const std::string& n : frames->notes) {
         note(o, n);
     }
@@ -311,7 +320,7 @@ int main(int argc, char** argv) {
         ->check(cli::greater_than(0));
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")
         ->check(cli::at_least(0));
-    app.add_flag("--align", o.align, "align frames by translation (Ward 2003 bitmaps)");
+    hdr_merge::add_capture_options(app, &o.capture);
     app.add_option("--plot", o.plot, "write a plot of the response (format by extension)");
     app.add_option("--weights-out", o.weights_out, "write the per-pixel weight sum (confidence)");
     cli::add_threads_option(app, &o.threads);
@@ -340,6 +349,9 @@ int main(int argc, char** argv) {
             return cli::report_error(kTool, r.error());
         }
     }
+    if (Result<void> r = hdr_merge::check_capture_flags(app, o.capture); !r.ok()) {
+        return cli::report_error(kTool, r.error());
+    }
     // --threads caps every parallel stage (reading, alignment, merging); Ceres gets it too.
     const cli::ThreadLimit thread_limit(kTool, o.threads, o.quiet);
     o.threads = thread_limit.threads();
@@ -359,12 +371,14 @@ int main(int argc, char** argv) {
     }
     if (!o.manifest.empty()) {
         if (!o.output.empty() || !o.images.empty() || !o.stack.empty() || !o.times.empty() ||
-            !o.response_out.empty() || !o.plot.empty() || !o.weights_out.empty()) {
+            !o.response_out.empty() || !o.plot.empty() || !o.weights_out.empty() ||
+            !o.capture.ghost_mask.empty()) {
             return cli::report_error(kTool,
                                      make_error(ErrorCode::kInvalidArgument,
                                                 "",
                                                 "--manifest takes no -o, IMAGEs, --stack, --times, "
-                                                "--response-out, --plot or --weights-out"));
+                                                "--response-out, --plot, --weights-out or "
+                                                "--ghost-mask"));
         }
         return run_batch(o);
     }

@@ -7,7 +7,7 @@ if(NOT TARGET hdr-merge)
 endif()
 
 foreach(case help linear recover exif_align bad_input overwrite usage batch limits outputs equal
-             stack_files verbose)
+             stack_files verbose capture)
   add_test(NAME merge.cli.${case}
     COMMAND ${CMAKE_COMMAND}
       -DCASE=${case}

@@ -37,7 +37,8 @@ if(CASE STREQUAL "help")
   run(EXPECT_RC 0 ARGS --help)
   foreach(p "--stack" "--times" "--response-out" "--response-in" "--linear" "--weight"
             "--samples" "--lambda" "--align" "--plot" "--weights-out" "--threads" "--quiet"
-            "--no-refine" "--equal-frame-weights" "--mean"
+            "--no-refine" "--equal-frame-weights" "--mean" "--align-model" "--no-align-check"
+            "--deghost" "--reference" "--ghost-mask"
             "--manifest" "--shard" "=hat" "=arithmetic" "POSITIVE=" "NONNEGATIVE=" "every N-th"
             "sbatch" "parallel -S")
     expect_contains("${OUT}" "${p}")
@@ -231,6 +232,37 @@ elseif(CASE STREQUAL "outputs")
   if(NOT head STREQUAL "49492a00" AND NOT head STREQUAL "4d4d002a")
     message(FATAL_ERROR "p.tif is not a TIFF (starts ${head})")
   endif()
+
+elseif(CASE STREQUAL "capture")
+  # Issue #17's flags: --deghost (with --reference, --ghost-mask) and --align-model act
+  # together; flags that do not apply are refused (exit 1) before anything is read.
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --reference 2 -o out.exr)
+  expect_contains("${ERR}" "--reference does not apply without --deghost")
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --ghost-mask m.png -o out.exr)
+  expect_contains("${ERR}" "--ghost-mask does not apply without --deghost")
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --align-model affine -o out.exr)
+  expect_contains("${ERR}" "valid: translation, similarity, homography")
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --align --no-align-check -o out.exr)
+  expect_contains("${ERR}" "--no-align-check does not apply with --align")
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --deghost --reference 7 -o out.exr)
+  expect_contains("${ERR}" "--reference: frame 7 does not exist (the stack has 6 frames)")
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --deghost --reference 0 -o out.exr)
+  run(EXPECT_RC 1 ARGS --stack "${STACK}" --deghost --ghost-mask out.exr -o out.exr)
+  file(WRITE "${WORK}/m.txt" "x.hdr ${STACK}\n")
+  run(EXPECT_RC 1 ARGS --manifest m.txt --deghost --ghost-mask g.png)
+  expect_contains("${ERR}" "--ghost-mask")
+  file(REMOVE "${WORK}/m.txt")
+  expect_dir_holds()
+  run(EXPECT_RC 0 ARGS --stack "${STACK}" --deghost --reference 3 --align-model homography
+      --ghost-mask mask.png -o out.exr)
+  expect_contains("${ERR}" "deghost: reference bracket_2.jpg (frame 3)")
+  expect_contains("${ERR}" "align: bracket_2.jpg: reference")
+  expect_contains("${ERR}" "align: bracket_0.jpg: homography [")
+  expect_all_finite(out.exr)
+  expect_dir_holds(mask.png out.exr)
+  run(EXPECT_RC 0 ARGS --stack "${STACK}" --no-align-check --deghost -q -o quiet.hdr)
+  expect_not_contains("${ERR}" "deghost")
+  expect_exists("${WORK}/quiet.hdr")
 
 elseif(CASE STREQUAL "equal")
   # The Nikon D90 bracket: 4 s @ ISO 2500 and 2 s @ ISO 5000 share t·ISO/N². Equal exposures

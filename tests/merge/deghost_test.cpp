@@ -561,11 +561,11 @@ INSTANTIATE_TEST_SUITE_P(
                                 "StLouisArchMultExpEV+1.51.jpeg",
                                 "StLouisArchMultExpEV+4.09.jpeg"},
                                {1.0 / 30, 0.25, 2.5, 15},
-                               2},
+                               4},
                       RealCase{"nikon_d90_night",
                                {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
                                {4.0, 2.56, 1.28, 0.64},
-                               4}),
+                               8}),
     [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace

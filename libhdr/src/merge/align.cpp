@@ -291,9 +291,10 @@ Result<void> AlignParams::validate() const {
     if (!(min_gain >= 0.0 && min_gain < 1.0)) {
         return make_error(ErrorCode::kInvalidArgument, "", "align min_gain must be in [0, 1)");
     }
-    if (!(min_informative_for_drop >= 0.0 && min_informative_for_drop <= 1.0)) {
-        return make_error(
-            ErrorCode::kInvalidArgument, "", "align min_informative_for_drop must be in [0, 1]");
+    if (!(max_bit_error_for_translation >= 0.0 && max_bit_error_for_translation < 1.0)) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          "align max_bit_error_for_translation must be in [0, 1)");
     }
     if (!(max_motion > 0.0 && max_motion <= 1.0)) {
         return make_error(ErrorCode::kInvalidArgument, "", "align max_motion must be in (0, 1]");
@@ -793,13 +794,17 @@ Result<AlignResult> align_frames(std::span<const CodeImage> frames,
         PairWarp pw = !f.measurable            ? PairWarp{}
                       : anchor == f.aligned_to ? pairs[static_cast<size_t>(k)]
                                                : pair_for(k, anchor);
-        // ECC failing on a pair with few informative pixels (a frame black but for a window)
-        // says nothing about alignment: treat it as unmeasurable, not as a frame to drop.
-        if (!pw.unmeasurable && pw.informative < params.min_informative_for_drop &&
+        // ECC failing where the bitmaps agree almost everywhere after their shift (a frame
+        // black but for a few windows, whose mid-ranks are mostly noise) says that ECC cannot
+        // measure the pair, not that the frame shows something else: keep the translation.
+        // Without the bitmaps' word (not trusted, or many differing bits) the frame is dropped.
+        if (!pw.unmeasurable && f.measurable && f.trusted &&
+            f.bit_error <= params.max_bit_error_for_translation &&
             (!pw.ok || pw.correlation < params.min_correlation)) {
             pw.unmeasurable = true;
-            pw.note = "ECC failed with only " + std::to_string(pw.informative * 100.0) +
-                      "% informative pixels";
+            pw.note = pw.ok ? "ECC correlation " + std::to_string(pw.correlation) + " with " +
+                                  std::to_string(pw.informative * 100.0) + "% informative pixels"
+                            : pw.note;
         }
         if (!f.measurable || pw.unmeasurable) {
             // Too dark or clipped for ECC: the anchor's warp, moved by the bitmaps' translation

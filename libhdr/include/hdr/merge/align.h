@@ -79,7 +79,7 @@ struct AlignParams {
     AlignModel model = AlignModel::kTranslation;
     /// ECC runs on a pyramid whose finest level is the frame downscaled so that its longer
     /// side is at most this (the warp is then scaled to full size). 64..16384.
-    int ecc_max_size = 1600;
+    int ecc_max_size = 1024;
     /// ECC iterations per pyramid level. 1..1000.
     int ecc_iterations = 300;
     /// A pair whose final ECC correlation coefficient is below this is dropped. (0, 1).
@@ -87,10 +87,13 @@ struct AlignParams {
     /// The similarity or homography must raise the ECC correlation by at least this much over
     /// the best (sub-pixel) translation, or the translation is kept. [0, 1).
     double min_gain = 0.002;
-    /// A pair that fails ECC (no convergence, low correlation) is dropped only if at least this
-    /// fraction of its pixels is informative in both frames; with fewer (a frame black but for
-    /// its windows) it is unmeasurable and inherits. [0, 1].
-    double min_informative_for_drop = 0.1;
+    /// A pair that ECC cannot align (no convergence, or a correlation below min_correlation)
+    /// keeps its bitmaps' translation, with a note, instead of being dropped, when the bitmaps
+    /// trust it and disagree on at most this fraction of their informative bits after the
+    /// shift: the darkest frames of real stacks (St. Louis 1/30 s, Memorial 1/32 and 1/128 s),
+    /// black but for a few windows, where mid-ranks are mostly noise, have 0.01-0.16 %
+    /// differing bits; a frame of another scene had 15 %, a rotated one 6-10 %. [0, 1).
+    double max_bit_error_for_translation = 0.02;
     /// A warp that moves a corner of the frame by more than this fraction of the diagonal
     /// (beyond the translation search) is dropped as implausible. (0, 1].
     double max_motion = 0.1;
