@@ -619,8 +619,11 @@ PairWarp ecc_pair(const RankPyramid& anchor,
     PairWarp r;
     const bool homography = params.model == AlignModel::kHomography;
     Mat3 w = start;
+    // ECC stops when an iteration raises the correlation by less than 1e-4. At 1e-6 it ran to
+    // the iteration limit on real frames (the Nikon D90 stack at half size took 38 s of CPU
+    // against 7 s); the corner errors of the synthetic stacks moved by under 0.005 px.
     const cv::TermCriteria criteria(
-        cv::TermCriteria::COUNT + cv::TermCriteria::EPS, params.ecc_iterations, 1e-6);
+        cv::TermCriteria::COUNT + cv::TermCriteria::EPS, params.ecc_iterations, 1e-4);
     for (int lev = static_cast<int>(anchor.levels.size()) - 1; lev >= 0; --lev) {
         const RankImage& t = anchor.levels[static_cast<size_t>(lev)];
         const RankImage& in = frame.levels[static_cast<size_t>(lev)];

@@ -38,13 +38,16 @@
 /// which any monotone response and exposure leave unchanged (the continuous form of Ward's
 /// percentile bitmaps), with clipped and black pixels masked out. ECC has no similarity model,
 /// so kSimilarity fits the affine model and projects its 2×2 part onto the nearest rotation and
-/// uniform scale (least squares) at every level. Warps are chained outwards from the
+/// uniform scale (least squares) at the finest level. Warps are chained outwards from the
 /// reference. A frame whose ECC fails to converge, ends below `min_correlation`, or moves a
 /// corner by more than `max_motion` of the diagonal is dropped (FrameAlignment::dropped, with a
-/// note), never merged blurred; a frame too dark or clipped to measure inherits its
-/// neighbour's warp (trusted = false), as in translation. warp_frames resamples the kept
-/// frames. Accuracy (tests/merge/align_test.cpp): on synthetic stacks warped by known
-/// homographies, corner RMS error below 0.3 px.
+/// note), never merged blurred, unless its bitmaps agree with its neighbour's after their
+/// translation (max_bit_error_for_translation): then it keeps that translation, with a note.
+/// A frame too dark or clipped to measure inherits its neighbour's warp (trusted = false), as
+/// in translation. The full model is kept only if it beats a sub-pixel translation by
+/// `min_gain` in correlation. warp_frames resamples the kept frames. Accuracy
+/// (tests/merge/align_test.cpp): on synthetic stacks warped by known homographies, corner RMS error
+/// below 0.3 px.
 
 #include <array>
 #include <span>
@@ -78,7 +81,8 @@ struct AlignParams {
     /// align_frames' motion model (align_translation ignores it).
     AlignModel model = AlignModel::kTranslation;
     /// ECC runs on a pyramid whose finest level is the frame downscaled so that its longer
-    /// side is at most this (the warp is then scaled to full size). 64..16384.
+    /// side is at most this (the warp is then scaled to full size). 64..16384. (1600 took 43 s
+    /// of CPU for St. Louis at half size, 1408 px, against 6.7 s for the whole merge at 1024.)
     int ecc_max_size = 1024;
     /// ECC iterations per pyramid level. 1..1000.
     int ecc_iterations = 300;
