@@ -8,8 +8,7 @@
 #include <numeric>
 #include <sstream>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
+#include <Eigen/Dense>
 #include <tbb/parallel_for.h>
 
 #include "hdr/core/rng.h"
@@ -17,12 +16,14 @@
 
 #include "core/parallel_impl.h"
 #include "merge/curve_impl.h"
+#include "merge/filters_impl.h"
 #include "merge/merge_impl.h"
 
 namespace hdr::merge {
 namespace {
 
 using detail::g_at;
+using detail::Plane;
 using response::ResponseCurve;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -217,8 +218,8 @@ bool nnls_fit(const std::vector<NoiseBin>& bins,
             }
         }
         const int m = static_cast<int>(idx.size());
-        cv::Mat ata = cv::Mat::zeros(m, m, CV_64F);
-        cv::Mat aty = cv::Mat::zeros(m, 1, CV_64F);
+        Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(m, m);
+        Eigen::VectorXd aty = Eigen::VectorXd::Zero(m);
         for (size_t i = 0; i < bins.size(); ++i) {
             if (!use[i]) {
                 continue;
@@ -228,22 +229,21 @@ bool nnls_fit(const std::vector<NoiseBin>& bins,
             const double y = (b.var - b.qq) / b.var;
             for (int r = 0; r < m; ++r) {
                 const double ar = b.x[static_cast<size_t>(idx[static_cast<size_t>(r)])] / b.var;
-                aty.at<double>(r) += wgt * ar * y;
+                aty(r) += wgt * ar * y;
                 for (int col = 0; col < m; ++col) {
-                    ata.at<double>(r, col) +=
+                    ata(r, col) +=
                         wgt * ar * b.x[static_cast<size_t>(idx[static_cast<size_t>(col)])] / b.var;
                 }
             }
         }
-        cv::Mat sol;
-        if (!cv::solve(ata, aty, sol, cv::DECOMP_SVD)) {
-            continue;
-        }
+        // Least squares through the SVD (the normal equations may be singular).
+        const Eigen::VectorXd sol =
+            ata.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(aty);
         std::array<double, 3> th{0, 0, 0};
         bool feasible = true;
         for (int r = 0; r < m; ++r) {
-            th[static_cast<size_t>(idx[static_cast<size_t>(r)])] = sol.at<double>(r);
-            feasible = feasible && sol.at<double>(r) >= 0.0;
+            th[static_cast<size_t>(idx[static_cast<size_t>(r)])] = sol(r);
+            feasible = feasible && sol(r) >= 0.0;
         }
         if (!feasible) {
             continue;
@@ -286,25 +286,26 @@ bool lmeds_start(const std::vector<NoiseBin>& bins, std::array<double, 3>* theta
     // Solve Σ_j θ_j x_ij = var_i − qq_i for the terms in `terms` through the bins in `pick`.
     auto try_subset = [&](const std::vector<int>& terms, const std::vector<size_t>& pick) {
         const int m = static_cast<int>(terms.size());
-        cv::Mat a(m, m, CV_64F);
-        cv::Mat y(m, 1, CV_64F);
+        Eigen::MatrixXd a(m, m);
+        Eigen::VectorXd y(m);
         for (int i = 0; i < m; ++i) {
             const NoiseBin& bin = bins[pick[static_cast<size_t>(i)]];
-            y.at<double>(i) = bin.var - bin.qq;
+            y(i) = bin.var - bin.qq;
             for (int j = 0; j < m; ++j) {
-                a.at<double>(i, j) = bin.x[static_cast<size_t>(terms[static_cast<size_t>(j)])];
+                a(i, j) = bin.x[static_cast<size_t>(terms[static_cast<size_t>(j)])];
             }
         }
-        cv::Mat sol;
-        if (!cv::solve(a, y, sol, cv::DECOMP_LU)) {
+        const Eigen::FullPivLU<Eigen::MatrixXd> lu(a);
+        if (!lu.isInvertible()) {
             return;
         }
+        const Eigen::VectorXd sol = lu.solve(y);
         std::array<double, 3> th{0, 0, 0};
         for (int j = 0; j < m; ++j) {
-            if (!(sol.at<double>(j) >= 0.0)) {
+            if (!(sol(j) >= 0.0)) {
                 return;
             }
-            th[static_cast<size_t>(terms[static_cast<size_t>(j)])] = sol.at<double>(j);
+            th[static_cast<size_t>(terms[static_cast<size_t>(j)])] = sol(j);
         }
         score(th);
     };
@@ -598,16 +599,15 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
     const int ref_pos =
         static_cast<int>(std::find(order.begin(), order.end(), ref) - order.begin());
 
-    std::vector<cv::Mat> weight(static_cast<size_t>(n));
-    weight[static_cast<size_t>(ref)] = cv::Mat::ones(h, w, CV_32F);
+    std::vector<Plane<float>> weight(static_cast<size_t>(n));
+    weight[static_cast<size_t>(ref)] = Plane<float>(w, h, 1.0f);
     report.rejected_fraction.assign(static_cast<size_t>(n), 0.0);
     report.noise_factor.assign(static_cast<size_t>(n), 1.0);
     // A clamp on d² so that one outlying sample cannot reject a whole patch alone.
     const float d2_max = static_cast<float>(4.0 * params.reject);
-    const int box = 2 * params.patch_radius + 1;
     std::vector<uint8_t> anchor(frames[0].pixel_count() * nc);
-    cv::Mat sum_d2(h, w, CV_32F);
-    cv::Mat count(h, w, CV_32F);
+    Plane<float> sum_d2(w, h);
+    Plane<float> count(w, h);
 
     auto run_chain = [&](int step) {
         std::fill(anchor.begin(), anchor.end(), static_cast<uint8_t>(ref));
@@ -650,8 +650,8 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
             const float inv_calib = 1.0f / calib;
             // d² summed over the channels both frames see, and how many they are.
             tbb::parallel_for(0, h, [&](int y) {
-                auto* sd = sum_d2.ptr<float>(y);
-                auto* cn = count.ptr<float>(y);
+                auto* sd = sum_d2.ptr(y);
+                auto* cn = count.ptr(y);
                 for (int x = 0; x < w; ++x) {
                     float acc = 0.0f;
                     float seen = 0.0f;
@@ -673,27 +673,13 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
                     cn[x] = seen;
                 }
             });
-            cv::Mat m_sum;
-            cv::Mat m_count;
-            cv::boxFilter(sum_d2,
-                          m_sum,
-                          CV_32F,
-                          cv::Size(box, box),
-                          cv::Point(-1, -1),
-                          false,
-                          cv::BORDER_REFLECT);
-            cv::boxFilter(count,
-                          m_count,
-                          CV_32F,
-                          cv::Size(box, box),
-                          cv::Point(-1, -1),
-                          false,
-                          cv::BORDER_REFLECT);
-            cv::Mat wk(h, w, CV_32F);
+            const Plane<float> m_sum = detail::box_sum(sum_d2, params.patch_radius);
+            const Plane<float> m_count = detail::box_sum(count, params.patch_radius);
+            Plane<float> wk(w, h);
             for (int y = 0; y < h; ++y) {
-                const auto* s = m_sum.ptr<float>(y);
-                const auto* cnt = m_count.ptr<float>(y);
-                auto* o = wk.ptr<float>(y);
+                const auto* s = m_sum.ptr(y);
+                const auto* cnt = m_count.ptr(y);
+                auto* o = wk.ptr(y);
                 for (int x = 0; x < w; ++x) {
                     // No sample both frames see: nothing to test, keep (the merge's own weights
                     // decide).
@@ -704,18 +690,10 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
                 }
             }
             if (params.dilate > 0) {
-                cv::erode(
-                    wk,
-                    wk,
-                    cv::getStructuringElement(
-                        cv::MORPH_ELLIPSE, cv::Size(2 * params.dilate + 1, 2 * params.dilate + 1)),
-                    cv::Point(-1, -1),
-                    1,
-                    cv::BORDER_REPLICATE);
+                wk = detail::disc_filter(wk, params.dilate, true);
             }
             if (params.smooth_sigma > 0.0) {
-                cv::GaussianBlur(
-                    wk, wk, cv::Size(0, 0), params.smooth_sigma, 0, cv::BORDER_REPLICATE);
+                wk = detail::gaussian_blur(wk, params.smooth_sigma);
             }
             // Move censored anchors on to this frame where it is kept and well exposed. An
             // anchor is thus always a frame kept at that pixel, so agreeing with it is evidence
@@ -724,7 +702,7 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
             size_t covered = 0;
             size_t rejected = 0;
             for (int y = 0; y < h; ++y) {
-                auto* o = wk.ptr<float>(y);
+                auto* o = wk.ptr(y);
                 for (int x = 0; x < w; ++x) {
                     const size_t base = (static_cast<size_t>(y) * w + x) * nc;
                     bool seen = false;
@@ -752,27 +730,23 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
             }
             report.rejected_fraction[k] =
                 covered > 0 ? static_cast<double>(rejected) / static_cast<double>(covered) : 0.0;
-            weight[k] = wk;
+            weight[k] = std::move(wk);
         }
     };
-    try {
-        hdr::detail::run_in_arena(params.threads, [&] {
-            run_chain(-1);
-            run_chain(+1);
-        });
-    } catch (const cv::Exception& e) {
-        return make_error(ErrorCode::kInternal, "deghost", e.what());
-    }
+    hdr::detail::run_in_arena(params.threads, [&] {
+        run_chain(-1);
+        run_chain(+1);
+    });
 
     out.weights.reserve(static_cast<size_t>(n));
     for (int k = 0; k < n; ++k) {
-        const cv::Mat& wk = weight[static_cast<size_t>(k)];
+        const Plane<float>& wk = weight[static_cast<size_t>(k)];
         const int wc = merge.frame_weights.empty()
                            ? 1
                            : merge.frame_weights[static_cast<size_t>(k)].channels();
         Image im(w, h, wc);
         for (int y = 0; y < h; ++y) {
-            const auto* src = wk.ptr<float>(y);
+            const auto* src = wk.ptr(y);
             float* dst = im.row(y);
             const float* own = merge.frame_weights.empty()
                                    ? nullptr
@@ -874,96 +848,76 @@ Result<Image> rank_motion_mask(std::span<const CodeImage> frames,
         }
         return Interval{below, u[g]};
     };
-    cv::Mat motion = cv::Mat::zeros(h, w, CV_8U);
-    const int box = 7;
-    try {
-        for (int k = 0; k < n; ++k) {
-            if (k == ref) {
-                continue;
-            }
-            const Shift sk = merge.shifts.empty() ? Shift{} : merge.shifts[static_cast<size_t>(k)];
-            const Shift sr =
-                merge.shifts.empty() ? Shift{} : merge.shifts[static_cast<size_t>(ref)];
-            cv::Mat diff(h, w, CV_32F);
-            cv::Mat seen(h, w, CV_32F);
-            tbb::parallel_for(0, h, [&](int y) {
-                auto* d = diff.ptr<float>(y);
-                auto* s = seen.ptr<float>(y);
-                for (int x = 0; x < w; ++x) {
-                    d[x] = 0.0f;
-                    s[x] = 0.0f;
-                    const int kx = x - sk.dx;
-                    const int ky = y - sk.dy;
-                    const int rx = x - sr.dx;
-                    const int ry = y - sr.dy;
-                    if (kx < 0 || ky < 0 || kx >= w || ky >= h || rx < 0 || ry < 0 || rx >= w ||
-                        ry >= h) {
-                        continue;
-                    }
-                    const Interval ik = interval(k, kx, ky);
-                    const Interval ir = interval(ref, rx, ry);
-                    d[x] = std::max({0.0f, ik.lo - ir.hi, ir.lo - ik.hi});
-                    s[x] = 1.0f;
+    Plane<uint8_t> motion(w, h, 0);
+    constexpr int kBoxRadius = 3;  // 7×7 patches
+    for (int k = 0; k < n; ++k) {
+        if (k == ref) {
+            continue;
+        }
+        const Shift sk = merge.shifts.empty() ? Shift{} : merge.shifts[static_cast<size_t>(k)];
+        const Shift sr = merge.shifts.empty() ? Shift{} : merge.shifts[static_cast<size_t>(ref)];
+        Plane<float> diff(w, h);
+        Plane<float> seen(w, h);
+        tbb::parallel_for(0, h, [&](int y) {
+            auto* d = diff.ptr(y);
+            auto* s = seen.ptr(y);
+            for (int x = 0; x < w; ++x) {
+                d[x] = 0.0f;
+                s[x] = 0.0f;
+                const int kx = x - sk.dx;
+                const int ky = y - sk.dy;
+                const int rx = x - sr.dx;
+                const int ry = y - sr.dy;
+                if (kx < 0 || ky < 0 || kx >= w || ky >= h || rx < 0 || ry < 0 || rx >= w ||
+                    ry >= h) {
+                    continue;
                 }
-            });
-            cv::boxFilter(diff,
-                          diff,
-                          CV_32F,
-                          cv::Size(box, box),
-                          cv::Point(-1, -1),
-                          false,
-                          cv::BORDER_REFLECT);
-            cv::boxFilter(seen,
-                          seen,
-                          CV_32F,
-                          cv::Size(box, box),
-                          cv::Point(-1, -1),
-                          false,
-                          cv::BORDER_REFLECT);
-            // The pair's own level of disagreement: real stacks differ everywhere a little
-            // (noise, film, JPEG, sub-pixel registration; on the Memorial stack a fixed
-            // threshold flagged 95% of the pixels). A pixel is flagged when its patch differs by
-            // more than `threshold` and by more than 4 times the pair's median patch difference.
-            std::vector<float> means;
-            means.reserve(static_cast<size_t>(w) * h / 16 + 1);
-            for (int y = 0; y < h; y += 4) {
-                const auto* d = diff.ptr<float>(y);
-                const auto* s = seen.ptr<float>(y);
-                for (int x = 0; x < w; x += 4) {
-                    if (s[x] > 0.0f) {
-                        means.push_back(d[x] / s[x]);
-                    }
-                }
+                const Interval ik = interval(k, kx, ky);
+                const Interval ir = interval(ref, rx, ry);
+                d[x] = std::max({0.0f, ik.lo - ir.hi, ir.lo - ik.hi});
+                s[x] = 1.0f;
             }
-            float limit = static_cast<float>(threshold);
-            if (!means.empty()) {
-                auto mid = means.begin() + static_cast<std::ptrdiff_t>(means.size() / 2);
-                std::nth_element(means.begin(), mid, means.end());
-                limit = std::max(limit, 4.0f * *mid);
-            }
-            for (int y = 0; y < h; ++y) {
-                const auto* d = diff.ptr<float>(y);
-                const auto* s = seen.ptr<float>(y);
-                auto* m = motion.ptr<uint8_t>(y);
-                for (int x = 0; x < w; ++x) {
-                    if (s[x] > 0.0f && d[x] > limit * s[x]) {
-                        m[x] = 255;
-                    }
+        });
+        diff = detail::box_sum(diff, kBoxRadius);
+        seen = detail::box_sum(seen, kBoxRadius);
+        // The pair's own level of disagreement: real stacks differ everywhere a little
+        // (noise, film, JPEG, sub-pixel registration; on the Memorial stack a fixed
+        // threshold flagged 95% of the pixels). A pixel is flagged when its patch differs by
+        // more than `threshold` and by more than 4 times the pair's median patch difference.
+        std::vector<float> means;
+        means.reserve(static_cast<size_t>(w) * h / 16 + 1);
+        for (int y = 0; y < h; y += 4) {
+            const auto* d = diff.ptr(y);
+            const auto* s = seen.ptr(y);
+            for (int x = 0; x < w; x += 4) {
+                if (s[x] > 0.0f) {
+                    means.push_back(d[x] / s[x]);
                 }
             }
         }
-        if (dilate > 0) {
-            cv::dilate(motion,
-                       motion,
-                       cv::getStructuringElement(cv::MORPH_ELLIPSE,
-                                                 cv::Size(2 * dilate + 1, 2 * dilate + 1)));
+        float limit = static_cast<float>(threshold);
+        if (!means.empty()) {
+            auto mid = means.begin() + static_cast<std::ptrdiff_t>(means.size() / 2);
+            std::nth_element(means.begin(), mid, means.end());
+            limit = std::max(limit, 4.0f * *mid);
         }
-    } catch (const cv::Exception& e) {
-        return make_error(ErrorCode::kInternal, "motion mask", e.what());
+        for (int y = 0; y < h; ++y) {
+            const auto* d = diff.ptr(y);
+            const auto* s = seen.ptr(y);
+            auto* m = motion.ptr(y);
+            for (int x = 0; x < w; ++x) {
+                if (s[x] > 0.0f && d[x] > limit * s[x]) {
+                    m[x] = 255;
+                }
+            }
+        }
+    }
+    if (dilate > 0) {
+        motion = detail::disc_filter(motion, dilate, false);
     }
     Image out(w, h, 1);
     for (int y = 0; y < h; ++y) {
-        const auto* m = motion.ptr<uint8_t>(y);
+        const auto* m = motion.ptr(y);
         float* o = out.row(y);
         for (int x = 0; x < w; ++x) {
             o[x] = m[x] ? 1.0f : 0.0f;

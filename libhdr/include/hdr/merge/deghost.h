@@ -62,7 +62,7 @@
 /// exposure-weighted X, 1, X² terms of both frames) by non-negative least squares.
 ///
 /// Cost: per non-reference frame, one pass computing d², a box filter, an erosion and a
-/// Gaussian blur (OpenCV), i.e. a few times a merge pass; memory: one float map per frame
+/// Gaussian blur (merge/filters_impl.h), a few times a merge pass; memory: one float map per frame
 /// (the result) and one byte per sample (the anchors).
 
 #include <optional>
