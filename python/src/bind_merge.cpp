@@ -55,7 +55,8 @@ response   None: recover it (Debevec & Malik, then the forward refinement unless
            refine=False; lambda_ and samples tune the recovery); "linear"; or a curve, the
            (L, 3) ln f^-1 array recover_response returns.
 align      translate frames into register first (Ward 2003 median threshold bitmaps), or give
-           ``shifts``, one (dx, dy) per frame.
+           ``shifts``, one (dx, dy) per frame. Unlike hdr-merge, no implicit check for a
+           misaligned stack is made when False.
 weighting  w(z): "hat", "triangle", "gaussian", "uniform"; mean: "arithmetic" or "log"
            (OpenCV's MergeDebevec estimator, with weight_by_exposure=False).
 saturation_cutoff  codes at or above this fraction of the top code get weight 0 (with
@@ -204,6 +205,10 @@ merge::StackMergeParams stack_params(const MergeArgs& a, std::string* csv) {
     p.merge.threads = a.threads;
     p.debevec.threads = a.threads;
     p.align = a.align;
+    // The library's default measures the translation to catch a hand-held stack; the Python
+    // call does what `align` says (frames given as arrays are read in place when it is False
+    // and the response is given: no copy, no measuring pass).
+    p.detect_misalignment = false;
 
     if (a.response.is_none()) {
         p.response = merge::ResponseSource::kRecover;
@@ -423,9 +428,12 @@ void register_merge(py::module_& m) {
                                                                      threads},
                                                            nullptr);
             Progress progress(progress_obj);
+            const std::vector<CodeView> views = frames.views();  // in place when contiguous
             auto r = run_released([&] {
-                return merge::merge_frames(
-                    frames.get(), exposures, p, progress.stage_fn(stage_weights(p)));
+                return merge::merge_frames(std::span<const CodeView>(views),
+                                           exposures,
+                                           p,
+                                           progress.stage_fn(stage_weights(p)));
             });
             progress.rethrow();
             return merge_result(unwrap(std::move(r)), confidence, full_output);

@@ -35,21 +35,22 @@ bool is_power_of_two(int n) {
 
 /// The frames agree in size, channels and depth, and their exposure values are positive,
 /// finite and not all equal (errors are kInvalidData naming the frame).
-Result<void> check_frames(std::span<const CodeImage> frames, std::span<const double> exposures) {
+Result<void> check_frames(std::span<const CodeView> frames, std::span<const double> exposures) {
     if (frames.size() < 2) {
         return make_error(
             ErrorCode::kInvalidData,
             "",
             "merging needs at least two exposures, got " + std::to_string(frames.size()));
     }
-    const CodeImage& f0 = frames[0];
+    const CodeView& f0 = frames[0];
     if (f0.width <= 0 || f0.height <= 0 || (f0.channels != 1 && f0.channels != 3) ||
-        (f0.bits != 8 && f0.bits != 16) || f0.data.size() != f0.pixel_count() * f0.channels) {
+        (f0.bits != 8 && f0.bits != 16) || (f0.codes8 == nullptr) == (f0.codes16 == nullptr) ||
+        (f0.codes8 != nullptr && f0.bits != 8)) {
         return make_error(
             ErrorCode::kInvalidData, "frame 0", "not a valid 1- or 3-channel 8/16-bit image");
     }
     for (size_t k = 0; k < frames.size(); ++k) {
-        const CodeImage& f = frames[k];
+        const CodeView& f = frames[k];
         const std::string name = "frame " + std::to_string(k);
         if (f.width != f0.width || f.height != f0.height) {
             return make_error(ErrorCode::kInvalidData,
@@ -70,8 +71,18 @@ Result<void> check_frames(std::span<const CodeImage> frames, std::span<const dou
                 name,
                 std::to_string(f.bits) + "-bit, frame 0 is " + std::to_string(f0.bits) + "-bit");
         }
-        if (f.data.size() != f.pixel_count() * f.channels) {
-            return make_error(ErrorCode::kInvalidData, name, "pixel buffer has the wrong size");
+        if ((f.codes8 == nullptr) == (f.codes16 == nullptr) ||
+            (f.codes8 != nullptr && f.bits != 8)) {
+            return make_error(ErrorCode::kInvalidData,
+                              name,
+                              "a view needs exactly one of codes8 (8-bit) and codes16");
+        }
+        if (f.size != f.pixel_count() * f.channels) {
+            return make_error(ErrorCode::kInvalidData,
+                              name,
+                              "pixel buffer has the wrong size: " + std::to_string(f.size) +
+                                  " values, not " + std::to_string(f.width) + "x" +
+                                  std::to_string(f.height) + "x" + std::to_string(f.channels));
         }
         if (!(exposures[k] > 0.0) || !std::isfinite(exposures[k])) {
             return make_error(
@@ -91,7 +102,7 @@ Result<void> check_frames(std::span<const CodeImage> frames, std::span<const dou
 }
 
 /// One shift per frame (or none), each smaller than the frame (kInvalidArgument).
-Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeImage> frames) {
+Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeView> frames) {
     if (shifts.empty()) {
         return {};
     }
@@ -114,8 +125,7 @@ Result<void> check_shifts(std::span<const Shift> shifts, std::span<const CodeIma
 
 /// One weight map per frame (or none), each the frames' size with 1 or `channels` channels
 /// and finite, non-negative values (kInvalidArgument naming the frame).
-Result<void> check_frame_weights(std::span<const Image> weights,
-                                 std::span<const CodeImage> frames) {
+Result<void> check_frame_weights(std::span<const Image> weights, std::span<const CodeView> frames) {
     if (weights.empty()) {
         return {};
     }
@@ -215,7 +225,7 @@ struct TileStats {
 /// frames, then the quotient or, where no frame exposes a channel well, the fallback.
 class RowMerger {
 public:
-    RowMerger(std::span<const CodeImage> frames,
+    RowMerger(std::span<const CodeView> frames,
               std::span<const double> exposures,
               std::vector<Shift> shifts,
               std::span<const Image> frame_weights,
@@ -254,35 +264,23 @@ public:
             }
             const int x0 = std::max(0, s.dx);
             const int x1 = std::min(width_, width_ + s.dx);
-            const uint16_t* src =
-                frames_[k].data.data() + (static_cast<size_t>(sy) * width_ + (x0 - s.dx)) * nc_;
+            const size_t first = (static_cast<size_t>(sy) * width_ + (x0 - s.dx)) * nc_;
             WeightedEstimate* dst = acc.data() + static_cast<size_t>(x0) * nc_;
             const size_t n = static_cast<size_t>(x1 - x0) * nc_;
             const WeightedEstimate* t0 = tables_.lut.data() + k * nc_ * table_size;
+            const CodeView& f = frames_[k];
             if (!frame_weights_.empty()) {
-                accumulate_weighted(k, y, x0, src, dst, n, t0);
+                if (f.codes8) {
+                    accumulate_weighted(k, y, x0, f.codes8 + first, dst, n, t0);
+                } else {
+                    accumulate_weighted(k, y, x0, f.codes16 + first, dst, n, t0);
+                }
                 continue;
             }
-            if (nc_ == 3) {
-                const WeightedEstimate* t1 = t0 + table_size;
-                const WeightedEstimate* t2 = t1 + table_size;
-                for (size_t i = 0; i < n; i += 3) {
-                    const WeightedEstimate a = t0[src[i]];
-                    const WeightedEstimate b = t1[src[i + 1]];
-                    const WeightedEstimate c = t2[src[i + 2]];
-                    dst[i].w += a.w;
-                    dst[i].v += a.v;
-                    dst[i + 1].w += b.w;
-                    dst[i + 1].v += b.v;
-                    dst[i + 2].w += c.w;
-                    dst[i + 2].v += c.v;
-                }
+            if (f.codes8) {
+                add_row(f.codes8 + first, n, t0, table_size, dst);
             } else {
-                for (size_t i = 0; i < n; ++i) {
-                    const WeightedEstimate a = t0[src[i]];
-                    dst[i].w += a.w;
-                    dst[i].v += a.v;
-                }
+                add_row(f.codes16 + first, n, t0, table_size, dst);
             }
         }
     }
@@ -321,10 +319,11 @@ public:
 private:
     /// accumulate() for one frame with a weight map (MergeParams::frame_weights): each table
     /// entry scaled by the map's weight at the output pixel (1 channel) or sample.
+    template <typename Code>
     void accumulate_weighted(size_t k,
                              int y,
                              int x0,
-                             const uint16_t* src,
+                             const Code* src,
                              WeightedEstimate* dst,
                              size_t n,
                              const WeightedEstimate* t0) const {
@@ -346,6 +345,36 @@ private:
                 const WeightedEstimate a = t0[c * table_size + src[i]];
                 dst[i].w += fw[i] * a.w;
                 dst[i].v += fw[i] * a.v;
+            }
+        }
+    }
+
+    /// dst[i] += table entry of src[i], for n codes of one frame's row (8- or 16-bit storage).
+    template <typename Code>
+    void add_row(const Code* src,
+                 size_t n,
+                 const WeightedEstimate* t0,
+                 size_t table_size,
+                 WeightedEstimate* dst) const {
+        if (nc_ == 3) {
+            const WeightedEstimate* t1 = t0 + table_size;
+            const WeightedEstimate* t2 = t1 + table_size;
+            for (size_t i = 0; i < n; i += 3) {
+                const WeightedEstimate a = t0[src[i]];
+                const WeightedEstimate b = t1[src[i + 1]];
+                const WeightedEstimate c = t2[src[i + 2]];
+                dst[i].w += a.w;
+                dst[i].v += a.v;
+                dst[i + 1].w += b.w;
+                dst[i + 1].v += b.v;
+                dst[i + 2].w += c.w;
+                dst[i + 2].v += c.v;
+            }
+        } else {
+            for (size_t i = 0; i < n; ++i) {
+                const WeightedEstimate a = t0[src[i]];
+                dst[i].w += a.w;
+                dst[i].v += a.v;
             }
         }
     }
@@ -403,7 +432,7 @@ private:
             .estimate[(static_cast<size_t>(pick) * nc_ + c) * tables_.levels + code(pick)];
     }
 
-    std::span<const CodeImage> frames_;
+    std::span<const CodeView> frames_;
     std::vector<Shift> shifts_;
     std::span<const Image> frame_weights_;
     const FrameTables& tables_;
@@ -415,12 +444,10 @@ private:
     bool log_mean_;
 };
 
-}  // namespace
-
-Result<void> detail::check_merge_inputs(std::span<const CodeImage> frames,
-                                        std::span<const double> exposures,
-                                        const ResponseCurve& response,
-                                        const MergeParams& params) {
+Result<void> check_inputs(std::span<const CodeView> frames,
+                          std::span<const double> exposures,
+                          const ResponseCurve& response,
+                          const MergeParams& params) {
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(check_frames(frames, exposures));
     if (Result<void> fit = check_response(response, frames[0].bits); !fit.ok()) {
@@ -428,6 +455,20 @@ Result<void> detail::check_merge_inputs(std::span<const CodeImage> frames,
     }
     HDR_RETURN_IF_ERROR(check_shifts(params.shifts, frames));
     return check_frame_weights(params.frame_weights, frames);
+}
+
+}  // namespace
+
+Result<void> detail::check_merge_inputs(std::span<const CodeImage> frames,
+                                        std::span<const double> exposures,
+                                        const ResponseCurve& response,
+                                        const MergeParams& params) {
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        views.push_back(CodeView::of(f));
+    }
+    return check_inputs(views, exposures, response, params);
 }
 
 Result<void> check_response(const ResponseCurve& response, int bits) {
@@ -523,9 +564,22 @@ Result<MergeResult> merge_exposures(std::span<const CodeImage> frames,
                                     const ResponseCurve& response,
                                     const MergeParams& params,
                                     const ProgressFn& progress) {
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        views.push_back(CodeView::of(f));
+    }
+    return merge_exposures(std::span<const CodeView>(views), exposures, response, params, progress);
+}
+
+Result<MergeResult> merge_exposures(std::span<const CodeView> frames,
+                                    std::span<const double> exposures,
+                                    const ResponseCurve& response,
+                                    const MergeParams& params,
+                                    const ProgressFn& progress) {
     HDR_CHECK(frames.size() == exposures.size())
         << frames.size() << " frames, " << exposures.size() << " exposures";
-    HDR_RETURN_IF_ERROR(detail::check_merge_inputs(frames, exposures, response, params));
+    HDR_RETURN_IF_ERROR(check_inputs(frames, exposures, response, params));
     const int width = frames[0].width;
     const int height = frames[0].height;
     const int nc = frames[0].channels;
