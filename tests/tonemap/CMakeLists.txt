@@ -21,3 +21,10 @@ foreach(case ward linear bad_op bad_input overwrite usage)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.cmake)
   set_tests_properties(tonemap.cli.${case} PROPERTIES LABELS tonemap)
 endforeach()
+
+# Side by side with Radiance's pcond (issue #19): runs ../shared/tools/radiance/bin/pcond on two
+# small images and checks the mean difference of the 8-bit sRGB results and pcond's -x curve.
+# Skipped (return code 77) when the tools are not there.
+get_filename_component(HDR_RADIANCE_BIN ${PROJECT_SOURCE_DIR}/../shared/tools/radiance/bin ABSOLUTE)
+add_executable(pcond_compare ${CMAKE_CURRENT_SOURCE_DIR}/pcond_compare.cpp)
+target_link_libraries(pcond_compare PRIVATE hdr hdr_warnings)

@@ -79,6 +79,9 @@ double WardCurve::display_value(double lw) const {
     if (black) {
         return 0.0;
     }
+    if (linear && linear_from_zero) {
+        return std::clamp(linear_scale * lw / ld_max, 0.0, 1.0);
+    }
     const double ld = display_luminance(lw);
     return std::clamp((ld - ld_min) / (ld_max - ld_min), 0.0, 1.0);
 }
@@ -171,6 +174,7 @@ void make_cdf(const std::vector<double>& bins, std::vector<double>* cdf, double*
 
 bool apply_ceiling(const BrightnessHistogram& hist,
                    bool contrast,
+                   const WardCompat& compat,
                    WardCurve* curve,
                    std::vector<double>* adjusted,
                    int* iterations) {
@@ -189,9 +193,12 @@ bool apply_ceiling(const BrightnessHistogram& hist,
     //   T Δb · ratio · Lw / (Ld (ln Ld_max - ln Ld_min)),
     // ratio = Ld / Lw (linear: the bound reduces to T Δb / (ln Ld_max - ln Ld_min)) or
     // ΔLt(Ld) / ΔLt(Lw) (contrast), Ld from the current cumulative distribution.
-    // Deviation (see the header): the loop ends when a pass trims at most 2.5% of the current
-    // total; pcond uses the original total, which can stop earlier.
+    // The loop ends when a pass trims at most 2.5% of the original total (the paper's
+    // pseudo-code: the tolerance is fixed before the loop) or, with
+    // compat.ceiling_current_total, of the total before this pass (pcond3.c mkbrmap,
+    // `trimmings > mhistot*CVRATIO`), which never stops earlier.
     // 1000 passes is far beyond the few dozen real histograms need; it only guards the loop.
+    const double tolerance = hist.total * kCeilingTolerance;
     do {
         make_cdf(mod, &curve->cdf, &mtotal);
         if (mtotal <= hist.total * kCeilingTolerance) {
@@ -211,10 +218,13 @@ bool apply_ceiling(const BrightnessHistogram& hist,
             }
         }
         ++*iterations;
-    } while (trimmings > mtotal * kCeilingTolerance && *iterations < 1000);
-    // Deviation: pcond keeps the distribution from before the last trim; we rebuild it from
-    // the final bins, so the slope bound holds for the histogram we report.
-    make_cdf(mod, &curve->cdf, &mtotal);
+    } while (trimmings > (compat.ceiling_current_total ? mtotal * kCeilingTolerance : tolerance) &&
+             *iterations < 1000);
+    // The paper maps with the final, trimmed histogram; pcond (compat.cdf_before_last_trim)
+    // keeps the distribution made at the top of the last pass, before its trimming.
+    if (!compat.cdf_before_last_trim) {
+        make_cdf(mod, &curve->cdf, &mtotal);
+    }
     *adjusted = std::move(mod);
     return true;
 }
@@ -395,6 +405,19 @@ size_t fit_gamut_row(float* __restrict r,
     return changed;
 }
 
+// GamutMapping::kClip over planar rows: each channel clipped to [0, 1]; returns how many
+// pixels had a channel above 1.
+size_t clip_gamut_row(float* __restrict r, float* __restrict g, float* __restrict b, int n) {
+    size_t over = 0;
+    for (int x = 0; x < n; ++x) {
+        over += std::max(r[x], std::max(g[x], b[x])) > 1.0f ? 1u : 0u;
+        r[x] = clamp01(r[x]);
+        g[x] = clamp01(g[x]);
+        b[x] = clamp01(b[x]);
+    }
+    return over;
+}
+
 // Planar copy of one input row of nc channels (grey: R = G = B).
 void deinterleave_row(const float* __restrict p,
                       int nc,
@@ -423,8 +446,8 @@ void deinterleave_row(const float* __restrict p,
 
 // Step 2 and the scan for bad pixels in one pass over the picture (it is read once instead of
 // twice; the pass is memory-bound on 10-megapixel images). Foveal sample (i, j) is the plain
-// average of the pixels in its box [x_i, x_i+1) x [y_j, y_j+1), x_i = floor(i w / fvx), as
-// pcond's box filter (pfilt -1 -b). Bad channels (NaN, ±inf, negative) count as 0, as after
+// average of the pixels in its box [x_i, x_i+1) x [y_j, y_j+1), x_i = ceil(i w / fvx), as
+// pcond's box filter (pcond.c getfovimg runs pfilt -1 -b). Bad channels (NaN, ±inf, negative) count as 0, as after
 // sanitising; faults are counted as scan_faults does. Foveal rows are summed in parallel, each
 // in a fixed order, so the result does not depend on the thread count.
 struct FovealScan {
@@ -460,9 +483,14 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
     const int nc = im.channels();
     const int cstep = nc >= 3 ? 1 : 0;
     const int cc = std::min(nc, 3);
+    // Sample i covers the pixels x with i <= x fvx / w < i + 1, as pfilt's box filter
+    // (pf3.c dobox: x_c x - (c + .5) in [-.5, .5)), i.e. from ceil(i w / fvx).
+    auto edge = [](int i, int n, int count) {
+        return static_cast<int>((static_cast<int64_t>(i) * n + count - 1) / count);
+    };
     std::vector<int> xb(static_cast<size_t>(fvx) + 1);
     for (int i = 0; i <= fvx; ++i) {
-        xb[static_cast<size_t>(i)] = static_cast<int>(static_cast<int64_t>(i) * w / fvx);
+        xb[static_cast<size_t>(i)] = edge(i, w, fvx);
     }
     FovealScan out;
     out.foveal.create(fvy, fvx, CV_32FC3);
@@ -471,8 +499,8 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
         std::vector<double> acc(static_cast<size_t>(fvx) * 3);
         for (int j = r.begin(); j < r.end(); ++j) {
             std::fill(acc.begin(), acc.end(), 0.0);
-            const int y0 = static_cast<int>(static_cast<int64_t>(j) * h / fvy);
-            const int y1 = static_cast<int>(static_cast<int64_t>(j + 1) * h / fvy);
+            const int y0 = edge(j, h, fvy);
+            const int y1 = edge(j + 1, h, fvy);
             InputFaults& f = faults[static_cast<size_t>(j)];
             for (int y = y0; y < y1; ++y) {
                 const float* p = im.row(y);
@@ -696,6 +724,14 @@ double pixels_per_degree(const ViewGeometry& g, int w, int h, double fx, double 
     return kDeg / std::sqrt(omega);
 }
 
+// Pixels per degree at the view centre as pcond.c check2do measures it: the mean of
+// xres / sqrt(hn2) and yres / sqrt(vn2) (pixels per radian of the view plane), per degree.
+double centre_pixels_per_degree(const ViewGeometry& g, int w, int h) {
+    const char type = g.perspective ? 'v' : g.type;
+    return 0.5 * (w / axis_extent(type, true, g.fov_h) + h / axis_extent(type, false, g.fov_v)) *
+           kDeg;
+}
+
 // A cv::Mat over fresh memory advised for transparent huge pages (core/huge_pages_impl.h: at
 // 4 KB a page, first-touch faults cost about 0.1 s for a 10-megapixel pyramid level).
 cv::Mat huge_page_mat(int rows,
@@ -770,7 +806,7 @@ HumanVisibility worth_doing(const WardParams& params,
         rep->notes.push_back("glare skipped: scene range below e^4.5 (insignificant veil)");
     }
     const double l5 = darkest_5_percent(hist);
-    if (use.acuity && visual_acuity(l5) >= pixels_per_degree(g, w, h, 0.5, 0.5)) {
+    if (use.acuity && visual_acuity(l5) >= centre_pixels_per_degree(g, w, h)) {
         use.acuity = false;
         rep->notes.push_back("acuity skipped: even the darkest 5% resolve finer than a pixel");
     }
@@ -783,14 +819,17 @@ HumanVisibility worth_doing(const WardParams& params,
 }
 
 // Step 5's linear fallback Ld = s Lw: s = sqrt(Ld_min Ld_max) / Lwa, or with `contrast`
-// ΔLt(sqrt(Ld_min Ld_max)) / ΔLt(Lwa) (Ward 1994, pcond.c mapimage), clamped as the header
-// describes (a deviation from pcond: the sampled range stays on the display).
+// ΔLt(sqrt(Ld_min Ld_max)) / ΔLt(Lwa) (Ward 1994, pcond.c mapimage); with fit_linear_range
+// clamped so that the sampled range stays on the display (pcond does not clamp).
 double linear_fallback_scale(const BrightnessHistogram& hist,
                              const WardParams& params,
                              double lwa) {
     const double lda = std::exp(0.5 * (std::log(params.ld_min) + std::log(params.ld_max)));
     const bool contrast = params.human.contrast;
     double s = contrast ? threshold_vs_intensity(lda) / threshold_vs_intensity(lwa) : lda / lwa;
+    if (!params.fit_linear_range) {
+        return s;
+    }
     const double hi = params.ld_max / hist.lw_max;
     const double lo = hist.lw_min > kLumMin ? params.ld_min / hist.lw_min : hi;
     if (contrast) {
@@ -810,15 +849,19 @@ void find_mapping(const BrightnessHistogram& hist, const WardParams& params, War
         return;
     }
     WardCurve& curve = rep->curve;
-    if (!rep->linear_fallback &&
-        !apply_ceiling(
-            hist, params.human.contrast, &curve, &rep->adjusted, &rep->ceiling_iterations)) {
+    if (!rep->linear_fallback && !apply_ceiling(hist,
+                                                params.human.contrast,
+                                                params.compat,
+                                                &curve,
+                                                &rep->adjusted,
+                                                &rep->ceiling_iterations)) {
         rep->linear_fallback = true;
         rep->fallback_reason = "ceiling trimming removed almost the whole histogram";
     }
     if (rep->linear_fallback) {
         curve.linear = true;
         curve.linear_scale = linear_fallback_scale(hist, params, rep->log_average);
+        curve.linear_from_zero = !params.fit_linear_range;
         curve.cdf.clear();
         curve.bw_min = hist.bw_min;
         curve.bw_max = hist.bw_max;
@@ -839,20 +882,70 @@ struct AcuityPyramid {
     cv::Mat rate;                      // source pixels per resolvable cycle, per foveal sample
 };
 
-// The rate map of AcuityPyramid (pixels per degree over the acuity at the foveal luminance);
-// `*max_rate` becomes its largest value, at least 1.
-cv::Mat sample_rate_map(
-    const cv::Mat& foveal, const ViewGeometry& g, int w, int h, double scale, double* max_rate) {
+// The rate map of AcuityPyramid, as pcond4.c initacuity: at each inner foveal sample the
+// solid angle of a pixel from the view directions of the neighbouring samples,
+// omega = |dx × dy| with dx = (d[x+1] - d[x-1]) fvx / (2 w) and dy likewise (pixel steps),
+// halved with compat.acuity_half_solid_angle as pcond does; the rate is
+// (1° / sqrt(omega)) / acuity(La) pixels per resolvable cycle. Border samples copy their inner
+// neighbour's (pcond: "copy perimeter"). Grids with fewer than 3 samples across use the
+// perspective formula at each sample. `*max_rate` becomes the largest rate, at least 1.
+cv::Mat sample_rate_map(const cv::Mat& foveal,
+                        const ViewGeometry& g,
+                        int w,
+                        int h,
+                        double scale,
+                        bool half_solid_angle,
+                        double* max_rate) {
     cv::Mat rate(g.fvy, g.fvx, CV_32F);
     *max_rate = 1.0;
-    for (int y = 0; y < g.fvy; ++y) {
-        for (int x = 0; x < g.fvx; ++x) {
-            const double ppd = pixels_per_degree(g, w, h, (x + 0.5) / g.fvx, (y + 0.5) / g.fvy);
-            const double la = scale * luma(&foveal.at<cv::Vec3f>(y, x)[0]);
-            const double r = ppd / visual_acuity(la);
-            rate.at<float>(y, x) = static_cast<float>(r);
-            *max_rate = std::max(*max_rate, r);
+    const double k = half_solid_angle ? 0.5 : 1.0;
+    if (g.fvx < 3 || g.fvy < 3) {
+        for (int y = 0; y < g.fvy; ++y) {
+            for (int x = 0; x < g.fvx; ++x) {
+                const double ppd =
+                    pixels_per_degree(g, w, h, (x + 0.5) / g.fvx, (y + 0.5) / g.fvy) / std::sqrt(k);
+                const double la = scale * luma(&foveal.at<cv::Vec3f>(y, x)[0]);
+                const double r = ppd / visual_acuity(la);
+                rate.at<float>(y, x) = static_cast<float>(r);
+                *max_rate = std::max(*max_rate, r);
+            }
         }
+        return rate;
+    }
+    const std::vector<std::array<double, 3>> dirs = foveal_directions(g);
+    auto dir = [&](int x, int y) -> const std::array<double, 3>& {
+        return dirs[static_cast<size_t>(y) * g.fvx + x];
+    };
+    const double sx = 0.5 * g.fvx / w;
+    const double sy = 0.5 * g.fvy / h;
+    for (int y = 1; y < g.fvy - 1; ++y) {
+        for (int x = 1; x < g.fvx - 1; ++x) {
+            std::array<double, 3> dx;
+            std::array<double, 3> dy;
+            for (int i = 0; i < 3; ++i) {
+                dx[static_cast<size_t>(i)] = sx * (dir(x + 1, y)[i] - dir(x - 1, y)[i]);
+                dy[static_cast<size_t>(i)] = sy * (dir(x, y + 1)[i] - dir(x, y - 1)[i]);
+            }
+            const double cx = dx[1] * dy[2] - dx[2] * dy[1];
+            const double cy = dx[2] * dy[0] - dx[0] * dy[2];
+            const double cz = dx[0] * dy[1] - dx[1] * dy[0];
+            const double omega = k * std::sqrt(cx * cx + cy * cy + cz * cz);
+            double r = 1.0;
+            if (omega > 1e-14) {
+                const double la = scale * luma(&foveal.at<cv::Vec3f>(y, x)[0]);
+                r = kDeg / std::sqrt(omega) / visual_acuity(la);
+                *max_rate = std::max(*max_rate, r);
+            }
+            rate.at<float>(y, x) = static_cast<float>(r);
+        }
+    }
+    for (int x = 1; x < g.fvx - 1; ++x) {
+        rate.at<float>(0, x) = rate.at<float>(1, x);
+        rate.at<float>(g.fvy - 1, x) = rate.at<float>(g.fvy - 2, x);
+    }
+    for (int y = 0; y < g.fvy; ++y) {
+        rate.at<float>(y, 0) = rate.at<float>(y, 1);
+        rate.at<float>(y, g.fvx - 1) = rate.at<float>(y, g.fvx - 2);
     }
     return rate;
 }
@@ -860,12 +953,13 @@ cv::Mat sample_rate_map(
 AcuityPyramid build_acuity_pyramid(const Image& im,
                                    const cv::Mat& foveal,
                                    const ViewGeometry& g,
-                                   double scale) {
+                                   double scale,
+                                   bool half_solid_angle) {
     const int w = im.width();
     const int h = im.height();
     AcuityPyramid p;
     double max_rate = 1.0;
-    p.rate = sample_rate_map(foveal, g, w, h, scale, &max_rate);
+    p.rate = sample_rate_map(foveal, g, w, h, scale, half_solid_angle, &max_rate);
     // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which resize
     // does not care about.
     const cv::Mat src(h, w, CV_32FC(im.channels()), const_cast<float*>(im.data().data()));
@@ -989,6 +1083,7 @@ private:
     OctaveTable table_;
     float lin_a_ = 0.0f;  // linear fallback: v = a Y + b, clamped
     float lin_b_ = 0.0f;
+    const bool desaturate_;
     const Encoder encode_;
 };
 
@@ -1019,6 +1114,7 @@ PixelPass::PixelPass(const Image& im,
       top_(static_cast<int>(acuity.level_size.size()) - 1),
       keep_(use.glare ? static_cast<float>(1.0 - kVeilFraction) : 1.0f),
       fscale_(static_cast<float>(scale)),
+      desaturate_(params.gamut == GamutMapping::kDesaturate),
       encode_(params.display) {
     for (size_t k = 0; k < acuity.level_size.size(); ++k) {
         level_x_.push_back(make_axis_scaled(
@@ -1037,8 +1133,13 @@ PixelPass::PixelPass(const Image& im,
                      std::min(std::max(hi_exp, lo_exp + 1), 120),
                      [&](double y) { return curve.display_value(scale * y); });
     }
-    lin_a_ = static_cast<float>(curve.linear_scale * scale / (params.ld_max - params.ld_min));
-    lin_b_ = static_cast<float>(-params.ld_min / (params.ld_max - params.ld_min));
+    if (curve.linear_from_zero) {  // pcond.c mapimage: v = s Lw / Ld_max
+        lin_a_ = static_cast<float>(curve.linear_scale * scale / params.ld_max);
+        lin_b_ = 0.0f;
+    } else {
+        lin_a_ = static_cast<float>(curve.linear_scale * scale / (params.ld_max - params.ld_min));
+        lin_b_ = static_cast<float>(-params.ld_min / (params.ld_max - params.ld_min));
+    }
 }
 
 size_t PixelPass::band(int y0, int y1) const {
@@ -1184,7 +1285,8 @@ size_t PixelPass::display_row(BandRows* s, float* o) const {
         return 0;
     }
     scale_row(s->pr, s->pg, s->pb, lum, dv, w);
-    const size_t clipped = fit_gamut_row(s->pr, s->pg, s->pb, dv, lum, w);
+    const size_t clipped = desaturate_ ? fit_gamut_row(s->pr, s->pg, s->pb, dv, lum, w)
+                                       : clip_gamut_row(s->pr, s->pg, s->pb, w);
     encode_.encode_rgb(s->pr, s->pg, s->pb, o, w);
     return clipped;
 }
@@ -1258,17 +1360,35 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
         const Image& im = sanitised_input(input, owned, rep.faults, &clean);
         progress(0.1);
         // Step 3: the histogram; what of step 6 is worth doing; glare's veil on the foveal grid.
+        BrightnessHistogram hist_veiled;
+        cv::Mat veiled_foveal;
         const BrightnessHistogram hist =
             sample_histogram(im, scan.foveal, scale, params.seed, &rep);
         rep.applied = worth_doing(params, hist, g, w, h, grey, &rep);
         const HumanVisibility use = rep.applied;
-        const cv::Mat veil = use.glare ? compute_veil(scan.foveal) : cv::Mat();
+        cv::Mat veil;
+        const BrightnessHistogram& mapped = use.glare ? hist_veiled : hist;
+        if (use.glare) {
+            // Glare: the veil on the foveal grid; the foveal image becomes 0.92 L + veil (the
+            // veil's share of adaptation) and the histogram is made again from it, as the
+            // paper's adaptation includes the veil (pcond4.c compveil ends with comphist).
+            veil = compute_veil(scan.foveal, g, params.compat.veil_small_angle, &rep.veil_exact);
+            cv::Mat fv = scan.foveal * (1.0 - kVeilFraction) + veil;
+            veiled_foveal = fv;
+            hist_veiled = sample_histogram(im, veiled_foveal, scale, params.seed, &rep);
+        }
         progress(0.2);
         // Steps 4-5: the mapping.
-        find_mapping(hist, params, &rep);
-        // Step 6's acuity: the sample rates and the pyramid.
+        find_mapping(mapped, params, &rep);
+        // Step 6's acuity: the sample rates (from the veiled foveal image with glare, as
+        // pcond4.c initacuity runs after compveil) and the pyramid.
         const AcuityPyramid acuity =
-            use.acuity ? build_acuity_pyramid(im, scan.foveal, g, scale) : AcuityPyramid();
+            use.acuity ? build_acuity_pyramid(im,
+                                              use.glare ? veiled_foveal : scan.foveal,
+                                              g,
+                                              scale,
+                                              params.compat.acuity_half_solid_angle)
+                       : AcuityPyramid();
         progress(0.3);
         // Steps 6-7 per pixel.
         OutputImage out(input, owned, grey ? 1 : 3);

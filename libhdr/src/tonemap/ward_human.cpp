@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
 
 #include "hdr/tonemap/ward_histogram.h"
 
@@ -37,32 +38,14 @@ double threshold_vs_intensity(double la) {
 }
 
 double visual_acuity(double la) {
-    // Shaler 1937, "The relation between visual acuity and illumination" (J. Gen. Physiol.
-    // 21:165): highest resolvable frequency (cycles/degree) against log10 of the adaptation
-    // luminance (cd/m²), the 20 measured points as pcond4.c hacuity lists them; like hacuity we
-    // interpolate linearly in log10 La and hold the end values outside (it clamps below
-    // 7.85e-4 and above 1.78e3 cd/m², the data's ends).
-    static constexpr std::array<double, 20> kLog10Lum = {
-        -3.10503, -2.66403, -2.37703, -2.09303, -1.64403, -1.35803, -1.07403,
-        -0.67203, -0.38503, -0.10103, 0.29397,  0.58097,  0.86497,  1.25697,
-        1.54397,  1.82797,  2.27597,  2.56297,  2.84697,  3.24897};
-    static constexpr std::array<double, 20> kCyclesPerDegree = {
-        2.09,  3.28,  3.79,  4.39,  6.11,  8.83,  10.94, 18.66, 23.88, 31.05,
-        37.42, 37.68, 41.60, 43.16, 45.30, 47.00, 48.43, 48.32, 51.06, 51.09};
+    // The paper's fit to Shaler's 1937 data ("The relation between visual acuity and
+    // illumination", J. Gen. Physiol. 21:165), the same function as pcond4.c hacuity (which
+    // interpolated Shaler's points until 1997-01-11 and uses this arctangent since):
+    // 17.25 atan(1.4 log10 La + 0.35) + 25.72 cycles/degree, from 2.5 (La -> 0) to 52.8.
     if (!(la > 0.0)) {
-        return kCyclesPerDegree.front();
+        return 25.72 - 17.25 * std::numbers::pi / 2.0;
     }
-    const double l = std::log10(la);
-    if (l <= kLog10Lum.front()) {
-        return kCyclesPerDegree.front();
-    }
-    if (l >= kLog10Lum.back()) {
-        return kCyclesPerDegree.back();
-    }
-    size_t i = static_cast<size_t>(std::upper_bound(kLog10Lum.begin(), kLog10Lum.end(), l) -
-                                   kLog10Lum.begin() - 1);
-    double t = (l - kLog10Lum[i]) / (kLog10Lum[i + 1] - kLog10Lum[i]);
-    return kCyclesPerDegree[i] + t * (kCyclesPerDegree[i + 1] - kCyclesPerDegree[i]);
+    return 17.25 * std::atan(1.4 * std::log10(la) + 0.35) + 25.72;
 }
 
 namespace detail {
@@ -70,6 +53,8 @@ namespace detail {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+
+}  // namespace
 
 // Extent of one image axis in radians of the view plane (Radiance's setview: the length of
 // hvec or vvec, whose square is hn2 or vn2), for a view of type `type` ('v' perspective,
@@ -89,6 +74,8 @@ double axis_extent(char type, bool horizontal, double angle_deg) {
             return a;
     }
 }
+
+namespace {
 
 // Foveal samples across an axis: pcond.c getfovimg takes sqrt(hn2) / FOVDIA (1° in radians),
 // rounded, at least 2.
@@ -144,7 +131,8 @@ Result<ViewGeometry> view_geometry(int width,
         // As pcond: parallel views and tiny angles carry no field of view.
         if (type != 'l' && vh > 5.0 && vv > 5.0) {
             g.perspective = type == 'v' && vh < 180.0 && vv < 180.0;
-            g.type = g.perspective ? 'v' : type;
+            // A perspective view of 180° or more is not one (Radiance's setview refuses it).
+            g.type = g.perspective ? 'v' : (type == 'v' ? 'a' : type);
             g.fov_h = std::min(vh, 360.0);
             g.fov_v = std::min(vv, 180.0);
             g.source = "VIEW metadata";
@@ -170,7 +158,138 @@ Result<ViewGeometry> view_geometry(int width,
     return g;
 }
 
-cv::Mat compute_veil(const cv::Mat& foveal) {
+std::vector<std::array<double, 3>> foveal_directions(const ViewGeometry& g) {
+    // Radiance's viewray (src/common/image.c) at the centre of each foveal sample, with the
+    // view plane spanned by unit vectors (only angles between directions matter here).
+    const char type = g.perspective ? 'v' : (g.type == 'v' ? 'a' : g.type);
+    const double ex = axis_extent(type, true, g.fov_h);
+    const double ey = axis_extent(type, false, g.fov_v);
+    std::vector<std::array<double, 3>> dirs(static_cast<size_t>(g.fvx) * g.fvy);
+    for (int y = 0; y < g.fvy; ++y) {
+        for (int x = 0; x < g.fvx; ++x) {
+            const double u = (x + 0.5) / g.fvx - 0.5;
+            const double v = 0.5 - (y + 0.5) / g.fvy;
+            std::array<double, 3> d{0.0, 0.0, 0.0};
+            bool normalise = false;
+            switch (type) {
+                case 'v':
+                    d = {u * ex, v * ey, 1.0};
+                    normalise = true;
+                    break;
+                case 'h': {
+                    const double z = 1.0 - u * u * ex * ex - v * v * ey * ey;
+                    if (z >= 0.0) {
+                        d = {u * ex, v * ey, std::sqrt(z)};
+                    }
+                    break;
+                }
+                case 'c': {
+                    const double a = u * ex;
+                    d = {std::sin(a), v * ey, std::cos(a)};
+                    normalise = true;
+                    break;
+                }
+                default: {  // 'a', angular fisheye
+                    const double px = u * g.fov_h / 180.0;
+                    const double py = v * g.fov_v / 180.0;
+                    const double r2 = px * px + py * py;
+                    if (r2 <= 1.0) {
+                        const double r = std::sqrt(r2);
+                        const double z = std::cos(std::numbers::pi * r);
+                        const double k = r <= 1e-9 ? std::numbers::pi : std::sqrt(1.0 - z * z) / r;
+                        d = {px * k, py * k, z};
+                    }
+                    break;
+                }
+            }
+            if (normalise) {
+                const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                d = {d[0] / n, d[1] / n, d[2] / n};
+            }
+            dirs[static_cast<size_t>(y) * g.fvx + x] = d;
+        }
+    }
+    return dirs;
+}
+
+namespace {
+
+// g(u) = 2u / acos(1 - u)², so that 1/θ² = g(u) · 0.5 / u with u = 1 - cos θ: smooth on
+// [0, 1] (1 at u = 0, 8/π² at u = 1), tabulated at 512 intervals and interpolated linearly;
+// the interpolation error is below 1e-6 (tests/tonemap ward_test.cpp).
+class InverseAngleSquared {
+public:
+    InverseAngleSquared() {
+        for (int i = 0; i <= kN; ++i) {
+            const double u = static_cast<double>(i) / kN;
+            const double t = std::acos(1.0 - u);
+            g_[static_cast<size_t>(i)] = i == 0 ? 1.0 : 2.0 * u / (t * t);
+        }
+    }
+
+    double operator()(double u) const {
+        const double x = std::min(u, 1.0) * kN;
+        const int i = std::min(static_cast<int>(x), kN - 1);
+        const double f = x - i;
+        const double g = g_[static_cast<size_t>(i)] * (1.0 - f) + g_[static_cast<size_t>(i) + 1] * f;
+        return 0.5 * g / u;
+    }
+
+private:
+    static constexpr int kN = 512;
+    std::array<double, kN + 1> g_{};
+};
+
+}  // namespace
+
+double inverse_angle_squared(double cos_theta) {
+    static const InverseAngleSquared f;
+    return f(1.0 - cos_theta);
+}
+
+cv::Mat compute_veil_exact(const cv::Mat& foveal, const ViewGeometry& g, bool small_angle) {
+    HDR_CHECK(foveal.type() == CV_32FC3 && foveal.cols == g.fvx && foveal.rows == g.fvy);
+    const std::vector<std::array<double, 3>> dirs = foveal_directions(g);
+    const int n = static_cast<int>(dirs.size());
+    const auto* lum = foveal.ptr<cv::Vec3f>(0);  // continuous (created by foveal_scan)
+    HDR_CHECK(foveal.isContinuous());
+    static const InverseAngleSquared inv_theta2;
+    cv::Mat veil(g.fvy, g.fvx, CV_32FC3);
+    auto* out = veil.ptr<cv::Vec3f>(0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n), [&](const tbb::blocked_range<int>& r) {
+        for (int i = r.begin(); i < r.end(); ++i) {
+            const std::array<double, 3>& a = dirs[static_cast<size_t>(i)];
+            double sum[3] = {0.0, 0.0, 0.0};
+            double wsum = 0.0;
+            for (int j = 0; j < n; ++j) {
+                const std::array<double, 3>& b = dirs[static_cast<size_t>(j)];
+                const double c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                // pcond's FTINY: pairs 90° or more apart (and samples outside the view, whose
+                // direction is zero) add nothing.
+                if (j == i || c <= 1e-7) {
+                    continue;
+                }
+                const double u = 1.0 - c;
+                if (u <= 1e-15) {
+                    continue;  // coincident directions (degenerate views only)
+                }
+                const double w = c * (small_angle ? 0.5 / u : inv_theta2(u));
+                const cv::Vec3f& l = lum[j];
+                sum[0] += w * l[0];
+                sum[1] += w * l[1];
+                sum[2] += w * l[2];
+                wsum += w;
+            }
+            const double k = wsum > 1e-7 ? kVeilFraction / wsum : 0.0;
+            for (int ch = 0; ch < 3; ++ch) {
+                out[i][ch] = static_cast<float>(k * sum[ch]);
+            }
+        }
+    });
+    return veil;
+}
+
+cv::Mat compute_veil_fft(const cv::Mat& foveal) {
     HDR_CHECK(foveal.type() == CV_32FC3);
     const int w = foveal.cols;
     const int h = foveal.rows;
@@ -207,6 +326,11 @@ cv::Mat compute_veil(const cv::Mat& foveal) {
         }
     }
     return veil;
+}
+
+cv::Mat compute_veil(const cv::Mat& foveal, const ViewGeometry& g, bool small_angle, bool* exact) {
+    *exact = static_cast<size_t>(g.fvx) * g.fvy <= kExactVeilSamples;
+    return *exact ? compute_veil_exact(foveal, g, small_angle) : compute_veil_fft(foveal);
 }
 
 }  // namespace detail

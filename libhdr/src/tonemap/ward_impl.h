@@ -3,6 +3,7 @@
 
 // Private pieces of the Ward histogram operator, exposed for white-box tests.
 
+#include <array>
 #include <new>
 #include <optional>
 #include <string>
@@ -31,7 +32,7 @@ auto guard_exceptions(F&& f) -> decltype(f()) {
 }
 
 inline constexpr double kLumMin = 1e-7;     // cd/m², lowest visible world luminance (pcond)
-inline constexpr double kLumMax = 1e5;      // cd/m², highest (pcond)
+inline constexpr double kLumMax = 1e7;      // cd/m², highest (pcond.h LMAX)
 inline constexpr int kHistogramBins = 100;  // pcond HISTRES
 inline constexpr double kCeilingTolerance = 0.025;  // pcond CVRATIO: 2.5% of the total
 inline constexpr double kVeilFraction = 0.08;       // pcond VADAPT: share of adaptation from veil
@@ -63,9 +64,36 @@ Result<ViewGeometry> view_geometry(int width,
                                    const std::string* view,
                                    const std::optional<double>& fov_degrees);
 
-/// Veil image (same size/channels as `foveal`, CV_32FC3): kVeilFraction · Σ_j w_ij L_j /
-/// Σ_j w_ij with w_ij = 1 / |p_i - p_j|² on the foveal grid (j ≠ i), by FFT convolution.
-cv::Mat compute_veil(const cv::Mat& foveal);
+/// Foveal grids of at most this many samples get the exact O(n²) veil; larger ones (wide
+/// panoramas) the FFT approximation.
+inline constexpr size_t kExactVeilSamples = 4096;
+
+/// Extent of one image axis in radians of the view plane (Radiance's setview: the length of
+/// hvec or vvec, whose square is hn2 or vn2) for a view of type `type` ('v', 'c', 'h', 'a')
+/// spanning `angle_deg` along that axis; `horizontal` matters for 'c'.
+double axis_extent(char type, bool horizontal, double angle_deg);
+
+/// Unit view direction at the centre of each foveal sample of `g`, row-major (row 0 at the
+/// top), as Radiance's viewray (src/common/image.c) for the view type; the zero vector for
+/// samples outside the view (the corners of a fisheye).
+std::vector<std::array<double, 3>> foveal_directions(const ViewGeometry& g);
+
+/// 1/θ² for the angle θ = acos(cos_theta) in (0, π/2], from a table (relative error < 1e-6).
+double inverse_angle_squared(double cos_theta);
+
+/// The paper's veil at each foveal sample i: kVeilFraction · Σ_j w_ij L_j / Σ_j w_ij over
+/// the other samples j less than 90° away, w_ij = cos θ_ij / θ_ij² (`small_angle`: pcond4.c
+/// compveil's cos θ_ij · 0.5 / (1 - cos θ_ij)), θ_ij the angle between the view directions.
+/// O(n²) in the n foveal samples.
+cv::Mat compute_veil_exact(const cv::Mat& foveal, const ViewGeometry& g, bool small_angle);
+
+/// The FFT approximation for large grids: w_ij = 1 / |p_i - p_j|² with the grid distance in
+/// samples (about degrees) as the angle and no cosine, every pair counted; O(n log n).
+cv::Mat compute_veil_fft(const cv::Mat& foveal);
+
+/// compute_veil_exact when the grid has at most kExactVeilSamples samples (`*exact` true),
+/// else compute_veil_fft.
+cv::Mat compute_veil(const cv::Mat& foveal, const ViewGeometry& g, bool small_angle, bool* exact);
 
 /// Brightness histogram and limits as in step 3 of ward_histogram.h.
 struct BrightnessHistogram {
@@ -85,11 +113,13 @@ BrightnessHistogram build_histogram(const std::vector<float>& foveal,
                                     const std::vector<float>& points);
 
 /// Trims `hist` to the linear (or, with `contrast`, the tvi) ceiling (pcond3.c mkbrmap; see
-/// step 5 of ward_histogram.h for the one deviation). Returns false if
+/// step 5 of ward_histogram.h for where the paper and pcond differ, which `compat` selects).
+/// Returns false if
 /// the trimmed total falls below the tolerance (no compression needed / possible).
 /// On success `curve.cdf` holds the mapping and `*adjusted` the trimmed bins.
 bool apply_ceiling(const BrightnessHistogram& hist,
                    bool contrast,
+                   const WardCompat& compat,
                    WardCurve* curve,
                    std::vector<double>* adjusted,
                    int* iterations);

@@ -104,6 +104,38 @@ struct HumanVisibility {
     bool any() const { return contrast || glare || color_loss || acuity; }
 };
 
+/// Where Radiance's pcond departs from the paper (the list at the top of this header and the
+/// table in README.md). The defaults follow the paper; each flag selects pcond's way instead
+/// and `pcond()` all of them.
+struct WardCompat {
+    /// Ceiling loop: stop when one pass trims at most 2.5% of the current, already trimmed
+    /// total (pcond3.c mkbrmap: `trimmings > mhistot*CVRATIO`). Paper: of the original total
+    /// (its ceiling pseudo-code fixes the tolerance before the loop).
+    bool ceiling_current_total = false;
+    /// Map with the cumulative distribution made before the last trimming pass (pcond3.c
+    /// mkbrmap calls mkcumf at the top of each pass). Paper: with the final histogram.
+    bool cdf_before_last_trim = false;
+    /// Glare weight cos θ · 0.5 / (1 - cos θ) (pcond4.c compveil, "use approximation
+    /// instead" of acos). Paper: cos θ / θ² (pcond's weight is 2.3% larger at 30°, 23% at 90°).
+    bool veil_small_angle = false;
+    /// Acuity sample rate from half the solid angle of a pixel (pcond4.c initacuity:
+    /// `omega = 0.5 * sqrt(DOT(cp,cp))`), √2 more blur than the pixel's solid angle gives.
+    bool acuity_half_solid_angle = false;
+
+    static WardCompat pcond() { return {true, true, true, true}; }
+};
+
+/// How display colours outside [0, 1]³ are brought back (the paper says nothing about it).
+enum class GamutMapping {
+    /// Each channel clipped to [0, 1] (pcond: mapscan scales the colour by v / L and writes it
+    /// unclipped; a display conversion such as ra_tiff then clips each channel). Lamp cores
+    /// keep their hue at full brightness.
+    kClip,
+    /// Towards the pixel's grey (y, y, y) just enough that the largest channel is 1, keeping
+    /// its luminance; white when y >= 1.
+    kDesaturate,
+};
+
 struct WardParams {
     double ld_min = 1.0;    ///< darkest usable display luminance, cd/m², > 0
     double ld_max = 100.0;  ///< display white, cd/m², > ld_min
@@ -113,6 +145,12 @@ struct WardParams {
     /// cd/m² per unit of pixel luminance, > 0. Unset: 179 (radiance in W/sr/m²).
     std::optional<double> scale;
     HumanVisibility human;
+    WardCompat compat;
+    GamutMapping gamut = GamutMapping::kClip;
+    /// Linear fallback (step 5): false as pcond.c mapimage, v = s Lw / Ld_max with
+    /// s = sqrt(Ld_min Ld_max) / Lwa; true: v = (s Lw - Ld_min) / (Ld_max - Ld_min) with s
+    /// clamped so that the sampled range stays on the display.
+    bool fit_linear_range = false;
     DisplayParams display;
     /// Seed of the stratified point samples of step 3 (the result is deterministic for a seed
     /// and independent of the thread count).
@@ -130,6 +168,8 @@ struct WardCurve {
     double ld_max = 100.0;
     bool linear = false;  ///< true: Ld = linear_scale · Lw
     double linear_scale = 0.0;
+    /// Linear: v = Ld / ld_max (pcond's linear mode) instead of (Ld - ld_min) / (ld_max - ld_min).
+    bool linear_from_zero = false;
     double bw_min = 0.0;      ///< ln cd/m², lower edge of the histogram
     double bw_max = 0.0;      ///< ln cd/m², upper edge
     std::vector<double> cdf;  ///< cumulative distribution at the bin edges (bins + 1 values)
@@ -159,10 +199,13 @@ struct WardReport {
     bool linear_fallback = false;  ///< true when the mapping is linear (see reason)
     std::string fallback_reason;
     HumanVisibility applied;         ///< the human options that were actually applied
+    /// Glare: true when the veil was summed over every pair of foveal samples (at most 4096
+    /// samples), false when the FFT approximation was used (wider views).
+    bool veil_exact = false;
     std::vector<std::string> notes;  ///< why requested options were skipped
     WardCurve curve;
     std::vector<CurvePoint> curve_points;  ///< the mapping at the bin centres (pcond -x)
-    size_t clipped_pixels = 0;             ///< pixels desaturated to fit the gamut
+    size_t clipped_pixels = 0;             ///< pixels outside the gamut (clipped or desaturated)
 };
 
 struct WardResult {
