@@ -8,8 +8,9 @@
 //
 // Usage: pcond_compare --bin DIR --work DIR [--plain-bound B] [--human-bound B]
 //                      [--parts] [--pcond-compat] [--seed N] image...
-//   image: .hdr, .exr or .pfm; it is written as .hdr (with PRIMARIES for Rec.709/D65 unless
-//   it has primaries of its own) so that pcond and we read the same quantised pixels.
+//   image: .hdr, .exr or .pfm; it is written as .hdr (as hdr-convert does: no PRIMARIES line
+//   unless the image has primaries; --primaries adds Rec.709/D65) so that pcond and we read the
+//   same quantised pixels.
 //   --parts: also run -v, -s, -c and -a alone (reported, bounded by the human bound).
 
 #include <cmath>
@@ -82,6 +83,7 @@ std::vector<std::pair<double, double>> read_map(const std::string& path) {
 
 struct Outcome {
     double mean_abs = 0.0;    // of 8-bit codes, all channels
+    double mean_signed = 0.0;  // ours - pcond
     double map_err = 0.0;     // max |ln Ld_ours - ln Ld_pcond| / ln(Ld_max / Ld_min)
     double pcond_s = 0.0;     // pcond wall time
     std::string notes;
@@ -132,17 +134,30 @@ bool run_case(const std::string& bin,
         return false;
     }
     double sum = 0.0;
+    double signed_sum = 0.0;
     const auto da = a.data();
     const auto db = b.data();
     for (size_t i = 0; i < da.size(); ++i) {
-        sum += std::abs(code(da[i]) - code(static_cast<float>(db[i] * ex)));
+        const int d = code(da[i]) - code(static_cast<float>(db[i] * ex));
+        sum += std::abs(d);
+        signed_sum += d;
     }
     out->mean_abs = sum / static_cast<double>(da.size());
+    out->mean_signed = signed_sum / static_cast<double>(da.size());
     const auto m = read_map(map);
     const tonemap::WardCurve& c = ours->report.curve;
     const double range = std::log(c.ld_max / c.ld_min);
     out->map_err = 0.0;
-    for (const auto& [lw, ld] : m) {
+    for (auto [lw, ld] : m) {
+        if (c.linear) {
+            // pcond3.c putmapping writes scalef · Lw in linear mode, and scalef still holds
+            // mapimage's factor WHTEFFICACY / Ld_max (display values, not cd/m²): undo it, and
+            // skip the points it clamped at the wrong place.
+            if (!(ld > c.ld_min && ld < c.ld_max)) {
+                continue;
+            }
+            ld *= c.ld_max / 179.0;
+        }
         const double mine = c.display_luminance(lw);
         out->map_err = std::max(out->map_err, std::abs(std::log(mine / ld)) / range);
     }
@@ -164,6 +179,7 @@ int main(int argc, char** argv) {
     double human_bound = 4.0;
     bool parts = false;
     bool compat = false;
+    bool primaries = false;
     uint64_t seed = 1;
     std::vector<std::string> images;
     for (int i = 1; i < argc; ++i) {
@@ -181,6 +197,8 @@ int main(int argc, char** argv) {
             parts = true;
         } else if (a == "--pcond-compat") {
             compat = true;
+        } else if (a == "--primaries") {
+            primaries = true;
         } else if (a == "--seed") {
             seed = std::strtoull(next().c_str(), nullptr, 10);
         } else {
@@ -205,9 +223,11 @@ int main(int argc, char** argv) {
             std::cerr << im.error() << "\n";
             return 2;
         }
-        if (!im->metadata().contains(kMetaPrimaries)) {
-            // Our pixels are Rec.709/sRGB (STYLE.md §3): say so, as pcond would otherwise
-            // assume Radiance's own primaries with an equal-energy white.
+        if (primaries && !im->metadata().contains(kMetaPrimaries)) {
+            // Say that the pixels are Rec.709/D65. pcond then computes luminance from them,
+            // but also converts its output to Radiance's standard primaries with an
+            // equal-energy white (pcond.c main picks the output primaries before reading the
+            // header; pcond2.c matscan), which we do not do: see README.md.
             im->metadata().set(kMetaPrimaries, "0.64 0.33 0.3 0.6 0.15 0.06 0.3127 0.329");
         }
         const std::string stem = (fs::path(work) / fs::path(path).stem()).string();
@@ -232,7 +252,8 @@ int main(int argc, char** argv) {
             all_ok &= ok;
             std::cout << fs::path(path).filename().string() << " " << std::setw(5) << mode.name
                       << "  mean |diff| " << std::setw(6) << o.mean_abs << "/255 (bound "
-                      << bound << ")  mapping max err " << std::setw(6) << o.map_err
+                      << bound << ", signed " << std::setw(6) << o.mean_signed
+                      << ")  mapping max err " << std::setw(6) << o.map_err
                       << (ok ? "  ok" : "  FAIL") << (o.notes.empty() ? "" : "  [" + o.notes + "]")
                       << "\n";
         }

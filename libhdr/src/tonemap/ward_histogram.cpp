@@ -54,7 +54,8 @@ double WardCurve::display_luminance(double lw) const {
         return ld_min;
     }
     if (linear) {
-        return std::clamp(linear_scale * lw, ld_min, ld_max);
+        // pcond's linear mode (linear_from_zero) shows Ld = s Lw down to black.
+        return std::clamp(linear_scale * lw, linear_from_zero ? 0.0 : ld_min, ld_max);
     }
     if (!(lw > detail::kLumMin) || cdf.size() < 2) {
         return ld_min;
@@ -234,12 +235,32 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Linear interpolation weights from a grid of `n` cell-centred samples to `out` pixels with
-// the half-pixel convention (as OpenCV's INTER_LINEAR, clamped at the edges).
+// the half-pixel convention, extrapolated linearly over the outer half sample as pcond's
+// interpolations do (pcond4.c addveil, acuscan, ascanval: the index is truncated and kept
+// below n - 1, the weight is not clamped).
 struct Axis {
     std::vector<int> i0;
     std::vector<int> i1;
     std::vector<float> t;  // weight of i1
 };
+
+struct GridPosition {
+    int i0 = 0;
+    int i1 = 0;
+    double t = 0.0;  // weight of i1, in (-0.5, 1.5) at the edges
+};
+
+// Position u (in samples, cell-centred) on a grid of n samples, pcond's way.
+GridPosition grid_position(double u, int n) {
+    GridPosition p;
+    if (n <= 1) {
+        return p;
+    }
+    p.i0 = std::clamp(static_cast<int>(u), 0, n - 2);  // truncation: -0.5 < u < 0 gives 0
+    p.i1 = p.i0 + 1;
+    p.t = u - p.i0;
+    return p;
+}
 
 // Source coordinate of output pixel x is (x + 0.5) * scale - 0.5 on a grid of n samples.
 Axis make_axis_scaled(int out, int n, double scale) {
@@ -248,12 +269,10 @@ Axis make_axis_scaled(int out, int n, double scale) {
     a.i1.resize(static_cast<size_t>(out));
     a.t.resize(static_cast<size_t>(out));
     for (int x = 0; x < out; ++x) {
-        double u = (x + 0.5) * scale - 0.5;
-        u = std::clamp(u, 0.0, static_cast<double>(n - 1));
-        int i = std::min(static_cast<int>(u), std::max(0, n - 2));
-        a.i0[static_cast<size_t>(x)] = i;
-        a.i1[static_cast<size_t>(x)] = std::min(i + 1, n - 1);
-        a.t[static_cast<size_t>(x)] = n > 1 ? static_cast<float>(u - i) : 0.0f;
+        const GridPosition p = grid_position((x + 0.5) * scale - 0.5, n);
+        a.i0[static_cast<size_t>(x)] = p.i0;
+        a.i1[static_cast<size_t>(x)] = p.i1;
+        a.t[static_cast<size_t>(x)] = static_cast<float>(p.t);
     }
     return a;
 }
@@ -1166,13 +1185,8 @@ size_t PixelPass::band(int y0, int y1) const {
 
 // Vertical interpolation of the foveal maps for row y, once per row.
 FovealRow PixelPass::foveal_row(int y) const {
-    double v = (y + 0.5) * g_.fvy / h_ - 0.5;
-    v = std::clamp(v, 0.0, static_cast<double>(g_.fvy - 1));
-    FovealRow fr;
-    fr.y0 = std::min(static_cast<int>(v), std::max(0, g_.fvy - 2));
-    fr.y1 = std::min(fr.y0 + 1, g_.fvy - 1);
-    fr.t = static_cast<float>(v - fr.y0);
-    return fr;
+    const GridPosition p = grid_position((y + 0.5) * g_.fvy / h_ - 0.5, g_.fvy);
+    return {p.i0, p.i1, static_cast<float>(p.t)};
 }
 
 // Acuity (pcond4.c acusample): each pixel of the planar row resampled from the pyramid at the
@@ -1186,13 +1200,12 @@ void PixelPass::resample_acuity(int y, const FovealRow& fr, Level1Rows* l1, Band
     upsample(fx_segments_, fx_, s->rate_row.data(), 1, s->srate);
     for (size_t k = 1; k < acuity_.level_size.size(); ++k) {
         const int rows_k = acuity_.level_size[k].height;
-        double u = (y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5;
-        u = std::clamp(u, 0.0, static_cast<double>(rows_k - 1));
-        const int ly = std::min(static_cast<int>(u), std::max(0, rows_k - 2));
-        const int ly1 = std::min(ly + 1, rows_k - 1);
-        const float* a = k == 1 ? l1->row(ly, y) : acuity_.levels[k].ptr<float>(ly);
-        const float* b = k == 1 ? l1->row(ly1, y) : acuity_.levels[k].ptr<float>(ly1);
-        lerp_rows(a, b, static_cast<float>(u - ly), s->level_row[k].data(), s->level_row[k].size());
+        const GridPosition p =
+            grid_position((y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5, rows_k);
+        const float* a = k == 1 ? l1->row(p.i0, y) : acuity_.levels[k].ptr<float>(p.i0);
+        const float* b = k == 1 ? l1->row(p.i1, y) : acuity_.levels[k].ptr<float>(p.i1);
+        lerp_rows(
+            a, b, static_cast<float>(p.t), s->level_row[k].data(), s->level_row[k].size());
     }
     // Blend the two pyramid levels whose spacing brackets the sample rate (k = floor(log2 sr),
     // read from the float's exponent); sr <= 1 keeps the pixel.
@@ -1219,7 +1232,7 @@ void PixelPass::resample_acuity(int y, const FovealRow& fr, Level1Rows* l1, Band
             const float t = ax.t[xi];
             for (int c = 0; c < 3; ++c) {
                 const float a0 = a[c * cstep];
-                out[c] = a0 + t * (b[c * cstep] - a0);
+                out[c] = std::max(0.0f, a0 + t * (b[c * cstep] - a0));  // pcond4.c ascanval
             }
         };
         float coarse[3];

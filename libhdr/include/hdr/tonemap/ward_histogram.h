@@ -175,9 +175,11 @@ struct WardCurve {
     std::vector<double> cdf;  ///< cumulative distribution at the bin edges (bins + 1 values)
     bool black = false;       ///< nothing visible: every pixel maps to v = 0
 
-    /// Display luminance (cd/m², within [ld_min, ld_max]) for world luminance `lw` (cd/m²).
+    /// Display luminance (cd/m², within [ld_min, ld_max]; [0, ld_max] for a linear curve
+    /// with linear_from_zero) for world luminance `lw` (cd/m²).
     double display_luminance(double lw) const;
-    /// Linear display value v = (Ld - ld_min) / (ld_max - ld_min) in [0, 1].
+    /// Linear display value v = (Ld - ld_min) / (ld_max - ld_min) in [0, 1] (Ld / ld_max for
+    /// a linear curve with linear_from_zero).
     double display_value(double lw) const;
 };
 
