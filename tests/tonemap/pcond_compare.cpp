@@ -12,6 +12,9 @@
 //   unless the image has primaries; --primaries adds Rec.709/D65) so that pcond and we read the
 //   same quantised pixels.
 //   --parts: also run -v, -s, -c and -a alone (reported, bounded by the human bound).
+//   --dim F: multiply the pixels by F first (a night version of a day scene, so that colour
+//   loss and acuity loss have something to do).
+//   --pcond-compat: our side with WardCompat::pcond().
 
 #include <cmath>
 #include <cstdio>
@@ -159,6 +162,10 @@ bool run_case(const std::string& bin,
             ld *= c.ld_max / 179.0;
         }
         const double mine = c.display_luminance(lw);
+        if (std::getenv("PCOND_COMPARE_VERBOSE") != nullptr) {
+            std::cout << "  map " << mode.name << " Lw " << lw << " pcond " << ld << " ours " << mine
+                      << "\n";
+        }
         out->map_err = std::max(out->map_err, std::abs(std::log(mine / ld)) / range);
     }
     for (const std::string& n : ours->report.notes) {
@@ -180,6 +187,7 @@ int main(int argc, char** argv) {
     bool parts = false;
     bool compat = false;
     bool primaries = false;
+    double dim = 1.0;
     uint64_t seed = 1;
     std::vector<std::string> images;
     for (int i = 1; i < argc; ++i) {
@@ -197,6 +205,8 @@ int main(int argc, char** argv) {
             parts = true;
         } else if (a == "--pcond-compat") {
             compat = true;
+        } else if (a == "--dim") {
+            dim = std::atof(next().c_str());
         } else if (a == "--primaries") {
             primaries = true;
         } else if (a == "--seed") {
@@ -230,7 +240,13 @@ int main(int argc, char** argv) {
             // header; pcond2.c matscan), which we do not do: see README.md.
             im->metadata().set(kMetaPrimaries, "0.64 0.33 0.3 0.6 0.15 0.06 0.3127 0.329");
         }
-        const std::string stem = (fs::path(work) / fs::path(path).stem()).string();
+        if (dim != 1.0) {
+            for (float& v : im->data()) {
+                v *= static_cast<float>(dim);
+            }
+        }
+        const std::string stem = (fs::path(work) / fs::path(path).stem()).string() +
+                                 (dim != 1.0 ? ".dim" : "");
         const std::string hdr_path = stem + ".in.hdr";
         if (auto w = io::write_image(hdr_path, *im); !w.ok()) {
             std::cerr << w.error() << "\n";
@@ -250,7 +266,7 @@ int main(int argc, char** argv) {
             const double bound = mode.name == "plain" ? plain_bound : human_bound;
             const bool ok = o.mean_abs <= bound;
             all_ok &= ok;
-            std::cout << fs::path(path).filename().string() << " " << std::setw(5) << mode.name
+ std::cout << fs::path(stem).filename().string() << " " << std::setw(5) << mode.name
                       << "  mean |diff| " << std::setw(6) << o.mean_abs << "/255 (bound "
                       << bound << ", signed " << std::setw(6) << o.mean_signed
                       << ")  mapping max err " << std::setw(6) << o.map_err

@@ -353,13 +353,20 @@ void add_veil_row(float* __restrict c, const float* __restrict veil, float keep,
 // the colour fades linearly in luminance to the scotopic grey 0.062 R + 0.608 G + 0.330 B,
 // reached at kBotMesopic. Above kTopMesopic the colour weight is 1 to within a float ulp (no
 // comparison, so that the loop vectorises; pcond too leaves weights above 1 - 1e-6 alone).
-void colour_loss_row(
-    float* __restrict r, float* __restrict g, float* __restrict b, float scale, int n) {
+void colour_loss_row(float* __restrict r,
+                     float* __restrict g,
+                     float* __restrict b,
+                     float scale,
+                     const LumaWeights& lw,
+                     int n) {
+    const float wr = lw.r;
+    const float wg = lw.g;
+    const float wb = lw.b;
     constexpr float kBot = static_cast<float>(kBotMesopic);
     constexpr float kInvSpan = static_cast<float>(1.0 / (kTopMesopic - kBotMesopic));
     for (int x = 0; x < n; ++x) {
-        const float lw = scale * (0.2126f * r[x] + 0.7152f * g[x] + 0.0722f * b[x]);
-        const float kc = clamp01((lw - kBot) * kInvSpan);
+        const float l = scale * (wr * r[x] + wg * g[x] + wb * b[x]);
+        const float kc = clamp01((l - kBot) * kInvSpan);
         const float scot = (1.0f - kc) * (0.062f * r[x] + 0.608f * g[x] + 0.330f * b[x]);
         r[x] = kc * r[x] + scot;
         g[x] = kc * g[x] + scot;
@@ -371,9 +378,13 @@ void luma_row(const float* __restrict r,
               const float* __restrict g,
               const float* __restrict b,
               float* __restrict y,
+              const LumaWeights& lw,
               int n) {
+    const float wr = lw.r;
+    const float wg = lw.g;
+    const float wb = lw.b;
     for (int x = 0; x < n; ++x) {
-        y[x] = 0.2126f * r[x] + 0.7152f * g[x] + 0.0722f * b[x];
+        y[x] = wr * r[x] + wg * g[x] + wb * b[x];
     }
 }
 
@@ -704,7 +715,8 @@ private:
 
 // The stratified point samples of step 3: one uniformly placed pixel in each cell of a grid
 // of about n cells, from a seeded generator (a serial loop: n is at most a few 10^5).
-std::vector<float> point_samples(const Image& im, size_t n, double scale, uint64_t seed) {
+std::vector<float> point_samples(
+    const Image& im, size_t n, double scale, const LumaWeights& luma, uint64_t seed) {
     const int w = im.width();
     const int h = im.height();
     const int nc = im.channels();
@@ -763,8 +775,12 @@ cv::Mat huge_page_mat(int rows,
 }
 
 // Step 3: the histogram of the foveal luminances and of the point samples, recorded in `rep`.
-BrightnessHistogram sample_histogram(
-    const Image& im, const cv::Mat& foveal, double scale, uint64_t seed, WardReport* rep) {
+BrightnessHistogram sample_histogram(const Image& im,
+                                     const cv::Mat& foveal,
+                                     double scale,
+                                     const LumaWeights& luma,
+                                     uint64_t seed,
+                                     WardReport* rep) {
     std::vector<float> fov_lum;
     fov_lum.reserve(foveal.total());
     for (int y = 0; y < foveal.rows; ++y) {
@@ -775,7 +791,8 @@ BrightnessHistogram sample_histogram(
     }
     const size_t npoints = std::min(fov_lum.size() * 16, im.pixel_count());
     rep->point_samples = npoints;
-    BrightnessHistogram hist = build_histogram(fov_lum, point_samples(im, npoints, scale, seed));
+    BrightnessHistogram hist =
+        build_histogram(fov_lum, point_samples(im, npoints, scale, luma, seed));
     rep->world_min = hist.lw_min;
     rep->world_max = hist.lw_max;
     rep->histogram.log_min = hist.bw_min;
@@ -913,6 +930,7 @@ cv::Mat sample_rate_map(const cv::Mat& foveal,
                         int w,
                         int h,
                         double scale,
+                        const LumaWeights& luma,
                         bool half_solid_angle,
                         double* max_rate) {
     cv::Mat rate(g.fvy, g.fvx, CV_32F);
@@ -973,12 +991,13 @@ AcuityPyramid build_acuity_pyramid(const Image& im,
                                    const cv::Mat& foveal,
                                    const ViewGeometry& g,
                                    double scale,
+                                   const LumaWeights& luma,
                                    bool half_solid_angle) {
     const int w = im.width();
     const int h = im.height();
     AcuityPyramid p;
     double max_rate = 1.0;
-    p.rate = sample_rate_map(foveal, g, w, h, scale, half_solid_angle, &max_rate);
+    p.rate = sample_rate_map(foveal, g, w, h, scale, luma, half_solid_angle, &max_rate);
     // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which resize
     // does not care about.
     const cv::Mat src(h, w, CV_32FC(im.channels()), const_cast<float*>(im.data().data()));
@@ -1066,6 +1085,7 @@ public:
               const WardCurve& curve,
               const WardParams& params,
               double scale,
+              const LumaWeights& luma,
               float* out);
 
     /// Maps rows [y0, y1), in order (the level-1 rows rely on it, see Level1Source); returns
@@ -1103,6 +1123,7 @@ private:
     float lin_a_ = 0.0f;  // linear fallback: v = a Y + b, clamped
     float lin_b_ = 0.0f;
     const bool desaturate_;
+    const LumaWeights luma_;
     const Encoder encode_;
 };
 
@@ -1114,6 +1135,7 @@ PixelPass::PixelPass(const Image& im,
                      const WardCurve& curve,
                      const WardParams& params,
                      double scale,
+                     const LumaWeights& luma,
                      float* out)
     : im_(im),
       g_(g),
@@ -1134,6 +1156,7 @@ PixelPass::PixelPass(const Image& im,
       keep_(use.glare ? static_cast<float>(1.0 - kVeilFraction) : 1.0f),
       fscale_(static_cast<float>(scale)),
       desaturate_(params.gamut == GamutMapping::kDesaturate),
+      luma_(luma),
       encode_(params.display) {
     for (size_t k = 0; k < acuity.level_size.size(); ++k) {
         level_x_.push_back(make_axis_scaled(
@@ -1176,7 +1199,7 @@ size_t PixelPass::band(int y0, int y1) const {
             add_veil(fr, &s);
         }
         if (use_.color_loss) {
-            colour_loss_row(s.pr, s.pg, s.pb, fscale_, w_);
+            colour_loss_row(s.pr, s.pg, s.pb, fscale_, luma_, w_);
         }
         clipped += display_row(&s, out_ + static_cast<size_t>(y) * w_ * oc_);
     }
@@ -1277,7 +1300,7 @@ size_t PixelPass::display_row(BandRows* s, float* o) const {
     const int w = w_;
     float* const lum = s->vr;
     float* const dv = s->srate;
-    luma_row(s->pr, s->pg, s->pb, lum, w);
+    luma_row(s->pr, s->pg, s->pb, lum, luma_, w);
     if (use_table_) {
         for (int x = 0; x < w; ++x) {
             dv[x] = table_(lum[x]);
@@ -1364,6 +1387,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
     rep.curve.ld_max = params.ld_max;
     const double scale = rep.scale;
     const bool grey = input.channels() == 1;
+    const LumaWeights luma = params.compat.radiance_luminance ? kRadianceLuma : LumaWeights{};
 
     run_in_arena(params.threads, [&] {
         // Steps 1-2: the foveal image and the scan for bad pixels, one pass.
@@ -1376,7 +1400,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
         BrightnessHistogram hist_veiled;
         cv::Mat veiled_foveal;
         const BrightnessHistogram hist =
-            sample_histogram(im, scan.foveal, scale, params.seed, &rep);
+            sample_histogram(im, scan.foveal, scale, luma, params.seed, &rep);
         rep.applied = worth_doing(params, hist, g, w, h, grey, &rep);
         const HumanVisibility use = rep.applied;
         cv::Mat veil;
@@ -1388,7 +1412,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
             veil = compute_veil(scan.foveal, g, params.compat.veil_small_angle, &rep.veil_exact);
             cv::Mat fv = scan.foveal * (1.0 - kVeilFraction) + veil;
             veiled_foveal = fv;
-            hist_veiled = sample_histogram(im, veiled_foveal, scale, params.seed, &rep);
+            hist_veiled = sample_histogram(im, veiled_foveal, scale, luma, params.seed, &rep);
         }
         progress(0.2);
         // Steps 4-5: the mapping.
@@ -1400,12 +1424,14 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
                                               use.glare ? veiled_foveal : scan.foveal,
                                               g,
                                               scale,
+                                              luma,
                                               params.compat.acuity_half_solid_angle)
                        : AcuityPyramid();
         progress(0.3);
         // Steps 6-7 per pixel.
         OutputImage out(input, owned, grey ? 1 : 3);
-        const PixelPass pass(im, g, use, acuity, veil, rep.curve, params, scale, out.data());
+        const PixelPass pass(
+            im, g, use, acuity, veil, rep.curve, params, scale, luma, out.data());
         rep.clipped_pixels = run_pass(pass, h, progress);
         result.image = out.take();
     });

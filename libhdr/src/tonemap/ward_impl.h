@@ -40,6 +40,20 @@ inline constexpr double kBotMesopic = 5.62e-3;      // cd/m², top of the scotop
 inline constexpr double kTopMesopic = 5.62;         // cd/m², bottom of the photopic range (pcond)
 inline constexpr double kVeilMinRange = 4.5;  // ln units; below, glare is insignificant (pcond)
 
+/// The luminance of an RGB pixel: the Y row of its RGB -> XYZ matrix.
+struct LumaWeights {
+    float r = 0.2126f;  ///< Rec.709 / sRGB (libhdr's pixel convention, STYLE.md §3)
+    float g = 0.7152f;
+    float b = 0.0722f;
+
+    float operator()(const float* rgb) const { return r * rgb[0] + g * rgb[1] + b * rgb[2]; }
+};
+
+/// Radiance's standard primaries (0.640, 0.330), (0.290, 0.600), (0.150, 0.060) with an
+/// equal-energy white (color.h CIE_rf, CIE_gf, CIE_bf): what pcond2.c rgblum uses for a
+/// picture without a PRIMARIES line.
+inline constexpr LumaWeights kRadianceLuma{0.265074126f, 0.670114631f, 0.064811243f};
+
 /// Field of view and the foveal grid derived from it.
 struct ViewGeometry {
     bool perspective = true;  ///< tangent-plane projection (else equal-angle)

@@ -121,8 +121,13 @@ struct WardCompat {
     /// Acuity sample rate from half the solid angle of a pixel (pcond4.c initacuity:
     /// `omega = 0.5 * sqrt(DOT(cp,cp))`), √2 more blur than the pixel's solid angle gives.
     bool acuity_half_solid_angle = false;
+    /// Not a difference from the paper but a colour convention: luminance
+    /// 0.2651 R + 0.6701 G + 0.0648 B, from Radiance's standard primaries with an equal-energy
+    /// white (color.h CIE_rf/gf/bf), which pcond2.c rgblum assumes for a picture without a
+    /// PRIMARIES line. Default: Rec.709, 0.2126 R + 0.7152 G + 0.0722 B (libhdr's pixels).
+    bool radiance_luminance = false;
 
-    static WardCompat pcond() { return {true, true, true, true}; }
+    static WardCompat pcond() { return {true, true, true, true, true}; }
 };
 
 /// How display colours outside [0, 1]³ are brought back (the paper says nothing about it).
