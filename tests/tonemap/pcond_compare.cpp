@@ -7,7 +7,11 @@
 // is not, 2 on an I/O failure, and 77 (CTest SKIP_RETURN_CODE) when pcond is not installed.
 //
 // Usage: pcond_compare --bin DIR --work DIR [--plain-bound B] [--human-bound B]
-//                      [--parts] [--pcond-compat] [--seed N] image...
+//                      [--map-bound E] [--parts] [--dim F] [--pcond-compat] [--primaries]
+//                      [--seed N] image...
+//   Bounds: mean |difference| of the 8-bit codes (default 3 plain, 4 with a human part), and
+//   the largest |ln Ld_ours - ln Ld_pcond| / ln(Ld_max / Ld_min) over pcond's -x points
+//   (default 0.04).
 //   image: .hdr, .exr or .pfm; it is written as .hdr (as hdr-convert does: no PRIMARIES line
 //   unless the image has primaries; --primaries adds Rec.709/D65) so that pcond and we read the
 //   same quantised pixels.
@@ -184,6 +188,7 @@ int main(int argc, char** argv) {
     std::string work;
     double plain_bound = 3.0;
     double human_bound = 4.0;
+    double map_bound = 0.04;
     bool parts = false;
     bool compat = false;
     bool primaries = false;
@@ -201,6 +206,8 @@ int main(int argc, char** argv) {
             plain_bound = std::atof(next().c_str());
         } else if (a == "--human-bound") {
             human_bound = std::atof(next().c_str());
+        } else if (a == "--map-bound") {
+            map_bound = std::atof(next().c_str());
         } else if (a == "--parts") {
             parts = true;
         } else if (a == "--pcond-compat") {
@@ -264,7 +271,7 @@ int main(int argc, char** argv) {
                 return 2;
             }
             const double bound = mode.name == "plain" ? plain_bound : human_bound;
-            const bool ok = o.mean_abs <= bound;
+            const bool ok = o.mean_abs <= bound && o.map_err <= map_bound;
             all_ok &= ok;
  std::cout << fs::path(stem).filename().string() << " " << std::setw(5) << mode.name
                       << "  mean |diff| " << std::setw(6) << o.mean_abs << "/255 (bound "

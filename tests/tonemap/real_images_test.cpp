@@ -33,14 +33,22 @@ void expect_valid_display_image(const Image& im, const std::string& what) {
 
 void expect_curve_properties(const WardReport& rep, bool bounded_slope, const std::string& what) {
     const WardCurve& c = rep.curve;
+    // The paper's ceiling loop stops once a pass trims at most 2.5% of the original total T0,
+    // so the final slope is at most 1 + 0.025 T0 / T (T the trimmed total).
+    double trimmed = 0.0;
+    for (double b : rep.adjusted) {
+        trimmed += b;
+    }
+    const double bound = trimmed > 0.0 ? 1.0 + 0.025 * rep.histogram.total() / trimmed : 1.0;
     double prev = 0.0;
     for (double b = c.bw_min; b < c.bw_max; b += 0.02) {
         const double ld = c.display_luminance(std::exp(b));
-        EXPECT_GE(ld, c.ld_min - 1e-9) << what;
+        // pcond's linear mode shows Ld = s Lw from black (linear_from_zero).
+        EXPECT_GE(ld, (c.linear && c.linear_from_zero ? 0.0 : c.ld_min) - 1e-9) << what;
         EXPECT_LE(ld, c.ld_max + 1e-9) << what;
         EXPECT_GE(ld, prev * (1.0 - 1e-12)) << what << " at ln L = " << b;  // monotone
         if (bounded_slope && prev > 0.0) {
-            EXPECT_LE((std::log(ld) - std::log(prev)) / 0.02, 1.0 / 0.975 + 1e-6) << what;
+            EXPECT_LE((std::log(ld) - std::log(prev)) / 0.02, bound + 1e-6) << what;
         }
         prev = ld;
     }

@@ -12,7 +12,7 @@ namespace hdr::test {
 
 using tonemap::detail::kVeilFraction;
 
-cv::Mat compute_veil_direct(const cv::Mat& foveal) {
+cv::Mat compute_veil_direct(const cv::Mat& foveal, double sx, double sy) {
     HDR_CHECK(foveal.type() == CV_32FC3);
     cv::Mat veil(foveal.rows, foveal.cols, CV_32FC3);
     for (int py = 0; py < foveal.rows; ++py) {
@@ -24,7 +24,7 @@ cv::Mat compute_veil_direct(const cv::Mat& foveal) {
                     if (x == px && y == py) {
                         continue;
                     }
-                    const double w = 1.0 / ((x - px) * (x - px) + (y - py) * (y - py));
+                    const double w = tonemap::detail::veil_kernel(x - px, y - py, sx, sy);
                     const cv::Vec3f& l = foveal.at<cv::Vec3f>(y, x);
                     for (int c = 0; c < 3; ++c) {
                         sum[c] += w * l[c];
@@ -74,10 +74,10 @@ cv::Mat compute_veil_pcond(const cv::Mat& foveal, const tonemap::detail::ViewGeo
                 continue;
             }
             const double c = dir[i][0] * dir[j][0] + dir[i][1] * dir[j][1] + dir[i][2] * dir[j][2];
-            if (c <= 1e-6) {
+            if (c <= 1e-7) {  // FTINY
                 continue;
             }
-            const double wt = 0.5 / (1.0 - c);
+            const double wt = c * 0.5 / (1.0 - c);  // t2 *= .5 / (1. - t2), t2 = cos θ
             const cv::Vec3f& l =
                 foveal.at<cv::Vec3f>(static_cast<int>(j) / w, static_cast<int>(j) % w);
             for (int k = 0; k < 3; ++k) {

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <numbers>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -95,12 +97,29 @@ TEST(WardTvi, MatchesFerwerdaBranches) {
     }
 }
 
-TEST(WardAcuity, ShalerDataPointsAndClamping) {
-    EXPECT_NEAR(visual_acuity(std::pow(10.0, -3.10503)), 2.09, 1e-9);
-    EXPECT_NEAR(visual_acuity(std::pow(10.0, 0.29397)), 37.42, 1e-9);
-    EXPECT_NEAR(visual_acuity(1e-8), 2.09, 1e-12);  // constant below the data
-    EXPECT_NEAR(visual_acuity(1e8), 51.09, 1e-12);  // and above
-    EXPECT_NEAR(visual_acuity(0.0), 2.09, 1e-12);
+// The paper's (and pcond4.c hacuity's) arctangent fit to Shaler's data, at points computed
+// by hand, and its agreement with the data it fits (the table the old code interpolated).
+TEST(WardAcuity, ArctangentFitOfShalerData) {
+    EXPECT_NEAR(visual_acuity(1.0), 17.25 * std::atan(0.35) + 25.72, 1e-12);  // 31.53
+    EXPECT_NEAR(visual_acuity(1.0), 31.5276, 1e-4);
+    EXPECT_NEAR(visual_acuity(1e-3), 17.25 * std::atan(1.4 * -3 + 0.35) + 25.72, 1e-12);
+    EXPECT_NEAR(visual_acuity(1e12), 17.25 * std::atan(17.15) + 25.72, 1e-12);
+    EXPECT_LT(visual_acuity(1e300), 25.72 + 17.25 * std::numbers::pi / 2);  // 52.82
+    EXPECT_NEAR(visual_acuity(0.0), 25.72 - 17.25 * std::numbers::pi / 2, 1e-12);  // 2.62
+    // Shaler 1937 (log10 cd/m², cycles/degree): the fit stays within 3.5 c/deg of each point.
+    const double data[][2] = {{-3.10503, 2.09},
+                              {-2.09303, 4.39},
+                              {-1.07403, 10.94},
+                              {-0.10103, 31.05},
+                              {0.86497, 41.60},
+                              {1.82797, 47.00},
+                              {3.24897, 51.09}};
+    for (const auto& d : data) {
+        EXPECT_NEAR(visual_acuity(std::pow(10.0, d[0])), d[1], 3.5) << d[0];
+    }
+    for (double l = 1e-5; l < 1e5; l *= 2.0) {
+        EXPECT_LT(visual_acuity(l), visual_acuity(2.0 * l));
+    }
 }
 
 TEST(WardView, FovealGridFromViewMetadataAndDefaults) {
@@ -164,8 +183,8 @@ TEST(WardGlare, FftVeilMatchesDirectSum) {
         }
     }
     fov.at<cv::Vec3f>(3, 4) = cv::Vec3f(1e5f, 1e5f, 1e5f);  // a source
-    cv::Mat fast = detail::compute_veil(fov);
-    cv::Mat slow = test::compute_veil_direct(fov);
+    cv::Mat fast = detail::compute_veil_fft(fov, 0.02, 0.015);
+    cv::Mat slow = test::compute_veil_direct(fov, 0.02, 0.015);
     double worst = 0.0;
     for (int y = 0; y < fov.rows; ++y) {
         for (int x = 0; x < fov.cols; ++x) {
@@ -179,61 +198,109 @@ TEST(WardGlare, FftVeilMatchesDirectSum) {
     EXPECT_LT(worst, 1e-4);
 }
 
-// Our FFT veil (grid distance as the angle) against pcond's own veil (pcond4.c compveil: true
-// angles between view directions, weight 0.5 / (1 - cos θ)) on the foveal grids of 40° and
-// 60° perspective views, with a sun-like source off the axis over a dim room.
-TEST(WardGlare, FftVeilAgreesWithPcondVeil) {
+// A sun-like source off the axis over a dim room, on the foveal grid of a perspective view.
+cv::Mat room_with_sun(const detail::ViewGeometry& g, int* sx, int* sy) {
+    cv::Mat fov_img(g.fvy, g.fvx, CV_32FC3);
+    Rng rng(3);
+    for (int y = 0; y < fov_img.rows; ++y) {
+        for (int x = 0; x < fov_img.cols; ++x) {
+            const float l = 5.0f + 40.0f * rng.uniform_float();
+            fov_img.at<cv::Vec3f>(y, x) = cv::Vec3f(l, l, l);
+        }
+    }
+    *sx = g.fvx * 28 / 100;
+    *sy = g.fvy * 22 / 100;
+    fov_img.at<cv::Vec3f>(*sy, *sx) = cv::Vec3f(1e6f, 1e6f, 1e6f);
+    fov_img.at<cv::Vec3f>(*sy, *sx + 1) = cv::Vec3f(1e6f, 1e6f, 1e6f);
+    return fov_img;
+}
+
+// mean and worst |ln(a / b)| of the green channels.
+std::pair<double, double> log_ratio(const cv::Mat& a, const cv::Mat& b) {
+    double worst = 0.0;
+    double mean = 0.0;
+    for (int y = 0; y < a.rows; ++y) {
+        for (int x = 0; x < a.cols; ++x) {
+            const double e = std::abs(std::log(a.at<cv::Vec3f>(y, x)[1] / b.at<cv::Vec3f>(y, x)[1]));
+            worst = std::max(worst, e);
+            mean += e / (a.rows * a.cols);
+        }
+    }
+    return {mean, worst};
+}
+
+// The exact veil with pcond's small-angle weight is pcond4.c compveil's veil (transcribed in
+// veil_oracles.cpp); the paper's cos θ / θ² differs from it by at most a few per cent.
+TEST(WardGlare, ExactVeilIsPcondsVeil) {
     for (double fov : {40.0, 60.0}) {
         auto g = detail::view_geometry(480, 320, nullptr, fov);
         ASSERT_TRUE(g.ok());
-        cv::Mat fov_img(g->fvy, g->fvx, CV_32FC3);
-        Rng rng(3);
-        for (int y = 0; y < fov_img.rows; ++y) {
-            for (int x = 0; x < fov_img.cols; ++x) {
-                const float l = 5.0f + 40.0f * rng.uniform_float();
-                fov_img.at<cv::Vec3f>(y, x) = cv::Vec3f(l, l, l);
-            }
-        }
-        const int sx = g->fvx * 28 / 100;
-        const int sy = g->fvy * 22 / 100;
-        fov_img.at<cv::Vec3f>(sy, sx) = cv::Vec3f(1e6f, 1e6f, 1e6f);
-        fov_img.at<cv::Vec3f>(sy, sx + 1) = cv::Vec3f(1e6f, 1e6f, 1e6f);
-        cv::Mat ours = detail::compute_veil(fov_img);
-        cv::Mat pcond = test::compute_veil_pcond(fov_img, *g);
-        double worst = 0.0;
-        double mean = 0.0;
-        for (int y = 0; y < fov_img.rows; ++y) {
-            for (int x = 0; x < fov_img.cols; ++x) {
-                const double a = ours.at<cv::Vec3f>(y, x)[1];
-                const double b = pcond.at<cv::Vec3f>(y, x)[1];
-                const double e = std::abs(std::log(a / b));
-                worst = std::max(worst, e);
-                mean += e / (fov_img.rows * fov_img.cols);
-            }
-        }
+        int sx = 0;
+        int sy = 0;
+        const cv::Mat fov_img = room_with_sun(*g, &sx, &sy);
+        const cv::Mat pcond = test::compute_veil_pcond(fov_img, *g);
+        const cv::Mat small = detail::compute_veil_exact(fov_img, *g, true);
+        const auto [mean_s, worst_s] = log_ratio(small, pcond);
+        EXPECT_LT(worst_s, 1e-5) << fov;
+        const cv::Mat paper = detail::compute_veil_exact(fov_img, *g, false);
+        const auto [mean_p, worst_p] = log_ratio(paper, pcond);
+        EXPECT_GT(worst_p, 1e-4) << fov;  // they do differ
+        EXPECT_LT(worst_p, std::log(1.05)) << fov;
+        std::printf("fov %.0f: paper veil / pcond veil: mean |log ratio| %.4f, worst %.4f\n",
+                    fov,
+                    mean_p,
+                    worst_p);
+    }
+}
+
+TEST(WardGlare, InverseAngleSquaredTable) {
+    double worst = 0.0;
+    for (double t = 1e-3; t < std::numbers::pi / 2; t *= 1.01) {
+        const double exact = 1.0 / (t * t);
+        worst = std::max(worst, std::abs(detail::inverse_angle_squared(std::cos(t)) / exact - 1));
+    }
+    EXPECT_LT(worst, 1e-6);
+}
+
+// Our FFT veil (grid distance as the angle, no cosine), used above kExactVeilSamples foveal
+// samples, against the exact veil of the paper on the grids of 40° and 60° perspective views:
+// the figures quoted in ward_histogram.h.
+TEST(WardGlare, FftVeilAgreesWithExactVeil) {
+    for (double fov : {40.0, 60.0}) {
+        auto g = detail::view_geometry(480, 320, nullptr, fov);
+        ASSERT_TRUE(g.ok());
+        int sx = 0;
+        int sy = 0;
+        const cv::Mat fov_img = room_with_sun(*g, &sx, &sy);
+        const cv::Mat ours =
+            detail::compute_veil_fft(fov_img,
+                                     detail::axis_extent('v', true, g->fov_h) / g->fvx,
+                                     detail::axis_extent('v', false, g->fov_v) / g->fvy);
+        const cv::Mat exact = detail::compute_veil_exact(fov_img, *g, false);
+        const auto [mean, worst] = log_ratio(ours, exact);
         // Next to the source both agree closely (same 1/θ² weight at small angles).
-        const double near_ours = ours.at<cv::Vec3f>(sy, sx + 3)[1];
-        const double near_pcond = pcond.at<cv::Vec3f>(sy, sx + 3)[1];
-        EXPECT_NEAR(near_ours / near_pcond, 1.0, 0.1) << fov;
+        const double near = ours.at<cv::Vec3f>(sy, sx + 3)[1] / exact.at<cv::Vec3f>(sy, sx + 3)[1];
+        EXPECT_NEAR(near, 1.0, 0.1) << fov;
         EXPECT_LT(mean, std::log(1.1)) << fov;
-        EXPECT_LT(worst, std::log(1.35)) << fov;
+        EXPECT_LT(worst, std::log(1.4)) << fov;
         std::printf(
-            "fov %.0f: veil ours/pcond: mean |log ratio| %.3f, worst %.3f, next to the "
+            "fov %.0f: FFT veil / exact veil: mean |log ratio| %.3f, worst %.3f, next to the "
             "source %.3f\n",
             fov,
             mean,
             worst,
-            near_ours / near_pcond);
+            near);
     }
 }
 
 // pcond's ceiling loop (pcond3.c mkbrmap / clampf), transcribed: trim every bin to
 // T Δb / (ln Ld_max - ln Ld_min) from the current distribution until one pass trims at most
-// 2.5% of `stop_total(T)`; give up when the trimmed total falls to 2.5% of the original. pcond
-// stops at 2.5% of the original total, we at 2.5% of the current one (see apply_ceiling).
-int pcond_ceiling(const detail::BrightnessHistogram& h,
-                  bool original_total,
-                  std::vector<double>* mod) {
+// 2.5% of the total before that pass (`mhistot`); give up when the trimmed total falls to 2.5%
+// of the original. `original_total`: the paper's pseudo-code instead, whose tolerance is 2.5%
+// of the original total, fixed before the loop.
+int ceiling_loop(const detail::BrightnessHistogram& h,
+                 bool original_total,
+                 std::vector<double>* mod) {
     const double bld = std::log(100.0) - std::log(1.0);
     const double s = (h.bw_max - h.bw_min) / 100.0;
     *mod = h.bins;
@@ -261,7 +328,7 @@ int pcond_ceiling(const detail::BrightnessHistogram& h,
     return passes;
 }
 
-TEST(WardHistogram, CeilingTrimmingFollowsPcondLoop) {
+TEST(WardHistogram, CeilingTrimmingFollowsPaperOrPcondLoop) {
     detail::BrightnessHistogram h;
     h.bw_min = std::log(1e-2);
     h.bw_max = std::log(1e5);
@@ -276,22 +343,64 @@ TEST(WardHistogram, CeilingTrimmingFollowsPcondLoop) {
         h.total += h.bins[i];
     }
     h.empty = false;
-    WardCurve curve;
-    std::vector<double> adjusted;
-    int iterations = 0;
-    ASSERT_TRUE(detail::apply_ceiling(h, false, &curve, &adjusted, &iterations));
-    std::vector<double> ours;
+    std::vector<double> paper;
     std::vector<double> pcond;
-    const int ours_passes = pcond_ceiling(h, false, &ours);
-    const int pcond_passes = pcond_ceiling(h, true, &pcond);
-    EXPECT_EQ(iterations, ours_passes);
-    EXPECT_LE(pcond_passes, iterations);  // the deviation only ever adds passes
-    EXPECT_GT(pcond_passes, 0);
-    ASSERT_EQ(adjusted.size(), ours.size());
-    for (size_t i = 0; i < ours.size(); ++i) {
-        EXPECT_NEAR(adjusted[i], ours[i], 1e-9 * h.total) << i;
-        EXPECT_LE(adjusted[i], pcond[i] + 1e-9 * h.total) << i;  // trimmed at least as far
+    const int paper_passes = ceiling_loop(h, true, &paper);
+    const int pcond_passes = ceiling_loop(h, false, &pcond);
+    EXPECT_GT(paper_passes, 0);
+    EXPECT_LT(paper_passes, pcond_passes);  // the cases differ on this histogram
+    for (const bool compat : {false, true}) {
+        WardCurve curve;
+        std::vector<double> adjusted;
+        int iterations = 0;
+        WardCompat c;
+        c.ceiling_current_total = compat;
+        ASSERT_TRUE(detail::apply_ceiling(h, false, c, &curve, &adjusted, &iterations));
+        const std::vector<double>& want = compat ? pcond : paper;
+        EXPECT_EQ(iterations, compat ? pcond_passes : paper_passes);
+        ASSERT_EQ(adjusted.size(), want.size());
+        for (size_t i = 0; i < want.size(); ++i) {
+            EXPECT_NEAR(adjusted[i], want[i], 1e-9 * h.total) << i;
+        }
     }
+    for (size_t i = 0; i < pcond.size(); ++i) {
+        EXPECT_LE(pcond[i], paper[i] + 1e-9 * h.total) << i;  // pcond trims at least as far
+    }
+}
+
+// pcond keeps the distribution made at the top of its last pass; the paper maps with the final
+// histogram, whose distribution differs by what the last pass trimmed.
+TEST(WardHistogram, CdfBeforeLastTrimIsPcondsMapping) {
+    detail::BrightnessHistogram h;
+    h.bw_min = std::log(1e-2);
+    h.bw_max = std::log(1e5);
+    h.bins.assign(100, 1.0);
+    h.bins[30] = 400.0;  // one spike: trimmed to the ceiling in the first pass
+    h.total = 499.0;
+    h.empty = false;
+    WardCompat c;
+    c.cdf_before_last_trim = true;
+    WardCurve before;
+    WardCurve after;
+    std::vector<double> adj;
+    int it = 0;
+    ASSERT_TRUE(detail::apply_ceiling(h, false, c, &before, &adj, &it));
+    ASSERT_TRUE(detail::apply_ceiling(h, false, WardCompat{}, &after, &adj, &it));
+    // The final histogram's distribution is the cumulative sum of `adj`.
+    double total = 0.0;
+    for (double b : adj) {
+        total += b;
+    }
+    double sum = 0.0;
+    for (size_t i = 0; i < adj.size(); ++i) {
+        EXPECT_NEAR(after.cdf[i], sum / total, 1e-12) << i;
+        sum += adj[i];
+    }
+    double max_diff = 0.0;
+    for (size_t i = 0; i < adj.size(); ++i) {
+        max_diff = std::max(max_diff, std::abs(after.cdf[i] - before.cdf[i]));
+    }
+    EXPECT_GT(max_diff, 1e-3);
 }
 
 TEST(WardHistogram, CeilingNeverExceedsLinearContrast) {
@@ -361,19 +470,32 @@ TEST(WardHistogram, MonotoneInLuminance) {
 TEST(WardHistogram, SceneThatFitsTheDisplayIsMappedLinearly) {
     // 10..500 cd/m²: 50:1, inside the display's 100:1.
     Image im = log_ramp(300, 20, 10.0, 500.0);
-    WardParams p = linear_display();
-    auto r = tonemap_ward(im, p);
-    ASSERT_TRUE(r.ok());
-    EXPECT_TRUE(r->report.linear_fallback);
-    EXPECT_NE(r->report.fallback_reason.find("fits"), std::string::npos);
-    // Ld / Lw is one constant over the image.
-    const double k0 = display_lum(r->image, p, 0, 10) / 10.0;
-    for (int x = 0; x < 300; x += 7) {
-        const double lw = 10.0 * std::pow(50.0, x / 299.0);
-        EXPECT_NEAR(display_lum(r->image, p, x, 10) / lw, k0, 1e-4 * k0) << x;
+    for (const bool fit : {false, true}) {
+        WardParams p = linear_display();
+        p.fit_linear_range = fit;
+        auto r = tonemap_ward(im, p);
+        ASSERT_TRUE(r.ok());
+        EXPECT_TRUE(r->report.linear_fallback);
+        EXPECT_NE(r->report.fallback_reason.find("fits"), std::string::npos);
+        // pcond.c mapimage: v = s Lw / Ld_max with s = sqrt(Ld_min Ld_max) / Lwa, so the display
+        // shows Ld = Ld_max v = s Lw; with fit_linear_range the display model of step 7.
+        auto ld = [&](int x) {
+            return fit ? display_lum(r->image, p, x, 10) : p.ld_max * out_luma(r->image, x, 10);
+        };
+        const double k0 = ld(0) / 10.0;
+        if (!fit) {
+            EXPECT_NEAR(k0, 10.0 / r->report.log_average, 1e-4 * k0);
+        }
+        // Ld / Lw is one constant over the image.
+        for (int x = 0; x < 300; x += 7) {
+            const double lw = 10.0 * std::pow(50.0, x / 299.0);
+            EXPECT_NEAR(ld(x) / lw, k0, 1e-4 * k0) << x;
+        }
+        if (fit) {
+            EXPECT_GE(ld(0), p.ld_min - 1e-6);
+            EXPECT_LE(ld(299), p.ld_max + 1e-3);
+        }
     }
-    EXPECT_GE(display_lum(r->image, p, 0, 10), p.ld_min - 1e-6);
-    EXPECT_LE(display_lum(r->image, p, 299, 10), p.ld_max + 1e-3);
 }
 
 TEST(WardHistogram, ZeroConstantAndBadPixels) {

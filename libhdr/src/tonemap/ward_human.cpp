@@ -289,21 +289,28 @@ cv::Mat compute_veil_exact(const cv::Mat& foveal, const ViewGeometry& g, bool sm
     return veil;
 }
 
-cv::Mat compute_veil_fft(const cv::Mat& foveal) {
+double veil_kernel(double dx, double dy, double sx, double sy) {
+    const double t2 = dx * dx * sx * sx + dy * dy * sy * sy;
+    const double half_pi = std::numbers::pi / 2;
+    if (!(t2 > 0.0) || t2 >= half_pi * half_pi) {
+        return 0.0;
+    }
+    return std::cos(std::sqrt(t2)) / t2;
+}
+
+cv::Mat compute_veil_fft(const cv::Mat& foveal, double sx, double sy) {
     HDR_CHECK(foveal.type() == CV_32FC3);
     const int w = foveal.cols;
     const int h = foveal.rows;
-    // Kernel 1/(dx² + dy²) over every offset between two grid points, 0 at the origin (a
-    // sample does not veil itself). filter2D switches to a DFT-based correlation for kernels
-    // this large, so the cost is O(n log n) in the number of foveal samples n instead of n².
+    // The paper's cos θ / θ² over every offset between two grid points (veil_kernel), 0 at the
+    // origin (a sample does not veil itself). filter2D switches to a DFT-based correlation for
+    // kernels this large, so the cost is O(n log n) in the number of foveal samples n.
     cv::Mat kernel(2 * h - 1, 2 * w - 1, CV_32F);
     for (int y = 0; y < kernel.rows; ++y) {
         float* k = kernel.ptr<float>(y);
         const double dy = y - (h - 1);
         for (int x = 0; x < kernel.cols; ++x) {
-            const double dx = x - (w - 1);
-            const double d2 = dx * dx + dy * dy;
-            k[x] = d2 > 0.0 ? static_cast<float>(1.0 / d2) : 0.0f;
+            k[x] = static_cast<float>(veil_kernel(x - (w - 1), dy, sx, sy));
         }
     }
     const cv::Point anchor(w - 1, h - 1);
@@ -330,7 +337,13 @@ cv::Mat compute_veil_fft(const cv::Mat& foveal) {
 
 cv::Mat compute_veil(const cv::Mat& foveal, const ViewGeometry& g, bool small_angle, bool* exact) {
     *exact = static_cast<size_t>(g.fvx) * g.fvy <= kExactVeilSamples;
-    return *exact ? compute_veil_exact(foveal, g, small_angle) : compute_veil_fft(foveal);
+    if (*exact) {
+        return compute_veil_exact(foveal, g, small_angle);
+    }
+    const char type = g.perspective ? 'v' : g.type;
+    return compute_veil_fft(foveal,
+                            axis_extent(type, true, g.fov_h) / g.fvx,
+                            axis_extent(type, false, g.fov_v) / g.fvy);
 }
 
 }  // namespace detail

@@ -101,9 +101,14 @@ double inverse_angle_squared(double cos_theta);
 /// O(n²) in the n foveal samples.
 cv::Mat compute_veil_exact(const cv::Mat& foveal, const ViewGeometry& g, bool small_angle);
 
-/// The FFT approximation for large grids: w_ij = 1 / |p_i - p_j|² with the grid distance in
-/// samples (about degrees) as the angle and no cosine, every pair counted; O(n log n).
-cv::Mat compute_veil_fft(const cv::Mat& foveal);
+/// The FFT approximation for large grids: the angle between samples i and j taken as
+/// θ = sqrt((Δx sx)² + (Δy sy)²) from their grid offsets and the sample spacings sx, sy
+/// (radians of the view plane per sample at the view centre), so that the weight
+/// cos θ / θ² (0 from 90°) is one convolution kernel; O(n log n).
+cv::Mat compute_veil_fft(const cv::Mat& foveal, double sx, double sy);
+
+/// The kernel of compute_veil_fft at grid offset (dx, dy).
+double veil_kernel(double dx, double dy, double sx, double sy);
 
 /// compute_veil_exact when the grid has at most kExactVeilSamples samples (`*exact` true),
 /// else compute_veil_fft.
