@@ -104,7 +104,7 @@ TEST(WardAcuity, ArctangentFitOfShalerData) {
     EXPECT_NEAR(visual_acuity(1.0), 31.5276, 1e-4);
     EXPECT_NEAR(visual_acuity(1e-3), 17.25 * std::atan(1.4 * -3 + 0.35) + 25.72, 1e-12);
     EXPECT_NEAR(visual_acuity(1e12), 17.25 * std::atan(17.15) + 25.72, 1e-12);
-    EXPECT_LT(visual_acuity(1e300), 25.72 + 17.25 * std::numbers::pi / 2);  // 52.82
+    EXPECT_LT(visual_acuity(1e300), 25.72 + 17.25 * std::numbers::pi / 2);         // 52.82
     EXPECT_NEAR(visual_acuity(0.0), 25.72 - 17.25 * std::numbers::pi / 2, 1e-12);  // 2.62
     // Shaler 1937 (log10 cd/m², cycles/degree): the fit stays within 3.5 c/deg of each point.
     const double data[][2] = {{-3.10503, 2.09},
@@ -221,7 +221,8 @@ std::pair<double, double> log_ratio(const cv::Mat& a, const cv::Mat& b) {
     double mean = 0.0;
     for (int y = 0; y < a.rows; ++y) {
         for (int x = 0; x < a.cols; ++x) {
-            const double e = std::abs(std::log(a.at<cv::Vec3f>(y, x)[1] / b.at<cv::Vec3f>(y, x)[1]));
+            const double e =
+                std::abs(std::log(a.at<cv::Vec3f>(y, x)[1] / b.at<cv::Vec3f>(y, x)[1]));
             worst = std::max(worst, e);
             mean += e / (a.rows * a.cols);
         }
@@ -583,6 +584,80 @@ TEST(WardHuman, GlareBrightensAroundSources) {
     EXPECT_GT(near, 0.02);
     EXPECT_GT(near, mid + 0.02);
     EXPECT_GT(mid, far);
+}
+
+// The veil raises the adaptation luminances: pcond4.c compveil adds it to the foveal image
+// (0.92 L + veil) and makes the histogram again, so the mapping is that of the veiled scene.
+// The old code mapped with the unveiled histogram.
+TEST(WardHuman, GlareHistogramIsMadeFromTheVeiledFovealImage) {
+    // Dark room (0.01..0.1 cd/m²) with a bright window (1e4 cd/m²) at one side.
+    Image im = scene(400, 300, [](int x, int y) {
+        if (x > 340 && y < 80) {
+            return 1e4;
+        }
+        return 0.01 * std::pow(10.0, (x + y) / 700.0);
+    });
+    WardParams p = linear_display();
+    auto plain = tonemap_ward(im, p);
+    p.human.glare = true;
+    auto glare = tonemap_ward(im, p);
+    ASSERT_TRUE(plain.ok() && glare.ok());
+    ASSERT_TRUE(glare->report.applied.glare);
+    EXPECT_TRUE(glare->report.veil_exact);
+    // The dark foveal samples are lifted by the veil (8% of a weighted mean dominated by the
+    // window), and so is the log-average of the histogram samples.
+    EXPECT_GT(std::exp(glare->report.log_average), 1.5 * std::exp(plain->report.log_average));
+}
+
+// pcond writes the mapped colour unclipped and the display conversion clips each channel, so a
+// saturated lamp core keeps its hue at full brightness (GamutMapping::kClip, the default);
+// kDesaturate moves it towards white.
+TEST(Ward, BrightSaturatedColoursKeepTheirHueByDefault) {
+    Image im = scene(
+        200,
+        100,
+        [](int x, int) { return x < 100 ? 0.05 * (1 + x) : 5e4; },
+        [](int x, int) {
+            return x < 100 ? std::array<float, 3>{1, 1, 1}
+                           : std::array<float, 3>{1.0f, 0.45f, 0.1f};
+        });
+    WardParams p = linear_display();
+    auto clip = tonemap_ward(im, p);
+    p.gamut = GamutMapping::kDesaturate;
+    auto desat = tonemap_ward(im, p);
+    ASSERT_TRUE(clip.ok() && desat.ok());
+    const float* c = clip->image.pixel(150, 50);
+    EXPECT_FLOAT_EQ(c[0], 1.0f);  // red clipped at 1
+    EXPECT_LT(c[2], 0.5f);        // blue stays low: still orange
+    const float* d = desat->image.pixel(150, 50);
+    EXPECT_GT(d[2], 0.9f);  // luminance at white: nearly white
+    EXPECT_GT(clip->report.clipped_pixels, 0u);
+    EXPECT_EQ(clip->report.clipped_pixels, desat->report.clipped_pixels);
+}
+
+// pcond.h LMAX is 1e7 cd/m²: a 1e6 cd/m² source is inside the histogram (the old 1e5 cut it).
+TEST(WardHistogram, LuminancesUpTo1e7AreInTheHistogram) {
+    Image im = scene(300, 200, [](int x, int) { return x < 290 ? 1.0 + x : 1e6; });
+    auto r = tonemap_ward(im, linear_display());
+    ASSERT_TRUE(r.ok());
+    EXPECT_NEAR(r->report.histogram.log_max, std::log(1.01e6), 1e-3);
+}
+
+// pcond2.c rgblum for a picture without PRIMARIES: Radiance's standard primaries.
+TEST(WardHistogram, RadianceLuminanceWeightsAreAnOption) {
+    Image im(64, 64, 3, 0.0f);
+    for (int y = 0; y < 64; ++y) {
+        for (int x = 0; x < 64; ++x) {
+            im.at(x, y, 0) = static_cast<float>(x + 1);  // pure red ramp
+        }
+    }
+    WardParams p = linear_display();
+    auto rec709 = tonemap_ward(im, p);
+    p.compat.radiance_luminance = true;
+    auto radiance = tonemap_ward(im, p);
+    ASSERT_TRUE(rec709.ok() && radiance.ok());
+    EXPECT_NEAR(rec709->report.world_max, 179.0 * 0.2126 * 64.0, 1e-2);
+    EXPECT_NEAR(radiance->report.world_max, 179.0 * 0.265074126 * 64.0, 1e-2);
 }
 
 TEST(WardHuman, ColourLossDesaturatesDarkRegionsOnly) {
