@@ -17,12 +17,19 @@
 // a child process: its CPU includes loading ~140 shared libraries (Debian's OpenCV imgcodecs
 // pulls in GDAL), about 0.15 s.
 //
-// Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline, the
-// ratios peer / ours, and our CPU time against the issue's budget: a third of Radiance's
-// `pcond -h` (~1.5-1.9 s CPU on 8-10 MP on the project machine), i.e. CPU / 1.5 s < 0.333.
-// pcond itself is not installable here (Debian 12 has no radiance package), so the budget is
-// the issue's measured figure, not a run. CPU time inflates when the 2-core machine is shared
-// (the load average is printed before and after); the peer ratios are less sensitive to that.
+// Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline and the
+// ratios peer / ours. CPU time inflates when the 2-core machine is shared (the load average is
+// printed before and after); the peer ratios are less sensitive to that.
+//
+// Side by side with Radiance's pcond (issue #19), when ../shared/tools/radiance/bin holds it
+// (found from this binary's path, build/bench/ -> ../../../shared/tools/radiance/bin, or
+// --radiance-bin=DIR): `tone-map -q --human scene.hdr -o out.png` and
+// `pcond -h scene.hdr out.hdr` as child processes, alternately, --rounds=N times (default 5),
+// each on the same file, whose VIEW line gives both the same 60° field of view. Prints the
+// medians of wall and CPU time (wait4: the whole child, all threads, user + system) and of
+// peak RSS, and the ratios pcond / tone-map. pcond writes its display values as RGBE, we an
+// 8-bit PNG (costlier to encode), so the file formats favour pcond a little. No peer time is
+// typed in: every figure is measured in this run.
 
 #include <algorithm>
 #include <chrono>
@@ -33,6 +40,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
@@ -42,6 +50,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
 #include "hdr/io/ldr.h"
 #include "hdr/io/rgbe.h"
@@ -110,8 +119,6 @@ struct Timing {
     }
 };
 
-constexpr double kPcondCpuSeconds = 1.5;  // the issue: pcond -h, 8-10 MP, lower end
-
 std::string load_average() {
     double l[3] = {0, 0, 0};
     if (getloadavg(l, 3) != 3) {
@@ -146,9 +153,8 @@ void BM_Ours_WardHuman(benchmark::State& state) {
             std::fprintf(stderr, "%s\n", im.error().to_string().c_str());
             std::abort();
         }
-        hdr::tonemap::WardParams p;
+        hdr::tonemap::WardParams p;  // the field of view from the file's VIEW line
         p.human = hdr::tonemap::HumanVisibility::all();
-        p.fov_degrees = 60.0;
         auto r = hdr::tonemap::tonemap_ward(std::move(*im), p);
         if (!r.ok()) {
             std::abort();
@@ -165,7 +171,6 @@ void BM_Ours_Stages(benchmark::State& state) {
     auto im = hdr::io::read_rgbe(g_input);
     hdr::tonemap::WardParams p;
     p.human = hdr::tonemap::HumanVisibility::all();
-    p.fov_degrees = 60.0;
     auto r = hdr::tonemap::tonemap_ward(*im, p);
     const int stage = static_cast<int>(state.range(0));
     timed(state, "stage" + std::to_string(stage), [&] {
@@ -209,10 +214,122 @@ void BM_OpenCV_Reinhard(benchmark::State& state) {
 // in through GDAL). Skipped when the binary is not next to this one (build/apps/tone-map).
 std::string g_cli;
 
+struct ChildRun {
+    bool ok = false;
+    double wall = 0.0;
+    double cpu = 0.0;
+    double max_rss_mb = 0.0;
+};
+
+// Runs `args` (args[0] the program's path) with `path_prefix` put before PATH, waits for it and
+// returns its wall time and CPU time (wait4) and its peak resident set. The peak comes from
+// GNU time (/usr/bin/time -f %M) run in between when it is installed (0 otherwise): Linux
+// carries the hiwater mark of the spawning process's memory into a vforked child's ru_maxrss
+// at exec, so wait4 would report this benchmark's own size.
+ChildRun run_child(std::vector<std::string> args, const std::string& path_prefix) {
+    const std::string rss_file = g_dir + "/rss.txt";
+    const bool gnu_time = std::filesystem::exists("/usr/bin/time");
+    if (gnu_time) {
+        args.insert(args.begin(), {"/usr/bin/time", "-f", "%M", "-o", rss_file});
+    }
+    std::vector<std::string> env_strings;
+    for (char** e = environ; *e != nullptr; ++e) {
+        if (std::strncmp(*e, "PATH=", 5) != 0) {
+            env_strings.emplace_back(*e);
+        }
+    }
+    const char* old_path = std::getenv("PATH");
+    env_strings.push_back("PATH=" + (path_prefix.empty() ? "" : path_prefix + ":") +
+                          (old_path != nullptr ? old_path : "/usr/bin:/bin"));
+    std::vector<char*> envp;
+    for (std::string& e : env_strings) {
+        envp.push_back(e.data());
+    }
+    envp.push_back(nullptr);
+    std::vector<char*> argv;
+    for (std::string& a : args) {
+        argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    ChildRun r;
+    const auto t0 = std::chrono::steady_clock::now();
+    pid_t pid = 0;
+    if (posix_spawn(&pid, args[0].c_str(), nullptr, nullptr, argv.data(), envp.data()) != 0) {
+        return r;
+    }
+    int status = 0;
+    rusage u{};
+    wait4(pid, &status, 0, &u);
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.cpu =
+        u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (gnu_time) {
+        std::FILE* f = std::fopen(rss_file.c_str(), "r");
+        long kb = 0;
+        if (f != nullptr) {
+            if (std::fscanf(f, "%ld", &kb) != 1) {
+                kb = 0;
+            }
+            std::fclose(f);
+        }
+        r.max_rss_mb = kb / 1024.0;
+    }
+    return r;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) {
+        return 0.0;
+    }
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// tone-map --human and pcond -h alternately, `rounds` times each; prints medians and ratios.
+void compare_with_pcond(const std::string& radiance_bin, int rounds) {
+    const std::string pcond = radiance_bin + "/pcond";
+    if (!std::filesystem::exists(pcond) || !std::filesystem::exists(radiance_bin + "/pfilt")) {
+        std::printf("\npcond side by side: skipped, no pcond/pfilt in %s\n", radiance_bin.c_str());
+        return;
+    }
+    if (!std::filesystem::exists(g_cli)) {
+        std::printf("\npcond side by side: skipped, no tone-map at %s\n", g_cli.c_str());
+        return;
+    }
+    std::vector<double> ow, oc, om, pw, pc, pm;
+    for (int i = 0; i < rounds; ++i) {
+        const ChildRun o =
+            run_child({g_cli, "-q", "--human", g_input, "-o", g_dir + "/cli_cmp.png"}, "");
+        const ChildRun p = run_child({pcond, "-h", g_input, g_dir + "/pcond.hdr"}, radiance_bin);
+        if (!o.ok || !p.ok) {
+            std::printf("\npcond side by side: a run failed (tone-map %d, pcond %d)\n", o.ok, p.ok);
+            return;
+        }
+        ow.push_back(o.wall), oc.push_back(o.cpu), om.push_back(o.max_rss_mb);
+        pw.push_back(p.wall), pc.push_back(p.cpu), pm.push_back(p.max_rss_mb);
+    }
+    std::printf(
+        "\nside by side, whole processes, file to file, %d alternating rounds (medians):\n"
+        "  tone-map -q --human: %.3f s wall, %.3f s CPU, peak RSS %.0f MB\n"
+        "  pcond -h           : %.3f s wall, %.3f s CPU, peak RSS %.0f MB\n"
+        "  pcond / tone-map   : wall %.2fx, CPU %.2fx (targets: >= 5x wall, >= 2x CPU)\n",
+        rounds,
+        median(ow),
+        median(oc),
+        median(om),
+        median(pw),
+        median(pc),
+        median(pm),
+        median(pw) / median(ow),
+        median(pc) / median(oc));
+}
+
 void BM_Cli_WardHuman(benchmark::State& state) {
     for (auto _ : state) {
         const std::string out = g_dir + "/cli.png";
-        std::vector<std::string> args = {g_cli, "-q", "--human", "--fov", "60", g_input, "-o", out};
+        std::vector<std::string> args = {g_cli, "-q", "--human", g_input, "-o", out};
         std::vector<char*> argv;
         for (std::string& a : args) {
             argv.push_back(a.data());
@@ -251,11 +368,23 @@ int main(int argc, char** argv) {
 #endif
     double megapixels = 10.0;
     double grain = 0.0;
+    int rounds = 5;
+    std::string scene_out;  // --write-scene=PATH: write the input scene there and stop
+    std::string radiance_bin = (std::filesystem::path(argv[0]).parent_path() / ".." / ".." / ".." /
+                                "shared" / "tools" / "radiance" / "bin")
+                                   .lexically_normal()
+                                   .string();
     for (int i = 1; i < argc; ++i) {
         if (std::strncmp(argv[i], "--megapixels=", 13) == 0) {
             megapixels = std::atof(argv[i] + 13);
         } else if (std::strncmp(argv[i], "--grain=", 8) == 0) {
             grain = std::atof(argv[i] + 8);
+        } else if (std::strncmp(argv[i], "--rounds=", 9) == 0) {
+            rounds = std::max(1, std::atoi(argv[i] + 9));
+        } else if (std::strncmp(argv[i], "--radiance-bin=", 15) == 0) {
+            radiance_bin = argv[i] + 15;
+        } else if (std::strncmp(argv[i], "--write-scene=", 14) == 0) {
+            scene_out = argv[i] + 14;
         }
     }
     const int w = static_cast<int>(std::lround(std::sqrt(megapixels * 1e6 * 3.0 / 2.0)));
@@ -264,7 +393,20 @@ int main(int argc, char** argv) {
                 .string();
     std::filesystem::create_directories(g_dir);
     g_input = g_dir + "/scene.hdr";
-    if (auto wr = hdr::io::write_rgbe(g_input, make_scene(w, h, grain)); !wr.ok()) {
+    hdr::Image scene = make_scene(w, h, grain);
+    // A 60° perspective view, for pcond and us alike.
+    const double vv =
+        2.0 * std::atan(std::tan(30.0 * std::acos(-1.0) / 180.0) * h / w) * 180.0 / std::acos(-1.0);
+    scene.metadata().set(hdr::kMetaView, "-vtv -vh 60 -vv " + std::to_string(vv));
+    if (!scene_out.empty()) {
+        auto wr = hdr::io::write_rgbe(scene_out, scene);
+        if (!wr.ok()) {
+            std::fprintf(stderr, "%s\n", wr.error().to_string().c_str());
+        }
+        std::filesystem::remove_all(g_dir);
+        return wr.ok() ? 0 : 1;
+    }
+    if (auto wr = hdr::io::write_rgbe(g_input, scene); !wr.ok()) {
         std::fprintf(
             stderr, "cannot write %s: %s\n", g_input.c_str(), wr.error().to_string().c_str());
         return 1;
@@ -332,18 +474,12 @@ int main(int argc, char** argv) {
                             mean(t, true));
             }
         }
-        std::printf("budget: CPU / pcond -h (%.1f s) = %.3f mean, %.3f best (target < 0.333)\n",
-                    kPcondCpuSeconds,
-                    mean(ours, true) / kPcondCpuSeconds,
-                    ours.min_cpu / kPcondCpuSeconds);
         const Timing& cli = g_times["cli"];
         if (cli.n > 0) {
             std::printf(
-                "tone-map process (same job, whole process): mean %.3f s wall, %.3f s CPU;"
-                " CPU / pcond -h = %.3f\n",
+                "tone-map process (same job, whole process): mean %.3f s wall, %.3f s CPU\n",
                 mean(cli, false),
-                mean(cli, true),
-                mean(cli, true) / kPcondCpuSeconds);
+                mean(cli, true));
         }
         for (const char* peer : {"drago", "reinhard"}) {
             const Timing& t = g_times[peer];
@@ -359,6 +495,8 @@ int main(int argc, char** argv) {
                 mean(t, true) / mean(ours, true));
         }
     }
+    compare_with_pcond(radiance_bin, rounds);
+    std::printf("load average at the end: %s\n", load_average().c_str());
     std::filesystem::remove_all(g_dir);
     return 0;
 }

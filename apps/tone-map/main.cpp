@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // tone-map: map a radiance map (.hdr, .exr, .pfm) to an 8/16-bit display image.
 //
-//   tone-map [options] IN.{hdr,exr,pfm} -o OUT.{png,jpg,tif}
+//   tone-map [options] IN.{hdr,exr,pfm} -o OUT.{png,jpg,tif,exr}
 //
 // Thin wrapper: parses flags into hdr::tonemap params, calls the library, writes with io.
 
@@ -26,6 +26,18 @@ constexpr const char* kTool = "tone-map";
 
 enum class Op { kLinear, kWard };
 
+// The display and pcond-compatibility flags (issue #19), kept apart from the others.
+struct DisplayOptions {
+    std::string display = "srgb";  // --display
+    bool display_given = false;
+    bool ld_max_given = false;
+    bool ld_min_given = false;
+    bool bits_given = false;
+    bool pcond_compat = false;   // --pcond-compat
+    std::string gamut = "clip";  // --gamut
+    bool gamut_given = false;
+};
+
 // The command line as given.
 struct Options {
     std::string input;
@@ -46,6 +58,7 @@ struct Options {
     std::string histogram_out;
     int threads = 0;
     bool quiet = false;
+    DisplayOptions disp;
 };
 
 // What an operator produced: the display image, the input's faults, the histogram plot's data.
@@ -60,10 +73,25 @@ int usage_error(const std::string& msg) {
     return cli::kExitUsage;
 }
 
+// --display, --pcond-compat and --gamut.
+void add_display_options(CLI::App& app, DisplayOptions* d) {
+    app.add_option("--display",
+                   d->display,
+                   "display: srgb, p3 (Display P3), rec2100-pq or rec2100-hlg (BT.2100 HDR; "
+                   "ward only; default --ld-max 1000 --ld-min 0.05, 16 bits)");
+    app.add_flag("--pcond-compat",
+                 d->pcond_compat,
+                 "ward: Radiance pcond's choices where it departs from the paper (README)");
+    app.add_option("--gamut",
+                   d->gamut,
+                   "ward: colours beyond the display: clip (each channel, as pcond) or desaturate");
+}
+
 // Declares the flags, bound to `o`; returns the --op option (to tell it from its default).
 CLI::Option* add_options(CLI::App& app, Options* o) {
     app.add_option("input", o->input, "input radiance map (.hdr, .exr, .pfm)")->required();
-    app.add_option("-o,--output", o->output, "output display image (.png, .jpg, .tif)")->required();
+    app.add_option("-o,--output", o->output, "output display image (.png, .jpg, .tif, .exr)")
+        ->required();
     auto* op_opt = app.add_option("--op", o->op_name, "operator: linear or ward");
     auto* range_opt = app.add_option(
         "--range",
@@ -90,6 +118,7 @@ CLI::Option* add_options(CLI::App& app, Options* o) {
     app.add_option("--threads", o->threads, "worker threads (0 = all)");
     app.add_flag("-q,--quiet", o->quiet, "no progress output");
     range_opt->excludes(pct_opt);
+    add_display_options(app, &o->disp);
     return op_opt;
 }
 
@@ -130,8 +159,8 @@ int check_files(const Options& o) {
     auto out_format = io::format_from_extension(o.output);
     if (!out_format.ok() ||
         !(*out_format == io::FileFormat::kPng || *out_format == io::FileFormat::kJpeg ||
-          *out_format == io::FileFormat::kTiff)) {
-        return usage_error(o.output + ": output must be .png, .jpg or .tif");
+          *out_format == io::FileFormat::kTiff || *out_format == io::FileFormat::kExr)) {
+        return usage_error(o.output + ": output must be .png, .jpg, .tif or .exr");
     }
     if (o.bits != 8 && o.bits != 16) {
         return usage_error("--bits must be 8 or 16");
@@ -154,8 +183,70 @@ int check_files(const Options& o) {
     return cli::kExitOk;
 }
 
+// The --display names.
+const cli::EnumTable<tonemap::DisplayParams>& display_table() {
+    using tonemap::DisplayPrimaries;
+    using tonemap::TransferFunction;
+    static const cli::EnumTable<tonemap::DisplayParams> table(
+        "display",
+        {{"srgb", {TransferFunction::kSrgb, 2.2, DisplayPrimaries::kRec709}},
+         {"p3", {TransferFunction::kSrgb, 2.2, DisplayPrimaries::kDisplayP3}},
+         {"rec2100-pq", {TransferFunction::kPq, 2.2, DisplayPrimaries::kRec2020}},
+         {"rec2100-hlg", {TransferFunction::kHlg, 2.2, DisplayPrimaries::kRec2020}}});
+    return table;
+}
+
+bool hdr_display(const Options& o) {
+    return o.disp.display == "rec2100-pq" || o.disp.display == "rec2100-hlg";
+}
+
+// The display flags against the operator and the output file; fills in the HDR displays'
+// defaults (--ld-max 1000 cd/m² and --ld-min 0.05 cd/m², the UHD Alliance's "Ultra HD Premium"
+// LCD peak and black, and 16 bits). Returns kExitOk or the exit code.
+int check_display_options(Op op, Options* o) {
+    if (auto d = display_table().lookup(o->disp.display); !d.ok()) {
+        return usage_error(d.error().message);
+    }
+    if (o->disp.gamut != "clip" && o->disp.gamut != "desaturate") {
+        return usage_error("--gamut must be clip or desaturate, not '" + o->disp.gamut + "'");
+    }
+    if (op == Op::kLinear && (o->disp.pcond_compat || o->disp.gamut_given)) {
+        return usage_error("--pcond-compat and --gamut need --op ward");
+    }
+    if (op == Op::kLinear && hdr_display(*o)) {
+        return usage_error("--display " + o->disp.display +
+                           " needs --op ward (the linear operator knows no display luminance)");
+    }
+    if (o->gamma && o->disp.display != "srgb") {
+        return usage_error("--gamma replaces sRGB's curve: it does not apply to --display " +
+                           o->disp.display);
+    }
+    auto out_format = io::format_from_extension(o->output);
+    const bool exr = out_format.ok() && *out_format == io::FileFormat::kExr;
+    if (exr && o->disp.bits_given) {
+        return usage_error("--bits does not apply to .exr output (half floats)");
+    }
+    if (hdr_display(*o)) {
+        if (out_format.ok() && *out_format == io::FileFormat::kJpeg) {
+            return usage_error(o->output + ": --display " + o->disp.display +
+                               " needs 16 bits: write .png, .tif or .exr");
+        }
+        if (!o->disp.bits_given) {
+            o->bits = 16;
+        }
+        if (!o->disp.ld_max_given) {
+            o->ward.ld_max = 1000.0;
+        }
+        if (!o->disp.ld_min_given) {
+            o->ward.ld_min = 0.05;
+        }
+    }
+    return cli::kExitOk;
+}
+
 tonemap::DisplayParams display_params(const Options& o) {
-    tonemap::DisplayParams display;
+    auto d = display_table().lookup(o.disp.display);
+    tonemap::DisplayParams display = d.ok() ? *d : tonemap::DisplayParams{};
     if (o.gamma) {
         display.transfer = tonemap::TransferFunction::kGamma;
         display.gamma = *o.gamma;
@@ -196,6 +287,11 @@ int run_ward(const Options& o, Image&& image, Mapped* m) {
     ward.scale = o.scale;
     ward.display = display_params(o);
     ward.threads = o.threads;
+    if (o.disp.pcond_compat) {
+        ward.compat = tonemap::WardCompat::pcond();
+    }
+    ward.gamut = o.disp.gamut == "desaturate" ? tonemap::GamutMapping::kDesaturate
+                                              : tonemap::GamutMapping::kClip;
     cli::ProgressPrinter progress("tone-map", o.quiet);
     auto r = tonemap::tonemap_ward(std::move(image), ward, progress.callback());
     progress.finish();
@@ -238,7 +334,9 @@ int write_outputs(const Options& o, Mapped&& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"Map a high dynamic range image to a display image (PNG, JPEG or TIFF)."};
+    CLI::App app{
+        "Map a high dynamic range image to a display image (PNG, JPEG, TIFF; EXR for HDR "
+        "displays)."};
     cli::init_app(app, kTool);
     Options o;
     const CLI::Option* op_opt = add_options(app, &o);
@@ -248,8 +346,16 @@ int main(int argc, char** argv) {
     }
     o.op_given = op_opt->count() > 0;
     o.ld_given = app.count("--ld-max") > 0 || app.count("--ld-min") > 0;
+    o.disp.display_given = app.count("--display") > 0;
+    o.disp.ld_max_given = app.count("--ld-max") > 0;
+    o.disp.ld_min_given = app.count("--ld-min") > 0;
+    o.disp.bits_given = app.count("--bits") > 0;
+    o.disp.gamut_given = app.count("--gamut") > 0;
     Op op = Op::kWard;
     if (rc = choose_operator(o, &op); rc != cli::kExitOk) {
+        return rc;
+    }
+    if (rc = check_display_options(op, &o); rc != cli::kExitOk) {
         return rc;
     }
     if (rc = check_files(o); rc != cli::kExitOk) {

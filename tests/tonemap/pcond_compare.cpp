@@ -44,8 +44,8 @@ namespace {
 constexpr int kSkip = 77;
 
 struct Mode {
-    std::string name;      // "plain", "v", "s", "c", "a", "h"
-    std::string flags;     // pcond flags
+    std::string name;   // "plain", "v", "s", "c", "a", "h"
+    std::string flags;  // pcond flags
     tonemap::HumanVisibility human;
 };
 
@@ -89,10 +89,10 @@ std::vector<std::pair<double, double>> read_map(const std::string& path) {
 }
 
 struct Outcome {
-    double mean_abs = 0.0;    // of 8-bit codes, all channels
+    double mean_abs = 0.0;     // of 8-bit codes, all channels
     double mean_signed = 0.0;  // ours - pcond
-    double map_err = 0.0;     // max |ln Ld_ours - ln Ld_pcond| / ln(Ld_max / Ld_min)
-    double pcond_s = 0.0;     // pcond wall time
+    double map_err = 0.0;      // max |ln Ld_ours - ln Ld_pcond| / ln(Ld_max / Ld_min)
+    double pcond_s = 0.0;      // pcond wall time
     std::string notes;
 };
 
@@ -107,8 +107,8 @@ bool run_case(const std::string& bin,
     const std::string result = stem + "." + mode.name + ".pcond.hdr";
     const std::string map = stem + "." + mode.name + ".map";
     const std::string err = stem + "." + mode.name + ".err";
-    const std::string cmd = "PATH=" + shell_quote(bin) + ":\"$PATH\" pcond " + mode.flags +
-                            " -x " + shell_quote(map) + " " + shell_quote(hdr_path) + " " +
+    const std::string cmd = "PATH=" + shell_quote(bin) + ":\"$PATH\" pcond " + mode.flags + " -x " +
+                            shell_quote(map) + " " + shell_quote(hdr_path) + " " +
                             shell_quote(result) + " 2>" + shell_quote(err);
     if (std::system(cmd.c_str()) != 0) {
         std::cerr << "pcond failed: " << cmd << " (see " << err << ")\n";
@@ -167,8 +167,8 @@ bool run_case(const std::string& bin,
         }
         const double mine = c.display_luminance(lw);
         if (std::getenv("PCOND_COMPARE_VERBOSE") != nullptr) {
-            std::cout << "  map " << mode.name << " Lw " << lw << " pcond " << ld << " ours " << mine
-                      << "\n";
+            std::cout << "  map " << mode.name << " Lw " << lw << " pcond " << ld << " ours "
+                      << mine << "\n";
         }
         out->map_err = std::max(out->map_err, std::abs(std::log(mine / ld)) / range);
     }
@@ -252,8 +252,8 @@ int main(int argc, char** argv) {
                 v *= static_cast<float>(dim);
             }
         }
-        const std::string stem = (fs::path(work) / fs::path(path).stem()).string() +
-                                 (dim != 1.0 ? ".dim" : "");
+        const std::string stem =
+            (fs::path(work) / fs::path(path).stem()).string() + (dim != 1.0 ? ".dim" : "");
         const std::string hdr_path = stem + ".in.hdr";
         if (auto w = io::write_image(hdr_path, *im); !w.ok()) {
             std::cerr << w.error() << "\n";
@@ -273,12 +273,11 @@ int main(int argc, char** argv) {
             const double bound = mode.name == "plain" ? plain_bound : human_bound;
             const bool ok = o.mean_abs <= bound && o.map_err <= map_bound;
             all_ok &= ok;
- std::cout << fs::path(stem).filename().string() << " " << std::setw(5) << mode.name
-                      << "  mean |diff| " << std::setw(6) << o.mean_abs << "/255 (bound "
-                      << bound << ", signed " << std::setw(6) << o.mean_signed
-                      << ")  mapping max err " << std::setw(6) << o.map_err
-                      << (ok ? "  ok" : "  FAIL") << (o.notes.empty() ? "" : "  [" + o.notes + "]")
-                      << "\n";
+            std::cout << fs::path(stem).filename().string() << " " << std::setw(5) << mode.name
+                      << "  mean |diff| " << std::setw(6) << o.mean_abs << "/255 (bound " << bound
+                      << ", signed " << std::setw(6) << o.mean_signed << ")  mapping max err "
+                      << std::setw(6) << o.map_err << (ok ? "  ok" : "  FAIL")
+                      << (o.notes.empty() ? "" : "  [" + o.notes + "]") << "\n";
         }
     }
     return all_ok ? 0 : 1;

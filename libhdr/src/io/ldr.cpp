@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "hdr/core/metadata.h"
 #include "hdr/io/atomic_file.h"
 
 #include "core/huge_pages_impl.h"
@@ -135,6 +137,43 @@ Result<std::string> ldr_extension(const std::string& path) {
                       "not an LDR file extension (use .png, .jpg/.jpeg or .tif/.tiff)");
 }
 
+/// CRC-32 of PNG chunks (ISO 3309 / ITU-T V.42, polynomial 0xEDB88320), PNG spec §5.5.
+uint32_t png_crc(const uint8_t* p, size_t n) {
+    uint32_t c = 0xFFFFFFFFu;
+    for (size_t i = 0; i < n; ++i) {
+        c ^= p[i];
+        for (int k = 0; k < 8; ++k) {
+            c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+        }
+    }
+    return c ^ 0xFFFFFFFFu;
+}
+
+/// Inserts a cICP chunk (PNG 3rd edition: ITU-T H.273 colour primaries, transfer function,
+/// matrix, full-range flag) right after IHDR when `meta` has kMetaCicp ("p t m f"), so that
+/// viewers know an HDR (PQ, HLG) or wide-gamut encoding. Left alone otherwise.
+void add_png_cicp(const Metadata& meta, std::vector<uchar>* png) {
+    const std::string* cicp = meta.find(kMetaCicp);
+    constexpr size_t kAfterIhdr = 8 + 25;  // signature, IHDR (length, type, 13 bytes, CRC)
+    if (cicp == nullptr || png->size() < kAfterIhdr) {
+        return;
+    }
+    unsigned v[4] = {0, 0, 0, 0};
+    if (std::sscanf(cicp->c_str(), "%u %u %u %u", &v[0], &v[1], &v[2], &v[3]) != 4 || v[0] > 255 ||
+        v[1] > 255 || v[2] > 255 || v[3] > 1) {
+        return;
+    }
+    uint8_t chunk[16] = {0, 0, 0, 4, 'c', 'I', 'C', 'P'};
+    for (int i = 0; i < 4; ++i) {
+        chunk[8 + i] = static_cast<uint8_t>(v[i]);
+    }
+    const uint32_t crc = png_crc(chunk + 4, 8);
+    for (int i = 0; i < 4; ++i) {
+        chunk[12 + i] = static_cast<uint8_t>(crc >> (24 - 8 * i));
+    }
+    png->insert(png->begin() + kAfterIhdr, chunk, chunk + 16);
+}
+
 /// Encodes a BGR(A)/grey cv::Mat (already in OpenCV's channel order) and writes it atomically.
 /// PNG uses OpenCV's default parameters on purpose: with no IMWRITE_PNG_* option OpenCV picks
 /// the SUB filter, zlib level 1 and the RLE strategy, which we measured to be the fastest of
@@ -144,7 +183,8 @@ Result<std::string> ldr_extension(const std::string& path) {
 Result<void> encode_and_write(const std::string& path,
                               const std::string& ext,
                               const cv::Mat& bgr,
-                              int jpeg_quality) {
+                              int jpeg_quality,
+                              const Metadata& meta = {}) {
     if (ext == ".jpg" && bgr.depth() != CV_8U) {
         return make_error(
             ErrorCode::kUnsupported, path, "JPEG holds 8 bits only (use PNG or TIFF)");
@@ -172,6 +212,9 @@ Result<void> encode_and_write(const std::string& path,
         }
     } catch (const cv::Exception& e) {
         return make_error(ErrorCode::kInternal, path, std::string("OpenCV: ") + e.what());
+    }
+    if (ext == ".png") {
+        add_png_cicp(meta, &encoded);
     }
     // Written straight from the encoder's buffer (no copy into a string).
     return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
@@ -318,9 +361,10 @@ Result<void> write_ldr_impl(
                           "LDR files take 1, 3 or 4 channels, image has " + std::to_string(c));
     }
     if (owned != nullptr) {
+        const Metadata meta = owned->metadata();
         const cv::Mat mat =
             bits == 8 ? quantise_in_place<uint8_t>(owned) : quantise_in_place<uint16_t>(owned);
-        return encode_and_write(path, ext, mat, jpeg_quality);
+        return encode_and_write(path, ext, mat, jpeg_quality, meta);
     }
     cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
     hdr::detail::advise_huge_pages(mat.data, mat.total() * mat.elemSize());
@@ -329,7 +373,7 @@ Result<void> write_ldr_impl(
     } else {
         quantise_to_bgr<uint16_t>(image, &mat);
     }
-    return encode_and_write(path, ext, mat, jpeg_quality);
+    return encode_and_write(path, ext, mat, jpeg_quality, image.metadata());
 }
 
 }  // namespace

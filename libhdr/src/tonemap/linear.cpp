@@ -122,9 +122,7 @@ size_t map_pixels(const Image& im, float s, const detail::Encoder& encode, float
                                   }
                                   float rgb[3] = {p[0] * s, p[1] * s, p[2] * s};
                                   local_clipped += detail::fit_gamut(rgb, detail::luma(rgb));
-                                  o[0] = encode(rgb[0]);
-                                  o[1] = encode(rgb[1]);
-                                  o[2] = encode(rgb[2]);
+                                  encode.encode_pixel(rgb, o);
                               }
                           }
                           clipped += local_clipped;
@@ -155,6 +153,7 @@ Result<LinearResult> tonemap_linear_impl(const Image& input,
         const detail::Encoder encode(params.display);
         rep.clipped_pixels = map_pixels(im, static_cast<float>(rep.scale), encode, out.data());
         result.image = out.take();
+        describe_encoding(params.display, &result.image.metadata());
     });
     return result;
 }

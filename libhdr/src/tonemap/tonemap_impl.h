@@ -6,6 +6,7 @@
 // handling.
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -155,11 +156,13 @@ private:
     std::vector<float> table_;
 };
 
-/// Table-driven encoding of linear display values.
+/// Table-driven encoding of linear display values for the display of DisplayParams: the
+/// conversion from Rec.709 to the display's primaries, then the transfer function.
 class Encoder {
 public:
     explicit Encoder(const DisplayParams& display);
 
+    /// A grey value (no primaries conversion: grey is grey in every D65 space).
     float operator()(float v) const {
         if (linear_) {
             return std::clamp(v, 0.0f, 1.0f);
@@ -173,34 +176,30 @@ public:
         return table_(v);
     }
 
-    /// out[3 x + c] = (*this)(plane_c[x]) for the planes r, g, b, x < n. Values must be in
-    /// [0, 1] (the operators' gamut fitting guarantees it): one range test per value instead
-    /// of four, for the per-pixel passes.
-    void encode_rgb(const float* r, const float* g, const float* b, float* out, int n) const {
-        const float* planes[3] = {r, g, b};
-        if (linear_) {
-            for (int c = 0; c < 3; ++c) {
-                for (int x = 0; x < n; ++x) {
-                    out[3 * x + c] = std::clamp(planes[c][x], 0.0f, 1.0f);
-                }
-            }
-            return;
-        }
-        const float lo = table_.lo();
-        for (int x = 0; x < n; ++x) {
-            for (int c = 0; c < 3; ++c) {
-                const float v = planes[c][x];
-                out[3 * x + c] =
-                    v >= lo ? table_.in_range(std::min(v, 1.0f)) : (v > 0.0f ? tail(v) : 0.0f);
-            }
-        }
-    }
+    /// out[3 x + c] = encoded colour of (r[x], g[x], b[x]), x < n, for Rec.709 values in
+    /// [0, 1] (the operators' gamut handling guarantees it); the planes are overwritten with
+    /// the display's primaries when they differ. For the per-pixel passes.
+    void encode_rgb(float* r, float* g, float* b, float* out, int n) const;
+
+    /// One Rec.709 colour in [0, 1]^3 into out[0..2].
+    void encode_pixel(const float* rgb, float* out) const;
 
 private:
     float tail(float v) const;
+    float oetf(float e) const;
+    void hlg_pixel(const float* rgb, float* out) const;
+
     DisplayParams display_;
     bool linear_ = false;
     OctaveTable table_;
+    bool convert_ = false;
+    std::array<float, 9> m_{};
+    bool hlg_ = false;
+    float hlg_black_ = 0.0f;
+    float hlg_span_ = 1.0f;
+    float hlg_exp_ = 0.0f;
+    std::array<float, 3> y_{};
+    OctaveTable oetf_;
 };
 
 /// Rec.709 luminance.

@@ -43,6 +43,10 @@ Result<void> WardParams::validate() const {
         os << "scale " << *scale << " must be positive";
     } else if (threads < 0) {
         os << "threads " << threads << " is negative";
+    } else if ((display.transfer == TransferFunction::kPq ||
+                display.transfer == TransferFunction::kHlg) &&
+               ld_max > 10000.0) {
+        os << "ld-max " << ld_max << " cd/m2 is above the 10000 cd/m2 that BT.2100 encodes";
     } else {
         return display.validate();
     }
@@ -88,6 +92,15 @@ double WardCurve::display_value(double lw) const {
 }
 
 namespace detail {
+
+DisplayParams ward_display(const WardParams& params, const WardCurve& curve) {
+    DisplayParams d = params.display;
+    // The display model of step 7: v = 0 shows Ld_min and v = 1 Ld_max (pcond's linear mode:
+    // v = Ld / Ld_max, black at 0); PQ and HLG encode that light.
+    d.peak_luminance = params.ld_max;
+    d.black_luminance = curve.linear && curve.linear_from_zero ? 0.0 : params.ld_min;
+    return d;
+}
 
 BrightnessHistogram build_histogram(const std::vector<float>& foveal,
                                     const std::vector<float>& points) {
@@ -477,9 +490,9 @@ void deinterleave_row(const float* __restrict p,
 // Step 2 and the scan for bad pixels in one pass over the picture (it is read once instead of
 // twice; the pass is memory-bound on 10-megapixel images). Foveal sample (i, j) is the plain
 // average of the pixels in its box [x_i, x_i+1) x [y_j, y_j+1), x_i = ceil(i w / fvx), as
-// pcond's box filter (pcond.c getfovimg runs pfilt -1 -b). Bad channels (NaN, ±inf, negative) count as 0, as after
-// sanitising; faults are counted as scan_faults does. Foveal rows are summed in parallel, each
-// in a fixed order, so the result does not depend on the thread count.
+// pcond's box filter (pcond.c getfovimg runs pfilt -1 -b). Bad channels (NaN, ±inf, negative) count
+// as 0, as after sanitising; faults are counted as scan_faults does. Foveal rows are summed in
+// parallel, each in a fixed order, so the result does not depend on the thread count.
 struct FovealScan {
     cv::Mat foveal;  // CV_32FC3 (grey input: R = G = B)
     InputFaults faults;
@@ -1157,7 +1170,7 @@ PixelPass::PixelPass(const Image& im,
       fscale_(static_cast<float>(scale)),
       desaturate_(params.gamut == GamutMapping::kDesaturate),
       luma_(luma),
-      encode_(params.display) {
+      encode_(ward_display(params, curve)) {
     for (size_t k = 0; k < acuity.level_size.size(); ++k) {
         level_x_.push_back(make_axis_scaled(
             w_, acuity.level_size[k].width, std::ldexp(1.0, -static_cast<int>(k))));
@@ -1227,8 +1240,7 @@ void PixelPass::resample_acuity(int y, const FovealRow& fr, Level1Rows* l1, Band
             grid_position((y + 0.5) * std::ldexp(1.0, -static_cast<int>(k)) - 0.5, rows_k);
         const float* a = k == 1 ? l1->row(p.i0, y) : acuity_.levels[k].ptr<float>(p.i0);
         const float* b = k == 1 ? l1->row(p.i1, y) : acuity_.levels[k].ptr<float>(p.i1);
-        lerp_rows(
-            a, b, static_cast<float>(p.t), s->level_row[k].data(), s->level_row[k].size());
+        lerp_rows(a, b, static_cast<float>(p.t), s->level_row[k].data(), s->level_row[k].size());
     }
     // Blend the two pyramid levels whose spacing brackets the sample rate (k = floor(log2 sr),
     // read from the float's exponent); sr <= 1 keeps the pixel.
@@ -1430,10 +1442,10 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
         progress(0.3);
         // Steps 6-7 per pixel.
         OutputImage out(input, owned, grey ? 1 : 3);
-        const PixelPass pass(
-            im, g, use, acuity, veil, rep.curve, params, scale, luma, out.data());
+        const PixelPass pass(im, g, use, acuity, veil, rep.curve, params, scale, luma, out.data());
         rep.clipped_pixels = run_pass(pass, h, progress);
         result.image = out.take();
+        describe_encoding(ward_display(params, rep.curve), &result.image.metadata());
     });
     return result;
 }

@@ -231,7 +231,8 @@ public:
         const double x = std::min(u, 1.0) * kN;
         const int i = std::min(static_cast<int>(x), kN - 1);
         const double f = x - i;
-        const double g = g_[static_cast<size_t>(i)] * (1.0 - f) + g_[static_cast<size_t>(i) + 1] * f;
+        const double g =
+            g_[static_cast<size_t>(i)] * (1.0 - f) + g_[static_cast<size_t>(i) + 1] * f;
         return 0.5 * g / u;
     }
 

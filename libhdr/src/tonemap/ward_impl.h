@@ -54,6 +54,10 @@ struct LumaWeights {
 /// picture without a PRIMARIES line.
 inline constexpr LumaWeights kRadianceLuma{0.265074126f, 0.670114631f, 0.064811243f};
 
+/// The display of `params` with the light of v = 0 and v = 1 set from the operator's display
+/// model (ld_min and ld_max; black 0 for pcond's linear mode), for PQ and HLG.
+DisplayParams ward_display(const WardParams& params, const WardCurve& curve);
+
 /// Field of view and the foveal grid derived from it.
 struct ViewGeometry {
     bool perspective = true;  ///< tangent-plane projection (else equal-angle)

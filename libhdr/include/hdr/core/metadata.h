@@ -33,6 +33,9 @@ inline constexpr std::string_view kMetaSoftware = "software";
 inline constexpr std::string_view kMetaHeaderLine = "header_line";
 /// Number of Monte Carlo samples per pixel an image holds (for combining partial renders).
 inline constexpr std::string_view kMetaSampleCount = "sample_count";
+/// ITU-T H.273 colour code points of display-encoded pixels, "primaries transfer matrix
+/// full_range", e.g. "9 16 0 1" for BT.2100 PQ (PNG writes it as a cICP chunk).
+inline constexpr std::string_view kMetaCicp = "cicp";
 
 class Metadata {
 public:

@@ -205,7 +205,7 @@ struct WardReport {
     double world_max = 0.0;
     bool linear_fallback = false;  ///< true when the mapping is linear (see reason)
     std::string fallback_reason;
-    HumanVisibility applied;         ///< the human options that were actually applied
+    HumanVisibility applied;  ///< the human options that were actually applied
     /// Glare: true when the veil was summed over every pair of foveal samples (at most 4096
     /// samples), false when the FFT approximation was used (wider views).
     bool veil_exact = false;
