@@ -129,6 +129,15 @@ bool run_case(const std::string& bin,
     if (compat) {
         p.compat = tonemap::WardCompat::pcond();
     }
+    if (const char* only = std::getenv("PCOND_COMPARE_COMPAT")) {
+        // Exploration: a comma-separated subset of ceiling,cdf,veil,acuity,luminance.
+        const std::string l = only;
+        p.compat.ceiling_current_total = l.find("ceiling") != std::string::npos;
+        p.compat.cdf_before_last_trim = l.find("cdf") != std::string::npos;
+        p.compat.veil_small_angle = l.find("veil") != std::string::npos;
+        p.compat.acuity_half_solid_angle = l.find("acuity") != std::string::npos;
+        p.compat.radiance_luminance = l.find("luminance") != std::string::npos;
+    }
     auto ours = tonemap::tonemap_ward(input, p);
     if (!ours.ok()) {
         std::cerr << ours.error() << "\n";
@@ -144,10 +153,16 @@ bool run_case(const std::string& bin,
     double signed_sum = 0.0;
     const auto da = a.data();
     const auto db = b.data();
+    Image diff(a.width(), a.height(), 3);
     for (size_t i = 0; i < da.size(); ++i) {
         const int d = code(da[i]) - code(static_cast<float>(db[i] * ex));
         sum += std::abs(d);
         signed_sum += d;
+        diff.data()[i] = 0.5f + static_cast<float>(d) / 32.0f;  // grey 0.5 = equal
+    }
+    if (std::getenv("PCOND_COMPARE_DIFF") != nullptr) {
+        (void)io::write_image(stem + "." + mode.name + ".diff.png", diff);
+        (void)io::write_image(stem + "." + mode.name + ".ours.hdr", a);
     }
     out->mean_abs = sum / static_cast<double>(da.size());
     out->mean_signed = signed_sum / static_cast<double>(da.size());

@@ -635,6 +635,32 @@ TEST(Ward, BrightSaturatedColoursKeepTheirHueByDefault) {
     EXPECT_EQ(clip->report.clipped_pixels, desat->report.clipped_pixels);
 }
 
+// pcond's linear mode (pcond2.c sfscan) scales each channel by s / Ld_max and leaves values
+// above 1 to the per-channel clip, so a bright colour above display white keeps its channels
+// up to 1 (the old code clamped its luminance at 1 first and darkened them).
+TEST(Ward, LinearModeClipsChannelsNotLuminance) {
+    const std::array<float, 3> warm{1.0f, 0.8f, 0.4f};
+    Image im = scene(
+        200,
+        50,
+        [](int x, int) { return x < 196 ? 1.0 : 13.0; },
+        [&](int x, int) {
+            return x < 196 ? std::array<float, 3>{1, 1, 1} : warm;
+        });
+    WardParams p = linear_display();
+    auto r = tonemap_ward(im, p);
+    ASSERT_TRUE(r.ok());
+    ASSERT_TRUE(r->report.linear_fallback);
+    const double v = r->report.curve.linear_scale * 13.0 / p.ld_max;  // above 1
+    ASSERT_GT(v, 1.1);
+    const double y = 0.2126 * warm[0] + 0.7152 * warm[1] + 0.0722 * warm[2];
+    const float* px = r->image.pixel(198, 25);
+    EXPECT_FLOAT_EQ(px[0], 1.0f);
+    EXPECT_NEAR(px[1], std::min(1.0, v * warm[1] / y), 1e-4);
+    EXPECT_NEAR(px[2], v * warm[2] / y, 1e-4);
+    EXPECT_GT(v * warm[1] / y, 1.0);  // so green is clipped at 1 too
+}
+
 // pcond.h LMAX is 1e7 cd/m²: a 1e6 cd/m² source is inside the histogram (the old 1e5 cut it).
 TEST(WardHistogram, LuminancesUpTo1e7AreInTheHistogram) {
     Image im = scene(300, 200, [](int x, int) { return x < 290 ? 1.0 + x : 1e6; });

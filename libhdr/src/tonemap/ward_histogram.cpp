@@ -133,8 +133,12 @@ BrightnessHistogram build_histogram(const std::vector<float>& foveal,
         bottom = std::exp(h.bw_min);
     }
     const double inv = kHistogramBins / (h.bw_max - h.bw_min);
+    // pcond3.c comphist leaves out samples below lwmin + FTINY and from lwmax - FTINY up
+    // (FTINY = 1e-7 cd/m², absolute: on night scenes whose histogram starts at LMIN that drops
+    // everything below 2e-7 cd/m²).
+    constexpr double kFtiny = 1e-7;
     auto add = [&](double l, double w) {
-        if (l < bottom * (1.0 + 1e-9) || l >= top) {
+        if (l < bottom + kFtiny || l >= top - kFtiny) {
             return;
         }
         const double b = std::log(l);
@@ -1320,10 +1324,16 @@ size_t PixelPass::display_row(BandRows* s, float* o) const {
     } else if (curve_.black) {
         std::fill(dv, dv + w, 0.0f);
     } else {
+        // pcond's linear mode (pcond2.c sfscan) scales the colour and leaves values above 1 to
+        // the per-channel clip: with GamutMapping::kClip the luminance is not clamped at 1
+        // first (a bright pixel keeps its other channels up to 1, instead of being scaled down
+        // to luminance 1 and then clipped). The display value is clamped for grey and for
+        // kDesaturate.
         const float lin_a = lin_a_;
         const float lin_b = lin_b_;
+        const float top = desaturate_ || grey_ ? 1.0f : std::numeric_limits<float>::max();
         for (int x = 0; x < w; ++x) {
-            dv[x] = std::min(1.0f, std::max(0.0f, lin_a * lum[x] + lin_b));
+            dv[x] = std::min(top, std::max(0.0f, lin_a * lum[x] + lin_b));
         }
     }
     if (grey_) {

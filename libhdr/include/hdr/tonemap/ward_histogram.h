@@ -11,74 +11,98 @@
 /// dark). Not for: exact photometry (use `linear.h`), or local detail enhancement.
 ///
 /// Citations. Each step names the paper's quantity and the routine of Radiance's pcond (the
-/// authors' implementation, src/px/pcond.c, pcond3.c, pcond4.c) that computes it; we checked
-/// every constant and formula below against that source. We do not cite the paper's section
-/// and equation numbers: the ones written here before were from memory and could not be
-/// checked against the paper's text, so rather none than wrong ones.
+/// first author's implementation: src/px/pcond.c, pcond2.c, pcond3.c, pcond4.c of NREL/Radiance
+/// at 2fcca99, the version in ../shared/tools/radiance) that computes it; we read that source
+/// and checked every constant and formula below against it, and tests/tonemap/pcond_compare.cpp
+/// runs pcond itself beside us (README.md, "Ward's operator and pcond"). We do not cite the
+/// paper's section and equation numbers: we could not check them against the paper's text.
 ///
-/// The algorithm (where the paper leaves a choice we follow pcond; deviations are marked
-/// "deviation"):
+/// Where the paper and pcond agree we do what pcond does; where pcond departs from the paper we
+/// follow the paper and `WardCompat` selects pcond's way ("paper/pcond" below); where the
+/// paper says nothing we do what pcond does ("pcond").
+///
 ///  1. Absolute luminance L = scale · Y in cd/m², Y the Rec.709 luminance of the pixel.
 ///     Default scale 179 lm/W (Radiance's WHTEFFICACY): pixels are radiance in W/sr/m², with
-///     any file EXPOSURE already divided out by the reader (see `kMetaExposure`).
+///     any file EXPOSURE already divided out by the reader (see `kMetaExposure`). pcond:
+///     pcond2.c rgblum takes Y from the file's PRIMARIES, else Radiance's standard primaries
+///     with an equal-energy white, 0.2651 R + 0.6701 G + 0.0648 B
+///     (WardCompat::radiance_luminance); with a PRIMARIES line it also converts its output to
+///     those standard primaries (pcond.c main chooses the output primaries before it reads the
+///     header, then pcond2.c matscan), which we never do.
 ///  2. Foveal image (the paper's one-degree adaptation samples; pcond.c getfovimg): the
 ///     picture box-filtered to about one sample per degree of the field of view: the extent
 ///     of the image plane (Radiance's sqrt(hn2)) over the 1° FOVDIA, i.e. 2 tan(fov/2) / 1°
 ///     for perspective views (-vtv), 2 sin(fov/2) / 1° for hemispherical fisheyes (-vth),
 ///     fov / 1° across and 2 tan(fov/2) / 1° down for cylindrical panoramas (-vtc), fov / 1°
-///     for angular fisheyes (-vta) and for `fov_degrees` of 180° or more. The field of view comes
-///     from `fov_degrees`, else the image's VIEW metadata (`-vh`, `-vv`, `-vt?`), else pcond's
-///     default (a 40° perspective view across the longer side).
+///     for angular fisheyes (-vta) and for `fov_degrees` of 180° or more. Sample i covers the
+///     pixels x with i <= x fvx / w < i + 1, as pfilt -1 -b (pf3.c dobox). The field of view
+///     comes from `fov_degrees`, else the image's VIEW metadata (`-vh`, `-vv`, `-vt?`), else
+///     pcond's default (a 40° perspective view across the longer side).
 ///  3. Histogram of brightness B = ln L (100 bins, pcond HISTRES) over the foveal samples plus
-///     16 stratified point samples per foveal sample (pcond; they catch small bright sources),
-///     the point set weighted to equal the foveal set. Bounds: ln(1.01 max L) down to ln(min L),
-///     widened by one empty bin whose count is half the lowest bin (pcond), within
-///     [1e-7, 1e5] cd/m² (pcond LMIN, LMAX).
+///     16 stratified point samples per foveal sample (pcond3.c getlumsamp draws them at random
+///     along the file; ours are stratified and seeded, so the two histograms differ by
+///     sampling noise), the point set weighted to equal the foveal set. Bounds: ln(1.01 max L)
+///     down to ln(min L), widened by one empty bin whose count is half the lowest bin (pcond3.c
+///     comphist), within [1e-7, 1e7] cd/m² (pcond.h LMIN, LMAX).
 ///  4. Mapping by the cumulative distribution P (pcond3.c BLw/cf):
 ///     ln Ld = ln Ld_min + (ln Ld_max - ln Ld_min) P(ln Lw), P interpolated linearly in bins.
 ///  5. Linear ceiling (pcond3.c mkbrmap/clampf): contrast may not be exaggerated beyond a
 ///     linear mapping, d ln Ld / d ln Lw <= 1, i.e. no bin count above
 ///     T Δb / (ln Ld_max - ln Ld_min), T the current total and Δb the bin width. Bins are
 ///     trimmed to the ceiling and the ceiling recomputed until one pass trims at most 2.5%
-///     (pcond CVRATIO) of the total. Deviation: pcond compares the trimmings with 2.5% of the
-///     ORIGINAL total, we with 2.5% of the current one; that never stops earlier (checked
-///     against a transcription of pcond's loop in the tests) and bounds the final slope by
-///     1 / (1 - 2.5%), where pcond's rule let it reach 1.034 on grace.hdr. If the trimmed total
-///     falls below 2.5% of the original, or the scene's range already fits the display
-///     (bw_max - bw_min <= ln(Ld_max/Ld_min), pcond.c check2do), the operator falls back to a
-///     linear mapping Ld = s Lw with s = sqrt(Ld_min Ld_max) / Lwa (Lwa the log-average
+///     (pcond CVRATIO) of the original total, and the mapping uses the trimmed histogram.
+///     paper/pcond: pcond stops only when a pass trims at most 2.5% of the total before that
+///     pass (`trimmings > mhistot*CVRATIO`: WardCompat::ceiling_current_total), which on dim
+///     scenes with `contrast` runs on until the histogram is gone and pcond turns linear, and it
+///     maps with the distribution made before the last pass (WardCompat::cdf_before_last_trim).
+///     The final slope is at most 1 + 2.5% T0 / T (T0 the original, T the trimmed total).
+///     If the trimmed total falls below 2.5% of the original, or the scene's range already fits
+///     the display (bw_max - bw_min <= ln(Ld_max/Ld_min), pcond.c check2do), the operator falls
+///     back to a linear mapping Ld = s Lw with s = sqrt(Ld_min Ld_max) / Lwa (Lwa the log-average
 ///     brightness of the histogram samples, pcond bwavg; with `contrast`,
-///     s = ΔLt(sqrt(Ld_min Ld_max)) / ΔLt(Lwa), Ward 1994, pcond.c mapimage). Deviation:
-///     without `contrast` s is clamped so that the sampled range lands inside [Ld_min, Ld_max]
-///     when it fits (pcond may push it past white); with `contrast` it is only clamped at the
-///     top; and the display model of step 7 applies to it too (pcond's linear mode writes
-///     v = Ld / Ld_max).
+///     s = ΔLt(sqrt(Ld_min Ld_max)) / ΔLt(Lwa), Ward 1994, pcond.c mapimage), shown as
+///     v = s Lw / Ld_max (pcond: a display whose black is 0 in this mode), unclamped.
+///     `fit_linear_range` instead clamps s so that the sampled range lands inside
+///     [Ld_min, Ld_max] and uses the display model of step 7. (pcond -x writes this linear
+///     mapping too large by WHTEFFICACY / Ld_max: pcond3.c putmapping reuses mapimage's scalef.)
 ///  6. Human visibility, each part separately:
 ///     contrast (pcond -s; pcond3.c clampf with htcontrs): the ceiling becomes
 ///       T Δb ΔLt(Ld) Lw / (ΔLt(Lw) Ld (ln Ld_max - ln Ld_min)),
 ///       with ΔLt the threshold-versus-intensity function of Ferwerda et al. 1996
 ///       (`threshold_vs_intensity`).
-///     glare (pcond -v; pcond4.c compveil/addveil): veiling luminance at each foveal sample,
-///       the average of all other samples weighted by 1/θ² (Holladay's falloff; pcond uses
-///       0.5 / (1 - cos θ), the same for small θ), times 8%; the picture becomes
-///       0.92 L + veil (pcond VADAPT = 0.08: the veil's share of adaptation), the veil
-///       bilinearly interpolated to full resolution. pcond normalises by the sum of the
-///       weights instead of using an absolute glare constant, and so do we. Skipped (reported)
-///       when the scene's range is under e^4.5 (pcond.c check2do). See `tonemap_ward` for how it
-///       avoids the O(n²) sum and how close it stays to pcond's.
+///     glare (pcond -v; pcond4.c compveil/addveil): the veiling luminance at each foveal
+///       sample i is 8% (pcond VADAPT) of the mean of the other samples j less than 90° away,
+///       weighted by cos θ_ij / θ_ij², θ_ij the angle between their view directions (Radiance's
+///       viewray for the view type). paper/pcond: pcond's weight is cos θ · 0.5 / (1 - cos θ)
+///       (WardCompat::veil_small_angle; 2.3% more at 30°). The foveal image becomes
+///       0.92 L + veil and the histogram of step 3 is made again from it (compveil ends with
+///       comphist: the veil is part of adaptation); each pixel becomes 0.92 L + veil, the veil
+///       bilinearly interpolated. Skipped (reported) when the scene's range is under e^4.5
+///       (pcond.c check2do). Over 4096 foveal samples (views wider than about 64°) the veil is
+///       a convolution instead (see `tonemap_ward`).
 ///     color_loss (pcond -c; pcond3.c scotscan): below 5.62 cd/m² colour fades linearly in L to
 ///       the scotopic grey 0.062 R + 0.608 G + 0.330 B, reached at 5.62e-3 cd/m² (pcond's
 ///       TopMesopic, BotMesopic and scotopic weights). Skipped (reported) when the darkest 5%
 ///       are photopic (pcond.c check2do).
 ///     acuity (pcond -a; pcond4.c initacuity/acusample): each pixel is resampled from a
-///       box-filtered MIP pyramid at the level whose sample spacing matches 1 / acuity(La)
-///       (Shaler 1937 data, cycles per degree, La the local foveal luminance), blending the two
-///       bracketing levels linearly in the spacing. Acuity is held constant outside Shaler's
-///       data, as pcond4.c hacuity does. Skipped (reported) when even the darkest 5% resolve
-///       finer than a pixel (pcond.c check2do).
+///       box-filtered MIP pyramid at the level whose sample spacing matches the sample rate
+///       (1° / sqrt(ω)) / acuity(La) pixels per cycle, ω the solid angle of a pixel from the
+///       view directions of the neighbouring foveal samples and La the (veiled) foveal
+///       luminance, blending the two bracketing levels linearly in the spacing; acuity is the
+///       paper's fit to Shaler's data, 17.25 atan(1.4 log10 La + 0.35) + 25.72 cycles/degree
+///       (pcond4.c hacuity). paper/pcond: pcond takes half the pixel's solid angle
+///       (`omega = 0.5 * sqrt(DOT(cp,cp))`, WardCompat::acuity_half_solid_angle), √2 more blur.
+///       Skipped (reported) when even the darkest 5% resolve finer than a pixel at the view
+///       centre (pcond.c check2do).
+///     The foveal maps (veil, sample rate) and the pyramid levels are interpolated with
+///     pcond's edge rule: linear extrapolation over the outer half sample (addveil, acuscan,
+///     ascanval), resampled colours clamped at 0.
 ///  7. Display model: a display value v in [0, 1] emits Ld_min + (Ld_max - Ld_min) v cd/m²
 ///     (pcond3.c mapscan), so v = (Ld - Ld_min) / (Ld_max - Ld_min); RGB is scaled by v / Y
-///     (hue kept), out-of-gamut pixels are desaturated towards their grey, then encoded.
+///     (hue kept). pcond: colours beyond [0, 1]³ are clipped per channel, as pcond writes them
+///     unclipped and the display conversion clips (GamutMapping::kClip); kDesaturate keeps the
+///     luminance instead. Then the display's encoding (display.h: sRGB, Display P3, BT.2100 PQ
+///     or HLG, which encode the light Ld itself).
 
 #include <cstdint>
 #include <optional>
@@ -225,18 +249,15 @@ struct WardResult {
 /// Errors: kInvalidArgument for invalid params, kInvalidData for an unparsable VIEW, kUnsupported
 /// for other channel counts or an empty image. Thread-safe (no shared state).
 ///
-/// Glare without the O(n²) blow-up: the veil at sample i is k Σ_j w_ij L_j / Σ_j w_ij with
-/// w_ij = 1/θ_ij². With the foveal grid at about 1° per sample, θ_ij is approximated by the
-/// grid distance between i and j in degrees (exact at the view centre for perspective views,
-/// within cos²(fov/2) at the edges), which makes both sums 2-D convolutions with the kernel
-/// 1/(dx² + dy²) (zero at the origin). They are computed by FFT (OpenCV's DFT-based filter2D)
-/// in O(n log n); a 360° x 180° panorama's 64,800 samples take milliseconds instead of 4·10⁹
-/// pair terms. Against pcond's exact sum (true angles, 0.5 / (1 - cos θ), pairs 90° or more
-/// apart left out) the veil differs by 3% on average (10% at worst) over a 40° view and by 6%
-/// (22%) over a 60° view, and by under 1% next to a source (tests/tonemap ward_test.cpp).
-/// Speed (bench/bench_tonemap.cpp, 10 MP, `--human`, .hdr in to .png out on the shared 2-core
-/// project machine): 0.40-0.45 s of CPU in process, 0.27-0.30 of pcond -h's 1.5 s; about
-/// 0.6 s as a tone-map process, of which about 0.15 s is loading its shared libraries.
+/// Glare: for grids of at most 4096 foveal samples (views up to about 64° across) the veil is
+/// the exact double sum of step 6, O(n²) (8.4 million pairs for a 60° view, about 40 ms of CPU
+/// on the project machine). Wider views would cost 4·10⁹ pairs for a 360° x 180° panorama, so
+/// there the angle between samples i and j is approximated from their grid offset times the
+/// sample spacing at the view centre, which makes both sums of the veil 2-D convolutions with
+/// the kernel cos θ / θ², computed by FFT (OpenCV's DFT-based filter2D) in O(n log n). Against
+/// the exact veil it differs by 3% on average (10% at worst) over a 40° view and by 5.5%
+/// (17%) over a 60° view, and by under 1% next to a source (tests/tonemap ward_test.cpp,
+/// FftVeilAgreesWithExactVeil). Speed and memory against pcond: docs/measurements.md.
 Result<WardResult> tonemap_ward(const Image& image,
                                 const WardParams& params,
                                 const ProgressFn& progress = {});
