@@ -281,9 +281,10 @@ TEST(WardGlare, FftVeilAgreesWithExactVeil) {
         const auto [mean, worst] = log_ratio(ours, exact);
         // Next to the source both agree closely (same 1/θ² weight at small angles).
         const double near = ours.at<cv::Vec3f>(sy, sx + 3)[1] / exact.at<cv::Vec3f>(sy, sx + 3)[1];
-        EXPECT_NEAR(near, 1.0, 0.1) << fov;
-        EXPECT_LT(mean, std::log(1.1)) << fov;
-        EXPECT_LT(worst, std::log(1.4)) << fov;
+        EXPECT_NEAR(near, 1.0, 0.01) << fov;  // ward_histogram.h: "under 1% next to a source"
+        // ward_histogram.h quotes 3% mean / 10% worst at 40° and 5.5% / 17% at 60°.
+        EXPECT_LT(mean, fov < 50.0 ? 0.031 : 0.056) << fov;
+        EXPECT_LT(worst, fov < 50.0 ? 0.104 : 0.174) << fov;
         std::printf(
             "fov %.0f: FFT veil / exact veil: mean |log ratio| %.3f, worst %.3f, next to the "
             "source %.3f\n",
