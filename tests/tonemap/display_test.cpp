@@ -210,6 +210,22 @@ TEST(Display, EncoderConvertsPrimariesAndEncodesHdr) {
     EXPECT_NEAR(out[1], out[0], 1e-6);
 }
 
+// Ward's operator drives a PQ/HLG display with its own ld_min and ld_max: those are checked
+// (BT.2100 encodes up to 10000 cd/m²), not the DisplayParams' own peak and black.
+TEST(Display, WardValidatesTheDisplayItDrives) {
+    WardParams p;
+    p.display = {TransferFunction::kPq, 2.2, DisplayPrimaries::kRec2020, 0.0, 5.0};
+    p.ld_max = 4000.0;
+    p.ld_min = 0.01;
+    EXPECT_TRUE(p.validate().ok());
+    p.ld_max = 20000.0;
+    ASSERT_FALSE(p.validate().ok());
+    EXPECT_NE(p.validate().error().message.find("10000"), std::string::npos);
+    EXPECT_FALSE(DisplayParams({TransferFunction::kPq, 2.2, DisplayPrimaries::kRec2020, 0.0})
+                     .validate()
+                     .ok());
+}
+
 TEST(Display, EncodingIsDescribedForTheWriters) {
     Metadata md;
     describe_encoding({TransferFunction::kPq, 2.2, DisplayPrimaries::kRec2020}, &md);

@@ -48,7 +48,8 @@ Result<void> WardParams::validate() const {
                ld_max > 10000.0) {
         os << "ld-max " << ld_max << " cd/m2 is above the 10000 cd/m2 that BT.2100 encodes";
     } else {
-        return display.validate();
+        // The display as the operator drives it (PQ and HLG take ld_min and ld_max).
+        return detail::ward_display(*this, WardCurve{}).validate();
     }
     return make_error(ErrorCode::kInvalidArgument, "", os.str());
 }
