@@ -3,10 +3,14 @@
 // ~10-megapixel radiance map, file in to file out, against OpenCV's TonemapDrago and
 // TonemapReinhard doing the same job (their own .hdr read and PNG write) in this process.
 //
-//   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [benchmark flags]
+//   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [--rounds=5]
+//                               [--radiance-bin=DIR] [--write-scene=PATH] [benchmark flags]
+//
+// --write-scene=PATH writes the input scene there and exits (for timing other commands on it).
 //
 // --grain=G multiplies every pixel by a seeded uniform factor in [1 - G, 1 + G], like the
-// noise of a photograph. The default scene is smooth and its PNG tiny (0.4 MB). With
+// noise of a photograph. The default scene is smooth and its PNG small (1.6 MB in the issue
+// #19 runs of docs/measurements.md). With
 // --grain=0.03 ours is 1.7 MB (acuity blurs the noise of the dark room) and the write costs
 // about 0.04 s more; an unblurred noisy 10 MP picture gives a ~14 MB PNG whose encoding alone
 // costs about 0.3 s of CPU (zlib level 1 with OpenCV's default SUB filter and RLE strategy,

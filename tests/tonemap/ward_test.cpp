@@ -104,8 +104,14 @@ TEST(WardAcuity, ArctangentFitOfShalerData) {
     EXPECT_NEAR(visual_acuity(1.0), 31.5276, 1e-4);
     EXPECT_NEAR(visual_acuity(1e-3), 17.25 * std::atan(1.4 * -3 + 0.35) + 25.72, 1e-12);
     EXPECT_NEAR(visual_acuity(1e12), 17.25 * std::atan(17.15) + 25.72, 1e-12);
-    EXPECT_LT(visual_acuity(1e300), 25.72 + 17.25 * std::numbers::pi / 2);         // 52.82
-    EXPECT_NEAR(visual_acuity(0.0), 25.72 - 17.25 * std::numbers::pi / 2, 1e-12);  // 2.62
+    EXPECT_LT(visual_acuity(1e300), 25.72 + 17.25 * std::numbers::pi / 2);  // 52.82
+    // Below the visibility floor of 1e-7 cd/m² the floor's value, still positive (the fit
+    // itself would turn negative below 3e-9 cd/m²).
+    EXPECT_NEAR(visual_acuity(1e-7), 17.25 * std::atan(1.4 * -7 + 0.35) + 25.72, 1e-12);
+    EXPECT_GT(visual_acuity(1e-7), 0.4);
+    EXPECT_EQ(visual_acuity(0.0), visual_acuity(1e-7));
+    EXPECT_EQ(visual_acuity(1e-12), visual_acuity(1e-7));
+    EXPECT_EQ(visual_acuity(std::nan("")), visual_acuity(1e-7));
     // Shaler 1937 (log10 cd/m², cycles/degree): the fit stays within 3.5 c/deg of each point.
     const double data[][2] = {{-3.10503, 2.09},
                               {-2.09303, 4.39},

@@ -41,11 +41,11 @@ double visual_acuity(double la) {
     // The paper's fit to Shaler's 1937 data ("The relation between visual acuity and
     // illumination", J. Gen. Physiol. 21:165), the same function as pcond4.c hacuity (which
     // interpolated Shaler's points until 1997-01-11 and uses this arctangent since):
-    // 17.25 atan(1.4 log10 La + 0.35) + 25.72 cycles/degree, from 2.5 (La -> 0) to 52.8.
-    if (!(la > 0.0)) {
-        return 25.72 - 17.25 * std::numbers::pi / 2.0;
-    }
-    return 17.25 * std::atan(1.4 * std::log10(la) + 0.35) + 25.72;
+    // 17.25 atan(1.4 log10 La + 0.35) + 25.72 cycles/degree, up to 52.8. The fit turns negative
+    // below 3e-9 cd/m²; luminances under pcond's visibility floor LMIN = 1e-7 cd/m² (which map
+    // to black anyway) are taken at the floor, 0.45 cycles/degree.
+    const double l = std::isnan(la) ? detail::kLumMin : std::max(la, detail::kLumMin);
+    return 17.25 * std::atan(1.4 * std::log10(l) + 0.35) + 25.72;
 }
 
 namespace detail {

@@ -19,7 +19,8 @@
 ///
 /// Where the paper and pcond agree we do what pcond does; where pcond departs from the paper we
 /// follow the paper and `WardCompat` selects pcond's way ("paper/pcond" below); where the
-/// paper says nothing we do what pcond does ("pcond").
+/// paper says nothing we do what pcond does ("pcond"). The paper's side is our reading of its
+/// pseudo-code and formulas, made without its text at hand: each difference is a switch.
 ///
 ///  1. Absolute luminance L = scale · Y in cd/m², Y the Rec.709 luminance of the pixel.
 ///     Default scale 179 lm/W (Radiance's WHTEFFICACY): pixels are radiance in W/sr/m², with
@@ -277,9 +278,10 @@ Result<WardResult> tonemap_ward(Image&& image,
 /// up to log10 La = 1.9 and log10 La - 1.255 above; constant 10^-2.86 below La = 1.148e-4.
 double threshold_vs_intensity(double adaptation_luminance);
 
-/// Visual acuity (cycles per degree) at adaptation luminance `la` (cd/m²): linear
-/// interpolation in log10 La of Shaler's 1937 data (the 20 points of pcond4.c hacuity),
-/// constant outside the data as there.
+/// Visual acuity (cycles per degree) at adaptation luminance `la` (cd/m²): the paper's fit to
+/// Shaler's 1937 data, 17.25 atan(1.4 log10 La + 0.35) + 25.72 (pcond4.c hacuity), with La
+/// taken at least 1e-7 cd/m² (pcond's visibility floor, 0.45 cycles/degree; the fit itself
+/// turns negative below 3e-9 cd/m²).
 double visual_acuity(double la);
 
 }  // namespace hdr::tonemap
