@@ -17,6 +17,9 @@
 #include "hdr/tonemap/ward_histogram.h"
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/outputs.h"
+#include "common/resources.h"
 
 namespace {
 
@@ -43,14 +46,12 @@ struct Options {
     std::string input;
     std::string output;
     std::string op_name = "ward";
-    bool op_given = false;  // --op was on the command line
     std::optional<double> range;
     std::optional<double> percentile;
     std::optional<double> exposure;
     bool human = false;
     tonemap::HumanVisibility parts;
     tonemap::WardParams ward;  // --ld-max, --ld-min
-    bool ld_given = false;     // --ld-max or --ld-min was on the command line
     std::optional<double> fov;
     std::optional<double> scale;
     std::optional<double> gamma;
@@ -87,19 +88,22 @@ void add_display_options(CLI::App& app, DisplayOptions* d) {
                    "ward: colours beyond the display: clip (each channel, as pcond) or desaturate");
 }
 
-// Declares the flags, bound to `o`; returns the --op option (to tell it from its default).
-CLI::Option* add_options(CLI::App& app, Options* o) {
+// Declares the flags, bound to `o`.
+void add_options(CLI::App& app, Options* o) {
     app.add_option("input", o->input, "input radiance map (.hdr, .exr, .pfm)")->required();
     app.add_option("-o,--output", o->output, "output display image (.png, .jpg, .tif, .exr)")
         ->required();
-    auto* op_opt = app.add_option("--op", o->op_name, "operator: linear or ward");
+    app.add_option("--op", o->op_name, "operator: linear or ward");
     auto* range_opt = app.add_option(
         "--range",
         o->range,
         "linear: map the lower fraction F of [0, max luminance] linearly, clip the rest");
     auto* pct_opt = app.add_option(
         "--percentile", o->percentile, "linear: map the P-th luminance percentile to white");
-    app.add_option("--exposure", o->exposure, "linear: exposure adjustment in stops");
+    app.add_option("--exposure",
+                   o->exposure,
+                   "linear: exposure adjustment in stops, applied after the white point "
+                   "(--range, --percentile, else the image maximum); 0 changes nothing");
     app.add_flag("--human", o->human, "ward: the whole human visibility model (all four below)");
     app.add_flag("--contrast", o->parts.contrast, "ward: human contrast sensitivity (tvi ceiling)");
     app.add_flag("--glare", o->parts.glare, "ward: veiling glare from bright sources");
@@ -115,36 +119,40 @@ CLI::Option* add_options(CLI::App& app, Options* o) {
     app.add_option("--histogram-out",
                    o->histogram_out,
                    "also write a PNG of the luminance histogram and the mapping curve");
-    app.add_option("--threads", o->threads, "worker threads (0 = all)");
-    app.add_flag("-q,--quiet", o->quiet, "no progress output");
+    cli::add_threads_option(app, &o->threads);
+    cli::add_quiet_flag(app, &o->quiet);
     range_opt->excludes(pct_opt);
     add_display_options(app, &o->disp);
-    return op_opt;
 }
 
-// The operator named by --op, or implied by the flags; a usage error for flags of the other
-// operator. Returns kExitOk or the exit code.
-int choose_operator(const Options& o, Op* op) {
+// The operator named by --op (ward unless given); a usage error naming each flag of the other
+// operator. A linear flag never switches the operator by itself: the choice is made by --op
+// only, so that a command line means one thing (issue #20). Returns kExitOk or the exit code.
+int choose_operator(const CLI::App& app, const Options& o, Op* op) {
     const cli::EnumTable<Op> ops("operator", {{"linear", Op::kLinear}, {"ward", Op::kWard}});
     auto op_lookup = ops.lookup(o.op_name);
     if (!op_lookup.ok()) {
         return usage_error(op_lookup.error().message);
     }
     *op = *op_lookup;
-    const bool linear_opts = o.range || o.percentile || o.exposure;
-    const bool ward_opts = o.human || o.parts.any() || o.fov || o.scale || o.ld_given;
-    if (linear_opts && !o.op_given) {
-        *op = Op::kLinear;  // as pcond -e: an exposure or range implies the linear operator
-    }
-    if (*op == Op::kWard && linear_opts) {
-        return usage_error("--range, --percentile and --exposure need --op linear");
-    }
-    if (*op == Op::kLinear && ward_opts) {
-        return usage_error(
-            "--human, --contrast, --glare, --color-loss, --acuity, --ld-*, --fov "
-            "and --scale need --op ward");
-    }
-    return cli::kExitOk;
+    Result<void> r = *op == Op::kWard
+                         ? cli::refuse_given(app,
+                                             {"--range", "--percentile", "--exposure"},
+                                             "to the ward operator (the default): add --op linear")
+                         : cli::refuse_given(app,
+                                             {"--human",
+                                              "--contrast",
+                                              "--glare",
+                                              "--color-loss",
+                                              "--acuity",
+                                              "--ld-max",
+                                              "--ld-min",
+                                              "--fov",
+                                              "--scale",
+                                              "--pcond-compat",
+                                              "--gamut"},
+                                             "to --op linear (they are ward's)");
+    return r.ok() ? cli::kExitOk : usage_error(r.error().message);
 }
 
 // The file names and formats: readable radiance in, a display format out, never over the
@@ -156,11 +164,11 @@ int check_files(const Options& o) {
           *in_format == io::FileFormat::kPfm)) {
         return usage_error(o.input + ": input must be .hdr, .pic, .exr or .pfm");
     }
-    auto out_format = io::format_from_extension(o.output);
-    if (!out_format.ok() ||
-        !(*out_format == io::FileFormat::kPng || *out_format == io::FileFormat::kJpeg ||
-          *out_format == io::FileFormat::kTiff || *out_format == io::FileFormat::kExr)) {
-        return usage_error(o.output + ": output must be .png, .jpg, .tif or .exr");
+    auto out_format = cli::check_output_extension(
+        o.output,
+        {io::FileFormat::kPng, io::FileFormat::kJpeg, io::FileFormat::kTiff, io::FileFormat::kExr});
+    if (!out_format.ok()) {
+        return cli::report_error(kTool, out_format.error());
     }
     if (o.bits != 8 && o.bits != 16) {
         return usage_error("--bits must be 8 or 16");
@@ -168,17 +176,11 @@ int check_files(const Options& o) {
     if (o.bits == 16 && *out_format == io::FileFormat::kJpeg) {
         return usage_error(o.output + ": JPEG holds 8 bits only");
     }
-    std::vector<std::string> inputs{o.input};
-    for (const std::string& out : {o.output, o.histogram_out}) {
-        if (out.empty()) {
-            continue;
-        }
-        if (auto chk = cli::check_not_input(out, inputs); !chk.ok()) {
-            return cli::report_error(kTool, chk.error());
-        }
-    }
-    if (!o.histogram_out.empty() && o.histogram_out == o.output) {
-        return usage_error("--histogram-out must differ from --output");
+    // Not an input, not each other, in writable directories: before any work.
+    if (auto chk =
+            cli::check_outputs({{"-o", o.output}, {"--histogram-out", o.histogram_out}}, {o.input});
+        !chk.ok()) {
+        return cli::report_error(kTool, chk.error());
     }
     return cli::kExitOk;
 }
@@ -209,9 +211,6 @@ int check_display_options(Op op, Options* o) {
     }
     if (o->disp.gamut != "clip" && o->disp.gamut != "desaturate") {
         return usage_error("--gamut must be clip or desaturate, not '" + o->disp.gamut + "'");
-    }
-    if (op == Op::kLinear && (o->disp.pcond_compat || o->disp.gamut_given)) {
-        return usage_error("--pcond-compat and --gamut need --op ward");
     }
     if (op == Op::kLinear && hdr_display(*o)) {
         return usage_error("--display " + o->disp.display +
@@ -257,9 +256,10 @@ tonemap::DisplayParams display_params(const Options& o) {
 // --op linear. Returns kExitOk or the exit code.
 int run_linear(const Options& o, Image&& image, Mapped* m) {
     tonemap::LinearParams lp;
+    // --exposure adjusts the white point of the mode; it does not choose one (--exposure 0 is
+    // the same image as no --exposure).
     lp.mode = o.range        ? tonemap::LinearMode::kLowerRange
               : o.percentile ? tonemap::LinearMode::kPercentile
-              : o.exposure   ? tonemap::LinearMode::kExposure
                              : tonemap::LinearMode::kWholeRange;
     lp.range_fraction = o.range.value_or(1.0);
     lp.percentile = o.percentile.value_or(99.0);
@@ -292,7 +292,7 @@ int run_ward(const Options& o, Image&& image, Mapped* m) {
     }
     ward.gamut = o.disp.gamut == "desaturate" ? tonemap::GamutMapping::kDesaturate
                                               : tonemap::GamutMapping::kClip;
-    cli::ProgressPrinter progress("tone-map", o.quiet);
+    cli::ProgressPrinter progress(std::string(kTool) + ": mapping", o.quiet);
     auto r = tonemap::tonemap_ward(std::move(image), ward, progress.callback());
     progress.finish();
     if (!r.ok()) {
@@ -339,25 +339,25 @@ int main(int argc, char** argv) {
         "displays)."};
     cli::init_app(app, kTool);
     Options o;
-    const CLI::Option* op_opt = add_options(app, &o);
+    add_options(app, &o);
     int rc = 0;
     if (!cli::parse(app, argc, argv, &rc)) {
         return rc;
     }
-    o.op_given = op_opt->count() > 0;
-    o.ld_given = app.count("--ld-max") > 0 || app.count("--ld-min") > 0;
     o.disp.display_given = app.count("--display") > 0;
     o.disp.ld_max_given = app.count("--ld-max") > 0;
     o.disp.ld_min_given = app.count("--ld-min") > 0;
     o.disp.bits_given = app.count("--bits") > 0;
     o.disp.gamut_given = app.count("--gamut") > 0;
     Op op = Op::kWard;
-    if (rc = choose_operator(o, &op); rc != cli::kExitOk) {
+    if (rc = choose_operator(app, o, &op); rc != cli::kExitOk) {
         return rc;
     }
     if (rc = check_display_options(op, &o); rc != cli::kExitOk) {
         return rc;
     }
+    const cli::ThreadLimit threads(kTool, o.threads, o.quiet);
+    o.threads = threads.threads();
     if (rc = check_files(o); rc != cli::kExitOk) {
         return rc;
     }
@@ -372,8 +372,7 @@ int main(int argc, char** argv) {
         return rc;
     }
     if (m.faults.total() > 0) {
-        std::cerr << kTool << ": warning: " << o.input << ": " << m.faults.total()
-                  << " bad pixels replaced by 0 (" << m.faults.to_string() << ")\n";
+        std::cerr << kTool << ": warning: " << o.input << ": " << m.faults.to_string() << "\n";
     }
     return write_outputs(o, std::move(m));
 }
