@@ -33,6 +33,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs photo)
 find_package(OpenEXR 3 REQUIRED CONFIG)
 find_package(Ceres 2 REQUIRED)
 find_package(TBB REQUIRED CONFIG)
+# libpng (Debian libpng-dev): io/png_rows.cpp writes PNG by rows (tone-map streaming, #20)
+find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
 

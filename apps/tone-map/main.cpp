@@ -12,9 +12,12 @@
 #include <vector>
 
 #include "hdr/io/image_io.h"
+#include "hdr/io/png_rows.h"
+#include "hdr/io/rgbe_rows.h"
 #include "hdr/plot/histogram_plot.h"
 #include "hdr/tonemap/linear.h"
 #include "hdr/tonemap/ward_histogram.h"
+#include "hdr/tonemap/ward_rows.h"
 
 #include "common/cli.h"
 #include "common/options.h"
@@ -56,6 +59,7 @@ struct Options {
     std::optional<double> scale;
     std::optional<double> gamma;
     int bits = 8;
+    bool in_memory = false;  // --in-memory
     std::string histogram_out;
     int threads = 0;
     bool quiet = false;
@@ -64,7 +68,8 @@ struct Options {
 
 // What an operator produced: the display image, the input's faults, the histogram plot's data.
 struct Mapped {
-    Image image;
+    Image image;  // empty when the output was written band by band
+    bool written = false;
     tonemap::InputFaults faults;
     plot::HistogramPlotData plot;
 };
@@ -116,6 +121,10 @@ void add_options(CLI::App& app, Options* o) {
     app.add_option("--scale", o->scale, "ward: cd/m2 per unit pixel luminance (default 179)");
     app.add_option("--gamma", o->gamma, "encode with a pure power 1/G instead of sRGB");
     app.add_option("--bits", o->bits, "bits per channel of the output: 8 or 16");
+    app.add_flag("--in-memory",
+                 o->in_memory,
+                 "ward, .hdr to .png: read the whole picture first (same output, about 12 bytes "
+                 "a pixel more memory) instead of three passes over the file in bands");
     app.add_option("--histogram-out",
                    o->histogram_out,
                    "also write a PNG of the luminance histogram and the mapping curve");
@@ -150,7 +159,8 @@ int choose_operator(const CLI::App& app, const Options& o, Op* op) {
                                               "--fov",
                                               "--scale",
                                               "--pcond-compat",
-                                              "--gamut"},
+                                              "--gamut",
+                                              "--in-memory"},
                                              "to --op linear (they are ward's)");
     return r.ok() ? cli::kExitOk : usage_error(r.error().message);
 }
@@ -280,7 +290,7 @@ int run_linear(const Options& o, Image&& image, Mapped* m) {
 
 // --op ward, with a progress line and the operator's notes on stderr. Returns kExitOk or the
 // exit code.
-int run_ward(const Options& o, Image&& image, Mapped* m) {
+tonemap::WardParams ward_params(const Options& o) {
     tonemap::WardParams ward = o.ward;
     ward.human = o.human ? tonemap::HumanVisibility::all() : o.parts;
     ward.fov_degrees = o.fov;
@@ -292,23 +302,83 @@ int run_ward(const Options& o, Image&& image, Mapped* m) {
     }
     ward.gamut = o.disp.gamut == "desaturate" ? tonemap::GamutMapping::kDesaturate
                                               : tonemap::GamutMapping::kClip;
+    return ward;
+}
+
+// The operator's notes on stderr and the histogram plot's data.
+void take_ward_report(const Options& o, const tonemap::WardReport& report, Mapped* m) {
+    m->faults = report.faults;
+    for (const std::string& note : report.notes) {
+        std::cerr << kTool << ": note: " << note << "\n";
+    }
+    if (report.linear_fallback && !o.quiet) {
+        std::cerr << kTool << ": note: linear mapping: " << report.fallback_reason << "\n";
+    }
+    m->plot.histogram = report.histogram;
+    m->plot.adjusted = report.adjusted;
+    m->plot.curve = report.curve_points;
+}
+
+// --op ward with the picture in memory, with a progress line. Returns kExitOk or the exit code.
+int run_ward(const Options& o, Image&& image, Mapped* m) {
     cli::ProgressPrinter progress(std::string(kTool) + ": mapping", o.quiet);
-    auto r = tonemap::tonemap_ward(std::move(image), ward, progress.callback());
+    auto r = tonemap::tonemap_ward(std::move(image), ward_params(o), progress.callback());
     progress.finish();
     if (!r.ok()) {
         return cli::report_error(kTool, r.error().with_context(o.input));
     }
     m->image = std::move(r->image);
-    m->faults = r->report.faults;
-    for (const std::string& note : r->report.notes) {
-        std::cerr << kTool << ": note: " << note << "\n";
+    take_ward_report(o, r->report, m);
+    return cli::kExitOk;
+}
+
+// True when --op ward maps `o.input` (RGBE) to `o.output` (PNG) band by band (issue #20: the
+// memory of a few bands instead of the picture; ward_rows.h).
+bool streams(Op op, const Options& o) {
+    auto in = io::format_from_extension(o.input);
+    auto out = io::format_from_extension(o.output);
+    return op == Op::kWard && !o.in_memory && in.ok() && *in == io::FileFormat::kRgbe && out.ok() &&
+           *out == io::FileFormat::kPng;
+}
+
+// --op ward from an RGBE file to a PNG file in bands: io::RgbeRowReader in, io::write_png_rows
+// out. `*opened` is false when the file cannot be read by rows (its scanlines are not rows
+// top first): the caller then reads it whole. Returns kExitOk or the exit code.
+int run_ward_streamed(const Options& o, Mapped* m, bool* opened) {
+    auto reader = io::RgbeRowReader::open(o.input);
+    *opened = reader.ok() || reader.error().code != ErrorCode::kUnsupported;
+    if (!reader.ok()) {
+        return *opened ? cli::report_error(kTool, reader.error()) : cli::kExitOk;
     }
-    if (r->report.linear_fallback && !o.quiet) {
-        std::cerr << kTool << ": note: linear mapping: " << r->report.fallback_reason << "\n";
+    tonemap::RowSource source;
+    source.width = reader->width();
+    source.height = reader->height();
+    source.metadata = reader->metadata();
+    source.read = [&](int y, std::span<float> rows) -> Result<void> {
+        if (y == 0 && reader->next_row() != 0) {
+            HDR_RETURN_IF_ERROR(reader->rewind());
+        }
+        return reader->read_rows(rows);
+    };
+    io::PngRowsInfo info{source.width, source.height, 3, o.bits};
+    cli::ProgressPrinter progress(std::string(kTool) + ": mapping", o.quiet);
+    Result<tonemap::WardReport> report = tonemap::WardReport{};
+    Result<void> written = io::write_png_rows(o.output, info, [&](io::PngRowWriter& png) {
+        tonemap::RowSink sink;
+        sink.begin = [&](const Metadata& encoding) { return png.begin(encoding); };
+        sink.write = [&](int, std::span<const float> rows) { return png.write_rows(rows); };
+        report = tonemap::tonemap_ward_rows(source, sink, ward_params(o), {}, progress.callback());
+        return report.ok() ? Result<void>{} : Result<void>(report.error());
+    });
+    progress.finish();
+    if (!report.ok()) {
+        return cli::report_error(kTool, report.error().with_context(o.input));
     }
-    m->plot.histogram = r->report.histogram;
-    m->plot.adjusted = r->report.adjusted;
-    m->plot.curve = r->report.curve_points;
+    if (!written.ok()) {
+        return cli::report_error(kTool, written.error());
+    }
+    take_ward_report(o, *report, m);
+    m->written = true;
     return cli::kExitOk;
 }
 
@@ -316,8 +386,10 @@ int run_ward(const Options& o, Image&& image, Mapped* m) {
 int write_outputs(const Options& o, Mapped&& m) {
     io::WriteOptions wo;
     wo.bits = o.bits;
-    if (auto w = io::write_image(o.output, std::move(m.image), wo); !w.ok()) {
-        return cli::report_error(kTool, w.error());
+    if (!m.written) {
+        if (auto w = io::write_image(o.output, std::move(m.image), wo); !w.ok()) {
+            return cli::report_error(kTool, w.error());
+        }
     }
     if (!o.histogram_out.empty()) {
         auto picture = plot::draw_histogram_plot(m.plot);
@@ -361,15 +433,23 @@ int main(int argc, char** argv) {
     if (rc = check_files(o); rc != cli::kExitOk) {
         return rc;
     }
-    auto image = io::read_image(o.input);
-    if (!image.ok()) {
-        return cli::report_error(kTool, image.error());
-    }
     Mapped m;
-    rc = op == Op::kLinear ? run_linear(o, std::move(*image), &m)
-                           : run_ward(o, std::move(*image), &m);
-    if (rc != cli::kExitOk) {
-        return rc;
+    bool opened = false;
+    if (streams(op, o)) {
+        if (rc = run_ward_streamed(o, &m, &opened); rc != cli::kExitOk) {
+            return rc;
+        }
+    }
+    if (!opened) {
+        auto image = io::read_image(o.input);
+        if (!image.ok()) {
+            return cli::report_error(kTool, image.error());
+        }
+        rc = op == Op::kLinear ? run_linear(o, std::move(*image), &m)
+                               : run_ward(o, std::move(*image), &m);
+        if (rc != cli::kExitOk) {
+            return rc;
+        }
     }
     if (m.faults.total() > 0) {
         std::cerr << kTool << ": warning: " << o.input << ": " << m.faults.to_string() << "\n";

@@ -25,6 +25,7 @@
 
 #include "hdr/core/metadata.h"
 #include "hdr/io/rgbe.h"
+#include "hdr/io/rgbe_rows.h"
 
 #include "io/rgbe_impl.h"
 #include "io/sniff_impl.h"
@@ -975,6 +976,193 @@ Result<Image> read_rgbe(const std::string& path, const RgbeReadOptions& options)
     ::close(fd);
     HDR_ASSIGN_OR_RETURN(const std::vector<uint8_t> buf, std::move(bytes));
     return decode_rgbe(std::span<const uint8_t>(buf.data(), buf.size()), path, options);
+}
+
+// ---------------------------------------------------------------------------------------------
+// RgbeRowReader (hdr/io/rgbe_rows.h): the same header parser, scanline validation and decode
+// as read_rgbe, over a read() buffer instead of the whole file.
+
+struct RgbeRowReader::Impl {
+    std::string path;
+    int fd = -1;
+    Header header;
+    PixelTransform transform;
+    Metadata metadata;
+    std::vector<uint8_t> buf;  // file bytes [file_pos - filled, file_pos) of which [begin, filled)
+    size_t begin = 0;          // unconsumed
+    size_t filled = 0;
+    bool eof = false;
+    int row = 0;
+    std::vector<uint8_t> scan;  // one decoded scanline (planes or interleaved RGBE)
+
+    ~Impl() {
+        if (fd >= 0) {
+            ::close(fd);
+        }
+    }
+
+    // Reads until `need` unconsumed bytes are buffered or the file ends.
+    Result<void> fill(size_t need) {
+        if (filled - begin >= need || eof) {
+            return {};
+        }
+        if (begin > 0) {
+            std::memmove(buf.data(), buf.data() + begin, filled - begin);
+            filled -= begin;
+            begin = 0;
+        }
+        if (buf.size() < need) {
+            buf.resize(need);
+        }
+        while (filled < buf.size()) {
+            const ssize_t n = ::read(fd, buf.data() + filled, buf.size() - filled);
+            if (n < 0 && errno == EINTR) {
+                continue;
+            }
+            if (n < 0) {
+                return make_error(
+                    ErrorCode::kIoError, path, std::string("read failed: ") + std::strerror(errno));
+            }
+            if (n == 0) {
+                eof = true;
+                break;
+            }
+            filled += static_cast<size_t>(n);
+        }
+        return {};
+    }
+};
+
+namespace {
+
+// A valid scanline of `len` pixels takes at most 2 bytes per pixel and channel (new-style RLE
+// literals of one byte) plus its marker, or 4 bytes per pixel (flat, old-style RLE).
+size_t max_scanline_bytes(int len) {
+    return 8 * static_cast<size_t>(len) + 4 + 4 * 4;
+}
+
+constexpr size_t kRowReadBuffer = size_t{1} << 20;
+
+}  // namespace
+
+RgbeRowReader::RgbeRowReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+RgbeRowReader::RgbeRowReader(RgbeRowReader&&) noexcept = default;
+RgbeRowReader& RgbeRowReader::operator=(RgbeRowReader&&) noexcept = default;
+RgbeRowReader::~RgbeRowReader() = default;
+
+Result<RgbeRowReader> RgbeRowReader::open(const std::string& path) {
+    auto impl = std::make_unique<Impl>();
+    impl->path = path;
+    impl->fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (impl->fd < 0) {
+        return make_error(
+            ErrorCode::kIoError, path, std::string("cannot open: ") + std::strerror(errno));
+    }
+
+    struct stat st {};
+
+    if (::fstat(impl->fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+        return make_error(ErrorCode::kIoError, path, "is a directory");
+    }
+    // The header has no length limit: parse growing prefixes until it parses or the file ends.
+    impl->buf.resize(kRowReadBuffer);
+    for (size_t want = size_t{64} << 10;; want *= 2) {
+        HDR_RETURN_IF_ERROR(impl->fill(want));
+        auto h = parse_header(std::span<const uint8_t>(impl->buf.data(), impl->filled), path);
+        if (h.ok()) {
+            impl->header = *h;
+            break;
+        }
+        if (impl->eof) {
+            return h.error();
+        }
+    }
+    const Resolution& res = impl->header.res;
+    if (!res.y_major || !res.y_decreasing) {
+        return make_error(ErrorCode::kUnsupported,
+                          path,
+                          "scanlines are not rows stored top first (-Y N +X M or -Y N -X M): "
+                          "read the whole picture instead");
+    }
+    HDR_ASSIGN_OR_RETURN(impl->transform, pixel_transform(impl->header, path));
+    set_metadata(impl->header, impl->transform, &impl->metadata);
+    impl->begin = impl->header.data_offset;
+    impl->scan.resize(4 * static_cast<size_t>(res.width));
+    return RgbeRowReader(std::move(impl));
+}
+
+int RgbeRowReader::width() const {
+    return impl_->header.res.width;
+}
+
+int RgbeRowReader::height() const {
+    return impl_->header.res.height;
+}
+
+const Metadata& RgbeRowReader::metadata() const {
+    return impl_->metadata;
+}
+
+int RgbeRowReader::next_row() const {
+    return impl_->row;
+}
+
+Result<void> RgbeRowReader::read_rows(std::span<float> rows) {
+    Impl& m = *impl_;
+    const Resolution& res = m.header.res;
+    const int len = res.width;
+    const size_t row_values = 3 * static_cast<size_t>(len);
+    HDR_CHECK(rows.size() % row_values == 0 &&
+              m.row + static_cast<int64_t>(rows.size() / row_values) <= res.height)
+        << "read_rows past the last row";
+    const int n = static_cast<int>(rows.size() / row_values);
+    const int nscan = res.scanline_count();
+    for (int k = 0; k < n; ++k, ++m.row) {
+        HDR_RETURN_IF_ERROR(m.fill(max_scanline_bytes(len)));
+        const uint8_t* p = m.buf.data() + m.begin;
+        const uint8_t* end = m.buf.data() + m.filled;
+        const bool rle = starts_new_rle(p, end, len);
+        const uint8_t* next = p;
+        std::string fault = rle ? scan_new_rle(p, end, len, &next) : scan_old(p, end, len, &next);
+        if (!fault.empty()) {
+            return make_error(ErrorCode::kCorruptData,
+                              m.path,
+                              "scanline " + std::to_string(m.row) + " of " + std::to_string(nscan) +
+                                  ": " + fault);
+        }
+        float* row = rows.data() + static_cast<size_t>(k) * row_values;
+        // -X: the scanline runs right to left (read_rgbe's place_scanline).
+        const Placement pl =
+            res.x_decreasing ? Placement{row + row_values - 3, -3} : Placement{row, 3};
+        const bool ok = rle ? decode_new_rle(p, next, len, m.scan.data())
+                            : decode_old(p, next, len, m.scan.data());
+        if (!ok) {
+            return make_error(ErrorCode::kInternal, m.path, "RGBE decoder passes disagree");
+        }
+        if (rle) {
+            convert_planes(m.scan.data(), len, m.transform.scale.data(), pl);
+        } else {
+            convert_interleaved(m.scan.data(), len, m.transform.scale.data(), pl);
+        }
+        if (m.transform.xyze) {
+            xyz_to_rgb_scanline(m.transform.xyz_m, m.transform.bright, len, pl);
+        }
+        m.begin += static_cast<size_t>(next - p);
+    }
+    return {};
+}
+
+Result<void> RgbeRowReader::rewind() {
+    Impl& m = *impl_;
+    if (::lseek(m.fd, static_cast<off_t>(m.header.data_offset), SEEK_SET) < 0) {
+        return make_error(
+            ErrorCode::kIoError, m.path, std::string("cannot seek: ") + std::strerror(errno));
+    }
+    m.begin = m.filled = 0;
+    m.eof = false;
+    m.row = 0;
+    return {};
 }
 
 }  // namespace hdr::io

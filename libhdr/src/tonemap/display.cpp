@@ -44,10 +44,6 @@ constexpr double kHlgA = 0.17883277;
 constexpr double kHlgB = 0.28466892;  // 1 - 4a
 constexpr double kHlgC = 0.55991073;  // 0.5 - a ln(4a)
 
-bool absolute(const DisplayParams& d) {
-    return d.transfer == TransferFunction::kPq || d.transfer == TransferFunction::kHlg;
-}
-
 // Display light (cd/m²) of linear display value v.
 double display_light(double v, const DisplayParams& d) {
     return d.black_luminance + (d.peak_luminance - d.black_luminance) * v;
@@ -339,23 +335,25 @@ Image sanitized_copy(const Image& image, float inf_value) {
     return out;
 }
 
+void sanitize_row(float* p, int w, int nc, float inf_value) {
+    const int cc = std::min(nc, 3);
+    for (int x = 0; x < w; ++x, p += nc) {
+        for (int c = 0; c < cc; ++c) {
+            if (p[c] == std::numeric_limits<float>::infinity()) {
+                p[c] = inf_value;
+            } else if (!std::isfinite(p[c]) || p[c] < 0.0f) {
+                p[c] = 0.0f;
+            }
+        }
+    }
+}
+
 void sanitize_in_place(Image* image, float inf_value) {
     Image& out = *image;
-    const int nc = out.channels();
-    const int cc = colour_channels(out);
     tbb::parallel_for(tbb::blocked_range<int>(0, out.height()),
                       [&](const tbb::blocked_range<int>& r) {
                           for (int y = r.begin(); y < r.end(); ++y) {
-                              float* p = out.row(y);
-                              for (int x = 0; x < out.width(); ++x, p += nc) {
-                                  for (int c = 0; c < cc; ++c) {
-                                      if (p[c] == std::numeric_limits<float>::infinity()) {
-                                          p[c] = inf_value;
-                                      } else if (!std::isfinite(p[c]) || p[c] < 0.0f) {
-                                          p[c] = 0.0f;
-                                      }
-                                  }
-                              }
+                              sanitize_row(out.row(y), out.width(), out.channels(), inf_value);
                           }
                       });
 }
@@ -398,7 +396,7 @@ Encoder::Encoder(const DisplayParams& display) : display_(display) {
             y_[static_cast<size_t>(k)] =
                 static_cast<float>(y709[0] * inv[k] + y709[1] * inv[3 + k] + y709[2] * inv[6 + k]);
         }
-        oetf_.build(-24, 0, [](double e) { return hlg_oetf(e); });
+        oetf_.build(-24, 0, [](double v) { return hlg_oetf(v); });
     }
 }
 

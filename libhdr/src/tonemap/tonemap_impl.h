@@ -54,6 +54,9 @@ Image sanitized_copy(const Image& image, float inf_value);
 /// The same in place.
 void sanitize_in_place(Image* image, float inf_value);
 
+/// The same for one row of `w` pixels of `nc` channels (the first min(nc, 3) are colour).
+void sanitize_row(float* p, int w, int nc, float inf_value);
+
 /// What every operator takes: kUnsupported unless `image` is non-empty with 1, 3 or 4 channels.
 inline Result<void> check_operator_input(const Image& image) {
     const int nc = image.channels();

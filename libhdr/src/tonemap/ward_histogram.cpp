@@ -15,15 +15,20 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <numbers>
+#include <optional>
 #include <sstream>
+#include <utility>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 #include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
+#include "hdr/tonemap/ward_rows.h"
 
 #include "core/huge_pages_impl.h"
 #include "tonemap/tonemap_impl.h"
@@ -525,21 +530,72 @@ bool row_is_clean(const float* __restrict p, int w, int nc) {
     return bad == 0;
 }
 
+// Sample i covers the pixels x with i <= x fvx / w < i + 1, as pfilt's box filter
+// (pf3.c dobox: x_c x - (c + .5) in [-.5, .5)), i.e. from ceil(i w / fvx).
+int foveal_edge(int i, int n, int count) {
+    return static_cast<int>((static_cast<int64_t>(i) * n + count - 1) / count);
+}
+
+std::vector<int> foveal_column_edges(int w, int fvx) {
+    std::vector<int> xb(static_cast<size_t>(fvx) + 1);
+    for (int i = 0; i <= fvx; ++i) {
+        xb[static_cast<size_t>(i)] = foveal_edge(i, w, fvx);
+    }
+    return xb;
+}
+
+// Adds picture row `p` (w pixels of nc channels) to the foveal row sums `acc` (3 per sample):
+// per sample a float sum along the row, then added to the double sum. Bad channels count as 0
+// unless the row is known clean (`f` null: the caller sanitised it). Both paths (whole picture,
+// rows streamed) sum each foveal row in this order, so they agree bit for bit.
+void add_foveal_row(
+    const float* p, int w, int nc, const std::vector<int>& xb, double* acc, InputFaults* f) {
+    const int cstep = nc >= 3 ? 1 : 0;
+    const int cc = std::min(nc, 3);
+    const int fvx = static_cast<int>(xb.size()) - 1;
+    const bool clean = f == nullptr || row_is_clean(p, w, nc);
+    auto ok = [clean](float v) {
+        return clean || (v >= 0.0f && v <= std::numeric_limits<float>::max()) ? v : 0.0f;
+    };
+    if (!clean) {
+        for (int x = 0; x < w; ++x) {
+            count_pixel_faults(p + static_cast<size_t>(x) * nc, cc, f);
+        }
+    }
+    for (int i = 0; i < fvx; ++i) {
+        float s0 = 0.0f;
+        float s1 = 0.0f;
+        float s2 = 0.0f;
+        const float* q = p + static_cast<size_t>(xb[static_cast<size_t>(i)]) * nc;
+        for (int x = xb[static_cast<size_t>(i)]; x < xb[static_cast<size_t>(i) + 1]; ++x, q += nc) {
+            s0 += ok(q[0]);
+            s1 += ok(q[cstep]);
+            s2 += ok(q[2 * cstep]);
+        }
+        acc[3 * static_cast<size_t>(i)] += s0;
+        acc[3 * static_cast<size_t>(i) + 1] += s1;
+        acc[3 * static_cast<size_t>(i) + 2] += s2;
+    }
+}
+
+// Foveal row j from its sums over picture rows [y0, y1).
+void finish_foveal_row(
+    const double* acc, const std::vector<int>& xb, int y0, int y1, cv::Vec3f* d) {
+    const int fvx = static_cast<int>(xb.size()) - 1;
+    for (int i = 0; i < fvx; ++i) {
+        const double n = static_cast<double>(y1 - y0) *
+                         (xb[static_cast<size_t>(i) + 1] - xb[static_cast<size_t>(i)]);
+        for (int c = 0; c < 3; ++c) {
+            d[i][c] = n > 0.0 ? static_cast<float>(acc[3 * static_cast<size_t>(i) + c] / n) : 0.0f;
+        }
+    }
+}
+
 FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
     const int w = im.width();
     const int h = im.height();
     const int nc = im.channels();
-    const int cstep = nc >= 3 ? 1 : 0;
-    const int cc = std::min(nc, 3);
-    // Sample i covers the pixels x with i <= x fvx / w < i + 1, as pfilt's box filter
-    // (pf3.c dobox: x_c x - (c + .5) in [-.5, .5)), i.e. from ceil(i w / fvx).
-    auto edge = [](int i, int n, int count) {
-        return static_cast<int>((static_cast<int64_t>(i) * n + count - 1) / count);
-    };
-    std::vector<int> xb(static_cast<size_t>(fvx) + 1);
-    for (int i = 0; i <= fvx; ++i) {
-        xb[static_cast<size_t>(i)] = edge(i, w, fvx);
-    }
+    const std::vector<int> xb = foveal_column_edges(w, fvx);
     FovealScan out;
     out.foveal.create(fvy, fvx, CV_32FC3);
     std::vector<InputFaults> faults(static_cast<size_t>(fvy));
@@ -547,46 +603,12 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
         std::vector<double> acc(static_cast<size_t>(fvx) * 3);
         for (int j = r.begin(); j < r.end(); ++j) {
             std::fill(acc.begin(), acc.end(), 0.0);
-            const int y0 = edge(j, h, fvy);
-            const int y1 = edge(j + 1, h, fvy);
-            InputFaults& f = faults[static_cast<size_t>(j)];
+            const int y0 = foveal_edge(j, h, fvy);
+            const int y1 = foveal_edge(j + 1, h, fvy);
             for (int y = y0; y < y1; ++y) {
-                const float* p = im.row(y);
-                const bool clean = row_is_clean(p, w, nc);
-                auto ok = [clean](float v) {
-                    return clean || (v >= 0.0f && v <= std::numeric_limits<float>::max()) ? v
-                                                                                          : 0.0f;
-                };
-                if (!clean) {
-                    for (int x = 0; x < w; ++x) {
-                        count_pixel_faults(p + static_cast<size_t>(x) * nc, cc, &f);
-                    }
-                }
-                for (int i = 0; i < fvx; ++i) {
-                    float s0 = 0.0f;
-                    float s1 = 0.0f;
-                    float s2 = 0.0f;
-                    const float* q = p + static_cast<size_t>(xb[static_cast<size_t>(i)]) * nc;
-                    for (int x = xb[static_cast<size_t>(i)]; x < xb[static_cast<size_t>(i) + 1];
-                         ++x, q += nc) {
-                        s0 += ok(q[0]);
-                        s1 += ok(q[cstep]);
-                        s2 += ok(q[2 * cstep]);
-                    }
-                    acc[3 * static_cast<size_t>(i)] += s0;
-                    acc[3 * static_cast<size_t>(i) + 1] += s1;
-                    acc[3 * static_cast<size_t>(i) + 2] += s2;
-                }
+                add_foveal_row(im.row(y), w, nc, xb, acc.data(), &faults[static_cast<size_t>(j)]);
             }
-            cv::Vec3f* d = out.foveal.ptr<cv::Vec3f>(j);
-            for (int i = 0; i < fvx; ++i) {
-                const double n = static_cast<double>(y1 - y0) *
-                                 (xb[static_cast<size_t>(i) + 1] - xb[static_cast<size_t>(i)]);
-                for (int c = 0; c < 3; ++c) {
-                    d[i][c] = n > 0.0 ? static_cast<float>(acc[3 * static_cast<size_t>(i) + c] / n)
-                                      : 0.0f;
-                }
-            }
+            finish_foveal_row(acc.data(), xb, y0, y1, out.foveal.ptr<cv::Vec3f>(j));
         }
     });
     for (const InputFaults& f : faults) {
@@ -597,19 +619,42 @@ FovealScan foveal_scan(const Image& im, int fvx, int fvy) {
     return out;
 }
 
+// Consecutive rows [first, end) of a picture, `stride` floats apart: the whole picture, or a
+// band of it read from a file (tonemap_ward_rows).
+struct RowWindow {
+    const float* base = nullptr;
+    int first = 0;
+    int end = 0;
+    size_t stride = 0;
+
+    const float* row(int y) const {
+        HDR_DCHECK(y >= first && y < end)
+            << "row " << y << " outside [" << first << ", " << end << ")";
+        return base + static_cast<size_t>(y - first) * stride;
+    }
+};
+
+RowWindow whole_picture(const Image& im) {
+    return {im.data().data(),
+            0,
+            im.height(),
+            static_cast<size_t>(im.width()) * static_cast<size_t>(im.channels())};
+}
+
 // Rows of the pyramid's level 1 (2x2 box averages of the picture) made on demand, so that the
 // level needs no frame-sized buffer. The per-pixel pass overwrites the picture in place,
 // row by row, one band of kBandRows rows per task: level-1 row j (picture rows 2j, 2j+1) can
 // only be made from the picture while both rows are unwritten, i.e. for 2j >= the band's
 // first row and 2j + 1 < its end. Output row y reads level rows about y/2 - 1 .. y/2 + 1, so
 // only the rows near each band boundary fall outside; Level1Source makes those (4 per
-// boundary) before the pass, Level1Rows the others inside the band.
+// boundary) before the pass, Level1Rows the others inside the band. Streamed bands
+// (tonemap_ward_rows) write elsewhere and carry kStreamMargin rows either side, so there every
+// level-1 row is made from the band.
 constexpr int kBandRows = 128;
 
-void level1_row(const Image& im, int j, int cols, float* out) {
-    const int nc = im.channels();
-    const float* a = im.row(2 * j);
-    const float* b = im.row(2 * j + 1);
+void level1_row(const RowWindow& win, int nc, int j, int cols, float* out) {
+    const float* a = win.row(2 * j);
+    const float* b = win.row(2 * j + 1);
     for (int i = 0; i < cols; ++i) {
         const size_t p = static_cast<size_t>(2 * i) * nc;
         for (int c = 0; c < nc; ++c) {
@@ -623,23 +668,21 @@ class Level1Source {
 public:
     Level1Source() = default;
 
-    Level1Source(const Image& im, int cols, int rows, int band_rows)
-        : im_(&im), cols_(cols), rows_(rows), band_rows_(band_rows) {
-        const int h = im.height();
+    Level1Source(const RowWindow& picture, int nc, int cols, int rows, int band_rows)
+        : cols_(cols), rows_(rows), band_rows_(band_rows) {
+        const int h = picture.end;
         nb_ = (h + band_rows - 1) / band_rows;
-        stride_ = static_cast<size_t>(cols) * im.channels();
+        stride_ = static_cast<size_t>(cols) * nc;
         table_.resize(static_cast<size_t>(nb_) * kPerBoundary * stride_);
         for (int b = 1; b < nb_; ++b) {
             for (int k = 0; k < kPerBoundary; ++k) {
                 const int j = first(b) + k;
                 if (j >= 0 && j < rows_) {
-                    level1_row(im, j, cols_, slot(b, k));
+                    level1_row(picture, nc, j, cols_, slot(b, k));
                 }
             }
         }
     }
-
-    int cols() const { return cols_; }
 
     /// Level-1 row j made before the pass, or nullptr if j is not near boundary `b`.
     const float* boundary_row(int b, int j) const {
@@ -649,8 +692,6 @@ public:
         const int k = j - first(b);
         return k >= 0 && k < kPerBoundary ? slot(b, k) : nullptr;
     }
-
-    const Image& image() const { return *im_; }
 
     int band_rows() const { return band_rows_; }
 
@@ -664,7 +705,6 @@ private:
                (static_cast<size_t>(b) * kPerBoundary + k) * stride_;
     }
 
-    const Image* im_ = nullptr;
     int cols_ = 0;
     int rows_ = 0;
     int band_rows_ = 1;
@@ -673,40 +713,56 @@ private:
     std::vector<float> table_;
 };
 
-// One band's view of level 1: boundary rows from the source, the others made into a
+// Rows a streamed band carries beyond the rows it maps, on either side: output row y reads
+// level-1 rows made from picture rows y - 4 .. y + 3 (near the bottom edge, where the level's
+// last two rows are extrapolated from, the furthest back).
+constexpr int kStreamMargin = 4;
+
+// One band's view of level 1: boundary rows from the source (in place), the others made into a
 // three-row ring as the band advances (the rows it needs only ever move forward).
 class Level1Rows {
 public:
-    Level1Rows(const Level1Source& src, int y0, int y1) : src_(src), y0_(y0), y1_(y1) {
-        if (src.cols() > 0) {
-            const size_t stride = static_cast<size_t>(src.cols()) * src.image().channels();
+    /// `in_place`: the picture of `win` is being overwritten band by band (see Level1Source).
+    Level1Rows(const Level1Source* in_place,
+               const RowWindow& win,
+               int nc,
+               int cols,
+               int height,
+               int y0,
+               int y1)
+        : src_(in_place), win_(win), nc_(nc), cols_(cols), height_(height), y0_(y0), y1_(y1) {
+        if (cols > 0) {
+            const size_t stride = static_cast<size_t>(cols) * nc;
             for (auto& s : ring_) {
                 s.data.resize(stride);
             }
         }
-        band_ = y0 / std::max(1, src.band_rows());
+        band_ = in_place != nullptr ? y0 / std::max(1, in_place->band_rows()) : 0;
     }
 
     /// Level-1 row j for output row y of this band.
     const float* row(int j, int y) {
-        if (const float* p = src_.boundary_row(band_, j)) {
-            return p;
-        }
-        if (const float* p = src_.boundary_row(band_ + 1, j)) {
-            return p;
+        if (src_ != nullptr) {
+            if (const float* p = src_->boundary_row(band_, j)) {
+                return p;
+            }
+            if (const float* p = src_->boundary_row(band_ + 1, j)) {
+                return p;
+            }
         }
         for (const Slot& s : ring_) {
             if (s.j == j) {
                 return s.data.data();
             }
         }
-        // Made from the picture: both rows must still be unwritten (see Level1Source).
-        HDR_CHECK(2 * j >= y0_ && 2 * j >= y && (2 * j + 1 < y1_ || y1_ == src_.image().height()))
+        // Made from the picture: in place, both rows must still be unwritten (Level1Source).
+        HDR_CHECK(src_ == nullptr ||
+                  (2 * j >= y0_ && 2 * j >= y && (2 * j + 1 < y1_ || y1_ == height_)))
             << "level-1 row " << j << " for row " << y << " of band [" << y0_ << ", " << y1_ << ")";
         Slot& s = ring_[next_];
         next_ = (next_ + 1) % ring_.size();
         s.j = j;
-        level1_row(src_.image(), j, src_.cols(), s.data.data());
+        level1_row(win_, nc_, j, cols_, s.data.data());
         return s.data.data();
     }
 
@@ -716,7 +772,11 @@ private:
         std::vector<float> data;
     };
 
-    const Level1Source& src_;
+    const Level1Source* src_;
+    const RowWindow& win_;
+    int nc_;
+    int cols_;
+    int height_;
     int y0_;
     int y1_;
     int band_ = 0;
@@ -725,17 +785,14 @@ private:
 };
 
 // The stratified point samples of step 3: one uniformly placed pixel in each cell of a grid
-// of about n cells, from a seeded generator (a serial loop: n is at most a few 10^5).
-std::vector<float> point_samples(
-    const Image& im, size_t n, double scale, const LumaWeights& luma, uint64_t seed) {
-    const int w = im.width();
-    const int h = im.height();
-    const int nc = im.channels();
+// of about n cells, from a seeded generator (a serial loop: n is at most a few 10^5). Their
+// positions (x, y) in drawing order, which depends only on the picture's size.
+std::vector<std::pair<int, int>> point_positions(int w, int h, size_t n, uint64_t seed) {
     const double cell = std::sqrt(static_cast<double>(w) * h / static_cast<double>(n));
     const int gx = std::clamp(static_cast<int>(std::round(w / cell)), 1, w);
     const int gy = std::clamp(static_cast<int>(std::round(h / cell)), 1, h);
     Rng rng(seed, 0x7e57ab1e);
-    std::vector<float> out;
+    std::vector<std::pair<int, int>> out;
     out.reserve(static_cast<size_t>(gx) * gy);
     for (int j = 0; j < gy; ++j) {
         const int y0 = static_cast<int>(static_cast<int64_t>(j) * h / gy);
@@ -745,9 +802,28 @@ std::vector<float> point_samples(
             const int x1 = static_cast<int>(static_cast<int64_t>(i + 1) * w / gx);
             const int x = x0 + static_cast<int>(rng.uniform_u32(static_cast<uint32_t>(x1 - x0)));
             const int y = y0 + static_cast<int>(rng.uniform_u32(static_cast<uint32_t>(y1 - y0)));
-            const float* p = im.pixel(x, y);
-            out.push_back(static_cast<float>(scale * (nc >= 3 ? luma(p) : p[0])));
+            out.emplace_back(x, y);
         }
+    }
+    return out;
+}
+
+// The luminance of a point sample, cd/m².
+inline float point_luminance(const float* p, int nc, double scale, const LumaWeights& luma) {
+    return static_cast<float>(scale * (nc >= 3 ? luma(p) : p[0]));
+}
+
+// How many point samples the histogram takes: 16 per foveal sample (pcond), at most one per
+// pixel.
+size_t point_count(const ViewGeometry& g, int w, int h) {
+    return std::min(static_cast<size_t>(g.fvx) * g.fvy * 16, static_cast<size_t>(w) * h);
+}
+
+std::vector<float> point_samples(
+    const Image& im, size_t n, double scale, const LumaWeights& luma, uint64_t seed) {
+    std::vector<float> out;
+    for (const auto& [x, y] : point_positions(im.width(), im.height(), n, seed)) {
+        out.push_back(point_luminance(im.pixel(x, y), im.channels(), scale, luma));
     }
     return out;
 }
@@ -786,11 +862,10 @@ cv::Mat huge_page_mat(int rows,
 }
 
 // Step 3: the histogram of the foveal luminances and of the point samples, recorded in `rep`.
-BrightnessHistogram sample_histogram(const Image& im,
-                                     const cv::Mat& foveal,
+BrightnessHistogram sample_histogram(const cv::Mat& foveal,
+                                     const std::vector<float>& points,
                                      double scale,
                                      const LumaWeights& luma,
-                                     uint64_t seed,
                                      WardReport* rep) {
     std::vector<float> fov_lum;
     fov_lum.reserve(foveal.total());
@@ -800,10 +875,8 @@ BrightnessHistogram sample_histogram(const Image& im,
             fov_lum.push_back(static_cast<float>(scale * luma(&d[x][0])));
         }
     }
-    const size_t npoints = std::min(fov_lum.size() * 16, im.pixel_count());
-    rep->point_samples = npoints;
-    BrightnessHistogram hist =
-        build_histogram(fov_lum, point_samples(im, npoints, scale, luma, seed));
+    rep->point_samples = points.size();
+    BrightnessHistogram hist = build_histogram(fov_lum, points);
     rep->world_min = hist.lw_min;
     rep->world_max = hist.lw_max;
     rep->histogram.log_min = hist.bw_min;
@@ -924,7 +997,7 @@ void find_mapping(const BrightnessHistogram& hist, const WardParams& params, War
 // per-pixel pass resamples from.
 struct AcuityPyramid {
     std::vector<hdr::detail::HugePageBuffer> scratch;  // owns the level buffers
-    std::vector<cv::Mat> levels;       // level k has spacing 2^k source pixels; [0], [1] unused
+    std::vector<cv::Mat> levels;       // level k has spacing 2^k source pixels; [0], [1] empty
     std::vector<cv::Size> level_size;  // columns x rows of each level (empty: no acuity)
     cv::Mat rate;                      // source pixels per resolvable cycle, per foveal sample
 };
@@ -998,42 +1071,75 @@ cv::Mat sample_rate_map(const cv::Mat& foveal,
     return rate;
 }
 
+// The pyramid's levels and sizes, before any level is made. Level k has spacing 2^k. Level 1
+// is never stored: its rows are made on the fly in the per-pixel pass (a 30 MB buffer less at
+// 10 MP, whose first-touch page faults cost more than the averaging). Level 2 comes straight
+// from the picture (make_level2_rows), higher levels from the one below (make_upper_levels).
+// Exact 2x2 (4x4) box averages, an odd last row/column dropped as pcond does: the
+// integer-ratio INTER_AREA path of OpenCV, in which each output pixel is the same sum of its
+// own block whether the picture is resized whole or in bands of 4 rows.
+AcuityPyramid plan_acuity_pyramid(int w,
+                                  int h,
+                                  const cv::Mat& foveal,
+                                  const ViewGeometry& g,
+                                  double scale,
+                                  const LumaWeights& luma,
+                                  bool half_solid_angle) {
+    AcuityPyramid p;
+    double max_rate = 1.0;
+    p.rate = sample_rate_map(foveal, g, w, h, scale, luma, half_solid_angle, &max_rate);
+    p.level_size.push_back(cv::Size(w, h));
+    while ((1 << (p.level_size.size() - 1)) < max_rate && p.level_size.back().width > 1 &&
+           p.level_size.back().height > 1) {
+        p.level_size.push_back(
+            cv::Size(p.level_size.back().width / 2, p.level_size.back().height / 2));
+    }
+    p.levels.resize(p.level_size.size());
+    return p;
+}
+
+// Level-2 rows [r0, r1) from picture rows [4 r0, 4 r1) of `win` (nc channels).
+void make_level2_rows(AcuityPyramid* p, const RowWindow& win, int nc, int r0, int r1) {
+    if (p->level_size.size() < 3 || r1 <= r0) {
+        return;
+    }
+    const cv::Size size2 = p->level_size[2];
+    if (p->levels[2].empty()) {
+        p->levels[2] = huge_page_mat(size2.height, size2.width, CV_32FC(nc), &p->scratch);
+    }
+    // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which resize
+    // does not care about.
+    const cv::Mat rows(4 * (r1 - r0),
+                       size2.width * 4,
+                       CV_32FC(nc),
+                       const_cast<float*>(win.row(4 * r0)),
+                       win.stride * sizeof(float));
+    cv::Mat dst = p->levels[2].rowRange(r0, r1);
+    cv::resize(rows, dst, dst.size(), 0, 0, cv::INTER_AREA);
+}
+
+void make_upper_levels(AcuityPyramid* p) {
+    for (size_t k = 3; k < p->level_size.size(); ++k) {
+        const cv::Size next = p->level_size[k];
+        const cv::Mat& from = p->levels[k - 1];
+        const cv::Mat crop = from(cv::Rect(0, 0, next.width * 2, next.height * 2));
+        cv::Mat m = huge_page_mat(next.height, next.width, from.type(), &p->scratch);
+        cv::resize(crop, m, m.size(), 0, 0, cv::INTER_AREA);
+        p->levels[k] = m;
+    }
+}
+
 AcuityPyramid build_acuity_pyramid(const Image& im,
                                    const cv::Mat& foveal,
                                    const ViewGeometry& g,
                                    double scale,
                                    const LumaWeights& luma,
                                    bool half_solid_angle) {
-    const int w = im.width();
-    const int h = im.height();
-    AcuityPyramid p;
-    double max_rate = 1.0;
-    p.rate = sample_rate_map(foveal, g, w, h, scale, luma, half_solid_angle, &max_rate);
-    // OpenCV sees our pixels in place (no copy); CV_32FC(nc) is RGB(A) order, which resize
-    // does not care about.
-    const cv::Mat src(h, w, CV_32FC(im.channels()), const_cast<float*>(im.data().data()));
-    // Level k has spacing 2^k. Level 1 is never stored: its rows are made on the fly in the
-    // per-pixel pass (a 30 MB buffer less at 10 MP, whose first-touch page faults cost more
-    // than the averaging). Level 2 comes straight from the picture, higher levels from the one
-    // below. Exact 2x2 (4x4) box averages, an odd last row/column dropped as pcond does: the
-    // integer-ratio INTER_AREA path of OpenCV.
-    p.levels.push_back(src);
-    p.level_size.push_back(cv::Size(w, h));
-    while ((1 << (p.level_size.size() - 1)) < max_rate && p.level_size.back().width > 1 &&
-           p.level_size.back().height > 1) {
-        const cv::Size next(p.level_size.back().width / 2, p.level_size.back().height / 2);
-        p.level_size.push_back(next);
-        if (p.level_size.size() == 2) {
-            p.levels.emplace_back();  // level 1: made per row
-            continue;
-        }
-        const bool from_picture = p.level_size.size() == 3;
-        const cv::Mat& from = from_picture ? src : p.levels.back();
-        const int f = from_picture ? 4 : 2;
-        const cv::Mat crop = from(cv::Rect(0, 0, next.width * f, next.height * f));
-        cv::Mat m = huge_page_mat(next.height, next.width, from.type(), &p.scratch);
-        cv::resize(crop, m, m.size(), 0, 0, cv::INTER_AREA);
-        p.levels.push_back(m);
+    AcuityPyramid p =
+        plan_acuity_pyramid(im.width(), im.height(), foveal, g, scale, luma, half_solid_angle);
+    if (p.level_size.size() >= 3) {
+        make_level2_rows(&p, whole_picture(im), im.channels(), 0, p.level_size[2].height);
+        make_upper_levels(&p);
     }
     return p;
 }
@@ -1088,7 +1194,12 @@ struct FovealRow {
 // halved the pass on 10-megapixel images (bench_tonemap).
 class PixelPass {
 public:
-    PixelPass(const Image& im,
+    /// `in_place`: the picture, when the pass overwrites it band by band (the boundary rows of
+    /// level 1 are then made first, see Level1Source); null for streamed bands.
+    PixelPass(int w,
+              int h,
+              int nc,
+              const Image* in_place,
               const ViewGeometry& g,
               const HumanVisibility& use,
               const AcuityPyramid& acuity,
@@ -1096,12 +1207,14 @@ public:
               const WardCurve& curve,
               const WardParams& params,
               double scale,
-              const LumaWeights& luma,
-              float* out);
+              const LumaWeights& luma);
 
-    /// Maps rows [y0, y1), in order (the level-1 rows rely on it, see Level1Source); returns
-    /// how many pixels were fitted into the gamut.
-    size_t band(int y0, int y1) const;
+    /// Maps rows [y0, y1) of `in` (which holds them and kStreamMargin rows either side, or the
+    /// whole picture), in order (the level-1 rows rely on it, see Level1Source), into `out`
+    /// (row y0 first); returns how many pixels were fitted into the gamut.
+    size_t band(const RowWindow& in, int y0, int y1, float* out) const;
+
+    int output_channels() const { return oc_; }
 
 private:
     FovealRow foveal_row(int y) const;
@@ -1109,7 +1222,7 @@ private:
     void add_veil(const FovealRow& fr, BandRows* s) const;
     size_t display_row(BandRows* s, float* o) const;
 
-    const Image& im_;
+    const bool in_place_;
     const ViewGeometry& g_;
     const HumanVisibility use_;
     const AcuityPyramid& acuity_;
@@ -1121,7 +1234,6 @@ private:
     const bool grey_;
     const int cstep_;  // channel stride inside a pixel (grey: R = G = B)
     const int oc_;
-    float* const out_;
     const Axis fx_;
     const std::vector<Segment> fx_segments_;
     std::vector<Axis> level_x_;
@@ -1138,7 +1250,10 @@ private:
     const Encoder encode_;
 };
 
-PixelPass::PixelPass(const Image& im,
+PixelPass::PixelPass(int w,
+                     int h,
+                     int nc,
+                     const Image* in_place,
                      const ViewGeometry& g,
                      const HumanVisibility& use,
                      const AcuityPyramid& acuity,
@@ -1146,21 +1261,19 @@ PixelPass::PixelPass(const Image& im,
                      const WardCurve& curve,
                      const WardParams& params,
                      double scale,
-                     const LumaWeights& luma,
-                     float* out)
-    : im_(im),
+                     const LumaWeights& luma)
+    : in_place_(in_place != nullptr),
       g_(g),
       use_(use),
       acuity_(acuity),
       veil_(veil),
       curve_(curve),
-      w_(im.width()),
-      h_(im.height()),
-      nc_(im.channels()),
+      w_(w),
+      h_(h),
+      nc_(nc),
       grey_(nc_ == 1),
       cstep_(grey_ ? 0 : 1),
       oc_(grey_ ? 1 : 3),
-      out_(out),
       fx_(make_axis(w_, g.fvx)),
       fx_segments_(make_segments(fx_)),
       top_(static_cast<int>(acuity.level_size.size()) - 1),
@@ -1174,9 +1287,12 @@ PixelPass::PixelPass(const Image& im,
             w_, acuity.level_size[k].width, std::ldexp(1.0, -static_cast<int>(k))));
     }
     // Made before the pass overwrites the picture (see Level1Source).
-    if (acuity.level_size.size() > 1) {
-        level1_ =
-            Level1Source(im, acuity.level_size[1].width, acuity.level_size[1].height, kBandRows);
+    if (acuity.level_size.size() > 1 && in_place != nullptr) {
+        level1_ = Level1Source(whole_picture(*in_place),
+                               nc_,
+                               acuity.level_size[1].width,
+                               acuity.level_size[1].height,
+                               kBandRows);
     }
     use_table_ = !curve.black && !curve.linear;
     if (use_table_) {
@@ -1195,14 +1311,15 @@ PixelPass::PixelPass(const Image& im,
     }
 }
 
-size_t PixelPass::band(int y0, int y1) const {
+size_t PixelPass::band(const RowWindow& in, int y0, int y1, float* out) const {
     BandRows s(w_, g_.fvx, acuity_, nc_);
-    Level1Rows l1(level1_, y0, y1);
+    const int cols1 = acuity_.level_size.size() > 1 ? acuity_.level_size[1].width : 0;
+    Level1Rows l1(in_place_ ? &level1_ : nullptr, in, nc_, cols1, h_, y0, y1);
     size_t clipped = 0;
     for (int y = y0; y < y1; ++y) {
         const FovealRow fr = foveal_row(y);
         // The input pixel, planar.
-        deinterleave_row(im_.row(y), nc_, s.pr, s.pg, s.pb, w_);
+        deinterleave_row(in.row(y), nc_, s.pr, s.pg, s.pb, w_);
         if (use_.acuity) {
             resample_acuity(y, fr, &l1, &s);
         }
@@ -1212,7 +1329,7 @@ size_t PixelPass::band(int y0, int y1) const {
         if (use_.color_loss) {
             colour_loss_row(s.pr, s.pg, s.pb, fscale_, luma_, w_);
         }
-        clipped += display_row(&s, out_ + static_cast<size_t>(y) * w_ * oc_);
+        clipped += display_row(&s, out + static_cast<size_t>(y - y0) * w_ * oc_);
     }
     return clipped;
 }
@@ -1346,27 +1463,448 @@ size_t PixelPass::display_row(BandRows* s, float* o) const {
 // Runs the pass over static bands of kBandRows rows (one task each, rows in order inside a
 // band: the level-1 rows rely on it, see Level1Source), in 8 groups so that progress is
 // reported from the calling thread between them (from 0.3 to 1). Returns the clipped pixels.
-size_t run_pass(const PixelPass& pass, int h, const ProgressFn& progress) {
+size_t run_pass(const PixelPass& pass, const Image& im, float* out, const ProgressFn& progress) {
+    const int h = im.height();
+    const RowWindow whole = whole_picture(im);
+    const size_t out_row = static_cast<size_t>(im.width()) * pass.output_channels();
     std::atomic<size_t> clipped{0};
     const int nbands = (h + kBandRows - 1) / kBandRows;
     constexpr int kGroups = 8;
     for (int gi = 0; gi < kGroups; ++gi) {
         const int b0 = nbands * gi / kGroups;
         const int b1 = nbands * (gi + 1) / kGroups;
-        tbb::parallel_for(
-            tbb::blocked_range<int>(b0, b1, 1), [&](const tbb::blocked_range<int>& br) {
-                for (int b = br.begin(); b < br.end(); ++b) {
-                    clipped += pass.band(b * kBandRows, std::min(h, (b + 1) * kBandRows));
-                }
-            });
+        tbb::parallel_for(tbb::blocked_range<int>(b0, b1, 1),
+                          [&](const tbb::blocked_range<int>& br) {
+                              for (int b = br.begin(); b < br.end(); ++b) {
+                                  const int y0 = b * kBandRows;
+                                  clipped += pass.band(whole,
+                                                       y0,
+                                                       std::min(h, y0 + kBandRows),
+                                                       out + static_cast<size_t>(y0) * out_row);
+                              }
+                          });
         progress(0.3 + 0.7 * (gi + 1) / kGroups);
     }
     return clipped.load();
 }
 
+// Steps 3-5 from the foveal image and the point samples (no pixel needed): the histogram,
+// what of step 6 is worth doing, glare's veil on the foveal grid and the mapping, recorded in
+// `rep`.
+struct Analysis {
+    HumanVisibility use;
+    cv::Mat veil;        // glare: the veil on the foveal grid
+    cv::Mat adaptation;  // the foveal image the visibility model adapts to (veiled with glare)
+};
+
+Analysis analyse(const cv::Mat& foveal,
+                 const std::vector<float>& points,
+                 const WardParams& params,
+                 const ViewGeometry& g,
+                 int w,
+                 int h,
+                 bool grey,
+                 const LumaWeights& luma,
+                 WardReport* rep) {
+    const double scale = rep->scale;
+    Analysis a;
+    const BrightnessHistogram hist = sample_histogram(foveal, points, scale, luma, rep);
+    a.use = worth_doing(params, hist, g, w, h, grey, rep);
+    rep->applied = a.use;
+    a.adaptation = foveal;
+    if (!a.use.glare) {
+        find_mapping(hist, params, rep);
+        return a;
+    }
+    // Glare: the veil on the foveal grid; the foveal image becomes 0.92 L + veil (the veil's
+    // share of adaptation) and the histogram is made again from it, as the paper's adaptation
+    // includes the veil (pcond4.c compveil ends with comphist).
+    a.veil = compute_veil(foveal, g, params.compat.veil_small_angle, &rep->veil_exact);
+    cv::Mat fv = foveal * (1.0 - kVeilFraction) + a.veil;
+    a.adaptation = fv;
+    const BrightnessHistogram veiled = sample_histogram(a.adaptation, points, scale, luma, rep);
+    find_mapping(veiled, params, rep);
+    return a;
+}
+
+// ---------------------------------------------------------------------------------------------
+// tonemap_ward_rows (ward_rows.h): the same steps over a picture read in bands.
+
+// One band of a streamed pass: rows [y0, y1) to process, held in `in` with up to `margin` rows
+// either side; `out` for the mapped rows.
+struct Band {
+    int y0 = 0;
+    int y1 = 0;
+    RowWindow in;
+    std::vector<float>* out = nullptr;
+};
+
+// Reads every row of `src` once, in bands of `band_rows`, through a TBB pipeline of `tokens`
+// bands in flight: read (serial, in order), `map` (parallel; skipped if empty), `consume`
+// (serial, in order). The first error stops the pipeline and is returned.
+Result<void> run_bands(const RowSource& src,
+                       int band_rows,
+                       int margin,
+                       int tokens,
+                       size_t out_values_per_row,
+                       const std::function<void(Band&)>& map,
+                       const std::function<Result<void>(Band&)>& consume) {
+    const int h = src.height;
+    const size_t row_values = static_cast<size_t>(src.width) * src.channels;
+    const int window_rows = std::min(h, band_rows + 2 * margin);
+
+    struct Slot {
+        std::vector<float> in;
+        std::vector<float> out;
+    };
+
+    std::vector<Slot> slots(static_cast<size_t>(tokens));
+    std::vector<int> free_slots;
+    for (int i = 0; i < tokens; ++i) {
+        free_slots.push_back(i);
+    }
+    std::mutex mu;  // free_slots, failure
+    std::optional<Error> failure;
+    auto fail = [&](const Error& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failure) {
+            failure = e;
+        }
+    };
+    auto failed = [&] {
+        std::lock_guard<std::mutex> lock(mu);
+        return failure.has_value();
+    };
+    // The rows already read beyond the previous band, kept for the next one's margin.
+    std::vector<float> carry;
+    int carry_lo = 0;
+    int carry_hi = 0;
+    int next_band = 0;
+    const int nbands = (h + band_rows - 1) / band_rows;
+
+    struct Token {
+        int slot = -1;
+        Band band;
+    };
+
+    tbb::parallel_pipeline(
+        static_cast<size_t>(tokens),
+        tbb::make_filter<void, Token>(
+            tbb::filter_mode::serial_in_order,
+            [&](tbb::flow_control& fc) -> Token {
+                if (next_band >= nbands || failed()) {
+                    fc.stop();
+                    return {};
+                }
+                Token t;
+                {
+                    std::lock_guard<std::mutex> lock(mu);
+                    t.slot = free_slots.back();
+                    free_slots.pop_back();
+                }
+                Slot& s = slots[static_cast<size_t>(t.slot)];
+                const int y0 = next_band * band_rows;
+                const int y1 = std::min(h, y0 + band_rows);
+                ++next_band;
+                const int lo = std::max(0, y0 - margin);
+                const int hi = std::min(h, y1 + margin);
+                s.in.resize(static_cast<size_t>(window_rows) * row_values);
+                s.out.resize(static_cast<size_t>(band_rows) * out_values_per_row);
+                const int from_carry = std::max(0, carry_hi - lo);
+                if (from_carry > 0) {
+                    std::copy_n(
+                        carry.begin() + static_cast<std::ptrdiff_t>((lo - carry_lo) * row_values),
+                        static_cast<size_t>(from_carry) * row_values,
+                        s.in.begin());
+                }
+                const int first_new = lo + from_carry;
+                if (hi > first_new) {
+                    Result<void> r = src.read(
+                        first_new,
+                        std::span<float>(s.in.data() + static_cast<size_t>(from_carry) * row_values,
+                                         static_cast<size_t>(hi - first_new) * row_values));
+                    if (!r.ok()) {
+                        fail(r.error());
+                    }
+                }
+                const int keep_lo = std::max(lo, y1 - margin);
+                carry.assign(
+                    s.in.begin() + static_cast<std::ptrdiff_t>((keep_lo - lo) * row_values),
+                    s.in.begin() + static_cast<std::ptrdiff_t>((hi - lo) * row_values));
+                carry_lo = keep_lo;
+                carry_hi = hi;
+                t.band = Band{y0, y1, RowWindow{s.in.data(), lo, hi, row_values}, &s.out};
+                return t;
+            }) &
+            tbb::make_filter<Token, Token>(tbb::filter_mode::parallel,
+                                           [&](Token t) {
+                                               if (map && t.slot >= 0 && !failed()) {
+                                                   map(t.band);
+                                               }
+                                               return t;
+                                           }) &
+            tbb::make_filter<Token, void>(tbb::filter_mode::serial_in_order, [&](Token t) {
+                if (t.slot < 0) {
+                    return;
+                }
+                if (!failed()) {
+                    Result<void> r = consume(t.band);
+                    if (!r.ok()) {
+                        fail(r.error());
+                    }
+                }
+                std::lock_guard<std::mutex> lock(mu);
+                free_slots.push_back(t.slot);
+            }));
+    if (failure) {
+        return *failure;
+    }
+    return {};
+}
+
+// Pass 1: the foveal image, the bad-pixel count and the point samples, from every row once.
+// Rows with bad pixels are sanitised (a copy) as sanitised_input does, +inf to `inf_value`
+// (0 before the picture's largest finite value is known; the caller then makes the pass again).
+struct StreamScan {
+    cv::Mat foveal;
+    InputFaults faults;
+    std::vector<float> points;
+};
+
+Result<StreamScan> stream_scan(const RowSource& src,
+                               const ViewGeometry& g,
+                               double scale,
+                               const LumaWeights& luma,
+                               uint64_t seed,
+                               float inf_value,
+                               const WardRowsOptions& opt) {
+    const int w = src.width;
+    const int h = src.height;
+    const int nc = src.channels;
+    const int cc = std::min(nc, 3);
+    const std::vector<int> xb = foveal_column_edges(w, g.fvx);
+    StreamScan out;
+    out.foveal.create(g.fvy, g.fvx, CV_32FC3);
+    // The point samples in row order (their drawing order is kept for the histogram's sums).
+    const std::vector<std::pair<int, int>> pos = point_positions(w, h, point_count(g, w, h), seed);
+    std::vector<uint32_t> order(pos.size());
+    for (size_t i = 0; i < order.size(); ++i) {
+        order[i] = static_cast<uint32_t>(i);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+        return pos[a].second < pos[b].second;
+    });
+    out.points.assign(pos.size(), 0.0f);
+    size_t next_point = 0;
+    std::vector<double> acc(static_cast<size_t>(g.fvx) * 3, 0.0);
+    std::vector<float> clean(static_cast<size_t>(w) * nc);
+    int j = 0;
+    auto edge_y = [&](int k) { return foveal_edge(k, h, g.fvy); };
+    auto finish_rows_before = [&](int y) {
+        while (j < g.fvy && edge_y(j + 1) <= y) {
+            finish_foveal_row(
+                acc.data(), xb, edge_y(j), edge_y(j + 1), out.foveal.ptr<cv::Vec3f>(j));
+            std::fill(acc.begin(), acc.end(), 0.0);
+            ++j;
+        }
+    };
+    auto consume = [&](Band& b) -> Result<void> {
+        for (int y = b.y0; y < b.y1; ++y) {
+            finish_rows_before(y);
+            const float* p = b.in.row(y);
+            if (!row_is_clean(p, w, nc)) {
+                for (int x = 0; x < w; ++x) {
+                    count_pixel_faults(p + static_cast<size_t>(x) * nc, cc, &out.faults);
+                }
+                std::copy_n(p, clean.size(), clean.begin());
+                sanitize_row(clean.data(), w, nc, inf_value);
+                p = clean.data();
+            }
+            add_foveal_row(p, w, nc, xb, acc.data(), nullptr);
+            for (; next_point < order.size() && pos[order[next_point]].second == y; ++next_point) {
+                const uint32_t i = order[next_point];
+                out.points[i] =
+                    point_luminance(p + static_cast<size_t>(pos[i].first) * nc, nc, scale, luma);
+            }
+        }
+        return {};
+    };
+    HDR_RETURN_IF_ERROR(run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, {}, consume));
+    finish_rows_before(h);
+    return out;
+}
+
+// The largest finite colour value of the rows (max_finite_colour over a stream).
+Result<float> stream_max_finite(const RowSource& src, const WardRowsOptions& opt) {
+    const int nc = src.channels;
+    const int cc = std::min(nc, 3);
+    float m = 0.0f;
+    auto consume = [&](Band& b) -> Result<void> {
+        for (int y = b.y0; y < b.y1; ++y) {
+            const float* p = b.in.row(y);
+            for (int x = 0; x < src.width; ++x, p += nc) {
+                for (int c = 0; c < cc; ++c) {
+                    if (p[c] > m && p[c] <= std::numeric_limits<float>::max()) {
+                        m = p[c];
+                    }
+                }
+            }
+        }
+        return {};
+    };
+    HDR_RETURN_IF_ERROR(run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, {}, consume));
+    return m;
+}
+
+// Sanitises the rows of a streamed band in place (a band with no bad pixel is left alone).
+void sanitise_band(Band& b, int w, int nc, float inf_value) {
+    for (int y = b.in.first; y < b.in.end; ++y) {
+        float* p = const_cast<float*>(b.in.row(y));
+        if (!row_is_clean(p, w, nc)) {
+            sanitize_row(p, w, nc, inf_value);
+        }
+    }
+}
+
 }  // namespace
 
 }  // namespace detail
+
+namespace {
+
+Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
+                                          const RowSink& sink,
+                                          const WardParams& params,
+                                          const WardRowsOptions& opt,
+                                          const ProgressFn& report_progress) {
+    using namespace detail;
+    HDR_RETURN_IF_ERROR(params.validate());
+    HDR_RETURN_IF_ERROR(opt.validate());
+    const int w = src.width;
+    const int h = src.height;
+    const int nc = src.channels;
+    if (w <= 0 || h <= 0 || !(nc == 1 || nc == 3 || nc == 4) || !src.read || !sink.write ||
+        !sink.begin) {
+        return make_error(ErrorCode::kUnsupported,
+                          "",
+                          "tone mapping needs a non-empty picture with 1, 3 or 4 channels, got " +
+                              std::to_string(w) + "x" + std::to_string(h) + "x" +
+                              std::to_string(nc));
+    }
+    HDR_ASSIGN_OR_RETURN(const ViewGeometry g,
+                         view_geometry(w, h, src.metadata.find(kMetaView), params.fov_degrees));
+    const ProgressFn progress = [&](double f) {
+        if (report_progress) {
+            report_progress(f);
+        }
+    };
+    WardReport rep;
+    rep.scale = params.scale.value_or(kWhiteEfficacy);
+    rep.fov_h = g.fov_h;
+    rep.fov_v = g.fov_v;
+    rep.fov_source = g.source;
+    rep.foveal_width = g.fvx;
+    rep.foveal_height = g.fvy;
+    rep.curve.ld_min = params.ld_min;
+    rep.curve.ld_max = params.ld_max;
+    const double scale = rep.scale;
+    const bool grey = nc == 1;
+    const LumaWeights luma = params.compat.radiance_luminance ? kRadianceLuma : LumaWeights{};
+    Result<void> status;
+    run_in_arena(params.threads, [&] {
+        status = [&]() -> Result<void> {
+            // Pass 1 (steps 1-3's inputs); again with +inf clamped if there was any.
+            HDR_ASSIGN_OR_RETURN(StreamScan scan,
+                                 stream_scan(src, g, scale, luma, params.seed, 0.0f, opt));
+            rep.faults = scan.faults;
+            float inf_value = 0.0f;
+            if (rep.faults.clamped_pixels > 0) {
+                HDR_ASSIGN_OR_RETURN(inf_value, stream_max_finite(src, opt));
+                rep.faults.clamped_to = inf_value;
+                HDR_ASSIGN_OR_RETURN(scan,
+                                     stream_scan(src, g, scale, luma, params.seed, inf_value, opt));
+            }
+            const bool dirty = rep.faults.total() > 0;
+            progress(0.1);
+            const Analysis a = analyse(scan.foveal, scan.points, params, g, w, h, grey, luma, &rep);
+            progress(0.2);
+            AcuityPyramid acuity;
+            if (a.use.acuity) {
+                // Pass 2: level 2 of the pyramid, in bands of whole level-2 rows.
+                acuity = plan_acuity_pyramid(
+                    w, h, a.adaptation, g, scale, luma, params.compat.acuity_half_solid_angle);
+                if (acuity.level_size.size() >= 3) {
+                    const int rows2 = acuity.level_size[2].height;
+                    auto level2 = [&](Band& b) -> Result<void> {
+                        if (dirty) {
+                            sanitise_band(b, w, nc, inf_value);
+                        }
+                        make_level2_rows(&acuity, b.in, nc, b.y0 / 4, std::min(rows2, b.y1 / 4));
+                        return {};
+                    };
+                    HDR_RETURN_IF_ERROR(run_bands(src,
+                                                  4 * std::max(1, opt.band_rows / 4),
+                                                  0,
+                                                  opt.bands_in_flight,
+                                                  0,
+                                                  {},
+                                                  level2));
+                    make_upper_levels(&acuity);
+                }
+            }
+            progress(0.3);
+            // Pass 3: steps 6-7 per pixel, band by band, to the sink.
+            const PixelPass pass(
+                w, h, nc, nullptr, g, a.use, acuity, a.veil, rep.curve, params, scale, luma);
+            const size_t out_row = static_cast<size_t>(w) * pass.output_channels();
+            Metadata encoding;
+            describe_encoding(ward_display(params, rep.curve), &encoding);
+            HDR_RETURN_IF_ERROR(sink.begin(encoding));
+            std::atomic<size_t> clipped{0};
+            auto map = [&](Band& b) {
+                if (dirty) {
+                    sanitise_band(b, w, nc, inf_value);
+                }
+                clipped += pass.band(b.in, b.y0, b.y1, b.out->data());
+            };
+            auto write = [&](Band& b) -> Result<void> {
+                HDR_RETURN_IF_ERROR(
+                    sink.write(b.y0,
+                               std::span<const float>(b.out->data(),
+                                                      static_cast<size_t>(b.y1 - b.y0) * out_row)));
+                progress(0.3 + 0.7 * b.y1 / h);
+                return {};
+            };
+            HDR_RETURN_IF_ERROR(run_bands(
+                src, opt.band_rows, kStreamMargin, opt.bands_in_flight, out_row, map, write));
+            rep.clipped_pixels = clipped.load();
+            return {};
+        }();
+    });
+    HDR_RETURN_IF_ERROR(status);
+    return rep;
+}
+
+}  // namespace
+
+Result<void> WardRowsOptions::validate() const {
+    if (band_rows < 1 || bands_in_flight < 1) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "",
+                          "band_rows " + std::to_string(band_rows) + " and bands_in_flight " +
+                              std::to_string(bands_in_flight) + " must be at least 1");
+    }
+    return {};
+}
+
+Result<WardReport> tonemap_ward_rows(const RowSource& source,
+                                     const RowSink& sink,
+                                     const WardParams& params,
+                                     const WardRowsOptions& options,
+                                     const ProgressFn& progress) {
+    return detail::guard_exceptions(
+        [&] { return tonemap_ward_rows_impl(source, sink, params, options, progress); });
+}
 
 namespace {
 
@@ -1416,42 +1954,23 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
             scan.foveal = foveal_scan(im, g.fvx, g.fvy).foveal;
         }
         progress(0.1);
-        // Step 3: the histogram; what of step 6 is worth doing; glare's veil on the foveal grid.
-        BrightnessHistogram hist_veiled;
-        cv::Mat veiled_foveal;
-        const BrightnessHistogram hist =
-            sample_histogram(im, scan.foveal, scale, luma, params.seed, &rep);
-        rep.applied = worth_doing(params, hist, g, w, h, grey, &rep);
-        const HumanVisibility use = rep.applied;
-        cv::Mat veil;
-        const BrightnessHistogram& mapped = use.glare ? hist_veiled : hist;
-        if (use.glare) {
-            // Glare: the veil on the foveal grid; the foveal image becomes 0.92 L + veil (the
-            // veil's share of adaptation) and the histogram is made again from it, as the
-            // paper's adaptation includes the veil (pcond4.c compveil ends with comphist).
-            veil = compute_veil(scan.foveal, g, params.compat.veil_small_angle, &rep.veil_exact);
-            cv::Mat fv = scan.foveal * (1.0 - kVeilFraction) + veil;
-            veiled_foveal = fv;
-            hist_veiled = sample_histogram(im, veiled_foveal, scale, luma, params.seed, &rep);
-        }
+        const std::vector<float> points =
+            point_samples(im, point_count(g, w, h), scale, luma, params.seed);
+        const Analysis a = analyse(scan.foveal, points, params, g, w, h, grey, luma, &rep);
         progress(0.2);
-        // Steps 4-5: the mapping.
-        find_mapping(mapped, params, &rep);
         // Step 6's acuity: the sample rates (from the veiled foveal image with glare, as
         // pcond4.c initacuity runs after compveil) and the pyramid.
         const AcuityPyramid acuity =
-            use.acuity ? build_acuity_pyramid(im,
-                                              use.glare ? veiled_foveal : scan.foveal,
-                                              g,
-                                              scale,
-                                              luma,
-                                              params.compat.acuity_half_solid_angle)
-                       : AcuityPyramid();
+            a.use.acuity
+                ? build_acuity_pyramid(
+                      im, a.adaptation, g, scale, luma, params.compat.acuity_half_solid_angle)
+                : AcuityPyramid();
         progress(0.3);
         // Steps 6-7 per pixel.
         OutputImage out(input, owned, grey ? 1 : 3);
-        const PixelPass pass(im, g, use, acuity, veil, rep.curve, params, scale, luma, out.data());
-        rep.clipped_pixels = run_pass(pass, h, progress);
+        const PixelPass pass(
+            w, h, input.channels(), &im, g, a.use, acuity, a.veil, rep.curve, params, scale, luma);
+        rep.clipped_pixels = run_pass(pass, im, out.data(), progress);
         result.image = out.take();
         describe_encoding(ward_display(params, rep.curve), &result.image.metadata());
     });
