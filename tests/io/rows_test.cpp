@@ -65,7 +65,7 @@ TEST(RgbeRowReader, RowsAreReadRgbesPixels) {
             v = static_cast<float>(std::exp(8.0 * rng.uniform_double() - 4.0));
         }
         im.metadata().set(kMetaExposure, "2.5");
-        const std::string path = dir.file("w" + std::to_string(w) + ".hdr");
+        const std::string path = dir.file(std::to_string(w) + "wide.hdr");
         ASSERT_TRUE(write_rgbe(path, im).ok());
         expect_rows_equal_read_rgbe(path, 1);
         expect_rows_equal_read_rgbe(path, 16);
