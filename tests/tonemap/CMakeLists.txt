@@ -11,7 +11,7 @@ endif()
 if(NOT TARGET tone-map)
   return()
 endif()
-foreach(case ward linear display flags bad_op bad_input overwrite usage)
+foreach(case ward linear display flags stream bad_op bad_input overwrite usage)
   add_test(NAME tonemap.cli.${case}
     COMMAND ${CMAKE_COMMAND}
       -DCASE=${case}

@@ -117,6 +117,32 @@ elseif(CASE STREQUAL "flags")
     message(FATAL_ERROR "--exposure 1 did not change the output")
   endif()
 
+elseif(CASE STREQUAL "stream")
+  # .hdr -> .png maps the file in bands (issue #20's memory); --in-memory reads it whole. The
+  # two PNG files are the same bytes, with and without the human model and on HDR displays.
+  foreach(opts "-q" "-q;--human" "-q;--human;--pcond-compat" "-q;--display;rec2100-pq")
+    string(REPLACE ";" "_" tag "${opts}")
+    run(EXPECT_RC 0 ARGS "${GRACE}" -o "s${tag}.png" ${opts})
+    run(EXPECT_RC 0 ARGS "${GRACE}" -o "m${tag}.png" ${opts} --in-memory)
+    file(SHA256 "${WORK}/s${tag}.png" streamed)
+    file(SHA256 "${WORK}/m${tag}.png" whole)
+    if(NOT streamed STREQUAL whole)
+      message(FATAL_ERROR "streamed and in-memory outputs differ for ${opts}")
+    endif()
+  endforeach()
+  run(EXPECT_RC 1 ARGS --op linear "${GRACE}" -o x.png --in-memory)
+  expect_contains("${ERR}" "--in-memory does not apply to --op linear")
+  # A scanline broken half-way: exit 2 naming the file, and no PNG (the file is read whole
+  # once before anything is written).
+  file(WRITE "${WORK}/half.hdr" "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 2\n")
+  file(APPEND "${WORK}/half.hdr" "AAA~AAA~BBB~BBB~CCC~CCC~DDD")
+  run(EXPECT_RC 2 ARGS half.hdr -o half.png)
+  expect_contains("${ERR}" "half.hdr")
+  expect_contains("${ERR}" "scanline 3 of 4")
+  if(EXISTS "${WORK}/half.png")
+    message(FATAL_ERROR "half.png written from a corrupt file")
+  endif()
+
 elseif(CASE STREQUAL "bad_input")
   run(EXPECT_RC 2 ARGS missing.hdr -o x.png)
   expect_contains("${ERR}" "missing.hdr")
