@@ -4,9 +4,17 @@
 // TonemapReinhard doing the same job (their own .hdr read and PNG write) in this process.
 //
 //   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [--rounds=5]
-//                               [--radiance-bin=DIR] [--write-scene=PATH] [benchmark flags]
+//                               [--radiance-bin=DIR] [--write-scene=PATH] [--input=FILE.hdr]
+//                               [--pcond-only] [--plain] [benchmark flags]
 //
 // --write-scene=PATH writes the input scene there and exits (for timing other commands on it).
+// --input=FILE.hdr times that file instead of the synthetic scene (its VIEW, else pcond's
+// default view, for both sides). --pcond-only runs only the side-by-side processes below;
+// --plain adds a round of tone-map without --human against pcond without -h.
+//
+// "ours/ward_human/file_to_file" is the in-memory path (read_rgbe, tonemap_ward, write_ldr);
+// "ours/ward_human/streamed" the band path the tone-map CLI takes for .hdr -> .png
+// (io::RgbeRowReader, tonemap::tonemap_ward_rows, io::write_png_rows: same bytes).
 //
 // --grain=G multiplies every pixel by a seeded uniform factor in [1 - G, 1 + G], like the
 // noise of a photograph. The default scene is smooth and its PNG small (1.6 MB in the issue
@@ -57,8 +65,11 @@
 #include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
 #include "hdr/io/ldr.h"
+#include "hdr/io/png_rows.h"
 #include "hdr/io/rgbe.h"
+#include "hdr/io/rgbe_rows.h"
 #include "hdr/tonemap/ward_histogram.h"
+#include "hdr/tonemap/ward_rows.h"
 
 namespace {
 
@@ -164,6 +175,41 @@ void BM_Ours_WardHuman(benchmark::State& state) {
             std::abort();
         }
         auto w = hdr::io::write_ldr(g_dir + "/ours.png", std::move(r->image), 8, 95);
+        if (!w.ok()) {
+            std::abort();
+        }
+    });
+}
+
+// The band path (ward_rows.h), file to file, as tone-map runs it for .hdr -> .png.
+void BM_Ours_WardHumanStreamed(benchmark::State& state) {
+    timed(state, "streamed", [] {
+        auto reader = hdr::io::RgbeRowReader::open(g_input);
+        if (!reader.ok()) {
+            std::abort();
+        }
+        hdr::tonemap::RowSource src;
+        src.width = reader->width();
+        src.height = reader->height();
+        src.metadata = reader->metadata();
+        src.read = [&](int y, std::span<float> rows) -> hdr::Result<void> {
+            if (y == 0 && reader->next_row() != 0) {
+                HDR_RETURN_IF_ERROR(reader->rewind());
+            }
+            return reader->read_rows(rows);
+        };
+        hdr::tonemap::WardParams p;
+        p.human = hdr::tonemap::HumanVisibility::all();
+        auto w = hdr::io::write_png_rows(
+            g_dir + "/streamed.png",
+            {src.width, src.height, 3, 8},
+            [&](hdr::io::PngRowWriter& png) -> hdr::Result<void> {
+                hdr::tonemap::RowSink sink;
+                sink.begin = [&](const hdr::Metadata& m) { return png.begin(m); };
+                sink.write = [&](int, std::span<const float> rows) { return png.write_rows(rows); };
+                auto r = hdr::tonemap::tonemap_ward_rows(src, sink, p);
+                return r.ok() ? hdr::Result<void>{} : hdr::Result<void>(r.error());
+            });
         if (!w.ok()) {
             std::abort();
         }
@@ -291,8 +337,9 @@ double median(std::vector<double> v) {
     return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// tone-map --human and pcond -h alternately, `rounds` times each; prints medians and ratios.
-void compare_with_pcond(const std::string& radiance_bin, int rounds) {
+// tone-map (streamed, the default for .hdr -> .png), tone-map --in-memory and pcond, with or
+// without the human model, alternately, `rounds` times each; prints medians and ratios.
+void compare_with_pcond(const std::string& radiance_bin, int rounds, bool human) {
     const std::string pcond = radiance_bin + "/pcond";
     if (!std::filesystem::exists(pcond) || !std::filesystem::exists(radiance_bin + "/pfilt")) {
         std::printf("\npcond side by side: skipped, no pcond/pfilt in %s\n", radiance_bin.c_str());
@@ -302,30 +349,53 @@ void compare_with_pcond(const std::string& radiance_bin, int rounds) {
         std::printf("\npcond side by side: skipped, no tone-map at %s\n", g_cli.c_str());
         return;
     }
-    std::vector<double> ow, oc, om, pw, pc, pm;
+    std::vector<double> sw, sc, sm, ow, oc, om, pw, pc, pm;
+    const std::string ours_h = human ? "--human" : "--op=ward";
     for (int i = 0; i < rounds; ++i) {
-        const ChildRun o =
-            run_child({g_cli, "-q", "--human", g_input, "-o", g_dir + "/cli_cmp.png"}, "");
-        const ChildRun p = run_child({pcond, "-h", g_input, g_dir + "/pcond.hdr"}, radiance_bin);
-        if (!o.ok || !p.ok) {
-            std::printf("\npcond side by side: a run failed (tone-map %d, pcond %d)\n", o.ok, p.ok);
+        const ChildRun s =
+            run_child({g_cli, "-q", ours_h, g_input, "-o", g_dir + "/cli_stream.png"}, "");
+        const ChildRun o = run_child(
+            {g_cli, "-q", ours_h, "--in-memory", g_input, "-o", g_dir + "/cli_cmp.png"}, "");
+        std::vector<std::string> pargs = {pcond, g_input, g_dir + "/pcond.hdr"};
+        if (human) {
+            pargs.insert(pargs.begin() + 1, "-h");
+        }
+        const ChildRun p = run_child(pargs, radiance_bin);
+        if (!s.ok || !o.ok || !p.ok) {
+            std::printf("\npcond side by side: a run failed (tone-map %d/%d, pcond %d)\n",
+                        s.ok,
+                        o.ok,
+                        p.ok);
             return;
         }
+        sw.push_back(s.wall), sc.push_back(s.cpu), sm.push_back(s.max_rss_mb);
         ow.push_back(o.wall), oc.push_back(o.cpu), om.push_back(o.max_rss_mb);
         pw.push_back(p.wall), pc.push_back(p.cpu), pm.push_back(p.max_rss_mb);
     }
+    const char* ours_name = human ? "tone-map -q --human" : "tone-map -q        ";
+    const char* pcond_name = human ? "pcond -h           " : "pcond              ";
     std::printf(
         "\nside by side, whole processes, file to file, %d alternating rounds (medians):\n"
-        "  tone-map -q --human: %.3f s wall, %.3f s CPU, peak RSS %.0f MB\n"
-        "  pcond -h           : %.3f s wall, %.3f s CPU, peak RSS %.0f MB\n"
-        "  pcond / tone-map   : wall %.2fx, CPU %.2fx (targets: >= 5x wall, >= 2x CPU)\n",
+        "  %s (bands)      : %.3f s wall, %.3f s CPU, peak RSS %.1f MB\n"
+        "  %s --in-memory  : %.3f s wall, %.3f s CPU, peak RSS %.1f MB\n"
+        "  %s              : %.3f s wall, %.3f s CPU, peak RSS %.1f MB\n"
+        "  pcond / tone-map (bands)    : wall %.2fx, CPU %.2fx (targets: >= 5x wall, >= 2x CPU)\n"
+        "  pcond / tone-map --in-memory: wall %.2fx, CPU %.2fx\n",
         rounds,
+        ours_name,
+        median(sw),
+        median(sc),
+        median(sm),
+        ours_name,
         median(ow),
         median(oc),
         median(om),
+        pcond_name,
         median(pw),
         median(pc),
         median(pm),
+        median(pw) / median(sw),
+        median(pc) / median(sc),
         median(pw) / median(ow),
         median(pc) / median(oc));
 }
@@ -374,6 +444,9 @@ int main(int argc, char** argv) {
     double grain = 0.0;
     int rounds = 5;
     std::string scene_out;  // --write-scene=PATH: write the input scene there and stop
+    std::string input;      // --input=FILE.hdr: time this file
+    bool pcond_only = false;
+    bool plain = false;
     std::string radiance_bin = (std::filesystem::path(argv[0]).parent_path() / ".." / ".." / ".." /
                                 "shared" / "tools" / "radiance" / "bin")
                                    .lexically_normal()
@@ -389,6 +462,12 @@ int main(int argc, char** argv) {
             radiance_bin = argv[i] + 15;
         } else if (std::strncmp(argv[i], "--write-scene=", 14) == 0) {
             scene_out = argv[i] + 14;
+        } else if (std::strncmp(argv[i], "--input=", 8) == 0) {
+            input = argv[i] + 8;
+        } else if (std::strcmp(argv[i], "--pcond-only") == 0) {
+            pcond_only = true;
+        } else if (std::strcmp(argv[i], "--plain") == 0) {
+            plain = true;
         }
     }
     const int w = static_cast<int>(std::lround(std::sqrt(megapixels * 1e6 * 3.0 / 2.0)));
@@ -396,8 +475,23 @@ int main(int argc, char** argv) {
     g_dir = (std::filesystem::temp_directory_path() / ("bench_tonemap_" + std::to_string(getpid())))
                 .string();
     std::filesystem::create_directories(g_dir);
-    g_input = g_dir + "/scene.hdr";
-    hdr::Image scene = make_scene(w, h, grain);
+    g_cli = (std::filesystem::path(argv[0]).parent_path() / ".." / "apps" / "tone-map").string();
+    if (!input.empty()) {
+        g_input = input;
+        auto reader = hdr::io::RgbeRowReader::open(input);
+        if (!reader.ok()) {
+            std::fprintf(stderr, "%s\n", reader.error().to_string().c_str());
+            return 1;
+        }
+        std::printf("input: %s, %dx%d (%.1f MP), %.0f MB\n",
+                    input.c_str(),
+                    reader->width(),
+                    reader->height(),
+                    reader->width() * static_cast<double>(reader->height()) / 1e6,
+                    std::filesystem::file_size(input) / 1e6);
+    }
+    g_input = input.empty() ? g_dir + "/scene.hdr" : input;
+    hdr::Image scene = input.empty() ? make_scene(w, h, grain) : hdr::Image(1, 1, 3);
     // A 60° perspective view, for pcond and us alike.
     const double vv =
         2.0 * std::atan(std::tan(30.0 * std::acos(-1.0) / 180.0) * h / w) * 180.0 / std::acos(-1.0);
@@ -410,20 +504,36 @@ int main(int argc, char** argv) {
         std::filesystem::remove_all(g_dir);
         return wr.ok() ? 0 : 1;
     }
-    if (auto wr = hdr::io::write_rgbe(g_input, scene); !wr.ok()) {
-        std::fprintf(
-            stderr, "cannot write %s: %s\n", g_input.c_str(), wr.error().to_string().c_str());
-        return 1;
+    if (input.empty()) {
+        if (auto wr = hdr::io::write_rgbe(g_input, scene); !wr.ok()) {
+            std::fprintf(
+                stderr, "cannot write %s: %s\n", g_input.c_str(), wr.error().to_string().c_str());
+            return 1;
+        }
+        std::printf("input: %dx%d (%.1f MP) RLE RGBE, %.0f MB, grain %.3f\n",
+                    w,
+                    h,
+                    w * h / 1e6,
+                    std::filesystem::file_size(g_input) / 1e6,
+                    grain);
     }
-    std::printf("input: %dx%d (%.1f MP) RLE RGBE, %.0f MB, grain %.3f\n",
-                w,
-                h,
-                w * h / 1e6,
-                std::filesystem::file_size(g_input) / 1e6,
-                grain);
+    scene = hdr::Image();
 
     std::printf("load average before: %s\n", load_average().c_str());
+    if (pcond_only) {
+        compare_with_pcond(radiance_bin, rounds, true);
+        if (plain) {
+            compare_with_pcond(radiance_bin, rounds, false);
+        }
+        std::printf("load average at the end: %s\n", load_average().c_str());
+        std::filesystem::remove_all(g_dir);
+        return 0;
+    }
     benchmark::RegisterBenchmark("ours/ward_human/file_to_file", BM_Ours_WardHuman)
+        ->Unit(benchmark::kMillisecond)
+        ->UseManualTime()
+        ->Iterations(5);
+    benchmark::RegisterBenchmark("ours/ward_human/streamed", BM_Ours_WardHumanStreamed)
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
         ->Iterations(5);
@@ -434,7 +544,6 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
         ->Iterations(3);
-    g_cli = (std::filesystem::path(argv[0]).parent_path() / ".." / "apps" / "tone-map").string();
     if (std::filesystem::exists(g_cli)) {
         benchmark::RegisterBenchmark("ours/ward_human/cli_process", BM_Cli_WardHuman)
             ->Unit(benchmark::kMillisecond)
@@ -478,6 +587,12 @@ int main(int argc, char** argv) {
                             mean(t, true));
             }
         }
+        const Timing& st = g_times["streamed"];
+        if (st.n > 0) {
+            std::printf("ours streamed (bands, same PNG bytes): mean %.3f s wall, %.3f s CPU\n",
+                        mean(st, false),
+                        mean(st, true));
+        }
         const Timing& cli = g_times["cli"];
         if (cli.n > 0) {
             std::printf(
@@ -499,7 +614,10 @@ int main(int argc, char** argv) {
                 mean(t, true) / mean(ours, true));
         }
     }
-    compare_with_pcond(radiance_bin, rounds);
+    compare_with_pcond(radiance_bin, rounds, true);
+    if (plain) {
+        compare_with_pcond(radiance_bin, rounds, false);
+    }
     std::printf("load average at the end: %s\n", load_average().c_str());
     std::filesystem::remove_all(g_dir);
     return 0;
