@@ -8,7 +8,8 @@
 /// Use this for: displaying a high dynamic range radiance map (a render, a merged exposure
 /// stack) so that what is visible in the scene is visible on the display, optionally as a
 /// human observer would see it (contrast sensitivity, glare, colour and acuity loss in the
-/// dark). Not for: exact photometry (use `linear.h`), or local detail enhancement.
+/// dark). Not for: exact photometry (use `linear.h`), or local detail enhancement. For a large
+/// file with bounded memory, the same operator over bands of rows: `ward_rows.h`.
 ///
 /// Citations. Each step names the paper's quantity and the routine of Radiance's pcond (the
 /// first author's implementation: src/px/pcond.c, pcond2.c, pcond3.c, pcond4.c of NREL/Radiance
