@@ -4,6 +4,7 @@
 // any band size; errors stop it before the sink sees anything.
 #include "hdr/tonemap/ward_rows.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -48,7 +49,9 @@ struct Streamed {
     WardReport report;
     Image image;
     int begins = 0;
-    std::vector<int> passes;  // rows read per pass
+    std::vector<int> passes;    // rows read per pass
+    int most_rows_read = 0;     // by one read call
+    int most_rows_written = 0;  // by one write call
 };
 
 // Runs tonemap_ward_rows over `im` as a RowSource, collecting the sink's rows.
@@ -77,6 +80,7 @@ Result<Streamed> stream(const Image& im,
         std::memcpy(rows.data(), im.row(y), rows.size() * sizeof(float));
         expect = y + n;
         s.passes.back() += n;
+        s.most_rows_read = std::max(s.most_rows_read, n);
         return {};
     };
     const int oc = im.channels() == 1 ? 1 : 3;
@@ -93,7 +97,9 @@ Result<Streamed> stream(const Image& im,
         EXPECT_EQ(y, next) << "bands out of order";
         EXPECT_EQ(s.begins, 1);
         std::memcpy(s.image.row(y), rows.data(), rows.size() * sizeof(float));
-        next = y + static_cast<int>(rows.size() / (static_cast<size_t>(im.width()) * oc));
+        const int n = static_cast<int>(rows.size() / (static_cast<size_t>(im.width()) * oc));
+        next = y + n;
+        s.most_rows_written = std::max(s.most_rows_written, n);
         return {};
     };
     HDR_ASSIGN_OR_RETURN(s.report, tonemap_ward_rows(src, sink, params, opt));
@@ -171,8 +177,12 @@ TEST(WardRows, HumanModelOnANightSceneIsBitIdentical) {
             auto s = stream(im, p, {band, inflight});
             ASSERT_TRUE(s.ok()) << s.error().message;
             expect_same(*m, *s);
-            // Pass 1, level 2 of the pyramid, the mapping: three reads of the picture.
+            // Pass 1, level 2 of the pyramid, the mapping: three reads of the picture, never
+            // more than a band and its margins (4 rows either side) at a time, written a band
+            // at a time: the memory is bounded by bands, not by the picture.
             EXPECT_EQ(s->passes, (std::vector<int>{250, 250, 250}));
+            EXPECT_LE(s->most_rows_read, std::max(band, 4 * std::max(1, band / 4)) + 8);
+            EXPECT_LE(s->most_rows_written, band);
         }
     }
 }
