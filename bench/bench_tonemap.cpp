@@ -3,10 +3,22 @@
 // ~10-megapixel radiance map, file in to file out, against OpenCV's TonemapDrago and
 // TonemapReinhard doing the same job (their own .hdr read and PNG write) in this process.
 //
-//   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [benchmark flags]
+//   ./build/bench/bench_tonemap [--megapixels=10] [--grain=0] [--rounds=5]
+//                               [--radiance-bin=DIR] [--write-scene=PATH] [--input=FILE.hdr]
+//                               [--pcond-only] [--plain] [benchmark flags]
+//
+// --write-scene=PATH writes the input scene there and exits (for timing other commands on it).
+// --input=FILE.hdr times that file instead of the synthetic scene (its VIEW, else pcond's
+// default view, for both sides). --pcond-only runs only the side-by-side processes below;
+// --plain adds a round of tone-map without --human against pcond without -h.
+//
+// "ours/ward_human/file_to_file" is the in-memory path (read_rgbe, tonemap_ward, write_ldr);
+// "ours/ward_human/streamed" the band path the tone-map CLI takes for .hdr -> .png
+// (io::RgbeRowReader, tonemap::tonemap_ward_rows, io::write_png_rows: same bytes).
 //
 // --grain=G multiplies every pixel by a seeded uniform factor in [1 - G, 1 + G], like the
-// noise of a photograph. The default scene is smooth and its PNG tiny (0.4 MB). With
+// noise of a photograph. The default scene is smooth and its PNG small (1.6 MB in the issue
+// #19 runs of docs/measurements.md). With
 // --grain=0.03 ours is 1.7 MB (acuity blurs the noise of the dark room) and the write costs
 // about 0.04 s more; an unblurred noisy 10 MP picture gives a ~14 MB PNG whose encoding alone
 // costs about 0.3 s of CPU (zlib level 1 with OpenCV's default SUB filter and RLE strategy,
@@ -17,12 +29,19 @@
 // a child process: its CPU includes loading ~140 shared libraries (Debian's OpenCV imgcodecs
 // pulls in GDAL), about 0.15 s.
 //
-// Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline, the
-// ratios peer / ours, and our CPU time against the issue's budget: a third of Radiance's
-// `pcond -h` (~1.5-1.9 s CPU on 8-10 MP on the project machine), i.e. CPU / 1.5 s < 0.333.
-// pcond itself is not installable here (Debian 12 has no radiance package), so the budget is
-// the issue's measured figure, not a run. CPU time inflates when the 2-core machine is shared
-// (the load average is printed before and after); the peer ratios are less sensitive to that.
+// Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline and the
+// ratios peer / ours. CPU time inflates when the 2-core machine is shared (the load average is
+// printed before and after); the peer ratios are less sensitive to that.
+//
+// Side by side with Radiance's pcond (issue #19), when ../shared/tools/radiance/bin holds it
+// (found from this binary's path, build/bench/ -> ../../../shared/tools/radiance/bin, or
+// --radiance-bin=DIR): `tone-map -q --human scene.hdr -o out.png` and
+// `pcond -h scene.hdr out.hdr` as child processes, alternately, --rounds=N times (default 5),
+// each on the same file, whose VIEW line gives both the same 60° field of view. Prints the
+// medians of wall and CPU time (wait4: the whole child, all threads, user + system) and of
+// peak RSS, and the ratios pcond / tone-map. pcond writes its display values as RGBE, we an
+// 8-bit PNG (costlier to encode), so the file formats favour pcond a little. No peer time is
+// typed in: every figure is measured in this run.
 
 #include <algorithm>
 #include <chrono>
@@ -33,6 +52,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
@@ -42,10 +62,14 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
 #include "hdr/io/ldr.h"
+#include "hdr/io/png_rows.h"
 #include "hdr/io/rgbe.h"
+#include "hdr/io/rgbe_rows.h"
 #include "hdr/tonemap/ward_histogram.h"
+#include "hdr/tonemap/ward_rows.h"
 
 namespace {
 
@@ -110,8 +134,6 @@ struct Timing {
     }
 };
 
-constexpr double kPcondCpuSeconds = 1.5;  // the issue: pcond -h, 8-10 MP, lower end
-
 std::string load_average() {
     double l[3] = {0, 0, 0};
     if (getloadavg(l, 3) != 3) {
@@ -146,9 +168,8 @@ void BM_Ours_WardHuman(benchmark::State& state) {
             std::fprintf(stderr, "%s\n", im.error().to_string().c_str());
             std::abort();
         }
-        hdr::tonemap::WardParams p;
+        hdr::tonemap::WardParams p;  // the field of view from the file's VIEW line
         p.human = hdr::tonemap::HumanVisibility::all();
-        p.fov_degrees = 60.0;
         auto r = hdr::tonemap::tonemap_ward(std::move(*im), p);
         if (!r.ok()) {
             std::abort();
@@ -160,12 +181,46 @@ void BM_Ours_WardHuman(benchmark::State& state) {
     });
 }
 
+// The band path (ward_rows.h), file to file, as tone-map runs it for .hdr -> .png.
+void BM_Ours_WardHumanStreamed(benchmark::State& state) {
+    timed(state, "streamed", [] {
+        auto reader = hdr::io::RgbeRowReader::open(g_input);
+        if (!reader.ok()) {
+            std::abort();
+        }
+        hdr::tonemap::RowSource src;
+        src.width = reader->width();
+        src.height = reader->height();
+        src.metadata = reader->metadata();
+        src.read = [&](int y, std::span<float> rows) -> hdr::Result<void> {
+            if (y == 0 && reader->next_row() != 0) {
+                HDR_RETURN_IF_ERROR(reader->rewind());
+            }
+            return reader->read_rows(rows);
+        };
+        hdr::tonemap::WardParams p;
+        p.human = hdr::tonemap::HumanVisibility::all();
+        auto w = hdr::io::write_png_rows(
+            g_dir + "/streamed.png",
+            {src.width, src.height, 3, 8},
+            [&](hdr::io::PngRowWriter& png) -> hdr::Result<void> {
+                hdr::tonemap::RowSink sink;
+                sink.begin = [&](const hdr::Metadata& m) { return png.begin(m); };
+                sink.write = [&](int, std::span<const float> rows) { return png.write_rows(rows); };
+                auto r = hdr::tonemap::tonemap_ward_rows(src, sink, p);
+                return r.ok() ? hdr::Result<void>{} : hdr::Result<void>(r.error());
+            });
+        if (!w.ok()) {
+            std::abort();
+        }
+    });
+}
+
 // Stage breakdown of our pipeline (read, map, write), for profiling.
 void BM_Ours_Stages(benchmark::State& state) {
     auto im = hdr::io::read_rgbe(g_input);
     hdr::tonemap::WardParams p;
     p.human = hdr::tonemap::HumanVisibility::all();
-    p.fov_degrees = 60.0;
     auto r = hdr::tonemap::tonemap_ward(*im, p);
     const int stage = static_cast<int>(state.range(0));
     timed(state, "stage" + std::to_string(stage), [&] {
@@ -209,10 +264,146 @@ void BM_OpenCV_Reinhard(benchmark::State& state) {
 // in through GDAL). Skipped when the binary is not next to this one (build/apps/tone-map).
 std::string g_cli;
 
+struct ChildRun {
+    bool ok = false;
+    double wall = 0.0;
+    double cpu = 0.0;
+    double max_rss_mb = 0.0;
+};
+
+// Runs `args` (args[0] the program's path) with `path_prefix` put before PATH, waits for it and
+// returns its wall time and CPU time (wait4) and its peak resident set. The peak comes from
+// GNU time (/usr/bin/time -f %M) run in between when it is installed (0 otherwise): Linux
+// carries the hiwater mark of the spawning process's memory into a vforked child's ru_maxrss
+// at exec, so wait4 would report this benchmark's own size.
+ChildRun run_child(std::vector<std::string> args, const std::string& path_prefix) {
+    const std::string rss_file = g_dir + "/rss.txt";
+    const bool gnu_time = std::filesystem::exists("/usr/bin/time");
+    if (gnu_time) {
+        args.insert(args.begin(), {"/usr/bin/time", "-f", "%M", "-o", rss_file});
+    }
+    std::vector<std::string> env_strings;
+    for (char** e = environ; *e != nullptr; ++e) {
+        if (std::strncmp(*e, "PATH=", 5) != 0) {
+            env_strings.emplace_back(*e);
+        }
+    }
+    const char* old_path = std::getenv("PATH");
+    env_strings.push_back("PATH=" + (path_prefix.empty() ? "" : path_prefix + ":") +
+                          (old_path != nullptr ? old_path : "/usr/bin:/bin"));
+    std::vector<char*> envp;
+    for (std::string& e : env_strings) {
+        envp.push_back(e.data());
+    }
+    envp.push_back(nullptr);
+    std::vector<char*> argv;
+    for (std::string& a : args) {
+        argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    ChildRun r;
+    const auto t0 = std::chrono::steady_clock::now();
+    pid_t pid = 0;
+    if (posix_spawn(&pid, args[0].c_str(), nullptr, nullptr, argv.data(), envp.data()) != 0) {
+        return r;
+    }
+    int status = 0;
+    rusage u{};
+    wait4(pid, &status, 0, &u);
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.cpu =
+        u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (gnu_time) {
+        std::FILE* f = std::fopen(rss_file.c_str(), "r");
+        long kb = 0;
+        if (f != nullptr) {
+            if (std::fscanf(f, "%ld", &kb) != 1) {
+                kb = 0;
+            }
+            std::fclose(f);
+        }
+        r.max_rss_mb = kb / 1024.0;
+    }
+    return r;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) {
+        return 0.0;
+    }
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// tone-map (streamed, the default for .hdr -> .png), tone-map --in-memory and pcond, with or
+// without the human model, alternately, `rounds` times each; prints medians and ratios.
+void compare_with_pcond(const std::string& radiance_bin, int rounds, bool human) {
+    const std::string pcond = radiance_bin + "/pcond";
+    if (!std::filesystem::exists(pcond) || !std::filesystem::exists(radiance_bin + "/pfilt")) {
+        std::printf("\npcond side by side: skipped, no pcond/pfilt in %s\n", radiance_bin.c_str());
+        return;
+    }
+    if (!std::filesystem::exists(g_cli)) {
+        std::printf("\npcond side by side: skipped, no tone-map at %s\n", g_cli.c_str());
+        return;
+    }
+    std::vector<double> sw, sc, sm, ow, oc, om, pw, pc, pm;
+    const std::string ours_h = human ? "--human" : "--op=ward";
+    for (int i = 0; i < rounds; ++i) {
+        const ChildRun s =
+            run_child({g_cli, "-q", ours_h, g_input, "-o", g_dir + "/cli_stream.png"}, "");
+        const ChildRun o = run_child(
+            {g_cli, "-q", ours_h, "--in-memory", g_input, "-o", g_dir + "/cli_cmp.png"}, "");
+        std::vector<std::string> pargs = {pcond, g_input, g_dir + "/pcond.hdr"};
+        if (human) {
+            pargs.insert(pargs.begin() + 1, "-h");
+        }
+        const ChildRun p = run_child(pargs, radiance_bin);
+        if (!s.ok || !o.ok || !p.ok) {
+            std::printf("\npcond side by side: a run failed (tone-map %d/%d, pcond %d)\n",
+                        s.ok,
+                        o.ok,
+                        p.ok);
+            return;
+        }
+        sw.push_back(s.wall), sc.push_back(s.cpu), sm.push_back(s.max_rss_mb);
+        ow.push_back(o.wall), oc.push_back(o.cpu), om.push_back(o.max_rss_mb);
+        pw.push_back(p.wall), pc.push_back(p.cpu), pm.push_back(p.max_rss_mb);
+    }
+    const char* ours_name = human ? "tone-map -q --human" : "tone-map -q        ";
+    const char* pcond_name = human ? "pcond -h           " : "pcond              ";
+    std::printf(
+        "\nside by side, whole processes, file to file, %d alternating rounds (medians):\n"
+        "  %s (bands)      : %.3f s wall, %.3f s CPU, peak RSS %.1f MB\n"
+        "  %s --in-memory  : %.3f s wall, %.3f s CPU, peak RSS %.1f MB\n"
+        "  %s              : %.3f s wall, %.3f s CPU, peak RSS %.1f MB\n"
+        "  pcond / tone-map (bands)    : wall %.2fx, CPU %.2fx (targets: >= 5x wall, >= 2x CPU)\n"
+        "  pcond / tone-map --in-memory: wall %.2fx, CPU %.2fx\n",
+        rounds,
+        ours_name,
+        median(sw),
+        median(sc),
+        median(sm),
+        ours_name,
+        median(ow),
+        median(oc),
+        median(om),
+        pcond_name,
+        median(pw),
+        median(pc),
+        median(pm),
+        median(pw) / median(sw),
+        median(pc) / median(sc),
+        median(pw) / median(ow),
+        median(pc) / median(oc));
+}
+
 void BM_Cli_WardHuman(benchmark::State& state) {
     for (auto _ : state) {
         const std::string out = g_dir + "/cli.png";
-        std::vector<std::string> args = {g_cli, "-q", "--human", "--fov", "60", g_input, "-o", out};
+        std::vector<std::string> args = {g_cli, "-q", "--human", g_input, "-o", out};
         std::vector<char*> argv;
         for (std::string& a : args) {
             argv.push_back(a.data());
@@ -251,11 +442,32 @@ int main(int argc, char** argv) {
 #endif
     double megapixels = 10.0;
     double grain = 0.0;
+    int rounds = 5;
+    std::string scene_out;  // --write-scene=PATH: write the input scene there and stop
+    std::string input;      // --input=FILE.hdr: time this file
+    bool pcond_only = false;
+    bool plain = false;
+    std::string radiance_bin = (std::filesystem::path(argv[0]).parent_path() / ".." / ".." / ".." /
+                                "shared" / "tools" / "radiance" / "bin")
+                                   .lexically_normal()
+                                   .string();
     for (int i = 1; i < argc; ++i) {
         if (std::strncmp(argv[i], "--megapixels=", 13) == 0) {
             megapixels = std::atof(argv[i] + 13);
         } else if (std::strncmp(argv[i], "--grain=", 8) == 0) {
             grain = std::atof(argv[i] + 8);
+        } else if (std::strncmp(argv[i], "--rounds=", 9) == 0) {
+            rounds = std::max(1, std::atoi(argv[i] + 9));
+        } else if (std::strncmp(argv[i], "--radiance-bin=", 15) == 0) {
+            radiance_bin = argv[i] + 15;
+        } else if (std::strncmp(argv[i], "--write-scene=", 14) == 0) {
+            scene_out = argv[i] + 14;
+        } else if (std::strncmp(argv[i], "--input=", 8) == 0) {
+            input = argv[i] + 8;
+        } else if (std::strcmp(argv[i], "--pcond-only") == 0) {
+            pcond_only = true;
+        } else if (std::strcmp(argv[i], "--plain") == 0) {
+            plain = true;
         }
     }
     const int w = static_cast<int>(std::lround(std::sqrt(megapixels * 1e6 * 3.0 / 2.0)));
@@ -263,21 +475,65 @@ int main(int argc, char** argv) {
     g_dir = (std::filesystem::temp_directory_path() / ("bench_tonemap_" + std::to_string(getpid())))
                 .string();
     std::filesystem::create_directories(g_dir);
-    g_input = g_dir + "/scene.hdr";
-    if (auto wr = hdr::io::write_rgbe(g_input, make_scene(w, h, grain)); !wr.ok()) {
-        std::fprintf(
-            stderr, "cannot write %s: %s\n", g_input.c_str(), wr.error().to_string().c_str());
-        return 1;
+    g_cli = (std::filesystem::path(argv[0]).parent_path() / ".." / "apps" / "tone-map").string();
+    if (!input.empty()) {
+        g_input = input;
+        auto reader = hdr::io::RgbeRowReader::open(input);
+        if (!reader.ok()) {
+            std::fprintf(stderr, "%s\n", reader.error().to_string().c_str());
+            return 1;
+        }
+        std::printf("input: %s, %dx%d (%.1f MP), %.0f MB\n",
+                    input.c_str(),
+                    reader->width(),
+                    reader->height(),
+                    reader->width() * static_cast<double>(reader->height()) / 1e6,
+                    std::filesystem::file_size(input) / 1e6);
     }
-    std::printf("input: %dx%d (%.1f MP) RLE RGBE, %.0f MB, grain %.3f\n",
-                w,
-                h,
-                w * h / 1e6,
-                std::filesystem::file_size(g_input) / 1e6,
-                grain);
+    g_input = input.empty() ? g_dir + "/scene.hdr" : input;
+    hdr::Image scene = input.empty() ? make_scene(w, h, grain) : hdr::Image(1, 1, 3);
+    // A 60° perspective view, for pcond and us alike.
+    const double vv =
+        2.0 * std::atan(std::tan(30.0 * std::acos(-1.0) / 180.0) * h / w) * 180.0 / std::acos(-1.0);
+    scene.metadata().set(hdr::kMetaView, "-vtv -vh 60 -vv " + std::to_string(vv));
+    if (!scene_out.empty()) {
+        auto wr = hdr::io::write_rgbe(scene_out, scene);
+        if (!wr.ok()) {
+            std::fprintf(stderr, "%s\n", wr.error().to_string().c_str());
+        }
+        std::filesystem::remove_all(g_dir);
+        return wr.ok() ? 0 : 1;
+    }
+    if (input.empty()) {
+        if (auto wr = hdr::io::write_rgbe(g_input, scene); !wr.ok()) {
+            std::fprintf(
+                stderr, "cannot write %s: %s\n", g_input.c_str(), wr.error().to_string().c_str());
+            return 1;
+        }
+        std::printf("input: %dx%d (%.1f MP) RLE RGBE, %.0f MB, grain %.3f\n",
+                    w,
+                    h,
+                    w * h / 1e6,
+                    std::filesystem::file_size(g_input) / 1e6,
+                    grain);
+    }
+    scene = hdr::Image();
 
     std::printf("load average before: %s\n", load_average().c_str());
+    if (pcond_only) {
+        compare_with_pcond(radiance_bin, rounds, true);
+        if (plain) {
+            compare_with_pcond(radiance_bin, rounds, false);
+        }
+        std::printf("load average at the end: %s\n", load_average().c_str());
+        std::filesystem::remove_all(g_dir);
+        return 0;
+    }
     benchmark::RegisterBenchmark("ours/ward_human/file_to_file", BM_Ours_WardHuman)
+        ->Unit(benchmark::kMillisecond)
+        ->UseManualTime()
+        ->Iterations(5);
+    benchmark::RegisterBenchmark("ours/ward_human/streamed", BM_Ours_WardHumanStreamed)
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
         ->Iterations(5);
@@ -288,7 +544,6 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime()
         ->Iterations(3);
-    g_cli = (std::filesystem::path(argv[0]).parent_path() / ".." / "apps" / "tone-map").string();
     if (std::filesystem::exists(g_cli)) {
         benchmark::RegisterBenchmark("ours/ward_human/cli_process", BM_Cli_WardHuman)
             ->Unit(benchmark::kMillisecond)
@@ -332,18 +587,18 @@ int main(int argc, char** argv) {
                             mean(t, true));
             }
         }
-        std::printf("budget: CPU / pcond -h (%.1f s) = %.3f mean, %.3f best (target < 0.333)\n",
-                    kPcondCpuSeconds,
-                    mean(ours, true) / kPcondCpuSeconds,
-                    ours.min_cpu / kPcondCpuSeconds);
+        const Timing& st = g_times["streamed"];
+        if (st.n > 0) {
+            std::printf("ours streamed (bands, same PNG bytes): mean %.3f s wall, %.3f s CPU\n",
+                        mean(st, false),
+                        mean(st, true));
+        }
         const Timing& cli = g_times["cli"];
         if (cli.n > 0) {
             std::printf(
-                "tone-map process (same job, whole process): mean %.3f s wall, %.3f s CPU;"
-                " CPU / pcond -h = %.3f\n",
+                "tone-map process (same job, whole process): mean %.3f s wall, %.3f s CPU\n",
                 mean(cli, false),
-                mean(cli, true),
-                mean(cli, true) / kPcondCpuSeconds);
+                mean(cli, true));
         }
         for (const char* peer : {"drago", "reinhard"}) {
             const Timing& t = g_times[peer];
@@ -359,6 +614,11 @@ int main(int argc, char** argv) {
                 mean(t, true) / mean(ours, true));
         }
     }
+    compare_with_pcond(radiance_bin, rounds, true);
+    if (plain) {
+        compare_with_pcond(radiance_bin, rounds, false);
+    }
+    std::printf("load average at the end: %s\n", load_average().c_str());
     std::filesystem::remove_all(g_dir);
     return 0;
 }
