@@ -49,7 +49,29 @@ size_t TempDir::entry_count() const {
                                              std::filesystem::directory_iterator()));
 }
 
-double max_abs_diff(const Image& a, const Image& b) {
+namespace {
+
+// The difference of one pair of samples, for the two helpers below: equal values (including
+// equal infinities) differ by 0; a NaN on either side (NaN != NaN), or one side infinite, makes the
+// pair differ by NaN / infinity, so that no EXPECT_LE(d, tol) can pass over it. (A plain
+// std::max(m, d) would skip a NaN d: every comparison with NaN is false.)
+enum class PairKind { kEqual, kNan, kInfinite, kFinite };
+
+PairKind classify(float a, float b) {
+    if (a == b) {
+        return PairKind::kEqual;
+    }
+    if (std::isnan(a) || std::isnan(b)) {
+        return PairKind::kNan;
+    }
+    if (std::isinf(a) || std::isinf(b)) {
+        return PairKind::kInfinite;
+    }
+    return PairKind::kFinite;
+}
+
+template <typename PairDiff>
+double max_pair_diff(const Image& a, const Image& b, PairDiff diff) {
     if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels()) {
         return std::numeric_limits<double>::infinity();
     }
@@ -57,23 +79,32 @@ double max_abs_diff(const Image& a, const Image& b) {
     auto da = a.data();
     auto db = b.data();
     for (size_t i = 0; i < da.size(); ++i) {
-        m = std::max(m, static_cast<double>(std::abs(da[i] - db[i])));
+        switch (classify(da[i], db[i])) {
+            case PairKind::kEqual:
+                break;
+            case PairKind::kNan:
+                return std::numeric_limits<double>::quiet_NaN();
+            case PairKind::kInfinite:
+                m = std::numeric_limits<double>::infinity();
+                break;
+            case PairKind::kFinite:
+                m = std::max(m, diff(double(da[i]), double(db[i])));
+                break;
+        }
     }
     return m;
 }
 
+}  // namespace
+
+double max_abs_diff(const Image& a, const Image& b) {
+    return max_pair_diff(a, b, [](double x, double y) { return std::abs(x - y); });
+}
+
 double max_rel_diff(const Image& a, const Image& b, double floor) {
-    if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels()) {
-        return std::numeric_limits<double>::infinity();
-    }
-    double m = 0.0;
-    auto da = a.data();
-    auto db = b.data();
-    for (size_t i = 0; i < da.size(); ++i) {
-        double den = std::max({std::abs(double(da[i])), std::abs(double(db[i])), floor});
-        m = std::max(m, std::abs(double(da[i]) - double(db[i])) / den);
-    }
-    return m;
+    return max_pair_diff(a, b, [floor](double x, double y) {
+        return std::abs(x - y) / std::max({std::abs(x), std::abs(y), floor});
+    });
 }
 
 }  // namespace hdr::test

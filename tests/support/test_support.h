@@ -59,9 +59,12 @@ void expect_error(const Result<T>& r,
 }
 
 /// Largest absolute difference between two images of the same shape (inf if shapes differ).
+/// Equal samples (equal infinities too) differ by 0; a NaN in either image (even facing a
+/// NaN) makes the result NaN, and an infinity facing a different value makes it inf, so a
+/// tolerance check `EXPECT_LE(max_abs_diff(a, b), tol)` fails on either.
 double max_abs_diff(const Image& a, const Image& b);
 
-/// Largest relative difference |a-b| / max(|a|, |b|, floor).
+/// Largest relative difference |a-b| / max(|a|, |b|, floor); NaN and inf as for max_abs_diff.
 double max_rel_diff(const Image& a, const Image& b, double floor = 1e-6);
 
 }  // namespace hdr::test
