@@ -2,6 +2,8 @@
 # CLI smoke tests for mie-props (label mie).
 if(TARGET mie-props)
   set(_mp $<TARGET_FILE:mie-props>)
+  # Failing inputs: expect_exit.cmake checks the exit code and the message (not WILL_FAIL).
+  set(_expect_exit ${PROJECT_SOURCE_DIR}/tests/support/expect_exit.cmake)
   # B&H Appendix A: m = 1.55, x = 5.212820 -> Qext 3.10543, Qback 2.92534, g 0.63314.
   add_test(NAME mie_props_bh_json COMMAND ${_mp} --m 1.55 --x 5.212820 --angles 0,90,180 --json)
   set_tests_properties(mie_props_bh_json PROPERTIES LABELS mie
@@ -14,13 +16,21 @@ if(TARGET mie-props)
   set_tests_properties(mie_props_physical PROPERTIES LABELS mie
     PASS_REGULAR_EXPRESSION "\"qext\": 3\\.10542.*\"csca\": 2\\.68")
   # Bad inputs exit with 1 (usage / invalid argument) and a message naming the fault.
-  add_test(NAME mie_props_absurd_x COMMAND ${_mp} --m 1.5 --x 1e8)
-  set_tests_properties(mie_props_absurd_x PROPERTIES LABELS mie WILL_FAIL TRUE)
-  add_test(NAME mie_props_bad_index COMMAND ${_mp} --m 1.5x --x 1)
-  set_tests_properties(mie_props_bad_index PROPERTIES LABELS mie WILL_FAIL TRUE)
-  add_test(NAME mie_props_negative_radius COMMAND ${_mp} --n-medium 1.33 --n-particle 1.5
+  add_test(NAME mie_props_absurd_x COMMAND ${CMAKE_COMMAND} -DRC=1
+    "-DMESSAGE=|x| exceeds the supported maximum 1e6"
+    -P ${_expect_exit} -- ${_mp} --m 1.5 --x 1e8)
+  set_tests_properties(mie_props_absurd_x PROPERTIES LABELS mie)
+  add_test(NAME mie_props_bad_index COMMAND ${CMAKE_COMMAND} -DRC=1
+    "-DMESSAGE=--m: complex number '1.5x': trailing characters 'x'"
+    -P ${_expect_exit} -- ${_mp} --m 1.5x --x 1)
+  set_tests_properties(mie_props_bad_index PROPERTIES LABELS mie)
+  add_test(NAME mie_props_negative_radius COMMAND ${CMAKE_COMMAND} -DRC=1
+    "-DMESSAGE=radius -1 µm: must be finite and > 0"
+    -P ${_expect_exit} -- ${_mp} --n-medium 1.33 --n-particle 1.5
     --radius-um -1 --wavelength-nm 500)
-  set_tests_properties(mie_props_negative_radius PROPERTIES LABELS mie WILL_FAIL TRUE)
-  add_test(NAME mie_props_no_form COMMAND ${_mp})
-  set_tests_properties(mie_props_no_form PROPERTIES LABELS mie WILL_FAIL TRUE)
+  set_tests_properties(mie_props_negative_radius PROPERTIES LABELS mie)
+  add_test(NAME mie_props_no_form COMMAND ${CMAKE_COMMAND} -DRC=1
+    "-DMESSAGE=no form selected"
+    -P ${_expect_exit} -- ${_mp})
+  set_tests_properties(mie_props_no_form PROPERTIES LABELS mie)
 endif()
