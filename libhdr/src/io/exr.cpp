@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <new>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <Iex.h>
@@ -80,6 +82,130 @@ Result<void> check_plausible_size(
                               std::to_string(file_size) + " bytes");
     }
     return {};
+}
+
+/// The value size of OpenEXR 3.1's fixed-size attribute types (Imf*Attribute.cpp), or -1.
+int fixed_attribute_size(const std::string& type) {
+    static const std::array<std::pair<const char*, int>, 24> kSizes = {{
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1},
+    }};
+    for (const auto& [name, size] : kSizes) {
+        if (type == name) {
+            return size;
+        }
+    }
+    return -1;
+}
+
+/// Walks the attribute list of every header in the file, as OpenEXR 3.1 will read it (file
+/// layout: magic, version, then per part `name\0 type\0 int32 size, value`, a 0 byte ending each
+/// header and an empty header ending a multi-part list), before OpenEXR does: OpenEXR allocates
+/// string, vector, preview and unknown-type values on the word of the declared size (found by
+/// tests/fuzz/exr_fuzz: a 659-byte file asking for 1.75 GB), and reads the fixed-size types and
+/// channel lists by their own length whatever the declared size says. So every declared size
+/// must fit in the rest of the file and agree with the value (a fixed type's own size, a
+/// channel list's entries, a preview's 8 + 4·w·h bytes), as every writer makes it; else
+/// kCorruptData naming the attribute. Everything else is left to OpenEXR's own checks.
+Result<void> check_attribute_sizes(const std::string& path, uintmax_t file_size) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        return make_error(ErrorCode::kIoError, path, "cannot open");
+    }
+    unsigned char head[8] = {};
+    if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f ||
+        head[2] != 0x31 || head[3] != 0x01) {
+        return {};  // not EXR (or too short): OpenEXR says so
+    }
+    const bool multipart = (head[5] & 0x10) != 0;              // version flags bit 12
+    const size_t max_name = (head[5] & 0x04) != 0 ? 255 : 31;  // bit 10: long names
+    auto read_name = [&](std::string* out) {
+        out->clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') {
+                return true;
+            }
+            if (out->size() >= max_name) {
+                return false;
+            }
+            out->push_back(c);
+        }
+        return false;
+    };
+    auto read_u32 = [&](uint32_t* v) {
+        unsigned char b[4] = {};
+        if (!in.read(reinterpret_cast<char*>(b), 4)) {
+            return false;
+        }
+        *v = uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
+        return true;
+    };
+    std::string name;
+    std::string type;
+    for (int part = 0;; ++part) {
+        for (bool first = true;; first = false) {
+            if (!read_name(&name)) {
+                return {};  // truncated or a name too long: OpenEXR reports it
+            }
+            if (name.empty()) {
+                if (first && (part > 0 || !multipart)) {
+                    return {};  // an empty header: the end of the part list
+                }
+                break;  // the end of this header
+            }
+            uint32_t raw = 0;
+            if (!read_name(&type) || !read_u32(&raw)) {
+                return {};
+            }
+            const int64_t size = static_cast<int32_t>(raw);
+            const auto start = static_cast<int64_t>(in.tellg());
+            auto bad = [&](const std::string& why) {
+                return make_error(ErrorCode::kCorruptData,
+                                  path,
+                                  "header attribute '" + name + "' (" + type + ") " + why);
+            };
+            if (size < 0 || start < 0 || size > static_cast<int64_t>(file_size) - start) {
+                return bad("claims " + std::to_string(size) + " bytes; the file has " +
+                           std::to_string(file_size) + " in all");
+            }
+            const int fixed = fixed_attribute_size(type);
+            if (fixed >= 0 && size != fixed) {
+                return bad("has " + std::to_string(size) + " bytes; the type has " +
+                           std::to_string(fixed));
+            }
+            if (type == "chlist") {
+                // Entries `name\0` + 16 bytes, ended by an empty name.
+                std::string channel;
+                while (read_name(&channel) && !channel.empty()) {
+                    in.seekg(16, std::ios::cur);
+                }
+                if (!in || static_cast<int64_t>(in.tellg()) - start != size) {
+                    return bad("does not hold the " + std::to_string(size) + " bytes it claims");
+                }
+                continue;
+            }
+            if (type == "preview") {
+                uint32_t w = 0;
+                uint32_t h = 0;
+                if (!read_u32(&w) || !read_u32(&h) ||
+                    8 + 4 * uint64_t(w) * uint64_t(h) != static_cast<uint64_t>(size)) {
+                    return bad("is not the 8 + 4 x width x height bytes it claims");
+                }
+                in.seekg(start + size);
+                continue;
+            }
+            in.seekg(size, std::ios::cur);
+        }
+        if (!multipart) {
+            return {};
+        }
+    }
 }
 
 void read_header_metadata(const Imf::Header& header, Metadata* meta) {
@@ -347,6 +473,7 @@ Result<Image> read_exr(const std::string& path) {
     if (size == 0) {
         return make_error(ErrorCode::kCorruptData, path, "empty file");
     }
+    HDR_RETURN_IF_ERROR(check_attribute_sizes(path, size));
     try {
         return read_exr_impl(path, size);
     } catch (const Iex::ErrnoExc& e) {

@@ -274,7 +274,8 @@ struct HeaderLines {
     size_t pos = 0;
     int line_no = 0;  // of the line last returned
 
-    // The next line without its LF (and CR), or nullopt when no LF follows (pos unchanged).
+    // The next line without its LF (and trailing CRs), or nullopt when no LF follows (pos
+    // unchanged).
     std::optional<std::string_view> next() {
         const size_t end = end_of_line();
         if (end == size) {
@@ -283,7 +284,10 @@ struct HeaderLines {
         std::string_view line(base + pos, end - pos);
         pos = end + 1;
         ++line_no;
-        if (!line.empty() && line.back() == '\r') {
+        // CRLF, or CRs a Windows tool doubled: a CR at the end is never content, and the
+        // writer could not give it back (found by tests/fuzz/rgbe_fuzz). CRs inside a line are
+        // kept, as Radiance keeps them.
+        while (!line.empty() && line.back() == '\r') {
             line.remove_suffix(1);
         }
         return line;

@@ -161,9 +161,11 @@ struct Encoder {
 struct HeaderText {
     std::string text = "#?RADIANCE\n";
 
-    // Appends `line` and its LF; a line that would break the header is refused.
+    // Appends `line` and its LF; a line that would break the header is refused: one holding an
+    // LF, or ending in a CR (a reader takes CR LF for a line end). A CR inside a line is kept,
+    // so that what the reader returns can be written back (found by tests/fuzz/rgbe_fuzz).
     Result<void> add(const std::string& line) {
-        if (line.find_first_of("\r\n") != std::string::npos) {
+        if (line.find('\n') != std::string::npos || (!line.empty() && line.back() == '\r')) {
             return make_error(ErrorCode::kInvalidData,
                               "",
                               "header line holds a line break: '" + line.substr(0, 80) + "'");

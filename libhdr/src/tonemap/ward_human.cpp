@@ -93,8 +93,10 @@ double axis_extent(char type, bool horizontal, double angle_deg) {
 // Foveal samples across an axis: pcond.c getfovimg takes sqrt(hn2) / FOVDIA (1° in radians),
 // rounded, at least 2.
 int foveal_count(double extent, int pixels) {
-    int k = static_cast<int>(extent / kDeg + 0.5);
-    return std::clamp(k, std::min(2, pixels), std::max(1, pixels));
+    // Clamped as a double: a perspective extent near 180° (2 tan(a/2)) exceeds any int.
+    const double k = std::floor(extent / kDeg + 0.5);
+    return static_cast<int>(
+        std::clamp(k, double(std::min(2, pixels)), double(std::max(1, pixels))));
 }
 
 bool parse_number(const std::string& s, double* out) {
@@ -144,7 +146,8 @@ Result<ViewGeometry> view_geometry(int width,
         // As pcond: parallel views and tiny angles carry no field of view.
         if (type != 'l' && vh > 5.0 && vv > 5.0) {
             g.perspective = type == 'v' && vh < 180.0 && vv < 180.0;
-            g.type = g.perspective ? 'v' : type;
+            // A 'v' view of 180° or more has no tangent plane: equal-angle, as for fov_degrees.
+            g.type = g.perspective ? 'v' : (type == 'v' ? 'a' : type);
             g.fov_h = std::min(vh, 360.0);
             g.fov_v = std::min(vv, 180.0);
             g.source = "VIEW metadata";
