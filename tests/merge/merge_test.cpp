@@ -9,7 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include "hdr/merge/stack.h"
+
 #include "merge/merge_test_util.h"
+#include "support/held_out.h"
 #include "support/synthetic_stack.h"
 #include "support/test_support.h"
 
@@ -359,48 +362,95 @@ struct AccuracyCase {
     double stops;
 };
 
-class MergeAccuracy : public ::testing::TestWithParam<AccuracyCase> {};
-
-TEST_P(MergeAccuracy, TrueResponseMergeIsWithinFourPercentAndBeatsOpenCv) {
-    const AccuracyCase& ac = GetParam();
-    Image truth = test::load_radiance_hdr(test::shared_data(std::string("hdr/") + ac.file));
-    ASSERT_FALSE(truth.empty());
-    test::SyntheticStackParams sp;
-    sp.frames = ac.frames;
-    sp.stops = ac.stops;
-    // A compact camera at base ISO (~10k e- full well, 2 e- read noise); the generator's
-    // default 4000 e- puts the photon-noise floor of a single frame near 4% at mid-grey.
-    sp.full_well = 10000;
-    test::SyntheticStack s = test::make_synthetic_stack(truth, sp);
-    auto ours = merge_exposures(s.frames, s.exposure_values, s.truth);
-    ASSERT_TRUE(ours.ok()) << ours.error();
-    // Compare inside the bracket's range (test::exposed_samples).
-    std::vector<uint8_t> mask = test::exposed_samples(truth, s);
-    const double ours_err = test::log_rms_after_scale(ours->radiance, truth, mask);
-    EXPECT_LT(ours_err, 0.04) << ac.file;
-
-    // OpenCV's pipeline on the same frames: CalibrateDebevec (defaults) + MergeDebevec.
-    std::vector<cv::Mat> mats;
-    std::vector<float> times;
-    for (size_t k = 0; k < s.frames.size(); ++k) {
-        mats.push_back(test::to_mat_bgr8(s.frames[k]));
-        times.push_back(static_cast<float>(s.exposure_values[k]));
+class MergeAccuracy : public ::testing::TestWithParam<AccuracyCase> {
+protected:
+    void SetUp() override {
+        const AccuracyCase& ac = GetParam();
+        truth_ = test::load_radiance_hdr(test::shared_data(std::string("hdr/") + ac.file));
+        ASSERT_FALSE(truth_.empty());
+        test::SyntheticStackParams sp;
+        sp.frames = ac.frames;
+        sp.stops = ac.stops;
+        // A compact camera at base ISO (~10k e- full well, 2 e- read noise); the generator's
+        // default 4000 e- puts the photon-noise floor of a single frame near 4% at mid-grey.
+        sp.full_well = 10000;
+        stack_ = test::make_synthetic_stack(truth_, sp);
+        // Compare inside the bracket's range (test::exposed_samples).
+        mask_ = test::exposed_samples(truth_, stack_);
+        for (size_t k = 0; k < stack_.frames.size(); ++k) {
+            mats_.push_back(test::to_mat_bgr8(stack_.frames[k]));
+            times_.push_back(static_cast<float>(stack_.exposure_values[k]));
+        }
     }
+
+    /// log-RMS error of `ours` and `theirs` (OpenCV's BGR float map) against the truth, on
+    /// the samples of mask_ that OpenCV's map also covers (finite, > 0), so both are scored
+    /// on the same samples.
+    std::pair<double, double> errors(const Image& ours, const cv::Mat& theirs) const {
+        const Image cv_img = test::from_mat_bgr32(theirs);
+        std::vector<uint8_t> mask = mask_;
+        for (size_t i = 0; i < mask.size(); ++i) {
+            mask[i] = mask[i] && cv_img.data()[i] > 0 && std::isfinite(cv_img.data()[i]);
+        }
+        return {test::log_rms_after_scale(ours, truth_, mask),
+                test::log_rms_after_scale(cv_img, truth_, mask)};
+    }
+
+    Image truth_;
+    test::SyntheticStack stack_;
+    std::vector<uint8_t> mask_;
+    std::vector<cv::Mat> mats_;
+    std::vector<float> times_;
+};
+
+// Both merges get the generator's true response: ours (merge_exposures, defaults) and OpenCV's
+// MergeDebevec with the same curve as its 256x1 f^-1 table. This compares the merges alone.
+TEST_P(MergeAccuracy, WithTheTrueResponseOursIsWithinFourPercentAndBeatsOpenCvMerge) {
+    const AccuracyCase& ac = GetParam();
+    auto ours = merge_exposures(stack_.frames, stack_.exposure_values, stack_.truth);
+    ASSERT_TRUE(ours.ok()) << ours.error();
+    EXPECT_LT(test::log_rms_after_scale(ours->radiance, truth_, mask_), 0.04) << ac.file;
+    cv::Mat cv_response(256, 1, CV_32FC3);
+    for (int z = 0; z < 256; ++z) {
+        for (int c = 0; c < 3; ++c) {
+            cv_response.at<cv::Vec3f>(z)[2 - c] = static_cast<float>(
+                std::exp(stack_.truth.g[static_cast<size_t>(c)][static_cast<size_t>(z)]));
+        }
+    }
+    cv::Mat cv_hdr;
+    cv::createMergeDebevec()->process(mats_, cv_hdr, times_, cv_response);
+    const auto [ours_err, cv_err] = errors(ours->radiance, cv_hdr);
+    std::printf(
+        "[ %s, %d frames ] log-RMS vs truth, both merging with the true response: "
+        "ours %.4f, OpenCV MergeDebevec %.4f\n",
+        ac.file,
+        ac.frames,
+        ours_err,
+        cv_err);
+    EXPECT_LT(ours_err, cv_err);
+}
+
+// Both recover their response from the frames: ours the default pipeline (merge_frames:
+// Debevec-Malik recovery, refinement, merge), OpenCV CalibrateDebevec + MergeDebevec at their
+// defaults. Neither sees the true response.
+TEST_P(MergeAccuracy, WithRecoveredResponsesOursIsWithinFivePercentAndBeatsOpenCvPipeline) {
+    const AccuracyCase& ac = GetParam();
+    auto ours = merge_frames(stack_.frames, stack_.exposure_values);
+    ASSERT_TRUE(ours.ok()) << ours.error();
+    EXPECT_LT(test::log_rms_after_scale(ours->merged.radiance, truth_, mask_), 0.05) << ac.file;
     cv::Mat cv_response;
     cv::Mat cv_hdr;
-    cv::createCalibrateDebevec()->process(mats, cv_response, times);
-    cv::createMergeDebevec()->process(mats, cv_hdr, times, cv_response);
-    Image cv_img = test::from_mat_bgr32(cv_hdr);
-    for (size_t i = 0; i < mask.size(); ++i) {
-        mask[i] = mask[i] && cv_img.data()[i] > 0 && std::isfinite(cv_img.data()[i]);
-    }
-    const double cv_err = test::log_rms_after_scale(cv_img, truth, mask);
-    const double ours_err2 = test::log_rms_after_scale(ours->radiance, truth, mask);
-    std::printf("[ %s ] log-RMS vs truth: ours (true response) %.4f, OpenCV calibrate+merge %.4f\n",
-                ac.file,
-                ours_err2,
-                cv_err);
-    EXPECT_LT(ours_err2, cv_err);
+    cv::createCalibrateDebevec()->process(mats_, cv_response, times_);
+    cv::createMergeDebevec()->process(mats_, cv_hdr, times_, cv_response);
+    const auto [ours_err, cv_err] = errors(ours->merged.radiance, cv_hdr);
+    std::printf(
+        "[ %s, %d frames ] log-RMS vs truth, both recovering the response: "
+        "ours (merge_frames) %.4f, OpenCV CalibrateDebevec + MergeDebevec %.4f\n",
+        ac.file,
+        ac.frames,
+        ours_err,
+        cv_err);
+    EXPECT_LT(ours_err, cv_err);
 }
 
 INSTANTIATE_TEST_SUITE_P(RealRadianceMaps,
@@ -413,6 +463,63 @@ INSTANTIATE_TEST_SUITE_P(RealRadianceMaps,
                              n = n.substr(0, n.find('.'));
                              return n + "_" + std::to_string(p.param.frames) + "f";
                          });
+
+// --- Held-out score on the real brackets (tests/support/held_out.h). --------------------------
+
+struct HeldOutCase {
+    size_t stack;   // index in test::real_stacks()
+    int downscale;  // the same reduced frames for both pipelines
+    // Bound on ours / OpenCV's pooled score. Measured at these sizes (docs/measurements.md):
+    // ours is lower on Memorial, the Canon S45 and St. Louis, and 2% higher on the Nikon's
+    // ISO 2500-6400 JPEGs; the bound records that instead of claiming a win there.
+    double max_ratio;
+};
+
+class HeldOut : public ::testing::TestWithParam<HeldOutCase> {};
+
+// Each interior frame is predicted from a merge of the others (response recovered without
+// it): ours (merge_frames, defaults) and OpenCV (CalibrateDebevec + MergeDebevec), both on the
+// same reduced frames and exposure values. Full resolution: bench/bench_merge --held-out.
+TEST_P(HeldOut, InteriorFramesArePredictedFromTheOthers) {
+    const test::RealStackSpec& spec = test::real_stacks()[GetParam().stack];
+    const int downscale = GetParam().downscale;
+    auto stack = test::load_real_stack(test::shared_data("stacks"), spec, downscale);
+    ASSERT_TRUE(stack.ok()) << stack.error();
+    auto ours = test::held_out_score(*stack, test::ours_default_pipeline);
+    auto theirs = test::held_out_score(*stack, test::opencv_default_pipeline);
+    ASSERT_TRUE(ours.ok()) << ours.error();
+    ASSERT_TRUE(theirs.ok()) << theirs.error();
+    ASSERT_EQ(ours->frames.size(), stack->frames.size() - 2);
+    std::printf("[ %s, %dx%d, %zu frames ] held-out RMS code-value error: ours %.2f, OpenCV %.2f\n",
+                spec.name,
+                stack->frames[0].width,
+                stack->frames[0].height,
+                stack->frames.size(),
+                ours->rms,
+                theirs->rms);
+    for (size_t i = 0; i < ours->frames.size(); ++i) {
+        const test::HeldOutFrame& a = ours->frames[i];
+        const test::HeldOutFrame& b = theirs->frames[i];
+        std::printf("    frame %zu (%s): ours %.2f, OpenCV %.2f over %zu samples\n",
+                    a.frame,
+                    spec.files[a.frame],
+                    a.rms,
+                    b.rms,
+                    a.samples);
+        EXPECT_EQ(a.samples, b.samples);  // the same photograph's pixels for both
+        EXPECT_GT(a.samples, stack->frames[0].pixel_count() / 4) << spec.files[a.frame];
+        // A prediction within a few codes: a broken merge or response (a wrong exposure
+        // value, a flipped curve) misses by tens of codes.
+        EXPECT_LT(a.rms, 20.0) << spec.files[a.frame];
+    }
+    EXPECT_LT(ours->rms, GetParam().max_ratio * theirs->rms);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedStacks,
+    HeldOut,
+    ::testing::Values(HeldOutCase{0, 2}, HeldOutCase{1, 2}, HeldOutCase{2, 4}, HeldOutCase{3, 8}),
+    [](const auto& p) { return std::string(test::real_stacks()[p.param.stack].name); });
 
 }  // namespace
 }  // namespace hdr::merge

@@ -13,6 +13,20 @@
 
 namespace hdr::test {
 
+/// True in an AddressSanitizer build (scripts/test's sanitizer stage, -DHDR_SANITIZE=ON): slow
+/// tests use it to run a reduced-size case there (each says how).
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitizerBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitizerBuild = true;
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+
 /// Absolute path of `rel` under ../shared/data (the project's shared test data). Fails the
 /// calling test (via ADD_FAILURE) when the file does not exist.
 std::string shared_data(const std::string& rel);
