@@ -4,7 +4,9 @@
 //   d1 = decode(bytes), d2 = decode(encode(d1)), d3 = decode(encode(d2));
 //   d2 is d1 quantised to RGBE: |d2 - d1| <= max_c |d1| * 2^-7 + 2^-127 per pixel (encode_rgbe
 //   keeps the largest channel's mantissa in 128..255, so a step is at most 2^-7 of it; below
-//   2^-128 a pixel is written black);
+//   2^-128 a pixel is written black; a pixel whose largest channel times the file's EXPOSURE
+//   reaches RGBE's top, 2^127, is clamped as encode_rgbe documents, and not compared: an XYZE
+//   file near the top converts to RGB values beyond it, found by this target);
 //   d3 == d2 exactly where d2 is a normal float (a decoded picture is a fixed point: its
 //   mantissas re-encode unchanged), which is the header's "read -> write -> read gives the same
 //   pixel values". Not below FLT_MIN: (M + 0.5) 2^(E-136) of a small E is a subnormal float that
@@ -19,6 +21,7 @@
 #include <span>
 #include <string>
 
+#include "hdr/core/metadata.h"
 #include "hdr/io/rgbe.h"
 
 #include "fuzz_support.h"
@@ -45,11 +48,17 @@ void require_quantised(const hdr::Image& a, const hdr::Image& b, const char* wha
     if (b.width() != a.width() || b.height() != a.height() || b.channels() != 3) {
         hdr::fuzz::fail(std::string(what) + " changed the image's shape");
     }
+    const double exposure = a.metadata().get_double(hdr::kMetaExposure).value_or(1.0);
+    const double top = std::ldexp(255.0 / 256.0, 127);  // the largest encodable channel
     for (size_t p = 0; p < a.pixel_count(); ++p) {
         const float* x = a.data().data() + 3 * p;
         const float* y = b.data().data() + 3 * p;
-        const double bound =
-            std::max({x[0], x[1], x[2]}) * std::ldexp(1.0, -7) + std::ldexp(1.0, -127);
+        const double largest = std::max({x[0], x[1], x[2]});
+        if (largest * exposure >= top) {
+            continue;  // clamped by the encoder
+        }
+        // Below 2^-128 (after EXPOSURE) a pixel is written black.
+        const double bound = largest * std::ldexp(1.0, -7) + std::ldexp(1.0, -127) / exposure;
         for (int c = 0; c < 3; ++c) {
             if (!(std::abs(double(x[c]) - double(y[c])) <= bound)) {
                 hdr::fuzz::fail(std::string(what) + " moved pixel " + std::to_string(p) +
@@ -70,9 +79,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         return 0;
     }
     const hdr::Image& d1 = *image;
+    // +inf is possible: dividing a large channel by a small EXPOSURE can overflow float (an
+    // XYZE pixel at E = 255 with EXPOSURE=0.125, found by this target); NaN and negatives not.
     for (float v : d1.data()) {
-        if (!std::isfinite(v) || v < 0.0f) {
-            hdr::fuzz::fail("decode_rgbe returned a sample that is negative or not finite");
+        if (std::isnan(v) || v < 0.0f) {
+            hdr::fuzz::fail("decode_rgbe returned a sample that is negative or NaN");
         }
     }
     const hdr::Image d2 = round_trip(d1, options);
