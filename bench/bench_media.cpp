@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "hdr/media/ice.h"
@@ -59,8 +60,9 @@ hdr::mie::SizeDistribution frisvad_fat_bins(double r_vs, double c_s) {
 
 }  // namespace
 
-int main() {
-    constexpr int kReps = 5;
+int main(int argc, char** argv) {
+    // --smoke: one repetition, for the CTest bench.smoke.bench_media.
+    const int kReps = argc > 1 && std::string(argv[1]) == "--smoke" ? 1 : 5;
     hdr::media::MilkParams milk;  // 3.5 % fat, 3.4 % protein
     milk.homogenization_mpa = 20.0;
     const hdr::media::MediumOptions opt = one_thread();

@@ -1,17 +1,36 @@
 // SPDX-License-Identifier: MIT
-// Merging 5 exposures of 12 megapixels: hdr::merge::merge_exposures vs OpenCV's MergeDebevec
-// on the same frames with the same response, one run each, printing the ratio.
+// Merging exposures: hdr::merge::merge_exposures against OpenCV's MergeDebevec, and the
+// held-out score of our default pipeline against OpenCV's on the four real stacks.
 //
-//   ./build/bench/bench_merge [width height]      (default 4000 3000)
+//   ./build/bench/bench_merge [WIDTH HEIGHT] [--reps R]   speed (default 4000 3000, 5 frames)
+//   ./build/bench/bench_merge --held-out [--downscale D]  held-out score (default full size)
+//   ./build/bench/bench_merge --smoke                     both, tiny, for the CTest
 //
-// The frames are synthetic (a smooth scene plus a seeded texture through a gamma response),
-// so the benchmark needs no data files; OpenCV gets them as 8-bit BGR cv::Mats, we get them as
-// CodeImages (converting is not timed for either).
+// Speed: 5 synthetic frames (a smooth scene plus a seeded texture through a gamma response,
+// so no data files are needed), the same response for both; OpenCV gets them as 8-bit BGR
+// cv::Mats, we get CodeImages (converting is not timed for either). Each row is the median of R
+// runs (default 5) after a warm-up, wall and process CPU time (all threads); ours runs with all
+// threads and with one (MergeParams::threads = 1), so the ratio against OpenCV is not just our
+// thread count (OpenCV parallelises parts of MergeDebevec over cv::getNumThreads() threads:
+// its CPU time says how much).
+//
+// Held-out score (tests/support/held_out.h): for each interior frame of Memorial, the Canon S45,
+// St. Louis Arch (aligned) and the Nikon D90 stacks (../shared/data/stacks), the pipeline merges
+// the other frames, recovering its response without the held-out one, and the map is
+// re-exposed at the held-out frame's exposure value through that response; the RMS code-value
+// error over the photograph's unclipped pixels is reported per frame and pooled. Ours is the
+// default pipeline (merge_frames: Debevec-Malik, refinement, merge); OpenCV's is
+// CalibrateDebevec + MergeDebevec at their defaults, on the same frames and exposure values.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -22,17 +41,41 @@
 #include "hdr/merge/merge.h"
 #include "hdr/merge/refine.h"
 
+#include "support/held_out.h"
+
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+double cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-}  // namespace
+struct Timing {
+    double wall = 0.0;  ///< median over the runs, seconds
+    double cpu = 0.0;   ///< process CPU time (all threads) of that run
+};
 
-int main(int argc, char** argv) {
-    const int width = argc > 2 ? std::atoi(argv[1]) : 4000;
-    const int height = argc > 2 ? std::atoi(argv[2]) : 3000;
+/// A warm-up run (unless `warm_up` is false), then `reps` runs; the one with the median wall.
+Timing median_run(int reps, bool warm_up, const std::function<void()>& fn) {
+    if (warm_up) {
+        fn();
+    }
+    std::vector<Timing> runs;
+    for (int r = 0; r < reps; ++r) {
+        const double c0 = cpu_seconds();
+        const auto t0 = std::chrono::steady_clock::now();
+        fn();
+        runs.push_back(
+            {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+             cpu_seconds() - c0});
+    }
+    std::sort(
+        runs.begin(), runs.end(), [](const Timing& a, const Timing& b) { return a.wall < b.wall; });
+    return runs[runs.size() / 2];
+}
+
+int run_speed(int width, int height, int reps, bool warm_up) {
     const int frames = 5;
     const double gamma = 2.2;
 
@@ -80,35 +123,45 @@ int main(int argc, char** argv) {
         }
     }
 
-    std::printf("bench_merge: %d frames of %dx%d (%.1f MP), %d threads available\n",
-                frames,
-                width,
-                height,
-                width * static_cast<double>(height) / 1e6,
-                cv::getNumThreads());
+    std::printf(
+        "bench_merge: %d frames of %dx%d (%.1f MP); median of %d runs%s; "
+        "OpenCV threads %d\n",
+        frames,
+        width,
+        height,
+        width * static_cast<double>(height) / 1e6,
+        reps,
+        warm_up ? " after a warm-up" : "",
+        cv::getNumThreads());
 
-    auto t0 = std::chrono::steady_clock::now();
-    auto result = hdr::merge::merge_exposures(ours, times, curve);
-    const double t_ours = seconds_since(t0);
-    if (!result.ok()) {
-        std::fprintf(stderr, "merge failed: %s\n", result.error().message.c_str());
-        return 1;
-    }
-    benchmark::DoNotOptimize(result->radiance.data().data());
-
+    hdr::merge::MergeParams one_thread;
+    one_thread.threads = 1;
     hdr::merge::MergeParams log_params;
     log_params.mean = hdr::merge::MergeMean::kLog;
     log_params.weight_by_exposure = false;  // OpenCV's estimator: equal frame weights
-    t0 = std::chrono::steady_clock::now();
-    auto result_log = hdr::merge::merge_exposures(ours, times, curve, log_params);
-    const double t_ours_log = seconds_since(t0);
-    benchmark::DoNotOptimize(result_log->radiance.data().data());
-
+    hdr::merge::MergeParams log_one = log_params;
+    log_one.threads = 1;
+    hdr::Image result_log;
+    auto merge = [&](const hdr::merge::MergeParams& p, hdr::Image* keep) {
+        auto r = hdr::merge::merge_exposures(ours, times, curve, p);
+        if (!r.ok()) {
+            std::fprintf(stderr, "merge failed: %s\n", r.error().message.c_str());
+            std::exit(1);
+        }
+        benchmark::DoNotOptimize(r->radiance.data().data());
+        if (keep != nullptr) {
+            *keep = std::move(r->radiance);
+        }
+    };
+    const Timing t_ours = median_run(reps, warm_up, [&] { merge({}, nullptr); });
+    const Timing t_ours1 = median_run(reps, warm_up, [&] { merge(one_thread, nullptr); });
+    const Timing t_log = median_run(reps, warm_up, [&] { merge(log_params, &result_log); });
+    const Timing t_log1 = median_run(reps, warm_up, [&] { merge(log_one, nullptr); });
     cv::Mat cv_hdr;
-    t0 = std::chrono::steady_clock::now();
-    cv::createMergeDebevec()->process(mats, cv_hdr, cv_times, cv_response);
-    const double t_cv = seconds_since(t0);
-    benchmark::DoNotOptimize(cv_hdr.data);
+    const Timing t_cv = median_run(reps, warm_up, [&] {
+        cv::createMergeDebevec()->process(mats, cv_hdr, cv_times, cv_response);
+        benchmark::DoNotOptimize(cv_hdr.data);
+    });
 
     // Sanity: the log-domain merge with equal frame weights is OpenCV's estimator (its weights
     // are the hat plus one, averaged over the channels),
@@ -122,7 +175,7 @@ int main(int argc, char** argv) {
                 if (mid < 16 || mid > 240) {
                     continue;
                 }
-                const double a = result_log->radiance.at(x, y, c);
+                const double a = result_log.at(x, y, c);
                 if (a > 0 && v[2 - c] > 0) {
                     max_log_diff = std::max(max_log_diff, std::abs(std::log(a / v[2 - c])));
                 }
@@ -130,29 +183,132 @@ int main(int argc, char** argv) {
         }
     }
 
-    // The refinement that merge_stack and hdr-merge run after recovery (refine.h): its cost
+    // The refinement that merge_frames and hdr-merge run after recovery (refine.h): its cost
     // beside one merge, on the default point sample of about a million pixels.
-    t0 = std::chrono::steady_clock::now();
-    auto refined = hdr::merge::refine_response(ours, times, curve);
-    const double t_refine = seconds_since(t0);
-    if (!refined.ok()) {
-        std::fprintf(stderr, "refine failed: %s\n", refined.error().message.c_str());
-        return 1;
-    }
+    hdr::merge::RefineReport refine_report;
+    const Timing t_refine = median_run(reps, false, [&] {
+        auto refined = hdr::merge::refine_response(ours, times, curve);
+        if (!refined.ok()) {
+            std::fprintf(stderr, "refine failed: %s\n", refined.error().message.c_str());
+            std::exit(1);
+        }
+        refine_report = refined->report;
+    });
 
-    std::printf("  hdr::merge (arithmetic mean): %8.3f s\n", t_ours);
-    std::printf("  hdr::merge (log mean, equal frame weights): %8.3f s\n", t_ours_log);
-    std::printf("  cv::MergeDebevec:             %8.3f s\n", t_cv);
-    std::printf("  ratio OpenCV / ours: %.1fx (arithmetic), %.1fx (log)\n",
-                t_cv / t_ours,
-                t_cv / t_ours_log);
+    auto row = [](const char* name, const Timing& t) {
+        std::printf("  %-46s wall %8.3f s   cpu %8.3f s\n", name, t.wall, t.cpu);
+    };
+    row("hdr::merge (arithmetic mean), all threads", t_ours);
+    row("hdr::merge (arithmetic mean), 1 thread", t_ours1);
+    row("hdr::merge (log mean, equal weights), all threads", t_log);
+    row("hdr::merge (log mean, equal weights), 1 thread", t_log1);
+    row("cv::MergeDebevec", t_cv);
+    std::printf(
+        "  ratio OpenCV / ours (wall): %.1fx arithmetic, %.1fx log; one thread: %.1fx, "
+        "%.1fx\n",
+        t_cv.wall / t_ours.wall,
+        t_cv.wall / t_log.wall,
+        t_cv.wall / t_ours1.wall,
+        t_cv.wall / t_log1.wall);
     std::printf(
         "  max |ln(ours_log / OpenCV)|, well-exposed 1/49 subsample: %.3f (weights differ by +1)\n",
         max_log_diff);
-    std::printf("  response refinement (refine_response, default): %.3f s (%s)\n",
-                t_refine,
-                refined->report.to_string().c_str());
-    std::printf("  ratio OpenCV merge / (our refinement + merge): %.1fx\n",
-                t_cv / (t_refine + t_ours));
+    row("response refinement (refine_response, default)", t_refine);
+    std::printf("    %s\n", refine_report.to_string().c_str());
+    std::printf("  ratio OpenCV merge / (our refinement + merge) (wall): %.1fx\n",
+                t_cv.wall / (t_refine.wall + t_ours.wall));
     return 0;
+}
+
+int run_held_out(int downscale, const std::vector<size_t>& which) {
+    const std::string stacks = std::string(HDR_SHARED_DATA_DIR) + "/stacks";  // CMake
+    std::printf(
+        "held-out score: RMS code-value error predicting each interior frame from a "
+        "merge of the others%s\n",
+        downscale > 1 ? (" (frames at 1/" + std::to_string(downscale) + " size)").c_str()
+                      : " (full resolution)");
+    std::printf(
+        "  %-16s %-32s %10s %10s %9s\n", "stack", "held-out frame", "ours", "OpenCV", "samples");
+    for (size_t i : which) {
+        const hdr::test::RealStackSpec& spec = hdr::test::real_stacks()[i];
+        const double c0 = cpu_seconds();
+        const auto t0 = std::chrono::steady_clock::now();
+        auto stack = hdr::test::load_real_stack(stacks, spec, downscale);
+        if (!stack.ok()) {
+            std::fprintf(stderr, "%s\n", stack.error().to_string().c_str());
+            return 2;
+        }
+        auto ours = hdr::test::held_out_score(*stack, hdr::test::ours_default_pipeline);
+        auto theirs = hdr::test::held_out_score(*stack, hdr::test::opencv_default_pipeline);
+        if (!ours.ok() || !theirs.ok()) {
+            std::fprintf(stderr,
+                         "%s: %s\n",
+                         spec.name,
+                         (ours.ok() ? theirs.error() : ours.error()).to_string().c_str());
+            return 3;
+        }
+        for (size_t k = 0; k < ours->frames.size(); ++k) {
+            std::printf("  %-16s %-32s %10.2f %10.2f %9zu\n",
+                        spec.name,
+                        spec.files[ours->frames[k].frame],
+                        ours->frames[k].rms,
+                        theirs->frames[k].rms,
+                        ours->frames[k].samples);
+        }
+        std::printf("  %-16s %-32s %10.2f %10.2f   (%dx%d, %zu frames; %.0f s wall, %.0f s cpu)\n",
+                    spec.name,
+                    "pooled",
+                    ours->rms,
+                    theirs->rms,
+                    stack->frames[0].width,
+                    stack->frames[0].height,
+                    stack->frames.size(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                    cpu_seconds() - c0);
+        std::fflush(stdout);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int width = 4000;
+    int height = 3000;
+    int reps = 5;
+    int downscale = 1;
+    bool held_out = false;
+    bool smoke = false;
+    std::vector<int> size;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--smoke") {
+            smoke = true;
+        } else if (a == "--held-out") {
+            held_out = true;
+        } else if (i + 1 < argc && a == "--reps") {
+            reps = std::max(1, std::atoi(argv[++i]));
+        } else if (i + 1 < argc && a == "--downscale") {
+            downscale = std::max(1, std::atoi(argv[++i]));
+        } else if (!a.empty() && a[0] != '-') {
+            size.push_back(std::atoi(a.c_str()));
+        } else {
+            std::fprintf(stderr, "unknown option %s\n", a.c_str());
+            return 1;
+        }
+    }
+    if (size.size() == 2) {
+        width = size[0];
+        height = size[1];
+    }
+    if (smoke) {
+        // Both paths on tiny inputs: a 200x150 merge once, and the held-out score of the
+        // Nikon stack (two interior frames) at 1/16 size.
+        const int rc = run_speed(200, 150, 1, false);
+        return rc != 0 ? rc : run_held_out(16, {3});
+    }
+    if (held_out) {
+        return run_held_out(downscale, {0, 1, 2, 3});
+    }
+    return run_speed(width, height, reps, true);
 }

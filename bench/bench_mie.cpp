@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <ctime>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "hdr/mie/bulk.h"
@@ -86,8 +87,11 @@ volatile double g_sink = 0.0;
 
 }  // namespace
 
-int main() {
-    constexpr int kSpheres = 10000;
+int main(int argc, char** argv) {
+    // --smoke: one repetition of 200 spheres, for the CTest bench.smoke.bench_mie.
+    const bool smoke = argc > 1 && std::string(argv[1]) == "--smoke";
+    const int reps = smoke ? 1 : 5;
+    const int kSpheres = smoke ? 200 : 10000;
     std::vector<double> xs(kSpheres);
     for (int i = 0; i < kSpheres; ++i) {
         xs[static_cast<size_t>(i)] = 0.1 + (100.0 - 0.1) * i / (kSpheres - 1);
@@ -99,7 +103,7 @@ int main() {
     for (Complex m : {Complex(1.33, 0.0), Complex(1.46, 0.001)}) {
         hdr::mie::MieSolver solver;
         Bhmie peer;
-        const double t_ours = best_of(5, [&] {
+        const double t_ours = best_of(reps, [&] {
             double acc = 0.0;
             for (double x : xs) {
                 if (solver.solve(m, x).ok()) {
@@ -109,7 +113,7 @@ int main() {
             }
             g_sink = acc;
         });
-        const double t_peer = best_of(5, [&] {
+        const double t_peer = best_of(reps, [&] {
             double acc = 0.0;
             for (double x : xs) {
                 peer.run(m, x);
@@ -137,8 +141,8 @@ int main() {
     for (Complex m : {Complex(1.33, 0.0), Complex(1.46, 0.001), Complex(10.0, 10.0)}) {
         hdr::mie::MieSolver solver;
         Bhmie peer;
-        const double t_ours = best_of(5, [&] { (void)solver.solve(m, 1e4); });
-        const double t_peer = best_of(5, [&] { peer.run(m, 1e4); });
+        const double t_ours = best_of(reps, [&] { (void)solver.solve(m, 1e4); });
+        const double t_peer = best_of(reps, [&] { peer.run(m, 1e4); });
         std::printf("  m = %5.2f%+.3fi   hdr %8.1f us   BHMIE %8.1f us   ratio %.2fx\n",
                     m.real(),
                     m.imag(),
@@ -164,7 +168,7 @@ int main() {
         o.threads = threads;
         const std::clock_t c0 = std::clock();
         const auto w0 = std::chrono::steady_clock::now();
-        const double t = best_of(5, [&] {
+        const double t = best_of(reps, [&] {
             auto b = hdr::mie::compute_bulk(host, {&fat, 1}, 0.45, o);
             g_sink = b.ok() ? b->sigma_s : 0.0;
             nodes = b.ok() ? b->species[0].n_nodes : 0;
