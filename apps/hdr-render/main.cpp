@@ -10,11 +10,14 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "hdr/core/format.h"
 #include "hdr/io/image_io.h"
 #include "hdr/media/ice.h"
 #include "hdr/media/medium_kind.h"
@@ -24,6 +27,10 @@
 #include "hdr/render/renderer.h"
 
 #include "common/cli.h"
+#include "common/options.h"
+#include "common/resources.h"
+#include "flags.h"
+#include "common/outputs.h"
 
 namespace {
 
@@ -58,9 +65,30 @@ void print_json(const hdr::render::SlabResult& r) {
         r.transmittance_se);
 }
 
-// The medium and its refractive index from the flags (composition models from hdr::media).
+// The optical properties of a composition model of hdr::media: milk from the flags, water
+// and ice with their defaults.
+hdr::Result<hdr::media::OpticalProperties> compute_properties(const Options& o,
+                                                              hdr::media::MediumKind kind) {
+    hdr::media::MediumOptions mo;
+    mo.phase_tables = o.phase == "mie";
+    if (kind == hdr::media::MediumKind::kMilk) {
+        hdr::media::MilkParams mp;
+        mp.fat_weight_percent = o.fat;
+        mp.protein_weight_percent = o.protein;
+        if (o.homogenization >= 0) {
+            mp.homogenization_mpa = o.homogenization;
+        }
+        return hdr::media::compute_milk(mp, mo);
+    }
+    if (kind == hdr::media::MediumKind::kWater) {
+        return hdr::media::compute_water(hdr::media::WaterParams{}, mo);
+    }
+    return hdr::media::compute_ice(hdr::media::IceParams{}, mo);
+}
+
+// The medium and its refractive index from the flags: "hg", a Henyey-Greenstein medium from
+// --sigma-s/--sigma-a/--g, or a composition model of hdr::media.
 hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Options& o, float* ior) {
-    // "hg": a Henyey-Greenstein medium from the flags; otherwise a model of hdr::media.
     const bool hg = o.medium == "hg";
     auto kind = hdr::media::parse_medium_kind(o.medium);
     if (!hg && !kind.ok()) {
@@ -76,44 +104,80 @@ hdr::Result<std::shared_ptr<const hdr::render::Medium>> make_medium(const Option
     }
     if (hg) {
         *ior = o.ior > 0 ? static_cast<float>(o.ior) : 1.33f;
-        auto m = hdr::render::Medium::create_hg({550.0f},
-                                                {static_cast<float>(o.sigma_s)},
-                                                {static_cast<float>(o.sigma_a)},
-                                                {static_cast<float>(o.g)});
-        if (!m.ok()) {
-            return m.error();
-        }
-        return std::make_shared<const hdr::render::Medium>(std::move(*m));
+        HDR_ASSIGN_OR_RETURN(hdr::render::Medium m,
+                             hdr::render::Medium::create_hg({550.0f},
+                                                            {static_cast<float>(o.sigma_s)},
+                                                            {static_cast<float>(o.sigma_a)},
+                                                            {static_cast<float>(o.g)}));
+        return std::make_shared<const hdr::render::Medium>(std::move(m));
     }
-    hdr::media::MediumOptions mo;
-    mo.phase_tables = o.phase == "mie";
-    hdr::Result<hdr::media::OpticalProperties> props =
-        hdr::make_error(hdr::ErrorCode::kInternal, "", "");
-    if (*kind == hdr::media::MediumKind::kMilk) {
-        hdr::media::MilkParams mp;
-        mp.fat_weight_percent = o.fat;
-        mp.protein_weight_percent = o.protein;
-        if (o.homogenization >= 0) {
-            mp.homogenization_mpa = o.homogenization;
-        }
-        props = hdr::media::compute_milk(mp, mo);
-    } else if (*kind == hdr::media::MediumKind::kWater) {
-        props = hdr::media::compute_water(hdr::media::WaterParams{}, mo);
+    HDR_ASSIGN_OR_RETURN(const hdr::media::OpticalProperties props, compute_properties(o, *kind));
+    *ior = o.ior > 0 ? static_cast<float>(o.ior) : static_cast<float>(props.real_index_near(550));
+    HDR_ASSIGN_OR_RETURN(hdr::render::Medium m, hdr::render::Medium::from_properties(props));
+    return std::make_shared<const hdr::render::Medium>(std::move(m));
+}
+
+// The light probe: --probe (never also the output), or the built-in sky.
+hdr::Result<std::shared_ptr<const hdr::render::LightProbe>> make_environment(const Options& o) {
+    if (o.probe.empty()) {
+        return std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    }
+    HDR_RETURN_IF_ERROR(hdr::cli::check_not_input(o.output, {o.probe}));
+    HDR_ASSIGN_OR_RETURN(hdr::render::LightProbe probe, hdr::pipeline::read_light_probe(o.probe));
+    return std::make_shared<const hdr::render::LightProbe>(std::move(probe));
+}
+
+// The built-in scene `kind` holding the medium of the flags under the probe, framed for an
+// image of aspect width/height `aspect`.
+hdr::Result<hdr::render::Scene> make_scene(const Options& o,
+                                           hdr::render::SceneKind kind,
+                                           float aspect) {
+    HDR_ASSIGN_OR_RETURN(std::shared_ptr<const hdr::render::LightProbe> env, make_environment(o));
+    float ior = 1.0f;
+    HDR_ASSIGN_OR_RETURN(std::shared_ptr<const hdr::render::Medium> medium, make_medium(o, &ior));
+    if (o.similarity) {
+        medium = std::make_shared<const hdr::render::Medium>(medium->similarity());
+    }
+    hdr::render::Scene scene = hdr::render::make_builtin_scene(kind, medium, ior, env, aspect);
+    scene.environment_scale = static_cast<float>(o.probe_scale);
+    return scene;
+}
+
+// What the flags render, in words: recorded with the image so that --combine refuses parts
+// of different scenes. Everything that changes the expected image is in it; the estimator's
+// options (--no-refractive-nee, --single-wavelength) are not, as every estimator is unbiased.
+std::string scene_label(const Options& o) {
+    auto num = [](double v) { return hdr::format_number(v); };
+    std::string s = "scene=" + o.scene + " medium=" + o.medium;
+    if (o.medium == "hg") {
+        s += " sigma_s=" + num(o.sigma_s) + " sigma_a=" + num(o.sigma_a) + " g=" + num(o.g);
     } else {
-        props = hdr::media::compute_ice(hdr::media::IceParams{}, mo);
+        if (o.medium == "milk") {
+            s += " fat=" + num(o.fat) + " protein=" + num(o.protein) +
+                 " homogenization=" + num(o.homogenization);
+        }
+        s += " phase=" + o.phase;
     }
-    if (!props.ok()) {
-        return props.error();
-    }
-    *ior = o.ior > 0 ? static_cast<float>(o.ior) : static_cast<float>(props->real_index_near(550));
-    auto m = hdr::render::Medium::from_properties(*props);
-    if (!m.ok()) {
-        return m.error();
-    }
-    return std::make_shared<const hdr::render::Medium>(std::move(*m));
+    s += " ior=" + num(o.ior) + " probe=" +
+         (o.probe.empty() ? std::string("builtin-sky")
+                          : std::filesystem::path(o.probe).filename().string()) +
+         " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "");
+    return s;
 }
 
 int run_combine(const Options& o) {
+    if (o.output.empty()) {
+        std::cerr << kTool << ": error: --combine needs an output file (-o)\n";
+        return hdr::cli::kExitUsage;
+    }
+    if (auto r = hdr::cli::check_distinct_files(o.combine, "--combine"); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    if (auto f = hdr::cli::check_output_extension(
+            o.output, {hdr::io::FileFormat::kExr, hdr::io::FileFormat::kRgbe});
+        !f.ok()) {
+        return hdr::cli::report_error(kTool, f.error());
+    }
     if (auto r = hdr::cli::check_not_input(o.output, o.combine); !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
@@ -137,82 +201,48 @@ int run_combine(const Options& o) {
     return hdr::cli::kExitOk;
 }
 
-int run(const Options& o) {
-    if (!o.combine.empty()) {
-        return run_combine(o);
+// --json: the slab validation mode, R and T as JSON on stdout.
+int run_slab(const Options& o, hdr::render::SceneKind kind) {
+    if (kind != hdr::render::SceneKind::kSlab) {
+        return hdr::cli::report_error(
+            kTool,
+            hdr::make_error(hdr::ErrorCode::kInvalidArgument,
+                            "",
+                            "--json is the slab validation mode (--scene slab)"));
     }
-    auto kind = hdr::render::parse_scene_kind(o.scene);
-    if (!kind.ok()) {
-        return hdr::cli::report_error(kTool, kind.error());
+    hdr::render::SlabParams sp{o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
+    sp.similarity = o.similarity;
+    hdr::cli::ProgressPrinter progress(std::string(kTool) + ": slab", o.quiet);
+    auto r = hdr::render::estimate_slab(sp, progress.callback());
+    progress.finish();
+    if (!r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
     }
-    if (o.json) {
-        if (*kind != hdr::render::SceneKind::kSlab) {
-            return hdr::cli::report_error(
-                kTool,
-                hdr::make_error(hdr::ErrorCode::kInvalidArgument,
-                                "",
-                                "--json is the slab validation mode (--scene slab)"));
-        }
-        hdr::render::SlabParams sp{
-            o.albedo, o.tau, o.g, o.n_rel, o.view_deg, o.spp, o.seed, o.threads};
-        sp.similarity = o.similarity;
-        auto r = hdr::render::estimate_slab(sp);
-        if (!r.ok()) {
-            return hdr::cli::report_error(kTool, r.error());
-        }
-        print_json(*r);
-        return hdr::cli::kExitOk;
-    }
-    if (o.output.empty()) {
-        std::cerr << kTool << ": error: give an output file with -o (or --json for the slab)\n";
-        return hdr::cli::kExitUsage;
-    }
-    hdr::render::RenderParams rp;
-    if (std::sscanf(o.size.c_str(), "%dx%d", &rp.width, &rp.height) != 2) {
-        std::cerr << kTool << ": error: --size must be WxH, e.g. 512x512, got '" << o.size << "'\n";
-        return hdr::cli::kExitUsage;
-    }
-    rp.spp = static_cast<int>(o.spp);
-    rp.first_sample = o.first_sample;
-    rp.seed = o.seed;
-    rp.threads = o.threads;
-    rp.refractive_nee = !o.no_refractive_nee;
-    rp.single_wavelength = o.single_wavelength;
+    print_json(*r);
+    return hdr::cli::kExitOk;
+}
+
+// The render's parameters from the flags other than --size.
+void set_render_params(const Options& o, hdr::render::RenderParams* rp) {
+    rp->spp = static_cast<int>(o.spp);
+    rp->first_sample = o.first_sample;
+    rp->seed = o.seed;
+    rp->threads = o.threads;
+    rp->refractive_nee = !o.no_refractive_nee;
+    rp->single_wavelength = o.single_wavelength;
+    rp->scene_label = scene_label(o);
     if (o.spp > (1 << 30)) {
-        rp.spp = 0;  // rejected by validate()
+        rp->spp = 0;  // rejected by validate()
     }
-    if (auto v = rp.validate(); !v.ok()) {
-        return hdr::cli::report_error(kTool, v.error());
-    }
-    if (auto f = hdr::io::format_from_extension(o.output); !f.ok()) {
-        return hdr::cli::report_error(kTool, f.error());
-    }
-    std::shared_ptr<const hdr::render::LightProbe> env;
-    if (!o.probe.empty()) {
-        if (auto r = hdr::cli::check_not_input(o.output, {o.probe}); !r.ok()) {
-            return hdr::cli::report_error(kTool, r.error());
-        }
-        auto p = hdr::pipeline::read_light_probe(o.probe);
-        if (!p.ok()) {
-            return hdr::cli::report_error(kTool, p.error());
-        }
-        env = std::make_shared<const hdr::render::LightProbe>(std::move(*p));
-    } else {
-        env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
-    }
-    float ior = 1.0f;
-    auto medium = make_medium(o, &ior);
-    if (!medium.ok()) {
-        return hdr::cli::report_error(kTool, medium.error());
-    }
-    if (o.similarity) {
-        *medium = std::make_shared<const hdr::render::Medium>((*medium)->similarity());
-    }
-    hdr::render::Scene scene = hdr::render::make_builtin_scene(
-        *kind, *medium, ior, env, static_cast<float>(rp.width) / rp.height);
-    scene.environment_scale = static_cast<float>(o.probe_scale);
+}
+
+// Renders with progress on stderr (Ctrl-C stops without writing), then writes -o as floats
+// (exact partial renders for --combine).
+int render_and_write(const Options& o,
+                     const hdr::render::Scene& scene,
+                     const hdr::render::RenderParams& rp) {
     std::signal(SIGINT, on_sigint);
-    hdr::cli::ProgressPrinter progress(kTool, o.quiet);
+    hdr::cli::ProgressPrinter progress(std::string(kTool) + ": rendering", o.quiet);
     auto result = hdr::render::render(scene, rp, progress.callback(), &g_interrupted);
     progress.finish();
     if (!result.ok()) {
@@ -226,11 +256,68 @@ int run(const Options& o) {
         std::cerr << kTool << ": " << result->report.to_string() << "\n";
     }
     hdr::io::WriteOptions w;
-    w.half = false;  // exact partial renders for --combine
+    w.half = false;
     if (auto r = hdr::io::write_image(o.output, result->image, w); !r.ok()) {
         return hdr::cli::report_error(kTool, r.error());
     }
     return hdr::cli::kExitOk;
+}
+
+// A render of a built-in scene to -o.
+int run_render(const Options& o, hdr::render::SceneKind kind) {
+    if (o.output.empty()) {
+        std::cerr << kTool << ": error: give an output file with -o (or --json for the slab)\n";
+        return hdr::cli::kExitUsage;
+    }
+    hdr::render::RenderParams rp;
+    auto size = hdr_render::parse_size(o.size);
+    if (!size.ok()) {
+        return hdr::cli::report_error(kTool, size.error());
+    }
+    std::tie(rp.width, rp.height) = *size;
+    set_render_params(o, &rp);
+    if (auto v = rp.validate(); !v.ok()) {
+        return hdr::cli::report_error(kTool, v.error());
+    }
+    // Before any allocation: the image must fit in this machine's memory.
+    if (auto m = hdr::cli::check_memory("--size " + o.size, rp.estimated_bytes()); !m.ok()) {
+        return hdr::cli::report_error(kTool, m.error());
+    }
+    if (auto f = hdr::cli::check_output_extension(
+            o.output, {hdr::io::FileFormat::kExr, hdr::io::FileFormat::kRgbe});
+        !f.ok()) {
+        return hdr::cli::report_error(kTool, f.error());
+    }
+    auto scene = make_scene(o, kind, static_cast<float>(rp.width) / rp.height);
+    if (!scene.ok()) {
+        return hdr::cli::report_error(kTool, scene.error());
+    }
+    return render_and_write(o, *scene, rp);
+}
+
+int run(const CLI::App& app, const Options& o) {
+    const hdr_render::Mode mode = !o.combine.empty() ? hdr_render::Mode::kCombine
+                                  : o.json           ? hdr_render::Mode::kSlab
+                                                     : hdr_render::Mode::kImage;
+    if (auto r = hdr_render::check_flags(app, mode, o.medium); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    // Every output checked before any work (a missing directory, an input): common/outputs.h.
+    std::vector<std::string> inputs = o.combine;
+    if (!o.probe.empty()) {
+        inputs.push_back(o.probe);
+    }
+    if (auto r = hdr::cli::check_outputs({{"-o", o.output}}, inputs); !r.ok()) {
+        return hdr::cli::report_error(kTool, r.error());
+    }
+    if (mode == hdr_render::Mode::kCombine) {
+        return run_combine(o);
+    }
+    auto kind = hdr::render::parse_scene_kind(o.scene);
+    if (!kind.ok()) {
+        return hdr::cli::report_error(kTool, kind.error());
+    }
+    return mode == hdr_render::Mode::kSlab ? run_slab(o, *kind) : run_render(o, *kind);
 }
 
 }  // namespace
@@ -261,8 +348,10 @@ int main(int argc, char** argv) {
                    "index of the first sample, to split a render across machines");
     app.add_option("--size", o.size, "image size WxH");
     app.add_option("--seed", o.seed, "random seed");
-    app.add_option("--threads", o.threads, "worker threads (0: all cores)");
-    app.add_option("-o,--output", o.output, "output image (.exr float or .hdr)");
+    hdr::cli::add_threads_option(app, &o.threads);
+    app.add_option("-o,--output",
+                   o.output,
+                   "output image (.exr float or .hdr; both keep what --combine needs)");
     app.add_option("--combine",
                    o.combine,
                    "combine partial renders (weighted by their sample counts) into -o");
@@ -283,10 +372,12 @@ int main(int argc, char** argv) {
                  o.single_wavelength,
                  "one wavelength per path instead of hero-wavelength spectral MIS (unbiased; "
                  "cheaper per sample in dense chromatic media such as milk)");
-    app.add_flag("-q,--quiet", o.quiet, "no progress or statistics on stderr");
+    hdr::cli::add_quiet_flag(app, &o.quiet);
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {
         return exit_code;
     }
-    return run(o);
+    const hdr::cli::ThreadLimit threads(kTool, o.threads, o.quiet);
+    o.threads = threads.threads();
+    return run(app, o);
 }
