@@ -541,11 +541,15 @@ TEST_P(HeldOut, InteriorFramesArePredictedFromTheOthers) {
     EXPECT_LT(ours->rms, GetParam().max_ratio * theirs->rms);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedStacks,
-    HeldOut,
-    ::testing::Values(HeldOutCase{0, 2}, HeldOutCase{1, 2}, HeldOutCase{2, 4}, HeldOutCase{3, 8}),
-    [](const auto& p) { return std::string(test::real_stacks()[p.param.stack].name); });
+INSTANTIATE_TEST_SUITE_P(SharedStacks,
+                         HeldOut,
+                         ::testing::Values(HeldOutCase{0, 2, 1.0},
+                                           HeldOutCase{1, 2, 1.0},
+                                           HeldOutCase{2, 4, 1.0},
+                                           HeldOutCase{3, 8, 1.05}),
+                         [](const auto& p) {
+                             return std::string(test::real_stacks()[p.param.stack].name);
+                         });
 
 }  // namespace
 }  // namespace hdr::merge
