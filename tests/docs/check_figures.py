@@ -27,7 +27,8 @@ one of these cues (case-insensitive; N is a number):
                 residual, score or cost: a change we measured;
   result        "changes/falls/fell/drops/pulled back/reach..." then "by/to/within [<≤~] N"
                 in the same clause;
-  error         "re-exposure/held-out/log-radiance/log [RMS] error" in a sentence with a digit;
+  error         "re-exposure/held-out/log-radiance/log [RMS] error" in a sentence with a
+                decimal number, a percentage or "N code(s)";
   peer          "than/below/above/beats/vs/versus/against" then a peer tool (OpenCV, pcond,
                 Radiance, OIIO, pfstools, Mitsuba, pbrt), in a sentence with a digit;
   differs       "differs/differ by N" or "error of N";
@@ -124,7 +125,9 @@ def cues_of(sentence):
         m = pattern.search(sentence)
         if not m or (unless and unless.search(sentence)):
             continue
-        if name in ("measured", "error") and not re.search(r"\d", sentence):
+        if name == "measured" and not re.search(r"\d", sentence):
+            continue
+        if name == "error" and not re.search(r"\d\.\d|\d\s*%|\d\s*code", sentence):
             continue
         yield name, m.start()
 

@@ -43,9 +43,11 @@ struct MediumOptions {
     double step_nm = 25.0;    ///< wavelength step, nm, > 0 (17 wavelengths by default)
 
     /// Largest step in size parameter Re(k) Δr of the radius quadrature of continuous size
-    /// distributions (mie::QuadratureOptions::max_dx). hdr::mie defaults to 0.05, which
-    /// resolves the ripple structure of single spheres; for the broad distributions of these
-    /// media 0.4 changes σ_s by < 1e-4 relative to 0.05 (measured on milk) at 1/8 the cost.
+    /// distributions (mie::QuadratureOptions::max_dx). hdr::mie defaults to 0.1, fine enough
+    /// for narrow distributions; the broad distributions of these media average the ripple
+    /// structure out, so a step four times coarser (a quarter of the nodes) is enough, and
+    /// every result reports its own error (max_rel_error_estimate below, the nested-rule
+    /// difference of hdr/mie/size_distribution.h).
     double max_dx = 0.4;
 
     /// Scales every size-integration step: max_dx, the phase-table step, and the bin widths

@@ -81,20 +81,17 @@ struct MergeParams {
     /// for high dynamic range photography", CVPR 2010, and Granados et al., "Optimal HDR
     /// reconstruction with linear digital cameras", CVPR 2010); w(Z) still fades out clipped
     /// and black codes. Long exposures then dominate wherever they are well exposed, and the
-    /// noisy dark codes of short frames no longer pull the arithmetic mean (measured in
-    /// tests/merge/pipeline_test.cpp: on synthetic stacks with a 4,000 e⁻ full well the
-    /// log-radiance error falls from 0.038–0.051 to 0.027, and on the Memorial stack the
-    /// re-exposure error from 18.9 to 5.7 code values). On by default; false gives D&M's
-    /// eq. (6) weights exactly. With it, the confidence map is Σ_k w(Z_k) Δt_k / max Δt (in
+    /// noisy dark codes of short frames no longer pull the arithmetic mean (tests/merge/
+    /// pipeline_test.cpp compares both weightings on noisy synthetic stacks and on the real
+    /// stacks: docs/measurements.md #15). On by default; false gives D&M's eq. (6) weights
+    /// exactly. With it, the confidence map is Σ_k w(Z_k) Δt_k / max Δt (in
     /// units of the longest frame).
     bool weight_by_exposure = true;
     /// With weight_by_exposure: codes at or above this fraction of the top code (0.94: 240 of
     /// 255) get weight 0. Frame weights of up to 2^10 would otherwise let a long frame's
     /// nearly clipped value, biased low by the response's shoulder and by the clipping of
-    /// noisy values, outweigh a well-exposed shorter frame. Chosen by measurement with the
-    /// unrefined curve (the demo scene against its truth: log error of radiances 1–100 from
-    /// 0.146 to 0.062, above 100 from 3.8 to 1.4; Canon S45 re-exposure 6.7 → 4.9; synthetic
-    /// stacks +0.001). In (0.5, 1].
+    /// noisy values, outweigh a well-exposed shorter frame. 240 of 255 leaves the shoulder
+    /// of a typical camera curve (its last few percent of codes) out. In (0.5, 1].
     double saturation_cutoff = 0.94;
     /// Also return the confidence map (see MergeResult::confidence).
     bool confidence = false;

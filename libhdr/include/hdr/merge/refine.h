@@ -19,7 +19,7 @@
 /// the observed code Z, so the noise of Z sits inside g(Z). Where the codes are noisy (high-ISO
 /// JPEGs, shadows) that regression is pulled toward the bulk of the pixels, and the map it
 /// yields no longer predicts the frames: on the Nikon D90 night stack (ISO 2500–6400) the
-/// re-exposed frames were 1–2 code values too bright over codes 32–95. The model's noise is
+/// re-exposed frames come out too bright over the dark mid-tones. The model's noise is
 /// in the code values, Z = f(E Δt) + n, so the least-squares estimate of f given the exposures
 /// is the conditional mean of Z given u = ln E + ln Δt: a forward regression.
 ///
@@ -42,12 +42,12 @@
 ///  6. keep the new curve only if its map predicts the frames better (RefineReport::rms_after
 ///     below the previous round's), else return the previous one.
 ///
-/// Measured (tests/merge/pipeline_test.cpp, tests/merge/refine_test.cpp): on the four real
-/// stacks the re-exposure error falls (RMS code values: Nikon D90 5.19 → 4.34, below OpenCV's
-/// 4.48; Memorial 5.70 → 5.17; St. Louis 6.85 → 6.21; Canon S45 4.91 → 4.79); on synthetic
-/// stacks, whose response is exactly pointwise, the merged radiance changes by < 0.001 in log
-/// RMS (or the recovered curve is kept, step 6), and a curve given a 0.15 bump in the shadows
-/// is pulled back to within 0.011 of the truth (from 0.049).
+/// What it changes (tests/merge/pipeline_test.cpp, tests/merge/refine_test.cpp print it; the
+/// figures and their commands are in docs/measurements.md #15): the re-exposure error of the
+/// four real stacks, and the held-out score, which refinement does not see; on synthetic
+/// stacks, whose response is exactly pointwise, the merged radiance stays as accurate (or
+/// the recovered curve is kept, step 6), and a curve given a bump in the shadows is pulled
+/// back toward the truth.
 ///
 /// Cost: per round one merge and one pass over the frames (2 rounds and a final residual
 /// pass by default), on at most RefineParams::max_pixels pixels; multithreaded with oneTBB,
@@ -66,22 +66,23 @@
 namespace hdr::merge {
 
 struct RefineParams {
-    /// Merge-and-refit rounds at most (>= 1). Two reach the fixed point within 0.05 code
-    /// values on the real stacks of the tests; more change little.
+    /// Merge-and-refit rounds at most (>= 1). A round whose refit does not lower the
+    /// re-exposure error is undone and ends the refinement (step 6).
     int iterations = 2;
     /// Whittaker smoothness μ (>= 0) on the second differences of the correction, for a
     /// 256-level curve whose level weights average 1 (scaled by (N/256)⁴ for N fit levels,
     /// so the smoothing is the same in code-value terms at any depth). 10 keeps the refined
-    /// real-stack curves as smooth as Debevec & Malik's (|g''| < 0.03) at no measurable cost
-    /// in re-exposure error; 0 follows the data exactly.
+    /// real-stack curves about as smooth as Debevec & Malik's (tests/merge/refine_test.cpp
+    /// bounds |g''|); 0 follows the data exactly.
     double smoothness = 10.0;
     /// Bins of u = ln L + ln Δt per channel over the curve's range (>= 64).
     int exposure_bins = 4096;
     /// Fit on at most about this many pixels (>= 0; 0 = all): larger frames are point-sampled
     /// on a regular grid (every s-th pixel in x and y, which keeps each pixel's noise, unlike
-    /// averaging). A million pixels give each of the 4096 bins hundreds of samples. Measured
-    /// on the 12-megapixel, 4-frame Nikon D90 stack: 0.33 s instead of 4.8 s for all pixels,
-    /// for the same fit (residual 6.28 → 5.58 vs 6.30 → 5.59 code values).
+    /// averaging). A million pixels give each of the 4096 bins hundreds of samples; the cost
+    /// is linear in the pixels fitted. Point-sampled and full fits agree closely
+    /// (tests/merge/refine_test.cpp, PointSampledBigFramesGiveTheSameCurve: docs/measurements.md
+    /// #15).
     size_t max_pixels = size_t{1} << 20;
     /// How each round merges (weighting, frame weights, threads). `confidence` is forced on;
     /// `shifts` must be empty (refine on aligned crops).

@@ -42,8 +42,8 @@ struct StackMergeParams {
     bool align = false;
     response::DebevecParams debevec;  ///< for kRecover
     /// For kRecover: refine the recovered curve against the frames (refine.h), so that the
-    /// map predicts the photographs (re-exposure error on the real stacks of the tests 2–16%
-    /// lower). `refinement.merge` is replaced by `merge` (without shifts).
+    /// map predicts the photographs (what it gains on the real stacks: docs/measurements.md
+    /// #15). `refinement.merge` is replaced by `merge` (without shifts).
     bool refine = true;
     RefineParams refinement;
     MergeParams merge;  ///< `shifts` is filled in when `align`

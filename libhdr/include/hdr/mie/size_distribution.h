@@ -19,13 +19,13 @@
 /// period) and carry narrow resonance ripples of width ≪ Δx; a grid that does not correlate
 /// with the ripple spacing samples those without bias, and their share of a distribution
 /// integral is small. For distributions that vanish smoothly at both ends (log-normal) the
-/// trapezoid rule converges faster than any power of Δx: measured for milk fat (r_vs =
-/// 0.475 µm, c_s = 0.285 µm, λ = 450 nm) against Δx = 0.00625, the relative error of σ_s is
-/// 1e-11 at Δx = 0.1, 5e-10 at 0.2, 5e-6 at 1.6 (tests/mie/bulk_test.cpp). Distributions with
-/// hard cut-offs (power law, tabulated) converge as Δx². Every node carries a second weight
-/// for the nested rule of step 2Δr (every other node), so the bulk code reports
-/// |I(Δr) − I(2Δr)|/|I(Δr)| as an error estimate at no extra cost; it bounds the actual
-/// error of I(Δr) in the tests (for Δx² convergence it is about 3× the actual error).
+/// trapezoid rule converges faster than any power of Δx (milk fat against a 16 times finer
+/// step, tests/mie/bulk_test.cpp: the errors at the default and a coarse step are in
+/// docs/measurements.md #15). Distributions with hard cut-offs (power law, tabulated)
+/// converge as Δx². Every node carries a second weight for the nested rule of step 2Δr
+/// (every other node), so the bulk code reports |I(Δr) − I(2Δr)|/|I(Δr)| as an error
+/// estimate at no extra cost; it bounds the actual error of I(Δr) in the tests (for Δx²
+/// convergence, Richardson's argument makes it three times the actual error).
 ///
 /// ## Normalisation
 /// The number density of a continuous distribution scaled to a volume fraction v is set so

@@ -55,7 +55,7 @@
 /// an absorbing host, and Frisvad's C_ext (which has no attenuation factor) with it; beyond
 /// that the far-field quantities have no practical meaning (the host absorbs e^(−40) across
 /// the sphere), so it is an error rather than an absurd number. The cost is O(N + |mx|) time and
-/// O(N) memory (a sphere at x = 1e6 takes 1–3 s and ~60 MB on the 2-core test machine).
+/// O(N) memory (the time and memory of one sphere at x = 1e6: docs/measurements.md #15).
 
 #include <complex>
 #include <span>

@@ -61,7 +61,7 @@ public:
     /// σ_s' = σ_s (1 − g), the same σ_a, and an isotropic phase function. Exact in the
     /// diffusive limit (optically thick, albedo → 1, where only σ_s (1 − g) and σ_a matter);
     /// wrong for single scattering, thin layers and the angular detail of reflected light.
-    /// Paths then take ~1/(1 − g) times fewer events (about 12× for whole milk). An explicit
+    /// Paths then take about 1/(1 − g) times fewer events. An explicit
     /// approximation: hdr-render uses it only with --similarity.
     Medium similarity() const;
 

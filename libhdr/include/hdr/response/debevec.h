@@ -69,19 +69,20 @@ struct DebevecParams {
     Weighting weighting = Weighting::kHat;
     /// Smoothness λ (>= 0, finite), as in D&M eq. (3) (OpenCV's default is 10 with 70
     /// samples). With the hat, whose peak is (L−1)/2, λ is relative to data weights of up to
-    /// 127.5. The default 30 with 1000 samples is a relatively weaker prior than OpenCV's
-    /// (λ²/samples 0.9 vs 1.4); it was chosen by measurement on synthetic stacks (see
-    /// tests/response/debevec_sweep_test.cpp), as the best of 10, 30, 100 over 1- and 2-stop
-    /// and irregular brackets. Note: with uniformly spaced exposures the data cannot tell g
-    /// from g + p(g) for any p periodic in ln exposure with period ln(ratio) (Grossberg &
-    /// Nayar, "Determining the camera response from images: what is knowable?", PAMI 2003),
-    /// so only λ fixes that component, and noise excites it: wide uniform spacings are least
-    /// accurate (measured, 4 frames 3 stops apart: 0.005 RMS noise-free, ≤ 0.017 with the photon
-    /// noise of a 40,000 e⁻ sensor, ~0.03 with 10,000 e⁻; irregular spacings avoid it).
+    /// 127.5. The default 30 with 1000 samples is a weaker prior relative to the data than
+    /// OpenCV's (λ²/samples is smaller); it was chosen on synthetic stacks
+    /// (tests/response/debevec_sweep_test.cpp) as the best of 10, 30, 100 over 1- and 2-stop
+    /// and irregular brackets, and then checked on scenes and seeds that did not choose it.
+    /// Note: with uniformly spaced exposures the data cannot tell g from g + p(g) for any p
+    /// periodic in ln exposure with period ln(ratio) (Grossberg & Nayar, "Determining the
+    /// camera response from images: what is knowable?", PAMI 2003), so only λ fixes that
+    /// component, and noise excites it: wide uniform spacings are least accurate, and
+    /// irregular spacings avoid it. The sweep, the validation and the accuracy of each bracket
+    /// are in docs/measurements.md #15 with their commands.
     double lambda = 30.0;
-    /// Sample pixels (see sample_selection.h). The default count, 1000, was chosen by
-    /// measurement (tests/response/debevec_sweep_test.cpp): more samples cost time linearly and,
-    /// on noisy uniformly spaced brackets, let noise drive the ambiguity above.
+    /// Sample pixels (see sample_selection.h). The default count, 1000, came from the same
+    /// sweep (docs/measurements.md #15): more samples cost time linearly and, on noisy
+    /// uniformly spaced brackets, let noise drive the ambiguity above.
     SampleSelectionParams samples;
     RobustLoss loss = RobustLoss::kNone;
     /// ρ's scale in ln-exposure units (> 0, finite); ignored for kNone.

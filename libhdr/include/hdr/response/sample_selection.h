@@ -43,7 +43,7 @@ namespace hdr::response {
 
 struct SampleSelectionParams {
     /// Number of pixels to select (>= 1). Fewer are returned only when the stack has fewer
-    /// usable pixels. 1000 by measurement (see DebevecParams::samples).
+    /// usable pixels. 1000: see DebevecParams::samples (docs/measurements.md #15).
     int count = 1000;
     /// A pixel is "rough" (step 3) if its 3×3 neighbourhood range (max − min) in the reference
     /// frame exceeds this fraction of the code range, in (0, 1] ...

@@ -181,12 +181,12 @@ struct WardResult {
 /// within cos²(fov/2) at the edges), which makes both sums 2-D convolutions with the kernel
 /// 1/(dx² + dy²) (zero at the origin). They are computed by FFT (OpenCV's DFT-based filter2D)
 /// in O(n log n); a 360° x 180° panorama's 64,800 samples take milliseconds instead of 4·10⁹
-/// pair terms. Against pcond's exact sum (true angles, 0.5 / (1 - cos θ), pairs 90° or more
-/// apart left out) the veil differs by 3% on average (10% at worst) over a 40° view and by 6%
-/// (22%) over a 60° view, and by under 1% next to a source (tests/tonemap ward_test.cpp).
-/// Speed (bench/bench_tonemap.cpp, 10 MP, `--human`, .hdr in to .png out on the shared 2-core
-/// project machine): 0.40-0.45 s of CPU in process, 0.27-0.30 of pcond -h's 1.5 s; about
-/// 0.6 s as a tone-map process, of which about 0.15 s is loading its shared libraries.
+/// pair terms. The approximation grows with the field of view (the grid distance departs
+/// from the true angle away from the centre); how far the veil is from pcond's exact sum
+/// (true angles, 0.5 / (1 - cos θ), pairs 90° or more apart left out) over 40° and 60° views
+/// and next to a source is measured by tests/tonemap/ward_test.cpp, and the speed against
+/// `pcond -h` by bench/bench_tonemap.cpp and a process-to-process run: docs/measurements.md
+/// #15.
 Result<WardResult> tonemap_ward(const Image& image,
                                 const WardParams& params,
                                 const ProgressFn& progress = {});
