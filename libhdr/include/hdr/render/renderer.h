@@ -56,7 +56,7 @@
 ///   `RenderParams::max_depth` is set.
 /// - Determinism: sample s of pixel (x, y) uses Rng(hash(seed, x, y), s), so an image is
 ///   bit-identical for a given seed whatever the thread count, and sample ranges can be
-///   rendered separately and combined exactly.
+///   rendered separately and combined (to float rounding: docs/measurements.md #15).
 
 #include <atomic>
 #include <cstdint>
