@@ -13,6 +13,20 @@
 
 namespace hdr::test {
 
+/// True in an AddressSanitizer build (scripts/test's sanitizer stage, -DHDR_SANITIZE=ON): slow
+/// tests use it to run a reduced-size case there (each says how).
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitizerBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitizerBuild = true;
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+
 /// Absolute path of `rel` under ../shared/data (the project's shared test data). Fails the
 /// calling test (via ADD_FAILURE) when the file does not exist.
 std::string shared_data(const std::string& rel);
@@ -59,9 +73,12 @@ void expect_error(const Result<T>& r,
 }
 
 /// Largest absolute difference between two images of the same shape (inf if shapes differ).
+/// Equal samples (equal infinities too) differ by 0; a NaN in either image (even facing a
+/// NaN) makes the result NaN, and an infinity facing a different value makes it inf, so a
+/// tolerance check `EXPECT_LE(max_abs_diff(a, b), tol)` fails on either.
 double max_abs_diff(const Image& a, const Image& b);
 
-/// Largest relative difference |a-b| / max(|a|, |b|, floor).
+/// Largest relative difference |a-b| / max(|a|, |b|, floor); NaN and inf as for max_abs_diff.
 double max_rel_diff(const Image& a, const Image& b, double floor = 1e-6);
 
 }  // namespace hdr::test

@@ -80,8 +80,10 @@ namespace {
 // Foveal samples across an axis: pcond.c getfovimg takes sqrt(hn2) / FOVDIA (1° in radians),
 // rounded, at least 2.
 int foveal_count(double extent, int pixels) {
-    int k = static_cast<int>(extent / kDeg + 0.5);
-    return std::clamp(k, std::min(2, pixels), std::max(1, pixels));
+    // Clamped as a double: a perspective extent near 180° (2 tan(a/2)) exceeds any int.
+    const double k = std::floor(extent / kDeg + 0.5);
+    return static_cast<int>(
+        std::clamp(k, double(std::min(2, pixels)), double(std::max(1, pixels))));
 }
 
 bool parse_number(const std::string& s, double* out) {

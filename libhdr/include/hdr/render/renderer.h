@@ -56,7 +56,7 @@
 ///   `RenderParams::max_depth` is set.
 /// - Determinism: sample s of pixel (x, y) uses Rng(hash(seed, x, y), s), so an image is
 ///   bit-identical for a given seed whatever the thread count, and sample ranges can be
-///   rendered separately and combined exactly.
+///   rendered separately and combined (to float rounding: docs/measurements.md #15).
 /// - Noise-targeted rendering (`RenderParams::noise_target`): each tile takes samples in
 ///   batches of `noise_batch` per pixel until its estimated relative error (below) is at most
 ///   the target, or `spp` (the cap) is reached. The estimate of a tile of P pixels after n

@@ -252,14 +252,13 @@ struct WardResult {
 /// for other channel counts or an empty image. Thread-safe (no shared state).
 ///
 /// Glare: for grids of at most 4096 foveal samples (views up to about 64° across) the veil is
-/// the exact double sum of step 6, O(n²) (8.4 million pairs for a 60° view, about 40 ms of CPU
-/// on the project machine). Wider views would cost 4·10⁹ pairs for a 360° x 180° panorama, so
-/// there the angle between samples i and j is approximated from their grid offset times the
-/// sample spacing at the view centre, which makes both sums of the veil 2-D convolutions with
-/// the kernel cos θ / θ², computed by FFT (OpenCV's DFT-based filter2D) in O(n log n). Against
-/// the exact veil it differs by 3% on average (10% at worst) over a 40° view and by 5.5%
-/// (17%) over a 60° view, and by under 1% next to a source (tests/tonemap ward_test.cpp,
-/// FftVeilAgreesWithExactVeil). Speed and memory against pcond: docs/measurements.md.
+/// the exact double sum of step 6, O(n²). Wider views would cost 4·10⁹ pairs for a 360° x 180°
+/// panorama, so there the angle between samples i and j is approximated from their grid offset
+/// times the sample spacing at the view centre, which makes both sums of the veil 2-D
+/// convolutions with the kernel cos θ / θ², computed by FFT (OpenCV's DFT-based filter2D) in
+/// O(n log n). How far that is from the exact veil over 40° and 60° views and next to a source
+/// (tests/tonemap/ward_test.cpp, WardGlare.*), the exact sum's cost, and speed and memory
+/// against pcond: docs/measurements.md #19.
 Result<WardResult> tonemap_ward(const Image& image,
                                 const WardParams& params,
                                 const ProgressFn& progress = {});
