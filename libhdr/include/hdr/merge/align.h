@@ -81,8 +81,8 @@ struct AlignParams {
     /// align_frames' motion model (align_translation ignores it).
     AlignModel model = AlignModel::kTranslation;
     /// ECC runs on a pyramid whose finest level is the frame downscaled so that its longer
-    /// side is at most this (the warp is then scaled to full size). 64..16384. (1600 took 43 s
-    /// of CPU for St. Louis at half size, 1408 px, against 6.7 s for the whole merge at 1024.)
+    /// side is at most this (the warp is then scaled to full size). 64..16384. Larger sizes
+    /// cost far more CPU for no better corner error (docs/measurements.md #17).
     int ecc_max_size = 1024;
     /// ECC iterations per pyramid level. 1..1000.
     int ecc_iterations = 300;

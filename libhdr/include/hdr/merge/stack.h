@@ -76,7 +76,7 @@ struct StackMergeResult {
     std::optional<AlignReport> alignment;
     /// Whether alignment was applied because detect_misalignment found the stack misaligned.
     bool misalignment_detected = false;
-    /// With detect_misalignment (and no `align`): the largest translation measured, pixels in x
+    /// With detect_misalignment (and no `align`): the largest translation found, pixels in x
     /// or y (0 for a tripod stack), whether or not it led to alignment.
     int measured_shift_px = 0;
     /// The input indices of the frames merged: all of them, unless the alignment dropped some.

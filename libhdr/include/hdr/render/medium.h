@@ -26,9 +26,9 @@
 
 namespace hdr::render {
 
-/// The δ-M fraction hdr-render --delta-m uses unless told otherwise: the largest of those
-/// measured (0.1, 0.2, 0.3, 0.5, 0.8) whose slab errors against the exact estimator stay
-/// below 1 % for whole milk's Mie phase (apps/hdr-render/README.md, "δ-M").
+/// The δ-M fraction hdr-render --delta-m uses unless told otherwise: the largest of the
+/// fractions tried whose slab errors against the exact estimator stay below 1 % for whole
+/// milk's Mie phase (the table: apps/hdr-render/README.md, "δ-M"; docs/measurements.md #14).
 inline constexpr double kDefaultDeltaMFraction = 0.1;
 
 class Medium {
