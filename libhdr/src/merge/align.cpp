@@ -13,6 +13,8 @@
 #include <opencv2/video/tracking.hpp>
 #include <tbb/parallel_for.h>
 
+#include "merge/merge_impl.h"
+
 namespace hdr::merge {
 namespace {
 
@@ -376,13 +378,9 @@ Result<AlignResult> align_translation(std::span<const CodeImage> frames,
     AlignReport report;
     report.frames.resize(static_cast<size_t>(n));
     report.reference = params.reference >= 0 ? params.reference : middle_grey_frame(pyr);
-    std::vector<int> order(static_cast<size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
-    });
-    const int ref_pos =
-        static_cast<int>(std::find(order.begin(), order.end(), report.reference) - order.begin());
+    const detail::ExposureOrder chain = detail::exposure_order(exposures, report.reference);
+    const std::vector<int>& order = chain.order;
+    const int ref_pos = chain.reference_position;
     // Each frame's neighbour towards the reference in exposure order.
     std::vector<int> neighbour(static_cast<size_t>(n), -1);
     for (int i = 0; i < n; ++i) {
@@ -754,13 +752,9 @@ Result<AlignResult> align_frames(std::span<const CodeImage> frames,
         return make_error(ErrorCode::kInternal, "alignment", e.what());
     }
     // Exposure order outwards from the reference, as align_translation chains.
-    std::vector<int> order(static_cast<size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
-    });
-    const int ref_pos =
-        static_cast<int>(std::find(order.begin(), order.end(), ref) - order.begin());
+    const detail::ExposureOrder chain = detail::exposure_order(exposures, ref);
+    const std::vector<int>& order = chain.order;
+    const int ref_pos = chain.reference_position;
     // ECC starts from the bitmaps' translations (place() overwrites the report's shifts).
     const std::vector<Shift> mtb = base.shifts;
     auto pair_for = [&](int k, int anchor) {

@@ -591,13 +591,9 @@ Result<DeghostResult> deghost_weights(std::span<const CodeImage> frames,
     };
 
     // Chains outwards from the reference in exposure order (eq. D3's anchors).
-    std::vector<int> order(static_cast<size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
-    });
-    const int ref_pos =
-        static_cast<int>(std::find(order.begin(), order.end(), ref) - order.begin());
+    const detail::ExposureOrder chain = detail::exposure_order(exposures, ref);
+    const std::vector<int>& order = chain.order;
+    const int ref_pos = chain.reference_position;
 
     std::vector<Plane<float>> weight(static_cast<size_t>(n));
     weight[static_cast<size_t>(ref)] = Plane<float>(w, h, 1.0f);

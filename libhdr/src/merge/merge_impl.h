@@ -2,9 +2,13 @@
 #pragma once
 
 // Internal to the merge module: the input checks of merge_exposures, shared with the steps
-// that prepare its inputs (deghost.cpp) so that they reject exactly what the merge rejects.
+// that prepare its inputs (deghost.cpp) so that they reject exactly what the merge rejects, and
+// the exposure order that alignment and deghosting chain along.
 
+#include <algorithm>
+#include <numeric>
 #include <span>
+#include <vector>
 
 #include "hdr/core/code_image.h"
 #include "hdr/core/error.h"
@@ -19,5 +23,24 @@ Result<void> check_merge_inputs(std::span<const CodeImage> frames,
                                 std::span<const double> exposures,
                                 const response::ResponseCurve& response,
                                 const MergeParams& params);
+
+/// Frame indices from the shortest to the longest exposure value (ties in input order), and
+/// where `reference` stands in that order: alignment and deghosting chain outwards from it.
+struct ExposureOrder {
+    std::vector<int> order;
+    int reference_position = 0;
+};
+
+inline ExposureOrder exposure_order(std::span<const double> exposures, int reference) {
+    ExposureOrder o;
+    o.order.resize(exposures.size());
+    std::iota(o.order.begin(), o.order.end(), 0);
+    std::stable_sort(o.order.begin(), o.order.end(), [&](int a, int b) {
+        return exposures[static_cast<size_t>(a)] < exposures[static_cast<size_t>(b)];
+    });
+    o.reference_position =
+        static_cast<int>(std::find(o.order.begin(), o.order.end(), reference) - o.order.begin());
+    return o;
+}
 
 }  // namespace hdr::merge::detail

@@ -380,18 +380,7 @@ Encoder::Encoder(const DisplayParams& display) : display_(display) {
         hlg_exp_ = static_cast<float>((1.0 - gamma) / gamma);
         const double y709[3] = {0.2126390059, 0.7151686788, 0.0721923154};
         // Y weights of the target RGB: y709 · M^-1, M = rec709_to(primaries).
-        const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5], g = m[6], h = m[7],
-                     i = m[8];
-        const double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
-        const double inv[9] = {(e * i - f * h) / det,
-                               (c * h - b * i) / det,
-                               (b * f - c * e) / det,
-                               (f * g - d * i) / det,
-                               (a * i - c * g) / det,
-                               (c * d - a * f) / det,
-                               (d * h - e * g) / det,
-                               (b * g - a * h) / det,
-                               (a * e - b * d) / det};
+        const Mat3 inv = invert(m);
         for (int k = 0; k < 3; ++k) {
             y_[static_cast<size_t>(k)] =
                 static_cast<float>(y709[0] * inv[k] + y709[1] * inv[3 + k] + y709[2] * inv[6 + k]);
