@@ -87,6 +87,7 @@ TEST(MergeFrames, ViewsGiveTheCodeImageResultsInEveryMode) {
             auto b = merge_frames(std::span<const CodeView>(views), s.exposure_values, sp);
             ASSERT_TRUE(a.ok() && b.ok()) << static_cast<int>(src) << " " << align;
             EXPECT_EQ(a->curve.g, b->curve.g);
+            EXPECT_EQ(a->kept, b->kept);
             expect_same(a->merged.radiance, b->merged.radiance);
         }
     }

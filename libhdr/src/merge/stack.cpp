@@ -299,6 +299,8 @@ Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
         return merge_frames(std::span<const CodeImage>(copies), exposures, params, progress);
     }
     StackMergeResult out;
+    out.kept.resize(frames.size());
+    std::iota(out.kept.begin(), out.kept.end(), 0);  // nothing aligned, nothing dropped
     HDR_ASSIGN_OR_RETURN(out.curve, fixed_curve(params, frames[0].bits));
     HDR_ASSIGN_OR_RETURN(
         out.merged,
