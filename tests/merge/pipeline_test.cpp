@@ -15,6 +15,7 @@
 #include "hdr/response/debevec.h"
 
 #include "merge/merge_test_util.h"
+#include "support/reexposure.h"
 #include "support/synthetic_stack.h"
 #include "support/test_support.h"
 
@@ -55,30 +56,7 @@ OpenCvPipeline opencv_pipeline(const std::vector<CodeImage>& frames, const std::
     return {from_cv_response(response), test::from_mat_bgr32(hdr)};
 }
 
-/// RMS code-value error of re-exposing `radiance` through `curve` into each frame, over the
-/// samples that are well exposed in that frame (codes 10..245) and not masked out.
-double reexposure_rms(const Image& radiance,
-                      const ResponseCurve& curve,
-                      const std::vector<CodeImage>& frames,
-                      const std::vector<double>& t,
-                      const std::vector<uint8_t>& pixel_mask) {
-    double sum_sq = 0;
-    size_t n = 0;
-    for (size_t k = 0; k < frames.size(); ++k) {
-        // One radiance map and the exposures as given: no per-frame fitting.
-        CodeImage z = reexpose(radiance, t[k], curve);
-        for (size_t i = 0; i < z.data.size(); ++i) {
-            const int orig = frames[k].data[i];
-            if (orig < 10 || orig > 245 || !pixel_mask[i / 3]) {
-                continue;
-            }
-            const double d = orig - static_cast<int>(z.data[i]);
-            sum_sq += d * d;
-            ++n;
-        }
-    }
-    return std::sqrt(sum_sq / static_cast<double>(n));
-}
+using test::reexposure_rms;  // support/reexposure.h
 
 TEST(Pipeline, RecoveredResponseMergeIsCloseToTruthAndBeatsOpenCv) {
     // Frames two stops apart.

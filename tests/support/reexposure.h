@@ -4,7 +4,6 @@
 // Re-exposure error (Debevec & Malik 1997, section 2.2: a radiance map should predict the
 // photographs): the RMS code-value difference between each frame and the map re-exposed
 // through the curve at the frame's exposure, over the samples well exposed in that frame.
-// (tests/merge/pipeline_test.cpp has the same measure inline.)
 
 #include <cmath>
 #include <cstdint>

@@ -1772,6 +1772,21 @@ void sanitise_band(Band& b, int w, int nc, float inf_value) {
 
 namespace {
 
+/// The report's fields that the parameters and the view fix before any pixel is read (the
+/// in-memory and the band path alike).
+WardReport start_report(const WardParams& params, const detail::ViewGeometry& g) {
+    WardReport rep;
+    rep.scale = params.scale.value_or(kWhiteEfficacy);
+    rep.fov_h = g.fov_h;
+    rep.fov_v = g.fov_v;
+    rep.fov_source = g.source;
+    rep.foveal_width = g.fvx;
+    rep.foveal_height = g.fvy;
+    rep.curve.ld_min = params.ld_min;
+    rep.curve.ld_max = params.ld_max;
+    return rep;
+}
+
 Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
                                           const RowSink& sink,
                                           const WardParams& params,
@@ -1798,15 +1813,7 @@ Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
             report_progress(f);
         }
     };
-    WardReport rep;
-    rep.scale = params.scale.value_or(kWhiteEfficacy);
-    rep.fov_h = g.fov_h;
-    rep.fov_v = g.fov_v;
-    rep.fov_source = g.source;
-    rep.foveal_width = g.fvx;
-    rep.foveal_height = g.fvy;
-    rep.curve.ld_min = params.ld_min;
-    rep.curve.ld_max = params.ld_max;
+    WardReport rep = start_report(params, g);
     const double scale = rep.scale;
     const bool grey = nc == 1;
     const LumaWeights luma = params.compat.radiance_luminance ? kRadianceLuma : LumaWeights{};
@@ -1931,14 +1938,7 @@ Result<WardResult> tonemap_ward_impl(const Image& input,
 
     WardResult result;
     WardReport& rep = result.report;
-    rep.scale = params.scale.value_or(kWhiteEfficacy);
-    rep.fov_h = g.fov_h;
-    rep.fov_v = g.fov_v;
-    rep.fov_source = g.source;
-    rep.foveal_width = g.fvx;
-    rep.foveal_height = g.fvy;
-    rep.curve.ld_min = params.ld_min;
-    rep.curve.ld_max = params.ld_max;
+    rep = start_report(params, g);
     const double scale = rep.scale;
     const bool grey = input.channels() == 1;
     const LumaWeights luma = params.compat.radiance_luminance ? kRadianceLuma : LumaWeights{};
