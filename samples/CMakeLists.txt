@@ -25,4 +25,9 @@ add_executable(make_demo_data ${CMAKE_CURRENT_SOURCE_DIR}/data/make_demo_data.cp
 target_link_libraries(make_demo_data PRIVATE hdr::hdr)
 add_test(NAME sample.make_demo_data
   COMMAND make_demo_data ${CMAKE_CURRENT_BINARY_DIR}/demo_data)
-set_tests_properties(sample.make_demo_data PROPERTIES LABELS samples)
+set_tests_properties(sample.make_demo_data PROPERTIES LABELS samples FIXTURES_SETUP demo_data)
+add_test(NAME sample.demo_data_matches_committed
+  COMMAND ${CMAKE_COMMAND} -DGENERATED=${CMAKE_CURRENT_BINARY_DIR}/demo_data
+          -DCOMMITTED=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/data/compare_demo_data.cmake)
+set_tests_properties(sample.demo_data_matches_committed
+  PROPERTIES LABELS samples FIXTURES_REQUIRED demo_data)
