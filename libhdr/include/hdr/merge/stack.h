@@ -102,9 +102,10 @@ Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
                                       const StageProgressFn& progress = {});
 
 /// The same for frames held elsewhere (CodeView, read in place). A given or linear response
-/// without alignment merges the views directly (8-bit frames are never widened); recovery and
-/// alignment work on CodeImages, so for those the views are first copied into them. Same
-/// results and errors as the CodeImage form.
+/// with `align`, `detect_misalignment` and `deghost` all off merges the views directly (8-bit
+/// frames are never widened); recovery, alignment, the misalignment check and deghosting work
+/// on CodeImages, so for those the views are first copied into them. Same results and errors
+/// as the CodeImage form.
 Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
                                       std::span<const double> exposures,
                                       const StackMergeParams& params = {},
