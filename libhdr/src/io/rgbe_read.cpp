@@ -897,19 +897,27 @@ void set_metadata(const Header& h, const PixelTransform& t, Metadata* md) {
     }
 }
 
+// One read() of up to `size` bytes into `dst`, retried when a signal interrupts it: the
+// count read (0 at the end of the file).
+Result<size_t> read_some(int fd, uint8_t* dst, size_t size, const std::string& path) {
+    for (;;) {
+        const ssize_t n = ::read(fd, dst, size);
+        if (n >= 0) {
+            return static_cast<size_t>(n);
+        }
+        if (errno != EINTR) {
+            return make_error(
+                ErrorCode::kIoError, path, std::string("read failed: ") + std::strerror(errno));
+        }
+    }
+}
+
 // The whole of a file that mmap cannot map (a pipe, an empty file), by read().
 Result<std::vector<uint8_t>> read_all(int fd, const std::string& path) {
     std::vector<uint8_t> buf;
     uint8_t chunk[1 << 16];
     for (;;) {
-        const ssize_t n = ::read(fd, chunk, sizeof(chunk));
-        if (n < 0 && errno == EINTR) {
-            continue;
-        }
-        if (n < 0) {
-            return make_error(
-                ErrorCode::kIoError, path, std::string("read failed: ") + std::strerror(errno));
-        }
+        HDR_ASSIGN_OR_RETURN(const size_t n, read_some(fd, chunk, sizeof(chunk), path));
         if (n == 0) {
             return buf;
         }
@@ -1019,19 +1027,13 @@ struct RgbeRowReader::Impl {
             buf.resize(need);
         }
         while (filled < buf.size()) {
-            const ssize_t n = ::read(fd, buf.data() + filled, buf.size() - filled);
-            if (n < 0 && errno == EINTR) {
-                continue;
-            }
-            if (n < 0) {
-                return make_error(
-                    ErrorCode::kIoError, path, std::string("read failed: ") + std::strerror(errno));
-            }
+            HDR_ASSIGN_OR_RETURN(const size_t n,
+                                 read_some(fd, buf.data() + filled, buf.size() - filled, path));
             if (n == 0) {
                 eof = true;
                 break;
             }
-            filled += static_cast<size_t>(n);
+            filled += n;
         }
         return {};
     }
