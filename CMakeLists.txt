@@ -37,6 +37,8 @@ find_package(TBB REQUIRED CONFIG)
 find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+# LibRaw (Debian libraw-dev), thread-safe build: io/raw.cpp reads camera raw files (#17)
+pkg_check_modules(LIBRAW REQUIRED IMPORTED_TARGET libraw_r)
 
 add_subdirectory(libhdr)
 

@@ -15,4 +15,4 @@ target_link_libraries(hdr
   PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:hdr_warnings> Threads::Threads ${OpenCV_LIBS} OpenEXR::OpenEXR Ceres::ceres TBB::tbb
           PNG::PNG
-          PkgConfig::EXIV2)
+          PkgConfig::EXIV2 PkgConfig::LIBRAW)

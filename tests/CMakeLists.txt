@@ -11,7 +11,10 @@ target_compile_definitions(hdr_test_support PUBLIC
   HDR_SHARED_DATA_DIR="${HDR_SHARED_DATA_DIR}"
   HDR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   HDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(hdr_test_support PUBLIC hdr GTest::gtest PRIVATE hdr_warnings ${OpenCV_LIBS})
+# libtiff (Debian libtiff-dev): support/dng_writer.cpp writes the synthetic raw brackets (#17)
+find_package(TIFF REQUIRED)
+target_link_libraries(hdr_test_support PUBLIC hdr GTest::gtest PRIVATE hdr_warnings ${OpenCV_LIBS}
+                      TIFF::TIFF)
 
 # One test binary per module folder: tests/<mod>/*_test.cpp -> hdr_<mod>_tests, label <mod>.
 # A folder may add a CMakeLists.txt of its own for extras (CLI smoke tests).
