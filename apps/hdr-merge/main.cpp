@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // hdr-merge: a bracketed exposure stack -> one radiance map (response recovered, loaded or
 // linear; alignment by translation or ECC warps, detected by default; ghost-free merging), or a
-// batch of stacks from a manifest.
+// batch of stacks from a manifest; camera raw brackets merged linearly (raw.h).
 
 #include <filesystem>
 #include <iostream>
@@ -11,6 +11,7 @@
 
 #include "hdr/io/image_io.h"
 #include "hdr/io/stack_file.h"
+#include "hdr/pipeline/raw_stack.h"
 #include "hdr/pipeline/response_csv.h"
 #include "hdr/pipeline/stack.h"
 #include "hdr/plot/response_plot.h"
@@ -20,6 +21,7 @@
 #include "common/options.h"
 #include "common/outputs.h"
 #include "common/resources.h"
+#include "raw.h"
 
 namespace {
 
@@ -27,6 +29,9 @@ using namespace hdr;
 const char* const kTool = "hdr-merge";
 
 const char* const kManifestHelp = R"(
+Raw files (DNG, CR2/CR3, NEF, ARW, ... through LibRaw): exposure from their metadata, no
+response (the data is linear), clipped samples get zero weight per channel, white balance
+(--wb) and LibRaw's rgb_cam applied after the merge: linear Rec.709. See README "Raw files".
 Stack files (--stack FILE): 'IMAGE SECONDS [F_NUMBER [ISO]]' lines (0.004 or 1/250; '#'
 comments), or pfstools/hdrgen files ('IMAGE 1/SECONDS F_NUMBER ISO 0', e.g. from jpeg2hdrgen).
 EXR output is half when every value fits half (|v| < 65520), else 32-bit float, and says so;
@@ -70,6 +75,8 @@ struct Options {
     int threads = 0;
     response::DebevecParams debevec;
     hdr_merge::CaptureOptions capture;
+    hdr_merge::RawOptions raw;
+    const CLI::App* app = nullptr;  ///< for the flags a raw stack refuses
 };
 
 void note(const Options& o, const std::string& msg) {
@@ -163,6 +170,27 @@ Result<void> merge_stack(const Options& o, const pipeline::StackFrames& frames) 
     return write_hdr(o, o.output, r->merged.radiance);
 }
 
+/// A raw stack: read with LibRaw and merged linearly (pipeline::merge_raw_stack) -> o.output.
+Result<void> merge_raw(const Options& o, const pipeline::StackFrames& frames) {
+    cli::StageProgress progress(kTool, o.quiet);
+    Result<pipeline::RawStackResult> r =
+        pipeline::merge_raw_stack(frames.images,
+                                  frames.exposures,
+                                  hdr_merge::raw_params(o.raw, o.threads),
+                                  progress.callback());
+    progress.finish();
+    if (!r.ok()) {
+        return r.error();
+    }
+    for (const std::string& line : hdr_merge::raw_notes(*r, frames.images)) {
+        note(o, line);
+    }
+    note(
+        o,
+        "merged " + std::to_string(frames.images.size()) + " raw frames: " + r->report.to_string());
+    return write_hdr(o, o.output, r->radiance);
+}
+
 bool is_hdr_format(io::FileFormat f) {
     return f == io::FileFormat::kRgbe || f == io::FileFormat::kExr || f == io::FileFormat::kPfm;
 }
@@ -246,10 +274,28 @@ Outcome run_single(const Options& o) {
         return failure(frames.error());
     }
     const std::vector<std::string> images = o.stack.empty() ? o.images : frames->images;
+    Result<bool> raw = pipeline::is_raw_stack(images);
+    if (!raw.ok()) {
+        return usage(raw.error());
+    }
+    if (Result<void> r = hdr_merge::check_raw_flags(*o.app, o.raw, *raw); !r.ok()) {
+        return usage(r.error());
+    }
+    if (*raw && !o.stack.empty()) {
+        return usage(make_error(ErrorCode::kInvalidArgument,
+                                o.stack,
+                                "lists raw files: give them as IMAGEs (their exposure comes "
+                                "from their metadata)"));
+    }
     if (Outcome bad = check_output_names(o, images)) {
         return bad;
     }
-    if (!o.times.empty()) {
+    if (*raw) {
+        frames = pipeline::frames_from_raw(images);
+        if (!frames.ok()) {
+            return failure(frames.error());
+        }
+    } else if (!o.times.empty()) {
         Result<std::vector<double>> t = parse_times(o.times);
         if (!t.ok()) {
             return usage(t.error());
@@ -276,7 +322,7 @@ Outcome run_single(const Options& o) {
     if (!o.quiet) {
         std::cerr << frames->table();
     }
-    if (Result<void> r = merge_stack(o, *frames); !r.ok()) {
+    if (Result<void> r = *raw ? merge_raw(o, *frames) : merge_stack(o, *frames); !r.ok()) {
         return failure(r.error());
     }
     return std::nullopt;
@@ -298,7 +344,11 @@ int main(int argc, char** argv) {
     CLI::App app{"Merge a bracketed exposure stack into an HDR radiance map (.hdr, .exr, .pfm)."};
     cli::init_app(app, kTool);
     Options o;
-    app.add_option("IMAGE", o.images, "8/16-bit frames (JPEG, PNG, TIFF) of one stack");
+    o.app = &app;
+    app.add_option("IMAGE",
+                   o.images,
+                   "frames of one stack: 8/16-bit JPEG, PNG, TIFF, or camera raw files (DNG, "
+                   "CR2, CR3, NEF, ARW, ...)");
     app.add_option("-o,--output", o.output, "output radiance map: OUT.hdr, OUT.exr or OUT.pfm");
     app.add_option("--stack",
                    o.stack,
@@ -321,6 +371,7 @@ int main(int argc, char** argv) {
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")
         ->check(cli::at_least(0));
     hdr_merge::add_capture_options(app, &o.capture);
+    hdr_merge::add_raw_options(app, &o.raw);
     app.add_option("--plot", o.plot, "write a plot of the response (format by extension)");
     app.add_option("--weights-out", o.weights_out, "write the per-pixel weight sum (confidence)");
     cli::add_threads_option(app, &o.threads);

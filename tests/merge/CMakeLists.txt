@@ -19,3 +19,7 @@ foreach(case help linear recover exif_align bad_input overwrite usage batch limi
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.cmake)
   set_tests_properties(merge.cli.${case} PROPERTIES LABELS merge)
 endforeach()
+
+# raw_stack_test.cpp runs hdr-merge on a synthetic DNG bracket (issue #17).
+target_compile_definitions(hdr_merge_tests PRIVATE HDR_MERGE_EXE="$<TARGET_FILE:hdr-merge>")
+add_dependencies(hdr_merge_tests hdr-merge)
