@@ -206,7 +206,7 @@ TEST(RawStack, MergedRadianceMatchesTheTruth) {
     // left end at 40 electrons in it) and the disc's inside (clipped in two of three frames),
     // in units of the noise the merge must have (z_scores). Measured with seed 7: RMS z 1.06
     // on the ramp and 0.97 in the disc, 99th percentile of |z| 3.01 and 2.65 (a normal law: 1
-    // and 2.58), mean z -0.006 and 0.05; relative RMS 6.0 % on the ramp (its dark end) and
+    // and 2.58), mean z -0.006 and 0.020; relative RMS 6.0 % on the ramp (its dark end) and
     // 0.97 % in the disc. Over seeds 1-5: RMS z 1.04-1.08 and 0.91-0.97, 99th 2.89-3.12 and
     // 2.27-2.78, mean z within 0.031 and 0.16. Bounds: RMS z < 1.2, 99th < 3.3, |mean z| < 0.1
     // on the ramp and < 0.25 in the disc (3 standard errors of its ~180 independent sites).
@@ -215,14 +215,15 @@ TEST(RawStack, MergedRadianceMatchesTheTruth) {
         m, b.truth, [](int x, int y) { return in_disc(x, y, 4); }, f->exposures);
     std::printf(
         "raw merge vs truth, in predicted noise units: ramp RMS z %.3f, 99th |z| %.2f, "
-        "mean z %.3f (relative RMS %.4f); disc RMS z %.3f, 99th |z| %.2f (relative RMS "
-        "%.4f)\n",
+        "mean z %.3f (relative RMS %.4f); disc RMS z %.3f, 99th |z| %.2f, mean z %.3f "
+        "(relative RMS %.4f)\n",
         rms(zr),
         quantile(abs_of(zr), 0.99),
         mean(zr),
         rms(rel_errors(m, b.truth, -1, outside_disc)),
         rms(zd),
         quantile(abs_of(zd), 0.99),
+        mean(zd),
         rms(rel_errors(m, b.truth, -1, [](int x, int y) { return in_disc(x, y, 4); })));
     EXPECT_LT(rms(zr), 1.2);
     EXPECT_LT(quantile(abs_of(zr), 0.99), 3.3);
@@ -317,6 +318,54 @@ TEST(RawStack, ClippedSamplesGetZeroWeight) {
         pred_with,
         pred_without);
     EXPECT_LT(rms(green), pred_without);
+}
+
+TEST(RawStack, NoiseModelMattersLittleAndTheSecondPassRemovesTheBias) {
+    // The frames are made with 20000 electrons at white and 4 of read noise; merge_linear is
+    // given wrong models (4x fewer or more electrons, no or 4x more read noise) and a single
+    // pass (variance at the observed value). Measured on the ramp (seed 7), RMS z / mean z:
+    // the true model 1.061 / -0.006; full well 5000: 1.065 / -0.006, 80000: 1.063 / -0.005;
+    // read noise 0: 1.070 / -0.003, 16: 1.077 / -0.005 (so the defaults need no calibration
+    // to within a few % of the optimal noise); a single pass 1.066 / -0.058, biased low by
+    // weighting the brighter noisy samples less (4 standard errors of the mean), which the
+    // second pass removes. Bounds: RMS z < 1.3 for every model, the single pass's mean below
+    // -0.03 and the two-pass mean within 0.02.
+    test::TempDir dir;
+    const Bracket b = write_bracket(dir);
+    std::vector<io::RawImage> raws;
+    for (const std::string& p : b.paths) {
+        auto r = io::read_raw(p);
+        ASSERT_TRUE(r.ok()) << r.error();
+        raws.push_back(std::move(*r));
+    }
+    auto run = [&](const merge::LinearMergeParams& p) {
+        std::vector<merge::LinearFrame> frames;
+        for (size_t k = 0; k < raws.size(); ++k) {
+            frames.push_back({&raws[k].camera, raws[k].clipped, kTimes[k], 1.0});
+        }
+        auto r = merge::merge_linear(frames, p);
+        EXPECT_TRUE(r.ok()) << r.error();
+        const auto z = z_scores(r->radiance, b.truth, outside_disc, kTimes);
+        return std::pair{rms(z), mean(z)};
+    };
+    const auto [z0, m0] = run({});
+    std::printf("noise model: defaults RMS z %.3f mean z %.3f\n", z0, m0);
+    for (const auto& [fw, rn] :
+         {std::pair{5000.0, 4.0}, {80000.0, 4.0}, {20000.0, 0.0}, {20000.0, 16.0}}) {
+        merge::LinearMergeParams p;
+        p.noise.full_well = fw;
+        p.noise.read_noise = rn;
+        const auto [z, m] = run(p);
+        std::printf(
+            "noise model: full well %.0f, read noise %.0f: RMS z %.3f mean z %.3f\n", fw, rn, z, m);
+        EXPECT_LT(z, 1.3);
+    }
+    merge::LinearMergeParams single;
+    single.reestimate = false;
+    const auto [z1, m1] = run(single);
+    std::printf("noise model: single pass: RMS z %.3f mean z %.3f\n", z1, m1);
+    EXPECT_LT(m1, -0.03);
+    EXPECT_LT(std::abs(m0), 0.02);
 }
 
 TEST(RawStack, IsoChangesOnlyTheNoiseNotTheRadiance) {

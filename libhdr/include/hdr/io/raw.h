@@ -31,8 +31,8 @@
 /// homogeneity steps, and bilinear's 3×3). Only the same colour is taken into account, so a
 /// frame whose red clipped in a highlight still gives that highlight's green and blue (the
 /// merge's zero weight is per channel). The cross-channel terms of AHD (the red Laplacian in
-/// the green estimate) are not masked; their effect at the edge of clipped regions is measured
-/// by the raw tests (docs/measurements.md "#17 raw").
+/// the green estimate) are not masked; what that costs where only red or blue clipped is
+/// measured by the raw tests (docs/measurements.md #17).
 ///
 /// Errors name the file: kIoError (missing file, a directory, a read that fails), kUnsupported
 /// ("not a raw file LibRaw can decode", a format LibRaw 0.20 lacks, e.g. some CR3), kCorruptData

@@ -58,8 +58,9 @@ struct LinearFrame {
 };
 
 /// The camera noise model (L1). Its defaults are typical of current sensors, not calibrated
-/// for a camera: only the ratio of read to photon noise affects the weights, and only in the
-/// darkest samples (how much, docs/measurements.md "#17 raw").
+/// for a camera: only σ_R² / W (read-noise variance against the full well) affects the
+/// weights (a common factor cancels), and only in the darkest samples (how much:
+/// docs/measurements.md #17).
 struct LinearNoiseModel {
     double full_well = 20000;  ///< W: electrons at the white level at ISO 100, > 0
     double read_noise = 4;     ///< σ_R: electrons, >= 0
