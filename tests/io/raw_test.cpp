@@ -5,12 +5,16 @@
 #include "hdr/io/raw.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "hdr/core/rng.h"
 
 #include "support/dng_writer.h"
 #include "support/test_support.h"
@@ -201,6 +205,55 @@ TEST(RawRead, BadFilesGiveErrorsNamingTheFile) {
     RawReadParams bad;
     bad.clip_fraction = 0;
     EXPECT_EQ(read_raw(whole, bad).error().code, ErrorCode::kInvalidArgument);
+}
+
+TEST(RawRead, DamagedDngsGiveResultsNotCrashes) {
+    // LibRaw is a parser of untrusted files: no libFuzzer target of ours (it is a library's
+    // parser), but read_raw must return on damage, never crash or hang. 48 copies of a DNG
+    // with 1-8 bytes overwritten (half of them in the header and IFDs, where the damage
+    // changes sizes, offsets and tag types), and 16 cut at random lengths: each read returns
+    // either an image of the stated size or an error naming the file.
+    test::TempDir dir;
+    const std::string whole =
+        write(dir, "whole.dng", frame_of(flat(48, 32, {0.2f, 0.3f, 0.4f}), 1));
+    std::string bytes;
+    {
+        std::ifstream in(whole, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    ASSERT_GT(bytes.size(), 1000u);
+    Rng rng(17);
+    int ok = 0;
+    for (int i = 0; i < 64; ++i) {
+        std::string b = bytes;
+        if (i < 48) {
+            const int n = 1 + static_cast<int>(rng.uniform_u32(8));
+            for (int j = 0; j < n; ++j) {
+                const uint32_t span = i % 2 == 0 ? static_cast<uint32_t>(b.size())
+                                                 : std::min<uint32_t>(512, b.size());
+                // Odd cases hit the header or the IFDs (libtiff writes them after the data, so
+                // the last 512 bytes too).
+                const size_t at = i % 2 == 0 || j % 2 == 0 ? rng.uniform_u32(span)
+                                                           : b.size() - 1 - rng.uniform_u32(512);
+                b[at] = static_cast<char>(rng.uniform_u32(256));
+            }
+        } else {
+            b.resize(rng.uniform_u32(static_cast<uint32_t>(b.size())));
+        }
+        const std::string path = dir.file("damaged" + std::to_string(i) + ".dng");
+        std::ofstream(path, std::ios::binary) << b;
+        auto r = read_raw(path);
+        if (r.ok()) {
+            ++ok;
+            EXPECT_EQ(r->camera.data.size(),
+                      static_cast<size_t>(r->camera.width) * r->camera.height * 3);
+            EXPECT_EQ(r->clipped.size(), r->camera.data.size());
+        } else {
+            EXPECT_NE(r.error().message.find(path), std::string::npos) << r.error();
+        }
+        std::filesystem::remove(path);
+    }
+    std::printf("damaged DNGs: %d of 64 still decoded\n", ok);
 }
 
 TEST(RawRead, ExtensionsAreRecognised) {
