@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The band reader and writer of issue #20's streaming tone-map: io::RgbeRowReader gives
-// read_rgbe's pixels and metadata row by row; io::write_png_rows writes write_image's bytes.
+// read_rgbe's pixels and metadata row by row; io::write_png_rows writes write_image's bytes,
+// compressed in segments on the thread pool (#19) that libpng (through OpenCV) decodes, the
+// same bytes whatever the thread count.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -8,6 +11,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <tbb/task_arena.h>
 
 #include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
@@ -187,6 +193,89 @@ TEST(PngRows, AFailedOrIncompleteWriteLeavesNoFile) {
             dir.file("nodir/x.png"), {8, 4, 3, 8}, [](PngRowWriter&) { return Result<void>{}; }),
         ErrorCode::kIoError,
         "x.png");
+}
+
+// `im` (values in [0, 1] and beyond) written with write_png_rows, `band` rows per call.
+Result<void> write_in_bands(const std::string& path, const Image& im, int bits, int seg, int band) {
+    const PngRowsInfo info{im.width(), im.height(), im.channels(), bits, seg};
+    return write_png_rows(path, info, [&](PngRowWriter& png) -> Result<void> {
+        HDR_RETURN_IF_ERROR(png.begin({}));
+        const size_t rv = static_cast<size_t>(im.width()) * im.channels();
+        for (int y = 0; y < im.height(); y += band) {
+            const int n = std::min(band, im.height() - y);
+            HDR_RETURN_IF_ERROR(
+                png.write_rows(std::span<const float>(im.row(y), static_cast<size_t>(n) * rv)));
+        }
+        return Result<void>{};
+    });
+}
+
+TEST(PngRows, SegmentedFilesDecodeToTheRoundedValues) {
+    // libpng (through cv::imread) checks every chunk's CRC, inflates the segments as one zlib
+    // stream and checks its Adler-32; the codes must be the values rounded, in every layout.
+    TempDir dir;
+    for (int nc : {1, 3, 4}) {
+        for (int bits : {8, 16}) {
+            for (int seg : {1, 3, 0}) {
+                SCOPED_TRACE(std::to_string(nc) + " channels, " + std::to_string(bits) +
+                             " bits, segments of " + std::to_string(seg) + " rows");
+                const Image im = display_image(53, 29, nc);
+                const std::string path = dir.file("seg.png");
+                ASSERT_TRUE(write_in_bands(path, im, bits, seg, 5).ok());
+                const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+                ASSERT_FALSE(m.empty());
+                ASSERT_EQ(m.rows, 29);
+                ASSERT_EQ(m.cols, 53);
+                ASSERT_EQ(m.channels(), nc);
+                ASSERT_EQ(m.depth(), bits == 8 ? CV_8U : CV_16U);
+                // The writers' rounding, in float as they do it (v * max + 0.5 truncated).
+                const float top = bits == 8 ? 255.0f : 65535.0f;
+                int wrong = 0;
+                for (int y = 0; y < 29; ++y) {
+                    for (int x = 0; x < 53; ++x) {
+                        for (int c = 0; c < nc; ++c) {
+                            const float v = im.row(y)[x * nc + c];
+                            const auto want =
+                                static_cast<int>(std::min(1.0f, std::max(0.0f, v)) * top + 0.5f);
+                            const int cv_c = nc >= 3 && c < 3 ? 2 - c : c;  // BGR(A)
+                            const int got = bits == 8 ? m.ptr<uint8_t>(y)[x * nc + cv_c]
+                                                      : m.ptr<uint16_t>(y)[x * nc + cv_c];
+                            wrong += got != want;
+                        }
+                    }
+                }
+                EXPECT_EQ(wrong, 0);
+            }
+        }
+    }
+}
+
+TEST(PngRows, SameBytesWhateverTheThreadsAndBands) {
+    // Many segments (4 rows each), written on one thread and on two, one row per call and all
+    // rows in one call: one file.
+    TempDir dir;
+    const Image im = display_image(211, 97, 3);
+    auto bytes = [&](int threads, int band) {
+        const std::string path = dir.file("t.png");
+        tbb::task_arena arena(threads);
+        Result<void> w;
+        arena.execute([&] { w = write_in_bands(path, im, 8, 4, band); });
+        EXPECT_TRUE(w.ok()) << w.error();
+        auto r = read_file(path);
+        return r.ok() ? *r : std::string();
+    };
+    const std::string one = bytes(1, 1);
+    ASSERT_FALSE(one.empty());
+    EXPECT_TRUE(one == bytes(2, 1));
+    EXPECT_TRUE(one == bytes(2, 97));
+    EXPECT_TRUE(one == bytes(1, 10));
+    // A different split is a different (still valid) file: the split is what fixes the bytes.
+    const std::string path = dir.file("d.png");
+    ASSERT_TRUE(write_in_bands(path, im, 8, 5, 97).ok());
+    auto other = read_file(path);
+    ASSERT_TRUE(other.ok());
+    EXPECT_FALSE(one == *other);
+    EXPECT_FALSE(cv::imread(path, cv::IMREAD_UNCHANGED).empty());
 }
 
 }  // namespace

@@ -130,6 +130,17 @@ elseif(CASE STREQUAL "stream")
       message(FATAL_ERROR "streamed and in-memory outputs differ for ${opts}")
     endif()
   endforeach()
+  # Whatever the thread count, the same bytes (#19: the mapping and the PNG's compressed
+  # segments run on the pool), streamed and in memory.
+  foreach(mode "" "--in-memory")
+    run(EXPECT_RC 0 ARGS "${GRACE}" -o t1.png -q --human --threads 1 ${mode})
+    run(EXPECT_RC 0 ARGS "${GRACE}" -o t2.png -q --human --threads 2 ${mode})
+    file(SHA256 "${WORK}/t1.png" one)
+    file(SHA256 "${WORK}/t2.png" two)
+    if(NOT one STREQUAL two)
+      message(FATAL_ERROR "--threads 1 and --threads 2 wrote different files (${mode})")
+    endif()
+  endforeach()
   run(EXPECT_RC 1 ARGS --op linear "${GRACE}" -o x.png --in-memory)
   expect_contains("${ERR}" "--in-memory does not apply to --op linear")
   # A scanline broken half-way: exit 2 naming the file, and no PNG (the file is read whole

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// 8/16-bit PNG, JPEG and TIFF through OpenCV's imgcodecs. BGR exists only inside this file:
-// everything that leaves it is RGB (or grey). Files are decoded from and encoded to memory
-// (imdecode/imencode) so that we report I/O errors ourselves and write atomically.
+// 8/16-bit PNG, JPEG and TIFF through OpenCV's imgcodecs (PNG written by io::write_png_rows). BGR
+// exists only inside this file: everything that leaves it is RGB (or grey). Files are decoded from
+// and encoded to memory (imdecode/imencode) so that we report I/O errors ourselves and write
+// atomically.
 #include "hdr/io/ldr.h"
 
 #include <algorithm>
@@ -25,6 +26,7 @@
 
 #include "hdr/core/metadata.h"
 #include "hdr/io/atomic_file.h"
+#include "hdr/io/png_rows.h"
 
 #include "core/huge_pages_impl.h"
 #include "io/sniff_impl.h"
@@ -166,54 +168,12 @@ Result<std::string> ldr_extension(const std::string& path) {
                       "not an LDR file extension (use .png, .jpg/.jpeg or .tif/.tiff)");
 }
 
-/// CRC-32 of PNG chunks (ISO 3309 / ITU-T V.42, polynomial 0xEDB88320), PNG spec §5.5.
-uint32_t png_crc(const uint8_t* p, size_t n) {
-    uint32_t c = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; ++i) {
-        c ^= p[i];
-        for (int k = 0; k < 8; ++k) {
-            c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
-        }
-    }
-    return c ^ 0xFFFFFFFFu;
-}
-
-/// Inserts a cICP chunk (PNG 3rd edition: ITU-T H.273 colour primaries, transfer function,
-/// matrix, full-range flag) right after IHDR when `meta` has kMetaCicp ("p t m f"), so that
-/// viewers know an HDR (PQ, HLG) or wide-gamut encoding. Left alone otherwise.
-void add_png_cicp(const Metadata& meta, std::vector<uchar>* png) {
-    const std::string* cicp = meta.find(kMetaCicp);
-    constexpr size_t kAfterIhdr = 8 + 25;  // signature, IHDR (length, type, 13 bytes, CRC)
-    if (cicp == nullptr || png->size() < kAfterIhdr) {
-        return;
-    }
-    unsigned v[4] = {0, 0, 0, 0};
-    if (std::sscanf(cicp->c_str(), "%u %u %u %u", &v[0], &v[1], &v[2], &v[3]) != 4 || v[0] > 255 ||
-        v[1] > 255 || v[2] > 255 || v[3] > 1) {
-        return;
-    }
-    uint8_t chunk[16] = {0, 0, 0, 4, 'c', 'I', 'C', 'P'};
-    for (int i = 0; i < 4; ++i) {
-        chunk[8 + i] = static_cast<uint8_t>(v[i]);
-    }
-    const uint32_t crc = png_crc(chunk + 4, 8);
-    for (int i = 0; i < 4; ++i) {
-        chunk[12 + i] = static_cast<uint8_t>(crc >> (24 - 8 * i));
-    }
-    png->insert(png->begin() + kAfterIhdr, chunk, chunk + 16);
-}
-
-/// Encodes a BGR(A)/grey cv::Mat (already in OpenCV's channel order) and writes it atomically.
-/// PNG uses OpenCV's default parameters on purpose: with no IMWRITE_PNG_* option OpenCV picks
-/// the SUB filter, zlib level 1 and the RLE strategy, which we measured to be the fastest of
-/// its settings on 10-megapixel tone-mapped images (an explicit level makes libpng try all five
-/// filters per row: 2-3x slower for a 0-20% smaller file; level 0 is slower still because of
-/// the 30 MB it writes).
+/// Encodes a BGR(A)/grey cv::Mat (already in OpenCV's channel order) as JPEG or TIFF and
+/// writes it atomically. PNG goes through io::write_png_rows instead (write_png below).
 Result<void> encode_and_write(const std::string& path,
                               const std::string& ext,
                               const cv::Mat& bgr,
-                              int jpeg_quality,
-                              const Metadata& meta = {}) {
+                              int jpeg_quality) {
     if (ext == ".jpg" && bgr.depth() != CV_8U) {
         return make_error(
             ErrorCode::kUnsupported, path, "JPEG holds 8 bits only (use PNG or TIFF)");
@@ -241,9 +201,6 @@ Result<void> encode_and_write(const std::string& path,
         }
     } catch (const cv::Exception& e) {
         return make_error(ErrorCode::kInternal, path, std::string("OpenCV: ") + e.what());
-    }
-    if (ext == ".png") {
-        add_png_cicp(meta, &encoded);
     }
     // Written straight from the encoder's buffer (no copy into a string).
     return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
@@ -327,6 +284,30 @@ Result<Image> read_ldr_float(const std::string& path) {
 
 namespace {
 
+/// PNG through io::write_png_rows (compressed on the thread pool; OpenCV's filter, level and
+/// strategy, which we measured to be the fastest of its settings on 10-megapixel tone-mapped
+/// images: an explicit level makes libpng try all five filters per row, 2-3x slower for a 0-20%
+/// smaller file; level 0 is slower still because of the 30 MB it writes). `T` is float (values
+/// in [0, 1]) or uint16_t (codes).
+template <typename T>
+Result<void> write_png(const std::string& path,
+                       std::span<const T> values,
+                       int width,
+                       int height,
+                       int channels,
+                       int bits,
+                       const Metadata& meta) {
+    return write_png_rows(
+        path, {width, height, channels, bits}, [&](PngRowWriter& png) -> Result<void> {
+            HDR_RETURN_IF_ERROR(png.begin(meta));
+            if constexpr (std::is_same_v<T, float>) {
+                return png.write_rows(values);
+            } else {
+                return png.write_code_rows(values);
+            }
+        });
+}
+
 /// Quantises `image` in place: its float buffer is overwritten, front to back, with the codes
 /// (T per value, OpenCV's channel order), and a cv::Mat over that memory is returned. Value i
 /// (4 bytes at offset 4i) becomes sizeof(T) <= 4 bytes at offset sizeof(T) i <= 4i, so a
@@ -389,11 +370,14 @@ Result<void> write_ldr_impl(
                           path,
                           "LDR files take 1, 3 or 4 channels, image has " + std::to_string(c));
     }
+    if (ext == ".png") {
+        return write_png<float>(
+            path, image.data(), image.width(), image.height(), c, bits, image.metadata());
+    }
     if (owned != nullptr) {
-        const Metadata meta = owned->metadata();
         const cv::Mat mat =
             bits == 8 ? quantise_in_place<uint8_t>(owned) : quantise_in_place<uint16_t>(owned);
-        return encode_and_write(path, ext, mat, jpeg_quality, meta);
+        return encode_and_write(path, ext, mat, jpeg_quality);
     }
     cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
     hdr::detail::advise_huge_pages(mat.data, mat.total() * mat.elemSize());
@@ -402,7 +386,7 @@ Result<void> write_ldr_impl(
     } else {
         quantise_to_bgr<uint16_t>(image, &mat);
     }
-    return encode_and_write(path, ext, mat, jpeg_quality, image.metadata());
+    return encode_and_write(path, ext, mat, jpeg_quality);
 }
 
 }  // namespace
@@ -443,6 +427,10 @@ Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_
                           path,
                           "code value " + std::to_string(*too_big) + " does not fit in " +
                               std::to_string(image.bits) + " bits");
+    }
+    if (ext == ".png") {
+        return write_png<uint16_t>(
+            path, image.data, image.width, image.height, image.channels, image.bits, {});
     }
     cv::Mat mat(
         image.height, image.width, CV_MAKETYPE(image.bits == 8 ? CV_8U : CV_16U, image.channels));

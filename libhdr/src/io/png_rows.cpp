@@ -1,22 +1,34 @@
 // SPDX-License-Identifier: MIT
-// PNG by rows (hdr/io/png_rows.h) through libpng, with the settings OpenCV's PNG encoder uses
-// when given no options (grfmt_png.cpp PngEncoder::write: png_set_filter SUB, compression
-// level Z_BEST_SPEED, strategy Z_RLE; 16-bit samples swapped to big-endian), so that the bytes
-// equal io::write_image's (ldr.cpp encodes through cv::imencode and then inserts cICP after
-// IHDR, which we write in the same place).
+// PNG by rows (hdr/io/png_rows.h), the chunks written here and the image data compressed with
+// zlib in independent segments on the thread pool, as pigz does for gzip (Adler, pigz.c):
+// each segment of rows is a raw deflate stream started afresh and ended by a sync flush
+// (deflate.c Z_SYNC_FLUSH: the blocks end byte-aligned and not final), the last one by
+// Z_FINISH, so that their concatenation behind the two-byte zlib header is one valid deflate
+// stream (RFC 1951 §3.2.3: a stream is any sequence of blocks of which the last is final;
+// a fresh compressor never refers back past its own start). The zlib trailer's Adler-32 of the
+// whole filtered data is the segments' checksums joined by adler32_combine (RFC 1950 §2.2).
+// The split depends only on the image's width and PngRowsInfo::segment_rows, never on the
+// thread count or on how the caller hands the rows in, so the bytes are always the same.
+//
+// Settings are OpenCV's PNG encoder's defaults (grfmt_png.cpp PngEncoder::write: SUB filter on
+// every row, zlib level Z_BEST_SPEED, strategy Z_RLE, 16-bit samples big-endian). Z_RLE only
+// ever matches the byte one back, so starting each segment without the previous one's window
+// loses at most one match per segment; the sync flushes and the segments' own block headers
+// cost a few hundred bytes per segment (docs/measurements.md "#19 speed").
 #include "hdr/io/png_rows.h"
 
 #include <algorithm>
 #include <bit>
-#include <csetjmp>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
-#include <png.h>
+#include <tbb/task_group.h>
 #include <zlib.h>
 
 #include "hdr/core/metadata.h"
@@ -24,88 +36,164 @@
 
 namespace hdr::io {
 
+namespace {
+
+constexpr size_t kSegmentBytes = size_t{128} << 10;  // filtered bytes per segment, about
+constexpr size_t kSegmentsInFlight = 4;              // compressed at once, then written
+
+// One segment: its rows as given (floats in [0, 1] or codes), then its compressed bytes.
+struct Segment {
+    int rows = 0;
+    bool last = false;
+    std::vector<float> values;
+    std::vector<uint16_t> codes;
+    std::vector<uint8_t> filtered;
+    std::vector<uint8_t> out;
+    uLong adler = 0;
+    bool ok = true;
+};
+
+// ldr.cpp's quantisation: clamp to [0, 1] (NaN -> 0), then v * max + 0.5 truncated.
+template <typename T>
+inline T quantise(float v) {
+    constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
+    return static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * kMax + 0.5f);
+}
+
+void put_be32(uint32_t v, uint8_t* p) {
+    p[0] = static_cast<uint8_t>(v >> 24);
+    p[1] = static_cast<uint8_t>(v >> 16);
+    p[2] = static_cast<uint8_t>(v >> 8);
+    p[3] = static_cast<uint8_t>(v);
+}
+
+}  // namespace
+
 struct PngRowWriter::Impl {
     std::string path;
     std::FILE* file = nullptr;
-    png_structp png = nullptr;
-    png_infop info = nullptr;
-    std::string libpng_error;    // the last message libpng gave
-    std::vector<uint8_t> codes;  // one row of codes
+    PngRowsInfo info;
+    size_t row_values = 0;  // samples per row
+    size_t row_bytes = 0;   // bytes per row, without the filter byte
+    int bpp = 0;            // bytes per pixel (the SUB filter's distance)
+    int segment_rows = 1;
+    Segment current;
+    std::vector<std::unique_ptr<Segment>> pending;  // being compressed, in order
+    tbb::task_group tasks;
+    uLong adler = 1;  // Adler-32 of the filtered bytes written so far
+    bool header_written = false;
+    bool io_failed = false;
 
     ~Impl() {
-        if (png != nullptr) {
-            png_destroy_write_struct(&png, info != nullptr ? &info : nullptr);
-        }
+        tasks.wait();
         if (file != nullptr) {
             std::fclose(file);
         }
     }
+
+    void chunk(const char* type, const uint8_t* data, size_t n) {
+        uint8_t head[8];
+        put_be32(static_cast<uint32_t>(n), head);
+        std::memcpy(head + 4, type, 4);
+        uLong crc = crc32(0L, head + 4, 4);
+        if (n > 0) {
+            crc = crc32_z(crc, data, n);  // (a null buffer would restart the CRC)
+        }
+        uint8_t tail[4];
+        put_be32(static_cast<uint32_t>(crc), tail);
+        io_failed |= std::fwrite(head, 1, 8, file) != 8;
+        io_failed |= n > 0 && std::fwrite(data, 1, n, file) != n;
+        io_failed |= std::fwrite(tail, 1, 4, file) != 4;
+    }
+
+    // Filters and compresses one segment (a task: touches only `s`).
+    void compress(Segment& s) const {
+        const size_t line = row_bytes + 1;
+        s.filtered.resize(static_cast<size_t>(s.rows) * line);
+        for (int r = 0; r < s.rows; ++r) {
+            uint8_t* dst = s.filtered.data() + static_cast<size_t>(r) * line;
+            uint8_t* raw = dst + 1;
+            const size_t off = static_cast<size_t>(r) * row_values;
+            if (info.bits == 8) {
+                for (size_t i = 0; i < row_values; ++i) {
+                    raw[i] = s.codes.empty() ? quantise<uint8_t>(s.values[off + i])
+                                             : static_cast<uint8_t>(s.codes[off + i]);
+                }
+            } else {
+                for (size_t i = 0; i < row_values; ++i) {
+                    const uint16_t v =
+                        s.codes.empty() ? quantise<uint16_t>(s.values[off + i]) : s.codes[off + i];
+                    raw[2 * i] = static_cast<uint8_t>(v >> 8);
+                    raw[2 * i + 1] = static_cast<uint8_t>(v);
+                }
+            }
+            // SUB (PNG spec §9.2): each byte minus the byte one pixel to the left, from the
+            // right so that the unfiltered neighbour is still there.
+            for (size_t i = row_bytes; i-- > static_cast<size_t>(bpp);) {
+                raw[i] = static_cast<uint8_t>(raw[i] - raw[i - bpp]);
+            }
+            dst[0] = 1;
+        }
+        s.adler = adler32_z(1L, s.filtered.data(), s.filtered.size());
+        z_stream z{};
+        if (deflateInit2(&z, Z_BEST_SPEED, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) {
+            s.ok = false;
+            return;
+        }
+        s.out.resize(deflateBound(&z, s.filtered.size()) + 16);
+        z.next_in = s.filtered.data();
+        z.avail_in = static_cast<uInt>(s.filtered.size());
+        z.next_out = s.out.data();
+        z.avail_out = static_cast<uInt>(s.out.size());
+        const int rc = deflate(&z, s.last ? Z_FINISH : Z_SYNC_FLUSH);
+        s.ok = (s.last ? rc == Z_STREAM_END : rc == Z_OK) && z.avail_in == 0;
+        s.out.resize(s.out.size() - z.avail_out);
+        deflateEnd(&z);
+        s.values = {};
+        s.codes = {};
+        s.filtered = {};
+    }
+
+    // Waits for the segments being compressed and writes them, in order, one IDAT each (the
+    // first behind the zlib header, the last with the Adler-32 trailer). False on a zlib error.
+    bool drain() {
+        tasks.wait();
+        bool ok = true;
+        for (auto& s : pending) {
+            ok &= s->ok;
+            if (!ok) {
+                continue;
+            }
+            std::vector<uint8_t>& d = s->out;
+            const size_t raw_len = static_cast<size_t>(s->rows) * (row_bytes + 1);
+            adler = adler32_combine(adler, s->adler, static_cast<z_off_t>(raw_len));
+            if (!header_written) {
+                // CMF 0x78 (deflate, 32 KiB window), FLG 0x01 (fastest level, check bits).
+                const uint8_t zhead[2] = {0x78, 0x01};
+                d.insert(d.begin(), zhead, zhead + 2);
+                header_written = true;
+            }
+            if (s->last) {
+                uint8_t trailer[4];
+                put_be32(static_cast<uint32_t>(adler), trailer);
+                d.insert(d.end(), trailer, trailer + 4);
+            }
+            chunk("IDAT", d.data(), d.size());
+        }
+        pending.clear();
+        return ok;
+    }
+
+    // Hands the current segment to the pool (and drains when enough are in flight).
+    bool submit(bool last) {
+        current.last = last;
+        pending.push_back(std::make_unique<Segment>(std::move(current)));
+        current = Segment{};
+        Segment* s = pending.back().get();
+        tasks.run([this, s] { compress(*s); });
+        return pending.size() < kSegmentsInFlight && !last ? true : drain();
+    }
 };
-
-namespace {
-
-void on_png_error(png_structp png, png_const_charp msg) {
-    *static_cast<std::string*>(png_get_error_ptr(png)) = msg != nullptr ? msg : "libpng error";
-    png_longjmp(png, 1);
-}
-
-void on_png_warning(png_structp, png_const_charp) {}
-
-// The libpng calls, each behind its own setjmp (libpng reports errors by longjmp; these
-// functions hold no object with a destructor). Return false on a libpng error.
-bool png_begin(png_structp png, png_infop info, const PngRowsInfo& ri, const uint8_t* cicp) {
-    if (setjmp(png_jmpbuf(png))) {
-        return false;
-    }
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    png_set_compression_level(png, Z_BEST_SPEED);
-    png_set_compression_strategy(png, Z_RLE);
-    png_set_IHDR(png,
-                 info,
-                 static_cast<png_uint_32>(ri.width),
-                 static_cast<png_uint_32>(ri.height),
-                 ri.bits,
-                 ri.channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB,
-                 PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    if (cicp != nullptr) {
-        png_byte name[5] = {'c', 'I', 'C', 'P', 0};
-        png_write_chunk(png, name, cicp, 4);
-    }
-    if (ri.bits == 16 && std::endian::native == std::endian::little) {
-        png_set_swap(png);
-    }
-    return true;
-}
-
-bool png_row(png_structp png, const uint8_t* row) {
-    if (setjmp(png_jmpbuf(png))) {
-        return false;
-    }
-    png_write_row(png, row);
-    return true;
-}
-
-bool png_end(png_structp png, png_infop info) {
-    if (setjmp(png_jmpbuf(png))) {
-        return false;
-    }
-    png_write_end(png, info);
-    return true;
-}
-
-// ldr.cpp's quantisation: clamp to [0, 1] (NaN -> 0), then v * max + 0.5 truncated.
-template <typename T>
-void quantise_row(const float* in, size_t n, T* out) {
-    constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
-    for (size_t i = 0; i < n; ++i) {
-        out[i] = static_cast<T>(std::min(1.0f, std::max(0.0f, in[i])) * kMax + 0.5f);
-    }
-}
-
-}  // namespace
 
 PngRowWriter::PngRowWriter(std::unique_ptr<Impl> impl, const PngRowsInfo& info)
     : impl_(std::move(impl)), info_(info) {}
@@ -115,43 +203,78 @@ PngRowWriter::~PngRowWriter() = default;
 Result<void> PngRowWriter::begin(const Metadata& metadata) {
     HDR_CHECK(!begun_) << "PngRowWriter::begin called twice";
     Impl& m = *impl_;
-    uint8_t cicp[4] = {0, 0, 0, 0};
-    bool has_cicp = false;
-    // As ldr.cpp add_png_cicp: four H.273 code points "p t m f", else no chunk.
+    static const uint8_t kSignature[8] = {137, 'P', 'N', 'G', '\r', '\n', 26, '\n'};
+    m.io_failed |= std::fwrite(kSignature, 1, 8, m.file) != 8;
+    uint8_t ihdr[13];
+    put_be32(static_cast<uint32_t>(info_.width), ihdr);
+    put_be32(static_cast<uint32_t>(info_.height), ihdr + 4);
+    ihdr[8] = static_cast<uint8_t>(info_.bits);
+    ihdr[9] = info_.channels == 1 ? 0 : info_.channels == 3 ? 2 : 6;  // grey, RGB, RGBA
+    ihdr[10] = 0;                                                     // deflate
+    ihdr[11] = 0;                                                     // adaptive filtering
+    ihdr[12] = 0;                                                     // not interlaced
+    m.chunk("IHDR", ihdr, 13);
+    // As ldr.cpp did for OpenCV's files: four H.273 code points "p t m f" right after IHDR
+    // (PNG 3rd edition cICP), else no chunk.
     if (const std::string* s = metadata.find(kMetaCicp)) {
         unsigned v[4] = {0, 0, 0, 0};
-        has_cicp = std::sscanf(s->c_str(), "%u %u %u %u", &v[0], &v[1], &v[2], &v[3]) == 4 &&
-                   v[0] <= 255 && v[1] <= 255 && v[2] <= 255 && v[3] <= 1;
-        for (int i = 0; i < 4; ++i) {
-            cicp[i] = static_cast<uint8_t>(v[i]);
+        if (std::sscanf(s->c_str(), "%u %u %u %u", &v[0], &v[1], &v[2], &v[3]) == 4 &&
+            v[0] <= 255 && v[1] <= 255 && v[2] <= 255 && v[3] <= 1) {
+            const uint8_t cicp[4] = {static_cast<uint8_t>(v[0]),
+                                     static_cast<uint8_t>(v[1]),
+                                     static_cast<uint8_t>(v[2]),
+                                     static_cast<uint8_t>(v[3])};
+            m.chunk("cICP", cicp, 4);
         }
     }
-    if (!png_begin(m.png, m.info, info_, has_cicp ? cicp : nullptr)) {
-        return make_error(ErrorCode::kIoError, m.path, "PNG: " + m.libpng_error);
+    if (m.io_failed) {
+        return make_error(ErrorCode::kIoError, m.path, "write failed (disk full?)");
     }
     begun_ = true;
     return {};
 }
 
-Result<void> PngRowWriter::write_rows(std::span<const float> rows) {
+template <typename T>
+Result<void> PngRowWriter::write_any(std::span<const T> rows) {
     Impl& m = *impl_;
-    const size_t row_values = static_cast<size_t>(info_.width) * info_.channels;
-    HDR_CHECK(begun_ && rows.size() % row_values == 0 &&
-              rows_ + static_cast<int64_t>(rows.size() / row_values) <= info_.height)
+    const size_t rv = m.row_values;
+    HDR_CHECK(begun_ && rows.size() % rv == 0 &&
+              rows_ + static_cast<int64_t>(rows.size() / rv) <= info_.height)
         << "PngRowWriter::write_rows: " << rows.size() << " values after " << rows_ << " rows";
-    const size_t n = rows.size() / row_values;
-    for (size_t k = 0; k < n; ++k, ++rows_) {
-        const float* in = rows.data() + k * row_values;
-        if (info_.bits == 8) {
-            quantise_row(in, row_values, m.codes.data());
-        } else {
-            quantise_row(in, row_values, reinterpret_cast<uint16_t*>(m.codes.data()));
-        }
-        if (!png_row(m.png, m.codes.data())) {
-            return make_error(ErrorCode::kIoError, m.path, "PNG: " + m.libpng_error);
+    const int n = static_cast<int>(rows.size() / rv);
+    for (int k = 0; k < n;) {
+        const int take = std::min(n - k, m.segment_rows - m.current.rows);
+        auto& dst = [&]() -> std::vector<T>& {
+            if constexpr (std::is_same_v<T, float>) {
+                return m.current.values;
+            } else {
+                return m.current.codes;
+            }
+        }();
+        dst.insert(dst.end(),
+                   rows.begin() + static_cast<std::ptrdiff_t>(k * rv),
+                   rows.begin() + static_cast<std::ptrdiff_t>((k + take) * rv));
+        m.current.rows += take;
+        k += take;
+        rows_ += take;
+        if (m.current.rows == m.segment_rows || rows_ == info_.height) {
+            if (!m.submit(rows_ == info_.height)) {
+                return make_error(ErrorCode::kInternal, m.path, "PNG: zlib could not compress");
+            }
         }
     }
+    if (m.io_failed) {
+        return make_error(ErrorCode::kIoError, m.path, "write failed (disk full?)");
+    }
     return {};
+}
+
+Result<void> PngRowWriter::write_rows(std::span<const float> rows) {
+    return write_any(rows);
+}
+
+Result<void> PngRowWriter::write_code_rows(std::span<const uint16_t> rows) {
+    return write_any(rows);
 }
 
 Result<void> PngRowWriter::finish() {
@@ -162,15 +285,10 @@ Result<void> PngRowWriter::finish() {
                           "PNG: " + std::to_string(rows_) + " of " + std::to_string(info_.height) +
                               " rows written");
     }
-    if (!png_end(m.png, m.info)) {
-        return make_error(ErrorCode::kIoError, m.path, "PNG: " + m.libpng_error);
-    }
-    png_destroy_write_struct(&m.png, &m.info);
-    m.png = nullptr;
-    m.info = nullptr;
+    m.chunk("IEND", nullptr, 0);
     std::FILE* f = m.file;
     m.file = nullptr;
-    const bool flushed = std::fflush(f) == 0 && !std::ferror(f);
+    const bool flushed = !m.io_failed && std::fflush(f) == 0 && !std::ferror(f);
     if (std::fclose(f) != 0 || !flushed) {
         return make_error(ErrorCode::kIoError, m.path, "write failed (disk full?)");
     }
@@ -180,8 +298,11 @@ Result<void> PngRowWriter::finish() {
 Result<void> write_png_rows(const std::string& path,
                             const PngRowsInfo& info,
                             const std::function<Result<void>(PngRowWriter&)>& produce) {
-    if (info.width <= 0 || info.height <= 0 || (info.channels != 1 && info.channels != 3) ||
-        (info.bits != 8 && info.bits != 16) || info.width > static_cast<int>(PNG_USER_WIDTH_MAX)) {
+    constexpr int kMaxDimension = std::numeric_limits<int32_t>::max();  // PNG spec §11.2.2
+    if (info.width <= 0 || info.height <= 0 ||
+        (info.channels != 1 && info.channels != 3 && info.channels != 4) ||
+        (info.bits != 8 && info.bits != 16) || info.segment_rows < 0 ||
+        static_cast<int64_t>(info.width) * info.channels * (info.bits / 8) >= kMaxDimension / 2) {
         return make_error(ErrorCode::kInvalidArgument,
                           path,
                           "PNG rows: bad size " + std::to_string(info.width) + "x" +
@@ -191,18 +312,18 @@ Result<void> write_png_rows(const std::string& path,
     return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
         auto impl = std::make_unique<PngRowWriter::Impl>();
         impl->path = path;
+        impl->info = info;
+        impl->row_values = static_cast<size_t>(info.width) * info.channels;
+        impl->bpp = info.channels * (info.bits / 8);
+        impl->row_bytes = impl->row_values * (info.bits / 8);
+        impl->segment_rows =
+            info.segment_rows > 0
+                ? info.segment_rows
+                : static_cast<int>(std::max<size_t>(1, kSegmentBytes / (impl->row_bytes + 1)));
         impl->file = std::fopen(tmp.c_str(), "wb");
         if (impl->file == nullptr) {
             return make_error(ErrorCode::kIoError, path, "cannot create file");
         }
-        impl->png = png_create_write_struct(
-            PNG_LIBPNG_VER_STRING, &impl->libpng_error, on_png_error, on_png_warning);
-        impl->info = impl->png != nullptr ? png_create_info_struct(impl->png) : nullptr;
-        if (impl->png == nullptr || impl->info == nullptr) {
-            return make_error(ErrorCode::kInternal, path, "PNG: libpng could not start");
-        }
-        png_init_io(impl->png, impl->file);
-        impl->codes.resize(static_cast<size_t>(info.width) * info.channels * (info.bits / 8));
         PngRowWriter writer(std::move(impl), info);
         HDR_RETURN_IF_ERROR(produce(writer));
         return writer.finish();
