@@ -35,6 +35,10 @@ find_package(Ceres 2 REQUIRED)
 find_package(TBB REQUIRED CONFIG)
 # zlib (Debian zlib1g-dev): io/png_rows.cpp compresses PNG image data in parallel segments (#19)
 find_package(ZLIB REQUIRED)
+# libjpeg and libtiff (Debian libjpeg-dev, libtiff-dev): io/ldr.cpp writes JPEG and TIFF through
+# them, so that tone-map does not load OpenCV's imgcodecs at start-up (#19)
+find_package(JPEG REQUIRED)
+find_package(TIFF REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
 

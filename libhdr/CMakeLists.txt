@@ -14,5 +14,5 @@ target_compile_definitions(hdr PRIVATE HDR_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(hdr
   PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:hdr_warnings> Threads::Threads ${OpenCV_LIBS} OpenEXR::OpenEXR Ceres::ceres TBB::tbb
-          ZLIB::ZLIB
+          ZLIB::ZLIB JPEG::JPEG TIFF::TIFF
           PkgConfig::EXIV2)

@@ -441,7 +441,7 @@ int main(int argc, char** argv) {
         }
     }
     if (!opened) {
-        auto image = io::read_image(o.input);
+        auto image = io::read_radiance_image(o.input);
         if (!image.ok()) {
             return cli::report_error(kTool, image.error());
         }

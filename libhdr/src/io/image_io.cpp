@@ -18,6 +18,7 @@
 #include "hdr/io/rgbe.h"
 
 #include "io/file_checks_impl.h"
+#include "io/image_read_impl.h"
 #include "io/sniff_impl.h"
 #include "io/value_scan_impl.h"
 
@@ -236,7 +237,9 @@ Result<void> WriteOptions::validate() const {
     return {};
 }
 
-Result<Image> read_image(const std::string& path) {
+namespace detail {
+
+Result<FileFormat> check_image_file(const std::string& path) {
     HDR_ASSIGN_OR_RETURN(const FileFormat format, format_from_extension(path));
     HDR_RETURN_IF_ERROR(detail::check_openable(path));
     // Sniff the first bytes, so that a file whose extension lies gets a clear error instead of
@@ -268,6 +271,10 @@ Result<Image> read_image(const std::string& path) {
             path,
             "not " + detail::a_file_of_format(format) + ": " + detail::describe_content(head));
     }
+    return format;
+}
+
+Result<Image> read_radiance_format(const std::string& path, FileFormat format) {
     switch (format) {
         case FileFormat::kRgbe:
             return read_rgbe(path);
@@ -278,9 +285,19 @@ Result<Image> read_image(const std::string& path) {
         case FileFormat::kPng:
         case FileFormat::kJpeg:
         case FileFormat::kTiff:
-            return read_ldr_float(path);
+            return make_error(ErrorCode::kUnsupported,
+                              path,
+                              std::string("a ") + to_string(format) +
+                                  " file is not a radiance map (use .hdr, .exr or .pfm)");
     }
     return make_error(ErrorCode::kInternal, path, "unhandled format");
+}
+
+}  // namespace detail
+
+Result<Image> read_radiance_image(const std::string& path) {
+    HDR_ASSIGN_OR_RETURN(const FileFormat format, detail::check_image_file(path));
+    return detail::read_radiance_format(path, format);
 }
 
 Result<void> write_image(const std::string& path,

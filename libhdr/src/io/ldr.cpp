@@ -1,153 +1,35 @@
 // SPDX-License-Identifier: MIT
-// 8/16-bit PNG, JPEG and TIFF through OpenCV's imgcodecs (PNG written by io::write_png_rows). BGR
-// exists only inside this file: everything that leaves it is RGB (or grey). Files are decoded from
-// and encoded to memory (imdecode/imencode) so that we report I/O errors ourselves and write
-// atomically.
+// 8/16-bit PNG, JPEG and TIFF written without OpenCV: PNG by io::write_png_rows, JPEG through
+// libjpeg(-turbo) and TIFF through libtiff, the libraries OpenCV's own encoders call, with the
+// settings those encoders use when given no options (so that programs which only write these
+// files do not load OpenCV's imgcodecs; reading is in ldr_read.cpp). Codes are RGB (or grey)
+// throughout. Each file is written to a temporary beside the target and renamed into place.
 #include "hdr/io/ldr.h"
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
+#include <csetjmp>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <limits>
-#include <optional>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+// jpeglib.h needs size_t and FILE declared first.
+#include <jpeglib.h>
+#include <tiffio.h>
 
 #include "hdr/core/metadata.h"
 #include "hdr/io/atomic_file.h"
 #include "hdr/io/png_rows.h"
 
-#include "core/huge_pages_impl.h"
-#include "io/sniff_impl.h"
-
 namespace hdr::io {
 namespace {
 
-const char* depth_name(int depth) {
-    switch (depth) {
-        case CV_8S:
-            return "signed 8-bit";
-        case CV_16S:
-            return "signed 16-bit";
-        case CV_32S:
-            return "32-bit integer";
-        case CV_32F:
-            return "32-bit float";
-        case CV_64F:
-            return "64-bit float";
-        case CV_16F:
-            return "16-bit float";
-        default:
-            return "unknown";
-    }
-}
-
-/// The LDR format a path's extension names (.png, .jpg/.jpeg, .tif/.tiff), if any.
-std::optional<FileFormat> ldr_format_of(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) {
-        return static_cast<char>(std::tolower(ch));
-    });
-    if (ext == ".png") {
-        return FileFormat::kPng;
-    }
-    if (ext == ".jpg" || ext == ".jpeg") {
-        return FileFormat::kJpeg;
-    }
-    if (ext == ".tif" || ext == ".tiff") {
-        return FileFormat::kTiff;
-    }
-    return std::nullopt;
-}
-
-Result<LdrImage> decode_ldr(const std::string& path) {
-    HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
-    if (bytes.empty()) {
-        return make_error(ErrorCode::kCorruptData, path, "empty file");
-    }
-    cv::Mat mat;
-    try {
-        const cv::Mat buf(1,
-                          static_cast<int>(bytes.size()),
-                          CV_8U,
-                          const_cast<char*>(bytes.data()));  // imdecode only reads it
-        mat = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception& e) {
-        return make_error(ErrorCode::kCorruptData, path, std::string("OpenCV: ") + e.what());
-    }
-    if (mat.empty()) {
-        // Say what the file is when it is not what its name says (a text file named .jpg).
-        const std::string_view head(bytes.data(), std::min<size_t>(bytes.size(), 16));
-        const std::optional<FileFormat> named = ldr_format_of(path);
-        if (named && detail::sniff_format(head) != named) {
-            return make_error(
-                ErrorCode::kCorruptData,
-                path,
-                "not " + detail::a_file_of_format(*named) + ": " + detail::describe_content(head));
-        }
-        return make_error(ErrorCode::kCorruptData,
-                          path,
-                          "cannot decode as PNG, JPEG or TIFF (corrupt or unknown content)");
-    }
-    if (mat.depth() != CV_8U && mat.depth() != CV_16U) {
-        return make_error(ErrorCode::kUnsupported,
-                          path,
-                          std::string(depth_name(mat.depth())) +
-                              " samples; only 8- and 16-bit integer images are LDR "
-                              "(use .exr or .pfm for float data)");
-    }
-    LdrImage out;
-    out.width = mat.cols;
-    out.height = mat.rows;
-    out.bits = mat.depth() == CV_8U ? 8 : 16;
-    cv::Mat rgb;
-    switch (mat.channels()) {
-        case 1:
-            rgb = mat;
-            break;
-        case 2:
-            // Grey + alpha: keep the grey.
-            cv::extractChannel(mat, rgb, 0);
-            break;
-        case 3:
-            cv::cvtColor(mat, rgb, cv::COLOR_BGR2RGB);
-            break;
-        case 4:
-            cv::cvtColor(mat, rgb, cv::COLOR_BGRA2RGB);  // alpha is dropped
-            break;
-        default:
-            return make_error(ErrorCode::kUnsupported,
-                              path,
-                              std::to_string(mat.channels()) + " channels (expected 1, 3 or 4)");
-    }
-    out.channels = rgb.channels();
-    out.data.resize(out.pixel_count() * out.channels);
-    const size_t row_values = static_cast<size_t>(out.width) * out.channels;
-    for (int y = 0; y < out.height; ++y) {
-        uint16_t* dst = out.data.data() + y * row_values;
-        if (out.bits == 8) {
-            const uint8_t* src = rgb.ptr<uint8_t>(y);
-            std::copy(src, src + row_values, dst);
-        } else {
-            const uint16_t* src = rgb.ptr<uint16_t>(y);
-            std::copy(src, src + row_values, dst);
-        }
-    }
-    return out;
-}
-
-/// The OpenCV extension for `path` (".png", ".jpg", ".tif"), or an error for non-LDR paths.
+/// The format for `path` (".png", ".jpg", ".tif"), or an error for non-LDR paths.
 /// (Not format_from_extension: this file must not pull the whole dispatcher in.)
 Result<std::string> ldr_extension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
@@ -168,194 +50,212 @@ Result<std::string> ldr_extension(const std::string& path) {
                       "not an LDR file extension (use .png, .jpg/.jpeg or .tif/.tiff)");
 }
 
-/// Encodes a BGR(A)/grey cv::Mat (already in OpenCV's channel order) as JPEG or TIFF and
-/// writes it atomically. PNG goes through io::write_png_rows instead (write_png below).
-Result<void> encode_and_write(const std::string& path,
-                              const std::string& ext,
-                              const cv::Mat& bgr,
-                              int jpeg_quality) {
-    if (ext == ".jpg" && bgr.depth() != CV_8U) {
+/// Where the rows come from: floats in [0, 1] (clamped, NaN -> 0, v * max + 0.5 truncated, the
+/// rounding of png_rows.cpp) or codes as stored.
+struct RowCodes {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+    int bits = 8;
+    std::span<const float> values;
+    std::span<const uint16_t> codes;
+
+    size_t row_values() const { return static_cast<size_t>(width) * channels; }
+
+    template <typename T>
+    void row(int y, T* out) const {
+        constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
+        const size_t n = row_values();
+        const size_t off = static_cast<size_t>(y) * n;
+        if (!codes.empty()) {
+            for (size_t i = 0; i < n; ++i) {
+                out[i] = static_cast<T>(codes[off + i]);
+            }
+            return;
+        }
+        for (size_t i = 0; i < n; ++i) {
+            out[i] = static_cast<T>(std::min(1.0f, std::max(0.0f, values[off + i])) * kMax + 0.5f);
+        }
+    }
+};
+
+/// PNG through io::write_png_rows (compressed on the thread pool; OpenCV's filter, level and
+/// strategy, which we measured to be the fastest of its settings on 10-megapixel tone-mapped
+/// images: an explicit level makes libpng try all five filters per row, 2-3x slower for a 0-20%
+/// smaller file; level 0 is slower still because of the 30 MB it writes).
+Result<void> write_png(const std::string& path, const RowCodes& rc, const Metadata& meta) {
+    return write_png_rows(
+        path, {rc.width, rc.height, rc.channels, rc.bits}, [&](PngRowWriter& png) -> Result<void> {
+            HDR_RETURN_IF_ERROR(png.begin(meta));
+            return rc.codes.empty() ? png.write_rows(rc.values) : png.write_code_rows(rc.codes);
+        });
+}
+
+struct JpegError {
+    jpeg_error_mgr mgr;
+    std::jmp_buf jump;
+    char message[JMSG_LENGTH_MAX];
+};
+
+void on_jpeg_error(j_common_ptr cinfo) {
+    auto* e = reinterpret_cast<JpegError*>(cinfo->err);
+    e->mgr.format_message(cinfo, e->message);
+    std::longjmp(e->jump, 1);
+}
+
+void on_jpeg_message(j_common_ptr, int) {}  // libjpeg's warnings and traces: not printed
+
+// The libjpeg calls, behind one setjmp (this function holds no object with a destructor).
+// As OpenCV's JpegEncoder::write with only a quality given: jpeg_set_defaults, no restart
+// interval, jpeg_set_quality limited to baseline tables, 4:2:0 chroma (libjpeg's default).
+bool jpeg_encode(std::FILE* f, const RowCodes& rc, int quality, uint8_t* row, JpegError* err) {
+    jpeg_compress_struct cinfo{};
+    cinfo.err = jpeg_std_error(&err->mgr);
+    err->mgr.error_exit = on_jpeg_error;
+    err->mgr.emit_message = on_jpeg_message;
+    if (setjmp(err->jump)) {
+        jpeg_destroy_compress(&cinfo);
+        return false;
+    }
+    jpeg_create_compress(&cinfo);
+    jpeg_stdio_dest(&cinfo, f);
+    cinfo.image_width = static_cast<JDIMENSION>(rc.width);
+    cinfo.image_height = static_cast<JDIMENSION>(rc.height);
+    cinfo.input_components = rc.channels;
+    cinfo.in_color_space = rc.channels == 3 ? JCS_RGB : JCS_GRAYSCALE;
+    jpeg_set_defaults(&cinfo);
+    cinfo.restart_interval = 0;
+    jpeg_set_quality(&cinfo, quality, TRUE);
+    jpeg_start_compress(&cinfo, TRUE);
+    for (int y = 0; y < rc.height; ++y) {
+        rc.row(y, row);
+        JSAMPROW rows[1] = {row};
+        jpeg_write_scanlines(&cinfo, rows, 1);
+    }
+    jpeg_finish_compress(&cinfo);
+    jpeg_destroy_compress(&cinfo);
+    return true;
+}
+
+Result<void> write_jpeg(const std::string& path, const RowCodes& rc, int quality) {
+    if (rc.bits != 8) {
         return make_error(
             ErrorCode::kUnsupported, path, "JPEG holds 8 bits only (use PNG or TIFF)");
     }
-    if (ext == ".jpg" && bgr.channels() == 4) {
+    if (rc.channels == 4) {
         return make_error(ErrorCode::kUnsupported, path, "JPEG holds no alpha channel");
     }
-    if (ext == ".jpg" && (jpeg_quality < 1 || jpeg_quality > 100)) {
+    if (quality < 1 || quality > 100) {
         return make_error(ErrorCode::kInvalidArgument,
                           path,
-                          "JPEG quality " + std::to_string(jpeg_quality) + " is not in 1..100");
+                          "JPEG quality " + std::to_string(quality) + " is not in 1..100");
     }
-    std::vector<uchar> encoded;
-    try {
-        // Room for the worst case up front: OpenCV's encoders append to the vector, and growing
-        // it by doubling copies and first-touches up to twice the file (reserved pages that are
-        // never written cost nothing).
-        encoded.reserve(bgr.total() * bgr.elemSize() + (size_t{1} << 20));
-        std::vector<int> params;
-        if (ext == ".jpg") {
-            params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
-        }
-        if (!cv::imencode(ext, bgr, encoded, params)) {
-            return make_error(ErrorCode::kInternal, path, "OpenCV could not encode the image");
-        }
-    } catch (const cv::Exception& e) {
-        return make_error(ErrorCode::kInternal, path, std::string("OpenCV: ") + e.what());
-    }
-    // Written straight from the encoder's buffer (no copy into a string).
     return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
         std::FILE* f = std::fopen(tmp.c_str(), "wb");
         if (f == nullptr) {
             return make_error(ErrorCode::kIoError, path, "cannot create file");
         }
-        const bool ok = std::fwrite(encoded.data(), 1, encoded.size(), f) == encoded.size();
-        if (std::fclose(f) != 0 || !ok) {
+        std::vector<uint8_t> row(rc.row_values());
+        JpegError err{};
+        const bool encoded = jpeg_encode(f, rc, quality, row.data(), &err);
+        const bool flushed = std::fflush(f) == 0 && !std::ferror(f);
+        if (std::fclose(f) != 0 || !flushed) {
             return make_error(ErrorCode::kIoError, path, "write failed (disk full?)");
+        }
+        if (!encoded) {
+            return make_error(ErrorCode::kInternal, path, std::string("libjpeg: ") + err.message);
         }
         return {};
     });
 }
 
-/// OpenCV's channel position of our channel c (RGB -> BGR, RGBA -> BGRA, grey stays).
-inline int bgr_index(int channels, int c) {
-    return channels >= 3 && c < 3 ? 2 - c : c;
+int on_tiff_error(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
+    char buf[512];
+    std::vsnprintf(buf, sizeof buf, fmt, ap);
+    auto* msg = static_cast<std::string*>(user);
+    if (msg->empty()) {
+        *msg = std::string(module != nullptr ? module : "libtiff") + ": " + buf;
+    }
+    return 1;  // handled: libtiff prints nothing
 }
 
-/// Quantises float rows in [0, 1] to T codes in OpenCV's channel order (rows in parallel, this
-/// runs on every tone-mapped frame). Clamp to [0, 1] with NaN -> 0 (std::max(0, v) is 0 for
-/// NaN), then round to nearest: v + 0.5 truncated equals lround for v >= 0. Branch-free per
-/// value so that the compiler vectorises it.
-template <typename T>
-void quantise_to_bgr(const Image& image, cv::Mat* mat) {
-    const int c = image.channels();
-    const int w = image.width();
-    const float max_code = static_cast<float>(std::numeric_limits<T>::max());
-    std::span<const float> src = image.data();
-    const size_t row_values = static_cast<size_t>(w) * c;
-    int perm[4];
-    for (int k = 0; k < c; ++k) {
-        perm[k] = bgr_index(c, k);
+int on_tiff_warning(TIFF*, void*, const char*, const char*, va_list) {
+    return 1;
+}
+
+// As OpenCV's TiffEncoder with no options: LZW with the horizontal predictor, interleaved
+// samples, strips of about 8 KiB, unsigned integers, unassociated alpha for RGBA.
+Result<void> write_tiff(const std::string& path, const RowCodes& rc) {
+    return write_atomically(path, [&](const std::string& tmp) -> Result<void> {
+        std::string message;
+        TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
+        if (opts == nullptr) {
+            return make_error(ErrorCode::kInternal, path, "libtiff could not start");
+        }
+        TIFFOpenOptionsSetErrorHandlerExtR(opts, on_tiff_error, &message);
+        TIFFOpenOptionsSetWarningHandlerExtR(opts, on_tiff_warning, nullptr);
+        TIFF* tif = TIFFOpenExt(tmp.c_str(), "w", opts);
+        TIFFOpenOptionsFree(opts);
+        if (tif == nullptr) {
+            return make_error(ErrorCode::kIoError, path, "cannot create file: " + message);
+        }
+        const size_t row_bytes = rc.row_values() * (rc.bits / 8);
+        const auto strip_rows =
+            static_cast<uint32_t>(std::clamp<size_t>((size_t{1} << 13) / row_bytes, 1, rc.height));
+        bool ok = TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<uint32_t>(rc.width)) &&
+                  TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<uint32_t>(rc.height)) &&
+                  TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, static_cast<uint16_t>(rc.bits)) &&
+                  TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, static_cast<uint16_t>(rc.channels)) &&
+                  TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_UINT) &&
+                  TIFFSetField(tif,
+                               TIFFTAG_PHOTOMETRIC,
+                               rc.channels == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB) &&
+                  TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
+                  TIFFSetField(tif, TIFFTAG_ORIENTATION, ORIENTATION_TOPLEFT) &&
+                  TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_LZW) &&
+                  TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL) &&
+                  TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, strip_rows);
+        if (ok && rc.channels == 4) {
+            const uint16_t extra[1] = {EXTRASAMPLE_UNASSALPHA};
+            ok = TIFFSetField(tif, TIFFTAG_EXTRASAMPLES, 1, extra);
+        }
+        std::vector<uint8_t> row(row_bytes);
+        for (int y = 0; ok && y < rc.height; ++y) {
+            if (rc.bits == 8) {
+                rc.row(y, row.data());
+            } else {
+                rc.row(y, reinterpret_cast<uint16_t*>(row.data()));
+            }
+            ok = TIFFWriteScanline(tif, row.data(), static_cast<uint32_t>(y), 0) == 1;
+        }
+        ok = ok && TIFFFlush(tif) == 1;
+        TIFFClose(tif);
+        if (!ok) {
+            return make_error(ErrorCode::kIoError,
+                              path,
+                              "TIFF: " + (message.empty() ? std::string("write failed") : message));
+        }
+        return {};
+    });
+}
+
+Result<void> write_codes(const std::string& path,
+                         const std::string& ext,
+                         const RowCodes& rc,
+                         int jpeg_quality,
+                         const Metadata& meta) {
+    if (ext == ".png") {
+        return write_png(path, rc, meta);
     }
-    auto q = [max_code](float v) {
-        return static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * max_code + 0.5f);
-    };
-    tbb::parallel_for(tbb::blocked_range<int>(0, image.height(), 16),
-                      [&](const tbb::blocked_range<int>& rows) {
-                          for (int y = rows.begin(); y < rows.end(); ++y) {
-                              const float* in = src.data() + y * row_values;
-                              T* out = mat->ptr<T>(y);
-                              if (c == 3) {
-                                  for (int x = 0; x < w; ++x) {
-                                      out[3 * x + 0] = q(in[3 * x + 2]);
-                                      out[3 * x + 1] = q(in[3 * x + 1]);
-                                      out[3 * x + 2] = q(in[3 * x + 0]);
-                                  }
-                              } else if (c == 1) {
-                                  for (int x = 0; x < w; ++x) {
-                                      out[x] = q(in[x]);
-                                  }
-                              } else {
-                                  for (int x = 0; x < w; ++x) {
-                                      for (int k = 0; k < c; ++k) {
-                                          out[c * x + perm[k]] = q(in[c * x + k]);
-                                      }
-                                  }
-                              }
-                          }
-                      });
+    if (ext == ".jpg") {
+        return write_jpeg(path, rc, jpeg_quality);
+    }
+    return write_tiff(path, rc);
 }
 
 }  // namespace
 
-Result<LdrImage> read_ldr(const std::string& path) {
-    return decode_ldr(path);
-}
-
-Result<Image> read_ldr_float(const std::string& path) {
-    HDR_ASSIGN_OR_RETURN(const LdrImage codes, decode_ldr(path));
-    Image image(codes.width, codes.height, codes.channels);
-    const float scale = 1.0f / static_cast<float>(codes.levels() - 1);
-    std::span<float> dst = image.data();
-    for (size_t i = 0; i < dst.size(); ++i) {
-        dst[i] = static_cast<float>(codes.data[i]) * scale;
-    }
-    return image;
-}
-
-namespace {
-
-/// PNG through io::write_png_rows (compressed on the thread pool; OpenCV's filter, level and
-/// strategy, which we measured to be the fastest of its settings on 10-megapixel tone-mapped
-/// images: an explicit level makes libpng try all five filters per row, 2-3x slower for a 0-20%
-/// smaller file; level 0 is slower still because of the 30 MB it writes). `T` is float (values
-/// in [0, 1]) or uint16_t (codes).
-template <typename T>
-Result<void> write_png(const std::string& path,
-                       std::span<const T> values,
-                       int width,
-                       int height,
-                       int channels,
-                       int bits,
-                       const Metadata& meta) {
-    return write_png_rows(
-        path, {width, height, channels, bits}, [&](PngRowWriter& png) -> Result<void> {
-            HDR_RETURN_IF_ERROR(png.begin(meta));
-            if constexpr (std::is_same_v<T, float>) {
-                return png.write_rows(values);
-            } else {
-                return png.write_code_rows(values);
-            }
-        });
-}
-
-/// Quantises `image` in place: its float buffer is overwritten, front to back, with the codes
-/// (T per value, OpenCV's channel order), and a cv::Mat over that memory is returned. Value i
-/// (4 bytes at offset 4i) becomes sizeof(T) <= 4 bytes at offset sizeof(T) i <= 4i, so a
-/// sequential pass only ever overwrites bytes it has already read. Codes are stored through
-/// unsigned char (memcpy), which may alias the floats. Sequential on purpose: a parallel pass
-/// would race on that overlap.
-template <typename T>
-cv::Mat quantise_in_place(Image* image) {
-    const int c = image->channels();
-    const int w = image->width();
-    const int h = image->height();
-    const float max_code = static_cast<float>(std::numeric_limits<T>::max());
-    float* const src = image->data().data();
-    auto* const dst = reinterpret_cast<unsigned char*>(src);
-    const size_t pixels = static_cast<size_t>(w) * h;
-    // Chunks of pixels are quantised into a local buffer (which the compiler knows does not
-    // alias the floats, so the loop vectorises) and then copied down; a chunk's codes land at
-    // or below its own floats, after those have been read.
-    auto run = [&](auto channels) {
-        constexpr int kC = decltype(channels)::value;
-        constexpr size_t kChunk = 1024;
-        T codes[kChunk * kC];
-        for (size_t i0 = 0; i0 < pixels; i0 += kChunk) {
-            const size_t n = std::min(kChunk, pixels - i0);
-            const float* in = src + i0 * kC;
-            for (size_t i = 0; i < n; ++i) {
-                for (int k = 0; k < kC; ++k) {
-                    const float v = in[i * kC + k];
-                    const int to = kC >= 3 && k < 3 ? 2 - k : k;  // RGB(A) -> BGR(A)
-                    codes[i * kC + to] =
-                        static_cast<T>(std::min(1.0f, std::max(0.0f, v)) * max_code + 0.5f);
-                }
-            }
-            std::memcpy(dst + i0 * kC * sizeof(T), codes, n * kC * sizeof(T));
-        }
-    };
-    if (c == 1) {
-        run(std::integral_constant<int, 1>{});
-    } else if (c == 3) {
-        run(std::integral_constant<int, 3>{});
-    } else {
-        run(std::integral_constant<int, 4>{});
-    }
-    return cv::Mat(h, w, CV_MAKETYPE(sizeof(T) == 1 ? CV_8U : CV_16U, c), dst);
-}
-
-Result<void> write_ldr_impl(
-    const std::string& path, const Image& image, Image* owned, int bits, int jpeg_quality) {
+Result<void> write_ldr(const std::string& path, const Image& image, int bits, int jpeg_quality) {
     HDR_ASSIGN_OR_RETURN(const std::string ext, ldr_extension(path));
     if (bits != 8 && bits != 16) {
         return make_error(
@@ -370,34 +270,18 @@ Result<void> write_ldr_impl(
                           path,
                           "LDR files take 1, 3 or 4 channels, image has " + std::to_string(c));
     }
-    if (ext == ".png") {
-        return write_png<float>(
-            path, image.data(), image.width(), image.height(), c, bits, image.metadata());
-    }
-    if (owned != nullptr) {
-        const cv::Mat mat =
-            bits == 8 ? quantise_in_place<uint8_t>(owned) : quantise_in_place<uint16_t>(owned);
-        return encode_and_write(path, ext, mat, jpeg_quality);
-    }
-    cv::Mat mat(image.height(), image.width(), CV_MAKETYPE(bits == 8 ? CV_8U : CV_16U, c));
-    hdr::detail::advise_huge_pages(mat.data, mat.total() * mat.elemSize());
-    if (bits == 8) {
-        quantise_to_bgr<uint8_t>(image, &mat);
-    } else {
-        quantise_to_bgr<uint16_t>(image, &mat);
-    }
-    return encode_and_write(path, ext, mat, jpeg_quality);
-}
-
-}  // namespace
-
-Result<void> write_ldr(const std::string& path, const Image& image, int bits, int jpeg_quality) {
-    return write_ldr_impl(path, image, nullptr, bits, jpeg_quality);
+    RowCodes rc;
+    rc.width = image.width();
+    rc.height = image.height();
+    rc.channels = c;
+    rc.bits = bits;
+    rc.values = image.data();
+    return write_codes(path, ext, rc, jpeg_quality, image.metadata());
 }
 
 Result<void> write_ldr(const std::string& path, Image&& image, int bits, int jpeg_quality) {
-    Image own = std::move(image);
-    return write_ldr_impl(path, own, &own, bits, jpeg_quality);
+    const Image own = std::move(image);
+    return write_ldr(path, own, bits, jpeg_quality);
 }
 
 Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_quality) {
@@ -428,26 +312,13 @@ Result<void> write_ldr(const std::string& path, const LdrImage& image, int jpeg_
                           "code value " + std::to_string(*too_big) + " does not fit in " +
                               std::to_string(image.bits) + " bits");
     }
-    if (ext == ".png") {
-        return write_png<uint16_t>(
-            path, image.data, image.width, image.height, image.channels, image.bits, {});
-    }
-    cv::Mat mat(
-        image.height, image.width, CV_MAKETYPE(image.bits == 8 ? CV_8U : CV_16U, image.channels));
-    const size_t row_values = static_cast<size_t>(image.width) * image.channels;
-    for (int y = 0; y < image.height; ++y) {
-        const uint16_t* src = image.data.data() + y * row_values;
-        for (size_t i = 0; i < row_values; ++i) {
-            const size_t k = i % image.channels;
-            const size_t j = i - k + bgr_index(image.channels, static_cast<int>(k));
-            if (image.bits == 8) {
-                mat.ptr<uint8_t>(y)[j] = static_cast<uint8_t>(src[i]);
-            } else {
-                mat.ptr<uint16_t>(y)[j] = src[i];
-            }
-        }
-    }
-    return encode_and_write(path, ext, mat, jpeg_quality);
+    RowCodes rc;
+    rc.width = image.width;
+    rc.height = image.height;
+    rc.channels = image.channels;
+    rc.bits = image.bits;
+    rc.codes = image.data;
+    return write_codes(path, ext, rc, jpeg_quality, {});
 }
 
 }  // namespace hdr::io

@@ -77,8 +77,11 @@ struct PngRowWriter::Impl {
     size_t row_bytes = 0;   // bytes per row, without the filter byte
     int bpp = 0;            // bytes per pixel (the SUB filter's distance)
     int segment_rows = 1;
-    Segment current;
-    std::vector<std::unique_ptr<Segment>> pending;  // being compressed, in order
+    // Segments filled in turn, handed to the pool as each fills, and written in order once all
+    // are (or the last row is) in; their buffers are kept from batch to batch, because fresh
+    // buffers of this size come from mmap and cost a page fault per 4 KiB.
+    std::vector<Segment> slots{kSegmentsInFlight};
+    size_t filling = 0;  // the slot being filled; those before it are being compressed
     tbb::task_group tasks;
     uLong adler = 1;  // Adler-32 of the filtered bytes written so far
     bool header_written = false;
@@ -140,7 +143,7 @@ struct PngRowWriter::Impl {
             s.ok = false;
             return;
         }
-        s.out.resize(deflateBound(&z, s.filtered.size()) + 16);
+        s.out.resize(deflateBound(&z, s.filtered.size()) + 16);  // (+ header, trailer)
         z.next_in = s.filtered.data();
         z.avail_in = static_cast<uInt>(s.filtered.size());
         z.next_out = s.out.data();
@@ -149,9 +152,6 @@ struct PngRowWriter::Impl {
         s.ok = (s.last ? rc == Z_STREAM_END : rc == Z_OK) && z.avail_in == 0;
         s.out.resize(s.out.size() - z.avail_out);
         deflateEnd(&z);
-        s.values = {};
-        s.codes = {};
-        s.filtered = {};
     }
 
     // Waits for the segments being compressed and writes them, in order, one IDAT each (the
@@ -159,7 +159,8 @@ struct PngRowWriter::Impl {
     bool drain() {
         tasks.wait();
         bool ok = true;
-        for (auto& s : pending) {
+        for (size_t i = 0; i < filling; ++i) {
+            Segment* s = &slots[i];
             ok &= s->ok;
             if (!ok) {
                 continue;
@@ -179,19 +180,20 @@ struct PngRowWriter::Impl {
                 d.insert(d.end(), trailer, trailer + 4);
             }
             chunk("IDAT", d.data(), d.size());
+            s->rows = 0;
+            s->values.clear();
+            s->codes.clear();
         }
-        pending.clear();
+        filling = 0;
         return ok;
     }
 
-    // Hands the current segment to the pool (and drains when enough are in flight).
+    // Hands the segment being filled to the pool (and drains when every slot is in flight).
     bool submit(bool last) {
-        current.last = last;
-        pending.push_back(std::make_unique<Segment>(std::move(current)));
-        current = Segment{};
-        Segment* s = pending.back().get();
+        Segment* s = &slots[filling++];
+        s->last = last;
         tasks.run([this, s] { compress(*s); });
-        return pending.size() < kSegmentsInFlight && !last ? true : drain();
+        return filling < slots.size() && !last ? true : drain();
     }
 };
 
@@ -243,21 +245,25 @@ Result<void> PngRowWriter::write_any(std::span<const T> rows) {
         << "PngRowWriter::write_rows: " << rows.size() << " values after " << rows_ << " rows";
     const int n = static_cast<int>(rows.size() / rv);
     for (int k = 0; k < n;) {
-        const int take = std::min(n - k, m.segment_rows - m.current.rows);
+        Segment& seg = m.slots[m.filling];
+        const int take = std::min(n - k, m.segment_rows - seg.rows);
         auto& dst = [&]() -> std::vector<T>& {
             if constexpr (std::is_same_v<T, float>) {
-                return m.current.values;
+                return seg.values;
             } else {
-                return m.current.codes;
+                return seg.codes;
             }
         }();
+        if (dst.empty()) {
+            dst.reserve(static_cast<size_t>(m.segment_rows) * rv);
+        }
         dst.insert(dst.end(),
                    rows.begin() + static_cast<std::ptrdiff_t>(k * rv),
                    rows.begin() + static_cast<std::ptrdiff_t>((k + take) * rv));
-        m.current.rows += take;
+        seg.rows += take;
         k += take;
         rows_ += take;
-        if (m.current.rows == m.segment_rows || rows_ == info_.height) {
+        if (seg.rows == m.segment_rows || rows_ == info_.height) {
             if (!m.submit(rows_ == info_.height)) {
                 return make_error(ErrorCode::kInternal, m.path, "PNG: zlib could not compress");
             }

@@ -92,6 +92,13 @@ struct WriteReport {
 /// Radiance RGBE") and for anything the format's reader rejects.
 Result<Image> read_image(const std::string& path);
 
+/// Reads a radiance map (.hdr/.pic, .exr, .pfm) as read_image does, with the same errors; an LDR
+/// file is kUnsupported ("a PNG file is not a radiance map"). For programs that take radiance
+/// maps only: it does not reach the LDR decoders, so a program that uses it and not read_image
+/// does not link OpenCV's imgcodecs (tone-map: 0.13 s less start-up, docs/measurements.md
+/// "#19 speed").
+Result<Image> read_radiance_image(const std::string& path);
+
 /// Writes `image` in the format given by the extension of `path`, atomically.
 /// LDR formats take values in [0, 1] (clamped, NaN to 0, rounded to the nearest code value).
 /// Channels: EXR, PNG and TIFF hold 1, 3 or 4 (Y, RGB, RGBA); PFM and JPEG hold 1 or 3 and
