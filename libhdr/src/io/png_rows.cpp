@@ -24,6 +24,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -48,7 +49,8 @@ struct Segment {
     std::vector<float> values;
     std::vector<uint16_t> codes;
     std::vector<uint8_t> filtered;
-    std::vector<uint8_t> out;
+    std::vector<uint8_t> out;  // the compressed bytes are the first out_len
+    size_t out_len = 0;
     uLong adler = 0;
     bool ok = true;
 };
@@ -94,18 +96,25 @@ struct PngRowWriter::Impl {
         }
     }
 
-    void chunk(const char* type, const uint8_t* data, size_t n) {
+    // One chunk whose data is `a` then `b` then `c` (any may be empty).
+    void chunk(const char* type,
+               std::span<const uint8_t> a,
+               std::span<const uint8_t> b = {},
+               std::span<const uint8_t> c = {}) {
+        const size_t n = a.size() + b.size() + c.size();
         uint8_t head[8];
         put_be32(static_cast<uint32_t>(n), head);
         std::memcpy(head + 4, type, 4);
         uLong crc = crc32(0L, head + 4, 4);
-        if (n > 0) {
-            crc = crc32_z(crc, data, n);  // (a null buffer would restart the CRC)
+        io_failed |= std::fwrite(head, 1, 8, file) != 8;
+        for (std::span<const uint8_t> part : {a, b, c}) {
+            if (!part.empty()) {  // (a null buffer would restart the CRC)
+                crc = crc32_z(crc, part.data(), part.size());
+                io_failed |= std::fwrite(part.data(), 1, part.size(), file) != part.size();
+            }
         }
         uint8_t tail[4];
         put_be32(static_cast<uint32_t>(crc), tail);
-        io_failed |= std::fwrite(head, 1, 8, file) != 8;
-        io_failed |= n > 0 && std::fwrite(data, 1, n, file) != n;
         io_failed |= std::fwrite(tail, 1, 4, file) != 4;
     }
 
@@ -143,14 +152,17 @@ struct PngRowWriter::Impl {
             s.ok = false;
             return;
         }
-        s.out.resize(deflateBound(&z, s.filtered.size()) + 16);  // (+ header, trailer)
+        // Sized once to the bound and kept (a resize down and up again would zero it anew); the
+        // bound is for Z_FINISH, a sync flush adds an empty stored block (5 bytes) and up to 7
+        // bits. Room left over (avail_out > 0) proves that deflate wrote everything.
+        s.out.resize(std::max<size_t>(s.out.size(), deflateBound(&z, s.filtered.size()) + 16));
         z.next_in = s.filtered.data();
         z.avail_in = static_cast<uInt>(s.filtered.size());
         z.next_out = s.out.data();
         z.avail_out = static_cast<uInt>(s.out.size());
         const int rc = deflate(&z, s.last ? Z_FINISH : Z_SYNC_FLUSH);
-        s.ok = (s.last ? rc == Z_STREAM_END : rc == Z_OK) && z.avail_in == 0;
-        s.out.resize(s.out.size() - z.avail_out);
+        s.ok = (s.last ? rc == Z_STREAM_END : rc == Z_OK) && z.avail_in == 0 && z.avail_out > 0;
+        s.out_len = s.out.size() - z.avail_out;
         deflateEnd(&z);
     }
 
@@ -165,21 +177,18 @@ struct PngRowWriter::Impl {
             if (!ok) {
                 continue;
             }
-            std::vector<uint8_t>& d = s->out;
             const size_t raw_len = static_cast<size_t>(s->rows) * (row_bytes + 1);
             adler = adler32_combine(adler, s->adler, static_cast<z_off_t>(raw_len));
-            if (!header_written) {
-                // CMF 0x78 (deflate, 32 KiB window), FLG 0x01 (fastest level, check bits).
-                const uint8_t zhead[2] = {0x78, 0x01};
-                d.insert(d.begin(), zhead, zhead + 2);
-                header_written = true;
-            }
-            if (s->last) {
-                uint8_t trailer[4];
-                put_be32(static_cast<uint32_t>(adler), trailer);
-                d.insert(d.end(), trailer, trailer + 4);
-            }
-            chunk("IDAT", d.data(), d.size());
+            // CMF 0x78 (deflate, 32 KiB window), FLG 0x01 (fastest level, check bits).
+            static const uint8_t kZlibHeader[2] = {0x78, 0x01};
+            uint8_t trailer[4];
+            put_be32(static_cast<uint32_t>(adler), trailer);
+            chunk(
+                "IDAT",
+                header_written ? std::span<const uint8_t>() : std::span<const uint8_t>(kZlibHeader),
+                std::span<const uint8_t>(s->out.data(), s->out_len),
+                s->last ? std::span<const uint8_t>(trailer) : std::span<const uint8_t>());
+            header_written = true;
             s->rows = 0;
             s->values.clear();
             s->codes.clear();
@@ -215,7 +224,7 @@ Result<void> PngRowWriter::begin(const Metadata& metadata) {
     ihdr[10] = 0;                                                     // deflate
     ihdr[11] = 0;                                                     // adaptive filtering
     ihdr[12] = 0;                                                     // not interlaced
-    m.chunk("IHDR", ihdr, 13);
+    m.chunk("IHDR", ihdr);
     // As ldr.cpp did for OpenCV's files: four H.273 code points "p t m f" right after IHDR
     // (PNG 3rd edition cICP), else no chunk.
     if (const std::string* s = metadata.find(kMetaCicp)) {
@@ -226,7 +235,7 @@ Result<void> PngRowWriter::begin(const Metadata& metadata) {
                                      static_cast<uint8_t>(v[1]),
                                      static_cast<uint8_t>(v[2]),
                                      static_cast<uint8_t>(v[3])};
-            m.chunk("cICP", cicp, 4);
+            m.chunk("cICP", cicp);
         }
     }
     if (m.io_failed) {
@@ -291,7 +300,7 @@ Result<void> PngRowWriter::finish() {
                           "PNG: " + std::to_string(rows_) + " of " + std::to_string(info_.height) +
                               " rows written");
     }
-    m.chunk("IEND", nullptr, 0);
+    m.chunk("IEND", {});
     std::FILE* f = m.file;
     m.file = nullptr;
     const bool flushed = !m.io_failed && std::fflush(f) == 0 && !std::ferror(f);

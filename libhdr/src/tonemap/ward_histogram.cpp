@@ -15,6 +15,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <optional>
@@ -1148,10 +1149,12 @@ AcuityPyramid build_acuity_pyramid(const Image& im,
 // (3 planes), the foveal maps interpolated to the current row, and the pyramid rows
 // interpolated vertically to it (level k: cols_k * nc floats).
 struct BandRows {
+    // `buf` is left unzeroed (each plane is written before it is read: pr/pg/pb by
+    // deinterleave_row, srate with acuity, vr/vg/vb with glare); zeroing it cost 2% of a run.
     BandRows(int w, int fvx, const AcuityPyramid& acuity, int nc)
-        : buf(static_cast<size_t>(w) * 7) {
+        : buf(std::make_unique_for_overwrite<float[]>(static_cast<size_t>(w) * 7)) {
         const auto wz = static_cast<size_t>(w);
-        pr = buf.data();
+        pr = buf.get();
         pg = pr + wz;
         pb = pg + wz;
         srate = pb + wz;
@@ -1166,7 +1169,7 @@ struct BandRows {
         }
     }
 
-    std::vector<float> buf;
+    std::unique_ptr<float[]> buf;
     float* pr;
     float* pg;
     float* pb;
@@ -1536,29 +1539,40 @@ struct Band {
     int y0 = 0;
     int y1 = 0;
     RowWindow in;
-    std::vector<float>* out = nullptr;
+    float* out = nullptr;
 };
 
 // Reads every row of `src` once, in bands of `band_rows`, through a TBB pipeline of `tokens`
 // bands in flight: read (serial, in order), `map` (parallel; skipped if empty), `consume`
 // (serial, in order). The first error stops the pipeline and is returned.
+// The bands' buffers, kept from pass to pass: fresh ones would be zeroed and first touched
+// (a page fault per 4 KiB) in every pass, 1.5 MB a band at 10 MP.
+struct BandSlots {
+    struct Slot {
+        std::vector<float> in;
+        std::vector<float> out;
+    };
+
+    std::vector<Slot> slots;
+};
+
 Result<void> run_bands(const RowSource& src,
                        int band_rows,
                        int margin,
                        int tokens,
                        size_t out_values_per_row,
+                       BandSlots* buffers,
                        const std::function<void(Band&)>& map,
                        const std::function<Result<void>(Band&)>& consume) {
     const int h = src.height;
     const size_t row_values = static_cast<size_t>(src.width) * src.channels;
     const int window_rows = std::min(h, band_rows + 2 * margin);
 
-    struct Slot {
-        std::vector<float> in;
-        std::vector<float> out;
-    };
-
-    std::vector<Slot> slots(static_cast<size_t>(tokens));
+    using Slot = BandSlots::Slot;
+    std::vector<Slot>& slots = buffers->slots;
+    if (slots.size() < static_cast<size_t>(tokens)) {
+        slots.resize(static_cast<size_t>(tokens));
+    }
     std::vector<int> free_slots;
     for (int i = 0; i < tokens; ++i) {
         free_slots.push_back(i);
@@ -1608,8 +1622,9 @@ Result<void> run_bands(const RowSource& src,
                 ++next_band;
                 const int lo = std::max(0, y0 - margin);
                 const int hi = std::min(h, y1 + margin);
-                s.in.resize(static_cast<size_t>(window_rows) * row_values);
-                s.out.resize(static_cast<size_t>(band_rows) * out_values_per_row);
+                s.in.resize(std::max(s.in.size(), static_cast<size_t>(window_rows) * row_values));
+                s.out.resize(
+                    std::max(s.out.size(), static_cast<size_t>(band_rows) * out_values_per_row));
                 const int from_carry = std::max(0, carry_hi - lo);
                 if (from_carry > 0) {
                     std::copy_n(
@@ -1633,7 +1648,7 @@ Result<void> run_bands(const RowSource& src,
                     s.in.begin() + static_cast<std::ptrdiff_t>((hi - lo) * row_values));
                 carry_lo = keep_lo;
                 carry_hi = hi;
-                t.band = Band{y0, y1, RowWindow{s.in.data(), lo, hi, row_values}, &s.out};
+                t.band = Band{y0, y1, RowWindow{s.in.data(), lo, hi, row_values}, s.out.data()};
                 return t;
             }) &
             tbb::make_filter<Token, Token>(tbb::filter_mode::parallel,
@@ -1677,7 +1692,8 @@ Result<StreamScan> stream_scan(const RowSource& src,
                                const LumaWeights& luma,
                                uint64_t seed,
                                float inf_value,
-                               const WardRowsOptions& opt) {
+                               const WardRowsOptions& opt,
+                               BandSlots* buffers) {
     const int w = src.width;
     const int h = src.height;
     const int nc = src.channels;
@@ -1729,13 +1745,16 @@ Result<StreamScan> stream_scan(const RowSource& src,
         }
         return {};
     };
-    HDR_RETURN_IF_ERROR(run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, {}, consume));
+    HDR_RETURN_IF_ERROR(
+        run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, buffers, {}, consume));
     finish_rows_before(h);
     return out;
 }
 
 // The largest finite colour value of the rows (max_finite_colour over a stream).
-Result<float> stream_max_finite(const RowSource& src, const WardRowsOptions& opt) {
+Result<float> stream_max_finite(const RowSource& src,
+                                const WardRowsOptions& opt,
+                                BandSlots* buffers) {
     const int nc = src.channels;
     const int cc = std::min(nc, 3);
     float m = 0.0f;
@@ -1752,7 +1771,8 @@ Result<float> stream_max_finite(const RowSource& src, const WardRowsOptions& opt
         }
         return {};
     };
-    HDR_RETURN_IF_ERROR(run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, {}, consume));
+    HDR_RETURN_IF_ERROR(
+        run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, buffers, {}, consume));
     return m;
 }
 
@@ -1818,18 +1838,20 @@ Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
     const bool grey = nc == 1;
     const LumaWeights luma = params.compat.radiance_luminance ? kRadianceLuma : LumaWeights{};
     Result<void> status;
+    BandSlots buffers;
     run_in_arena(params.threads, [&] {
         status = [&]() -> Result<void> {
             // Pass 1 (steps 1-3's inputs); again with +inf clamped if there was any.
-            HDR_ASSIGN_OR_RETURN(StreamScan scan,
-                                 stream_scan(src, g, scale, luma, params.seed, 0.0f, opt));
+            HDR_ASSIGN_OR_RETURN(
+                StreamScan scan,
+                stream_scan(src, g, scale, luma, params.seed, 0.0f, opt, &buffers));
             rep.faults = scan.faults;
             float inf_value = 0.0f;
             if (rep.faults.clamped_pixels > 0) {
-                HDR_ASSIGN_OR_RETURN(inf_value, stream_max_finite(src, opt));
+                HDR_ASSIGN_OR_RETURN(inf_value, stream_max_finite(src, opt, &buffers));
                 rep.faults.clamped_to = inf_value;
-                HDR_ASSIGN_OR_RETURN(scan,
-                                     stream_scan(src, g, scale, luma, params.seed, inf_value, opt));
+                HDR_ASSIGN_OR_RETURN(
+                    scan, stream_scan(src, g, scale, luma, params.seed, inf_value, opt, &buffers));
             }
             const bool dirty = rep.faults.total() > 0;
             progress(0.1);
@@ -1854,6 +1876,7 @@ Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
                                                   0,
                                                   opt.bands_in_flight,
                                                   0,
+                                                  &buffers,
                                                   {},
                                                   level2));
                     make_upper_levels(&acuity);
@@ -1872,18 +1895,23 @@ Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
                 if (dirty) {
                     sanitise_band(b, w, nc, inf_value);
                 }
-                clipped += pass.band(b.in, b.y0, b.y1, b.out->data());
+                clipped += pass.band(b.in, b.y0, b.y1, b.out);
             };
             auto write = [&](Band& b) -> Result<void> {
-                HDR_RETURN_IF_ERROR(
-                    sink.write(b.y0,
-                               std::span<const float>(b.out->data(),
-                                                      static_cast<size_t>(b.y1 - b.y0) * out_row)));
+                HDR_RETURN_IF_ERROR(sink.write(
+                    b.y0,
+                    std::span<const float>(b.out, static_cast<size_t>(b.y1 - b.y0) * out_row)));
                 progress(0.3 + 0.7 * b.y1 / h);
                 return {};
             };
-            HDR_RETURN_IF_ERROR(run_bands(
-                src, opt.band_rows, kStreamMargin, opt.bands_in_flight, out_row, map, write));
+            HDR_RETURN_IF_ERROR(run_bands(src,
+                                          opt.band_rows,
+                                          kStreamMargin,
+                                          opt.bands_in_flight,
+                                          out_row,
+                                          &buffers,
+                                          map,
+                                          write));
             rep.clipped_pixels = clipped.load();
             return {};
         }();
