@@ -579,6 +579,28 @@ void add_foveal_row(
     }
 }
 
+// The float sums of add_foveal_row for a clean row (`sums`: 3 per foveal sample), for the band
+// path, which makes them in parallel and adds them to the double sums in row order: the same
+// arithmetic as add_foveal_row, so both paths agree bit for bit.
+void foveal_row_sums(const float* p, int nc, const std::vector<int>& xb, float* sums) {
+    const int cstep = nc >= 3 ? 1 : 0;
+    const int fvx = static_cast<int>(xb.size()) - 1;
+    for (int i = 0; i < fvx; ++i) {
+        float s0 = 0.0f;
+        float s1 = 0.0f;
+        float s2 = 0.0f;
+        const float* q = p + static_cast<size_t>(xb[static_cast<size_t>(i)]) * nc;
+        for (int x = xb[static_cast<size_t>(i)]; x < xb[static_cast<size_t>(i) + 1]; ++x, q += nc) {
+            s0 += q[0];
+            s1 += q[cstep];
+            s2 += q[2 * cstep];
+        }
+        sums[3 * static_cast<size_t>(i)] = s0;
+        sums[3 * static_cast<size_t>(i) + 1] = s1;
+        sums[3 * static_cast<size_t>(i) + 2] = s2;
+    }
+}
+
 // Foveal row j from its sums over picture rows [y0, y1).
 void finish_foveal_row(
     const double* acc, const std::vector<int>& xb, int y0, int y1, cv::Vec3f* d) {
@@ -1713,7 +1735,9 @@ Result<StreamScan> stream_scan(const RowSource& src,
     out.points.assign(pos.size(), 0.0f);
     size_t next_point = 0;
     std::vector<double> acc(static_cast<size_t>(g.fvx) * 3, 0.0);
-    std::vector<float> clean(static_cast<size_t>(w) * nc);
+    const size_t sums_per_row = static_cast<size_t>(g.fvx) * 3;
+    const int nbands = (h + opt.band_rows - 1) / opt.band_rows;
+    std::vector<InputFaults> band_faults(static_cast<size_t>(nbands));
     int j = 0;
     auto edge_y = [&](int k) { return foveal_edge(k, h, g.fvy); };
     auto finish_rows_before = [&](int y) {
@@ -1724,19 +1748,35 @@ Result<StreamScan> stream_scan(const RowSource& src,
             ++j;
         }
     };
-    auto consume = [&](Band& b) -> Result<void> {
+    // In parallel, band by band: the faults counted, bad rows sanitised in place (this pass
+    // reads each band's rows once) and each row's float sums per foveal sample.
+    auto map = [&](Band& b) {
+        InputFaults& f = band_faults[static_cast<size_t>(b.y0 / opt.band_rows)];
+        f = InputFaults{};
         for (int y = b.y0; y < b.y1; ++y) {
-            finish_rows_before(y);
-            const float* p = b.in.row(y);
+            auto* p = const_cast<float*>(b.in.row(y));
             if (!row_is_clean(p, w, nc)) {
                 for (int x = 0; x < w; ++x) {
-                    count_pixel_faults(p + static_cast<size_t>(x) * nc, cc, &out.faults);
+                    count_pixel_faults(p + static_cast<size_t>(x) * nc, cc, &f);
                 }
-                std::copy_n(p, clean.size(), clean.begin());
-                sanitize_row(clean.data(), w, nc, inf_value);
-                p = clean.data();
+                sanitize_row(p, w, nc, inf_value);
             }
-            add_foveal_row(p, w, nc, xb, acc.data(), nullptr);
+            foveal_row_sums(p, nc, xb, b.out + static_cast<size_t>(y - b.y0) * sums_per_row);
+        }
+    };
+    // In row order: the double sums and the point samples.
+    auto consume = [&](Band& b) -> Result<void> {
+        const InputFaults& f = band_faults[static_cast<size_t>(b.y0 / opt.band_rows)];
+        out.faults.negative_pixels += f.negative_pixels;
+        out.faults.nonfinite_pixels += f.nonfinite_pixels;
+        out.faults.clamped_pixels += f.clamped_pixels;
+        for (int y = b.y0; y < b.y1; ++y) {
+            finish_rows_before(y);
+            const float* sums = b.out + static_cast<size_t>(y - b.y0) * sums_per_row;
+            for (size_t i = 0; i < sums_per_row; ++i) {
+                acc[i] += sums[i];
+            }
+            const float* p = b.in.row(y);
             for (; next_point < order.size() && pos[order[next_point]].second == y; ++next_point) {
                 const uint32_t i = order[next_point];
                 out.points[i] =
@@ -1746,7 +1786,7 @@ Result<StreamScan> stream_scan(const RowSource& src,
         return {};
     };
     HDR_RETURN_IF_ERROR(
-        run_bands(src, opt.band_rows, 0, opt.bands_in_flight, 0, buffers, {}, consume));
+        run_bands(src, opt.band_rows, 0, opt.bands_in_flight, sums_per_row, buffers, map, consume));
     finish_rows_before(h);
     return out;
 }
@@ -1863,22 +1903,26 @@ Result<WardReport> tonemap_ward_rows_impl(const RowSource& src,
                 acuity = plan_acuity_pyramid(
                     w, h, a.adaptation, g, scale, luma, params.compat.acuity_half_solid_angle);
                 if (acuity.level_size.size() >= 3) {
+                    // Each band makes its own rows of level 2, so the bands run in parallel
+                    // (the level is allocated first: make_level2_rows would do it lazily).
                     const int rows2 = acuity.level_size[2].height;
-                    auto level2 = [&](Band& b) -> Result<void> {
+                    acuity.levels[2] = huge_page_mat(
+                        rows2, acuity.level_size[2].width, CV_32FC(nc), &acuity.scratch);
+                    auto level2 = [&](Band& b) {
                         if (dirty) {
                             sanitise_band(b, w, nc, inf_value);
                         }
                         make_level2_rows(&acuity, b.in, nc, b.y0 / 4, std::min(rows2, b.y1 / 4));
-                        return {};
                     };
+                    auto done = [](Band&) { return Result<void>{}; };
                     HDR_RETURN_IF_ERROR(run_bands(src,
                                                   4 * std::max(1, opt.band_rows / 4),
                                                   0,
                                                   opt.bands_in_flight,
                                                   0,
                                                   &buffers,
-                                                  {},
-                                                  level2));
+                                                  level2,
+                                                  done));
                     make_upper_levels(&acuity);
                 }
             }
