@@ -23,11 +23,14 @@
 // about 0.04 s more; an unblurred noisy 10 MP picture gives a ~14 MB PNG whose encoding alone
 // costs about 0.3 s of CPU (zlib level 1 with OpenCV's default SUB filter and RLE strategy,
 // the fastest of OpenCV's settings; an explicit level makes libpng try all five filters per row,
-// 1.5-3x slower; libdeflate level 1 took 30% less CPU for a 10% larger file).
+// 1.5-3x slower; libdeflate level 1 took 30% less CPU for a 10% larger file, but it cannot end
+// a segment without a final block, which io/png_rows.cpp's parallel segments need), spread
+// over the thread pool since #19.
 //
 // "ours/ward_human/cli_process" runs the tone-map CLI (build/apps/tone-map) on the same file as
-// a child process: its CPU includes loading ~140 shared libraries (Debian's OpenCV imgcodecs
-// pulls in GDAL), about 0.15 s.
+// a child process: its CPU includes loading its shared libraries (37 since #19, when it stopped
+// loading OpenCV's imgcodecs, whose Debian build pulls in GDAL and ~110 more; docs/measurements.md
+// "#19 speed" has the start-up before and after).
 //
 // Prints wall and process-CPU time (getrusage: all threads, user + system) per pipeline and the
 // ratios peer / ours. CPU time inflates when the 2-core machine is shared (the load average is
@@ -260,8 +263,8 @@ void BM_OpenCV_Reinhard(benchmark::State& state) {
 }
 
 // The tone-map CLI as a separate process, file to file (its CPU time from wait4: the whole
-// process, including loading its ~140 shared libraries, which Debian's OpenCV imgcodecs pulls
-// in through GDAL). Skipped when the binary is not next to this one (build/apps/tone-map).
+// process, including loading its shared libraries). Skipped when the binary is not next to this
+// one (build/apps/tone-map).
 std::string g_cli;
 
 struct ChildRun {

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // 8/16-bit PNG, JPEG and TIFF decoded through OpenCV's imgcodecs (writing is in ldr.cpp, without
 // OpenCV: a program that only writes these files, such as tone-map, does not load imgcodecs
-// and the ~110 shared libraries Debian's build of it pulls in, 0.13 s of start-up). BGR exists
-// only inside this file: everything that leaves it is RGB (or grey). Files are decoded from
+// and the ~110 shared libraries Debian's build of it pulls in: docs/measurements.md #19). BGR
+// exists only inside this file: everything that leaves it is RGB (or grey). Files are decoded from
 // memory (imdecode) so that we report I/O errors ourselves.
 #include <algorithm>
 #include <cctype>

@@ -14,7 +14,7 @@
 // every row, zlib level Z_BEST_SPEED, strategy Z_RLE, 16-bit samples big-endian). Z_RLE only
 // ever matches the byte one back, so starting each segment without the previous one's window
 // loses at most one match per segment; the sync flushes and the segments' own block headers
-// cost a few hundred bytes per segment (docs/measurements.md "#19 speed").
+// cost a few hundred bytes per segment (docs/measurements.md #19, "speed").
 #include "hdr/io/png_rows.h"
 
 #include <algorithm>

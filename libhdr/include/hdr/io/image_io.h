@@ -95,8 +95,8 @@ Result<Image> read_image(const std::string& path);
 /// Reads a radiance map (.hdr/.pic, .exr, .pfm) as read_image does, with the same errors; an LDR
 /// file is kUnsupported ("a PNG file is not a radiance map"). For programs that take radiance
 /// maps only: it does not reach the LDR decoders, so a program that uses it and not read_image
-/// does not link OpenCV's imgcodecs (tone-map: 0.13 s less start-up, docs/measurements.md
-/// "#19 speed").
+/// does not link OpenCV's imgcodecs and the shared libraries behind it (tone-map's start-up:
+/// docs/measurements.md #19).
 Result<Image> read_radiance_image(const std::string& path);
 
 /// Writes `image` in the format given by the extension of `path`, atomically.
