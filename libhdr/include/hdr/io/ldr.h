@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-/// 8- and 16-bit PNG, JPEG and TIFF through OpenCV's codecs. Always RGB inside libhdr.
+/// 8- and 16-bit PNG, JPEG and TIFF: read through OpenCV's codecs, written without them (PNG by
+/// io::write_png_rows, JPEG through libjpeg and TIFF through libtiff, with OpenCV's default
+/// settings), so that a program that only writes these files does not load OpenCV's imgcodecs.
+/// Always RGB inside libhdr.
 ///
 /// Use this for: camera frames and display images. Values are code values, never linearised
 /// here (response recovery does that). Not for: float TIFF or any HDR data (use EXR/PFM/RGBE).
@@ -34,10 +37,9 @@ Result<Image> read_ldr_float(const std::string& path);
 /// jpeg_quality outside 1..100 are kInvalidArgument.
 Result<void> write_ldr(const std::string& path, const Image& image, int bits, int jpeg_quality);
 
-/// The same, consuming `image` (e.g. a tone-mapped frame that is not needed afterwards): the
-/// codes are quantised into its own float buffer instead of a fresh frame-sized one (first-touch
-/// page faults of fresh memory cost more CPU than the quantisation on virtual machines). Same
-/// file, same errors; the quantisation is one sequential pass.
+/// The same, consuming `image` (e.g. a tone-mapped frame that is not needed afterwards; it is
+/// freed once written). Same file, same errors: the writers quantise a few rows at a time, so
+/// neither form needs a frame-sized buffer of codes.
 Result<void> write_ldr(const std::string& path, Image&& image, int bits, int jpeg_quality);
 
 /// Writes code values as stored, atomically (1 or 3 channels; a value that does not fit in
