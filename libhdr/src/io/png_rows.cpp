@@ -122,14 +122,23 @@ struct PngRowWriter::Impl {
     void compress(Segment& s) const {
         const size_t line = row_bytes + 1;
         s.filtered.resize(static_cast<size_t>(s.rows) * line);
+        // One row of bytes (big-endian samples), then SUB (PNG spec §9.2: each byte minus the
+        // byte one pixel to its left) into the filtered line: separate loops without branches,
+        // which the compiler vectorises.
+        std::vector<uint8_t> raw(row_bytes);
         for (int r = 0; r < s.rows; ++r) {
-            uint8_t* dst = s.filtered.data() + static_cast<size_t>(r) * line;
-            uint8_t* raw = dst + 1;
             const size_t off = static_cast<size_t>(r) * row_values;
             if (info.bits == 8) {
-                for (size_t i = 0; i < row_values; ++i) {
-                    raw[i] = s.codes.empty() ? quantise<uint8_t>(s.values[off + i])
-                                             : static_cast<uint8_t>(s.codes[off + i]);
+                if (s.codes.empty()) {
+                    const float* v = s.values.data() + off;
+                    for (size_t i = 0; i < row_values; ++i) {
+                        raw[i] = quantise<uint8_t>(v[i]);
+                    }
+                } else {
+                    const uint16_t* c = s.codes.data() + off;
+                    for (size_t i = 0; i < row_values; ++i) {
+                        raw[i] = static_cast<uint8_t>(c[i]);
+                    }
                 }
             } else {
                 for (size_t i = 0; i < row_values; ++i) {
@@ -139,12 +148,15 @@ struct PngRowWriter::Impl {
                     raw[2 * i + 1] = static_cast<uint8_t>(v);
                 }
             }
-            // SUB (PNG spec §9.2): each byte minus the byte one pixel to the left, from the
-            // right so that the unfiltered neighbour is still there.
-            for (size_t i = row_bytes; i-- > static_cast<size_t>(bpp);) {
-                raw[i] = static_cast<uint8_t>(raw[i] - raw[i - bpp]);
-            }
+            uint8_t* dst = s.filtered.data() + static_cast<size_t>(r) * line;
             dst[0] = 1;
+            const auto b = static_cast<size_t>(std::min<size_t>(bpp, row_bytes));
+            std::memcpy(dst + 1, raw.data(), b);
+            const uint8_t* cur = raw.data();
+            uint8_t* f = dst + 1;
+            for (size_t i = b; i < row_bytes; ++i) {
+                f[i] = static_cast<uint8_t>(cur[i] - cur[i - b]);
+            }
         }
         s.adler = adler32_z(1L, s.filtered.data(), s.filtered.size());
         z_stream z{};
