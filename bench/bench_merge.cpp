@@ -5,6 +5,7 @@
 //   ./build/bench/bench_merge [WIDTH HEIGHT] [--reps R]   speed (default 4000 3000, 5 frames)
 //   ./build/bench/bench_merge --held-out [--downscale D]  held-out score (default full size)
 //   ./build/bench/bench_merge --smoke                     both, tiny, for the CTest
+//   ./build/bench/bench_merge --whole [--rounds R]        whole processes, 5 x 12 MP JPEG -> .exr
 //
 // Speed: 5 synthetic frames (a smooth scene plus a seeded texture through a gamma response,
 // so no data files are needed), the same response for both; OpenCV gets them as 8-bit BGR
@@ -30,16 +31,27 @@
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/photo.hpp>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "hdr/core/rng.h"
+#include "hdr/io/image_io.h"
+#include "hdr/io/stack_file.h"
+#include "hdr/merge/align.h"
 #include "hdr/merge/merge.h"
 #include "hdr/merge/refine.h"
+#include "hdr/merge/stack.h"
+#include "hdr/pipeline/stack.h"
 
 #include "support/held_out.h"
 
@@ -270,6 +282,283 @@ int run_held_out(int downscale, const std::vector<size_t>& which) {
     return 0;
 }
 
+// ---- #17 "The whole merge fast": whole processes, 5 x 12 MP JPEG -> .exr ----------------
+
+/// One child process: wall seconds (fork to reap) and its CPU seconds (user + system, all its
+/// threads, from wait4). Exits the benchmark if the child fails.
+Timing run_child(const std::vector<std::string>& args) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) {
+        argv.push_back(const_cast<char*>(a.c_str()));
+    }
+    argv.push_back(nullptr);
+    const auto t0 = std::chrono::steady_clock::now();
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    int status = 0;
+    rusage ru{};
+    wait4(pid, &status, 0, &ru);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::fprintf(stderr, "%s failed (status %d)\n", args[0].c_str(), status);
+        std::exit(1);
+    }
+    auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * t.tv_usec; };
+    return {wall, sec(ru.ru_utime) + sec(ru.ru_stime)};
+}
+
+/// The peer as a script would run it (bench_merge --opencv-peer OUT T1,T2,.. FILES...):
+/// cv::imread each frame, CalibrateDebevec and MergeDebevec at their defaults, imwrite .exr
+/// (ZIP, OpenCV's default; half, as our file for this stack).
+int run_opencv_peer(int argc, char** argv, int first) {
+    if (argc - first < 4) {
+        std::fprintf(stderr, "--opencv-peer OUT T1,T2,... FILES...\n");
+        return 1;
+    }
+    const std::string out = argv[first];
+    std::vector<float> times;
+    for (const char* p = argv[first + 1]; *p != '\0';) {
+        char* end = nullptr;
+        times.push_back(std::strtof(p, &end));
+        p = *end == ',' ? end + 1 : end;
+    }
+    std::vector<cv::Mat> mats;
+    for (int i = first + 2; i < argc; ++i) {
+        mats.push_back(cv::imread(argv[i], cv::IMREAD_COLOR));
+        if (mats.back().empty()) {
+            std::fprintf(stderr, "%s: cannot read\n", argv[i]);
+            return 2;
+        }
+    }
+    if (mats.size() != times.size()) {
+        std::fprintf(stderr, "%zu times for %zu frames\n", times.size(), mats.size());
+        return 1;
+    }
+    cv::Mat response;
+    cv::Mat hdr;
+    cv::createCalibrateDebevec()->process(mats, response, times);
+    cv::createMergeDebevec()->process(mats, hdr, times, response);
+    const std::vector<int> flags = {cv::IMWRITE_EXR_TYPE, cv::IMWRITE_EXR_TYPE_HALF};
+    return cv::imwrite(out, hdr, flags) ? 0 : 2;
+}
+
+/// Our process's stages, in this process, with the calls hdr-merge makes (its defaults):
+/// decode (io::read_stack_images), the alignment check and the preparation of the fit (the
+/// part of merge_frames before its first progress report), response recovery (sampling +
+/// solve: "calibrating"), refinement, merging, and the EXR write. Each stage's wall and CPU
+/// (process CPU time, all threads) is taken at the first progress report of the next stage.
+struct Stages {
+    std::vector<std::string> names;
+    std::vector<Timing> t;
+    size_t extra = 0;  ///< trailing rows that are not stages of the run (alternatives)
+};
+
+Stages our_stages(const std::vector<std::string>& files,
+                  const std::vector<double>& exposures,
+                  const std::string& out) {
+    Stages s;
+    auto t0 = std::chrono::steady_clock::now();
+    double c0 = cpu_seconds();
+    auto mark = [&](const std::string& name) {
+        const auto t1 = std::chrono::steady_clock::now();
+        const double c1 = cpu_seconds();
+        s.names.push_back(name);
+        s.t.push_back({std::chrono::duration<double>(t1 - t0).count(), c1 - c0});
+        t0 = t1;
+        c0 = c1;
+    };
+    auto frames = hdr::io::read_stack_images(files);
+    if (!frames.ok()) {
+        std::fprintf(stderr, "%s\n", frames.error().to_string().c_str());
+        std::exit(2);
+    }
+    mark("decode (5 JPEG, parallel)");
+    hdr::pipeline::StackParams sp;
+    sp.merge.weighting = sp.debevec.weighting;
+    std::mutex m;
+    std::string stage = "alignment check + fit frames";
+    auto r = hdr::merge::merge_frames(*frames, exposures, sp, [&](std::string_view st, double) {
+        std::lock_guard<std::mutex> lock(m);
+        if (st != stage) {
+            mark(stage);
+            stage = std::string(st);
+        }
+    });
+    if (!r.ok()) {
+        std::fprintf(stderr, "%s\n", r.error().to_string().c_str());
+        std::exit(3);
+    }
+    mark(stage);
+    hdr::io::WriteReport report;
+    if (auto w = hdr::io::write_image(out, r->merged.radiance, {}, &report); !w.ok()) {
+        std::fprintf(stderr, "%s\n", w.error().to_string().c_str());
+        std::exit(2);
+    }
+    mark("write .exr");
+    // The lossless alternatives to the default ZIP, the same map (not in the sum): the
+    // compression choice for the write stage.
+    for (const auto c : {hdr::io::ExrCompression::kPiz,
+                         hdr::io::ExrCompression::kZips,
+                         hdr::io::ExrCompression::kRle}) {
+        hdr::io::WriteOptions wo;
+        wo.exr_compression = c;
+        const std::string alt = out + "." + hdr::io::to_string(c) + ".exr";
+        if (auto w = hdr::io::write_image(alt, r->merged.radiance, wo, &report); !w.ok()) {
+            std::exit(2);
+        }
+        mark(std::string("(write .exr ") + hdr::io::to_string(c) + ", " +
+             std::to_string(std::filesystem::file_size(alt) / 1000000) + " MB)");
+        std::filesystem::remove(alt);
+    }
+    s.extra = 3;
+    return s;
+}
+
+/// The default alignment check's measurement alone (merge_frames runs align_frames with the
+/// translation model to detect a misaligned stack), on frames decoded outside the timing.
+Timing align_check(const std::vector<std::string>& files, const std::vector<double>& exposures) {
+    auto frames = hdr::io::read_stack_images(files);
+    if (!frames.ok()) {
+        std::exit(2);
+    }
+    hdr::merge::AlignParams ap;
+    ap.model = hdr::merge::AlignModel::kTranslation;
+    Timing t;
+    const double c0 = cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = hdr::merge::align_frames(*frames, exposures, ap);
+    t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t.cpu = cpu_seconds() - c0;
+    if (!r.ok()) {
+        std::exit(3);
+    }
+    return t;
+}
+
+int run_whole(int rounds) {
+    const std::string dir = std::string(HDR_SHARED_DATA_DIR) + "/stacks/nikon_d90_night/";
+    std::vector<std::string> files;
+    for (const char* f : {"0011.JPG", "0012.JPG", "0013.JPG", "0014.JPG", "0015.JPG"}) {
+        files.push_back(dir + f);
+    }
+    auto info = hdr::pipeline::frames_from_exif(files);
+    if (!info.ok()) {
+        std::fprintf(stderr, "%s\n", info.error().to_string().c_str());
+        return 2;
+    }
+    std::string times;
+    for (double e : info->exposures) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%s%.9g", times.empty() ? "" : ",", e);
+        times += b;
+    }
+    const std::filesystem::path tmp =
+        std::filesystem::temp_directory_path() / ("bench_merge_whole_" + std::to_string(getpid()));
+    std::filesystem::create_directories(tmp);
+    const std::string ours_out = (tmp / "ours.exr").string();
+    const std::string cv_out = (tmp / "opencv.exr").string();
+    std::vector<std::string> ours = {HDR_MERGE_EXE};
+    ours.insert(ours.end(), files.begin(), files.end());
+    ours.insert(ours.end(), {"-o", ours_out, "--quiet"});
+    std::vector<std::string> peer = {"/proc/self/exe", "--opencv-peer", cv_out, times};
+    peer[0] = std::filesystem::read_symlink("/proc/self/exe").string();
+    peer.insert(peer.end(), files.begin(), files.end());
+
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    std::printf(
+        "whole merge: 5 x %dx%d JPEG (Nikon D90 stack, exposures from EXIF: %s) -> .exr; "
+        "%d alternating rounds, medians; load average %.1f\n",
+        4288,
+        2848,
+        times.c_str(),
+        rounds,
+        load[0]);
+    std::vector<Timing> t_ours;
+    std::vector<Timing> t_cv;
+    std::vector<Stages> stages;
+    std::vector<Timing> align;
+    for (int r = 0; r < rounds; ++r) {
+        t_ours.push_back(run_child(ours));
+        t_cv.push_back(run_child(peer));
+        stages.push_back(our_stages(files, info->exposures, (tmp / "stages.exr").string()));
+        align.push_back(align_check(files, info->exposures));
+        std::fflush(stdout);
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+    };
+    auto med = [&](const std::vector<Timing>& v) {
+        std::vector<double> w, c;
+        for (const Timing& t : v) {
+            w.push_back(t.wall);
+            c.push_back(t.cpu);
+        }
+        return Timing{median(w), median(c)};
+    };
+    const Timing o = med(t_ours);
+    const Timing c = med(t_cv);
+    std::printf("  %-58s wall %7.2f s   cpu %7.2f s\n",
+                "hdr-merge FILES -o out.exr (process)",
+                o.wall,
+                o.cpu);
+    std::printf("  %-58s wall %7.2f s   cpu %7.2f s\n",
+                "OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite",
+                c.wall,
+                c.cpu);
+    std::printf("  whole-process ratio OpenCV / ours: wall %.2fx, cpu %.2fx\n",
+                c.wall / o.wall,
+                c.cpu / o.cpu);
+    std::printf("  our stages in this process (same calls as hdr-merge), median per stage:\n");
+    double total_w = 0, total_c = 0;
+    std::vector<Timing> per;
+    for (size_t k = 0; k < stages[0].names.size(); ++k) {
+        std::vector<Timing> v;
+        for (const Stages& s : stages) {
+            if (k < s.t.size()) {
+                v.push_back(s.t[k]);
+            }
+        }
+        per.push_back(med(v));
+        if (k + stages[0].extra < stages[0].names.size()) {
+            total_w += per.back().wall;
+            total_c += per.back().cpu;
+        }
+    }
+    const size_t run_rows = per.size() - stages[0].extra;
+    for (size_t k = 0; k < run_rows; ++k) {
+        std::printf("    %-40s wall %6.2f s (%4.1f%%)   cpu %6.2f s (%4.1f%%)\n",
+                    stages[0].names[k].c_str(),
+                    per[k].wall,
+                    100 * per[k].wall / total_w,
+                    per[k].cpu,
+                    100 * per[k].cpu / total_c);
+    }
+    std::printf("    %-40s wall %6.2f s           cpu %6.2f s\n", "sum", total_w, total_c);
+    for (size_t k = run_rows; k < per.size(); ++k) {
+        std::printf("    instead %-32s wall %6.2f s           cpu %6.2f s\n",
+                    stages[0].names[k].c_str(),
+                    per[k].wall,
+                    per[k].cpu);
+    }
+    const Timing a = med(align);
+    std::printf(
+        "    of which the alignment check alone (align_frames, translation): wall %.2f s, "
+        "cpu %.2f s\n",
+        a.wall,
+        a.cpu);
+    std::printf("  output sizes (ZIP): ours %.1f MB, OpenCV %.1f MB\n",
+                std::filesystem::file_size(ours_out) / 1e6,
+                std::filesystem::file_size(cv_out) / 1e6);
+    std::filesystem::remove_all(tmp);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -279,10 +568,19 @@ int main(int argc, char** argv) {
     int downscale = 1;
     bool held_out = false;
     bool smoke = false;
+    bool whole = false;
+    int rounds = 3;
     std::vector<int> size;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--smoke") {
+        if (a == "--opencv-peer") {
+            return run_opencv_peer(argc, argv, i + 1);
+        }
+        if (a == "--whole") {
+            whole = true;
+        } else if (i + 1 < argc && a == "--rounds") {
+            rounds = std::max(1, std::atoi(argv[++i]));
+        } else if (a == "--smoke") {
             smoke = true;
         } else if (a == "--held-out") {
             held_out = true;
@@ -306,6 +604,9 @@ int main(int argc, char** argv) {
         // Nikon stack (two interior frames) at 1/16 size.
         const int rc = run_speed(200, 150, 1, false);
         return rc != 0 ? rc : run_held_out(16, {3});
+    }
+    if (whole) {
+        return run_whole(rounds);
     }
     if (held_out) {
         return run_held_out(downscale, {0, 1, 2, 3});

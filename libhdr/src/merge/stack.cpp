@@ -172,17 +172,29 @@ std::vector<CodeImage> crops_of(std::span<const CodeImage> frames, const std::ar
 }
 
 /// The frames response recovery sees: the aligned crops (every pixel of a crop is the same
-/// scene point in every frame) of `frames` (st.frames or a copy of them).
-std::vector<CodeImage> fit_frames(const AlignedStack& st,
-                                  const MergeParams& mp,
-                                  std::span<const CodeImage> frames) {
+/// scene point in every frame) of `frames` (st.frames or a copy of them), or `frames` itself
+/// when nothing was aligned (no copy: on 5 x 12 MP frames a copy was 365 MB and about a
+/// second of the whole merge, issue #17).
+struct FitFrames {
+    std::vector<CodeImage> crops;      ///< empty: nothing to crop
+    std::span<const CodeImage> input;  ///< the frames given
+
+    std::span<const CodeImage> frames() const {
+        return crops.empty() ? input : std::span<const CodeImage>(crops);
+    }
+};
+
+FitFrames fit_frames(const AlignedStack& st,
+                     const MergeParams& mp,
+                     std::span<const CodeImage> frames) {
+    FitFrames f;
+    f.input = frames;
     if (!mp.shifts.empty()) {
-        return aligned_crops(frames, mp.shifts);
+        f.crops = aligned_crops(frames, mp.shifts);
+    } else if (st.common) {
+        f.crops = crops_of(frames, *st.common);
     }
-    if (st.common) {
-        return crops_of(frames, *st.common);
-    }
-    return {frames.begin(), frames.end()};
+    return f;
 }
 
 /// A copy of the frames with every scene point where `mask` (output coordinates) is set put to
@@ -345,11 +357,13 @@ Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
                     const Image moving,
                     rank_motion_mask(st.frames, st.exposures, mp, reference_index(st, params)));
                 const std::vector<CodeImage> still = without(st, mp, moving);
-                HDR_RETURN_IF_ERROR(recover_response(
-                    fit_frames(st, mp, still), st.exposures, params, mp, progress, &out));
+                const FitFrames fit = fit_frames(st, mp, still);
+                HDR_RETURN_IF_ERROR(
+                    recover_response(fit.frames(), st.exposures, params, mp, progress, &out));
             } else {
-                HDR_RETURN_IF_ERROR(recover_response(
-                    fit_frames(st, mp, st.frames), st.exposures, params, mp, progress, &out));
+                const FitFrames fit = fit_frames(st, mp, st.frames);
+                HDR_RETURN_IF_ERROR(
+                    recover_response(fit.frames(), st.exposures, params, mp, progress, &out));
             }
             break;
     }
