@@ -394,14 +394,16 @@ Stages our_stages(const std::vector<std::string>& files,
     }
     mark(stage);
     hdr::io::WriteReport report;
-    if (auto w = hdr::io::write_image(out, r->merged.radiance, {}, &report); !w.ok()) {
+    hdr::io::WriteOptions piz;  // hdr-merge's EXR compression
+    piz.exr_compression = hdr::io::ExrCompression::kPiz;
+    if (auto w = hdr::io::write_image(out, r->merged.radiance, piz, &report); !w.ok()) {
         std::fprintf(stderr, "%s\n", w.error().to_string().c_str());
         std::exit(2);
     }
-    mark("write .exr");
-    // The lossless alternatives to the default ZIP, the same map (not in the sum): the
-    // compression choice for the write stage.
-    for (const auto c : {hdr::io::ExrCompression::kPiz,
+    mark("write .exr (PIZ, " + std::to_string(std::filesystem::file_size(out) / 1000000) + " MB)");
+    // The other lossless choices, the same map (not in the sum): ZIP (the library's default,
+    // and hdr-merge's before #17), ZIPS, RLE.
+    for (const auto c : {hdr::io::ExrCompression::kZip,
                          hdr::io::ExrCompression::kZips,
                          hdr::io::ExrCompression::kRle}) {
         hdr::io::WriteOptions wo;
@@ -552,7 +554,7 @@ int run_whole(int rounds) {
         "cpu %.2f s\n",
         a.wall,
         a.cpu);
-    std::printf("  output sizes (ZIP): ours %.1f MB, OpenCV %.1f MB\n",
+    std::printf("  output sizes: ours (PIZ) %.1f MB, OpenCV (ZIP) %.1f MB\n",
                 std::filesystem::file_size(ours_out) / 1e6,
                 std::filesystem::file_size(cv_out) / 1e6);
     std::filesystem::remove_all(tmp);

@@ -30,7 +30,8 @@ const char* const kManifestHelp = R"(
 Stack files (--stack FILE): 'IMAGE SECONDS [F_NUMBER [ISO]]' lines (0.004 or 1/250; '#'
 comments), or pfstools/hdrgen files ('IMAGE 1/SECONDS F_NUMBER ISO 0', e.g. from jpeg2hdrgen).
 EXR output is half when every value fits half (|v| < 65520), else 32-bit float, and says so;
---half clamps to 65504 instead, --float always writes float.
+--half clamps to 65504 instead, --float always writes float. EXR is PIZ-compressed (lossless;
+faster to write than ZIP here; hdr-convert --exr-compression recompresses).
 
 Batch mode (--manifest FILE): one stack per line, 'OUTPUT INPUT...', '#' comments, paths
 relative to FILE (double-quote paths with spaces). INPUT is one stack file (*.txt, *.stack,
@@ -94,6 +95,9 @@ Result<std::vector<double>> parse_times(const std::string& list) {
 /// Writes one radiance-like image and passes on what the writer did at its format's limits.
 Result<void> write_hdr(const Options& o, const std::string& path, const Image& image) {
     io::WriteOptions w;
+    // PIZ: lossless like the library's ZIP default, and on a 12 MP merge 2.6x faster to write
+    // and 12% smaller (docs/measurements.md, "#17 whole merge").
+    w.exr_compression = io::ExrCompression::kPiz;
     if (o.half || o.full_float) {
         w.half = o.half;
     }
