@@ -15,6 +15,12 @@
 // thread count (OpenCV parallelises parts of MergeDebevec over cv::getNumThreads() threads:
 // its CPU time says how much).
 //
+// Whole merge (issue #17): the hdr-merge process at its defaults against an OpenCV process
+// (this executable with --opencv-peer: imread, CalibrateDebevec, MergeDebevec, imwrite .exr) on
+// the Nikon D90 stack (5 x 12.2 MP JPEG, exposure values from EXIF), alternating, medians of R
+// rounds (default 3), wall and the child's user + system CPU; then our stages' shares, the same
+// library calls in this process, and the other lossless EXR compressions of the write stage.
+//
 // Held-out score (tests/support/held_out.h): for each interior frame of Memorial, the Canon S45,
 // St. Louis Arch (aligned) and the Nikon D90 stacks (../shared/data/stacks), the pipeline merges
 // the other frames, recovering its response without the held-out one, and the map is
