@@ -15,6 +15,12 @@
 // thread count (OpenCV parallelises parts of MergeDebevec over cv::getNumThreads() threads:
 // its CPU time says how much).
 //
+// Whole merge (issue #17): the hdr-merge process at its defaults against an OpenCV process
+// (this executable with --opencv-peer: imread, CalibrateDebevec, MergeDebevec, imwrite .exr) on
+// the Nikon D90 stack (5 x 12.2 MP JPEG, exposure values from EXIF), alternating, medians of R
+// rounds (default 3), wall and the child's user + system CPU; then our stages' shares, the same
+// library calls in this process, and the other lossless EXR compressions of the write stage.
+//
 // Held-out score (tests/support/held_out.h): for each interior frame of Memorial, the Canon S45,
 // St. Louis Arch (aligned) and the Nikon D90 stacks (../shared/data/stacks), the pipeline merges
 // the other frames, recovering its response without the held-out one, and the map is
@@ -394,14 +400,16 @@ Stages our_stages(const std::vector<std::string>& files,
     }
     mark(stage);
     hdr::io::WriteReport report;
-    if (auto w = hdr::io::write_image(out, r->merged.radiance, {}, &report); !w.ok()) {
+    hdr::io::WriteOptions piz;  // hdr-merge's EXR compression
+    piz.exr_compression = hdr::io::ExrCompression::kPiz;
+    if (auto w = hdr::io::write_image(out, r->merged.radiance, piz, &report); !w.ok()) {
         std::fprintf(stderr, "%s\n", w.error().to_string().c_str());
         std::exit(2);
     }
-    mark("write .exr");
-    // The lossless alternatives to the default ZIP, the same map (not in the sum): the
-    // compression choice for the write stage.
-    for (const auto c : {hdr::io::ExrCompression::kPiz,
+    mark("write .exr (PIZ, " + std::to_string(std::filesystem::file_size(out) / 1000000) + " MB)");
+    // The other lossless choices, the same map (not in the sum): ZIP (the library's default,
+    // and hdr-merge's before #17), ZIPS, RLE.
+    for (const auto c : {hdr::io::ExrCompression::kZip,
                          hdr::io::ExrCompression::kZips,
                          hdr::io::ExrCompression::kRle}) {
         hdr::io::WriteOptions wo;
@@ -552,7 +560,7 @@ int run_whole(int rounds) {
         "cpu %.2f s\n",
         a.wall,
         a.cpu);
-    std::printf("  output sizes (ZIP): ours %.1f MB, OpenCV %.1f MB\n",
+    std::printf("  output sizes: ours (PIZ) %.1f MB, OpenCV (ZIP) %.1f MB\n",
                 std::filesystem::file_size(ours_out) / 1e6,
                 std::filesystem::file_size(cv_out) / 1e6);
     std::filesystem::remove_all(tmp);
