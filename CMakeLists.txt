@@ -25,6 +25,17 @@ include(hdr_warnings)
 if(HDR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen turns EIGEN_MALLOC_ALREADY_ALIGNED off under __SANITIZE_ADDRESS__ and then frees with
+  # its own aligned-free, while Debian's (non-ASan) libceres allocates Eigen matrices with plain
+  # malloc: a matrix that crosses the boundary (ceres::GradientChecker's) is freed by the wrong
+  # function. glibc's malloc is 16-byte aligned on x86-64, so both sides can use malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # -O1 -g1 (line tables: the reports keep file:line) instead of RelWithDebInfo's -O2 -g: the
+  # sanitizer build is compiled on every fresh clone and -O1 is what ASan's documentation
+  # recommends (docs/measurements.md #15 has the build times). Debug keeps its -O0 -g.
+  if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+    add_compile_options(-O1 -g1)
+  endif()
 endif()
 
 find_package(Threads REQUIRED)

@@ -4,6 +4,8 @@
 //
 //   ./build/bench/bench_merge [WIDTH HEIGHT] [--reps R]   speed (default 4000 3000, 5 frames)
 //   ./build/bench/bench_merge --held-out [--downscale D]  held-out score (default full size)
+//   ./build/bench/bench_merge --held-out --variants [--downscale D]  ours with one default
+//       changed at a time, beside OpenCV (default: each stack at the HeldOut CTest's size)
 //   ./build/bench/bench_merge --smoke                     both, tiny, for the CTest
 //
 // Speed: 5 synthetic frames (a smooth scene plus a seeded texture through a gamma response,
@@ -21,6 +23,11 @@
 // error over the photograph's unclipped pixels is reported per frame and pooled. Ours is the
 // default pipeline (merge_frames: Debevec-Malik, refinement, merge); OpenCV's is
 // CalibrateDebevec + MergeDebevec at their defaults, on the same frames and exposure values.
+// --variants prints the pooled score per stack for ours at its defaults, without refinement,
+// with equal frame weights (MergeParams::weight_by_exposure off) and with frame weights by
+// photon exposure t/N² instead of t·ISO/N² (the EXIF ISO divided out: what the photon-noise
+// argument of weight_by_exposure asks for when the ISO varies, as on the Nikon), and OpenCV:
+// what the score depends on (docs/measurements.md #15).
 
 #include <algorithm>
 #include <chrono>
@@ -30,6 +37,7 @@
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,6 +46,7 @@
 #include <opencv2/photo.hpp>
 
 #include "hdr/core/rng.h"
+#include "hdr/io/exif.h"
 #include "hdr/merge/merge.h"
 #include "hdr/merge/refine.h"
 
@@ -270,6 +279,95 @@ int run_held_out(int downscale, const std::vector<size_t>& which) {
     return 0;
 }
 
+/// Ours (merge_frames) with `p` instead of the defaults.
+hdr::test::Pipeline ours_with(const hdr::merge::StackMergeParams& p) {
+    return [p](const std::vector<hdr::CodeImage>& frames,
+               const std::vector<double>& exposures) -> hdr::Result<hdr::test::PipelineOutput> {
+        HDR_ASSIGN_OR_RETURN(hdr::merge::StackMergeResult r,
+                             hdr::merge::merge_frames(frames, exposures, p));
+        return hdr::test::PipelineOutput{std::move(r.merged.radiance), std::move(r.curve)};
+    };
+}
+
+/// Ours with each frame's exposure weight Δt_k/max Δt multiplied by min ISO / ISO_k (through
+/// MergeParams::frame_weights, in the merge and in the refinement's merges), so the weight is
+/// the frame's photon exposure t/N² relative to the others'. `iso` maps each exposure value of
+/// the stack to its frame's EXIF ISO (every frame of a stack has a distinct exposure value).
+hdr::test::Pipeline ours_photon_weights(std::vector<std::pair<double, double>> iso) {
+    return [iso](const std::vector<hdr::CodeImage>& frames,
+                 const std::vector<double>& exposures) -> hdr::Result<hdr::test::PipelineOutput> {
+        std::vector<double> f_iso;
+        double iso_min = std::numeric_limits<double>::infinity();
+        for (double e : exposures) {
+            const auto it = std::find_if(
+                iso.begin(), iso.end(), [e](const auto& entry) { return entry.first == e; });
+            f_iso.push_back(it == iso.end() ? 1.0 : it->second);
+            iso_min = std::min(iso_min, f_iso.back());
+        }
+        hdr::merge::StackMergeParams p;
+        for (size_t k = 0; k < frames.size(); ++k) {
+            hdr::Image w(frames[k].width, frames[k].height, 1);
+            std::fill(w.data().begin(), w.data().end(), static_cast<float>(iso_min / f_iso[k]));
+            p.merge.frame_weights.push_back(std::move(w));
+        }
+        return ours_with(p)(frames, exposures);
+    };
+}
+
+/// `downscale` 0: each stack at the size of the HeldOut CTest (1/2, 1/2, 1/4, 1/8).
+int run_held_out_variants(int downscale) {
+    const std::string stacks = std::string(HDR_SHARED_DATA_DIR) + "/stacks";  // CMake
+    std::printf(
+        "held-out score, pooled over the interior frames, ours with one default changed%s\n",
+        downscale == 0  ? " (frames at the HeldOut test's sizes)"
+        : downscale > 1 ? (" (frames at 1/" + std::to_string(downscale) + " size)").c_str()
+                        : " (full resolution)");
+    std::printf("  %-16s %9s %10s %10s %10s %9s\n",
+                "stack",
+                "defaults",
+                "no refine",
+                "equal w",
+                "photon w",
+                "OpenCV");
+    const int test_sizes[] = {2, 2, 4, 8};
+    for (size_t i = 0; i < hdr::test::real_stacks().size(); ++i) {
+        const hdr::test::RealStackSpec& spec = hdr::test::real_stacks()[i];
+        auto stack = hdr::test::load_real_stack(
+            stacks, spec, downscale == 0 ? test_sizes[i % 4] : downscale);
+        if (!stack.ok()) {
+            std::fprintf(stderr, "%s\n", stack.error().to_string().c_str());
+            return 2;
+        }
+        std::vector<std::pair<double, double>> iso;
+        for (size_t k = 0; k < spec.files.size(); ++k) {
+            const std::string path = stacks + "/" + spec.name + "/" + spec.files[k];
+            auto info = hdr::io::read_exposure_info(path);
+            iso.emplace_back(spec.exposures[k], info.ok() && info->iso ? *info->iso : 1.0);
+        }
+        hdr::merge::StackMergeParams no_refine;
+        no_refine.refine = false;
+        hdr::merge::StackMergeParams equal;
+        equal.merge.weight_by_exposure = false;
+        const hdr::test::Pipeline pipelines[] = {hdr::test::ours_default_pipeline,
+                                                 ours_with(no_refine),
+                                                 ours_with(equal),
+                                                 ours_photon_weights(iso),
+                                                 hdr::test::opencv_default_pipeline};
+        std::printf("  %-16s", spec.name);
+        for (const hdr::test::Pipeline& pipeline : pipelines) {
+            auto score = hdr::test::held_out_score(*stack, pipeline);
+            if (!score.ok()) {
+                std::fprintf(stderr, "%s: %s\n", spec.name, score.error().to_string().c_str());
+                return 3;
+            }
+            std::printf(" %10.2f", score->rms);
+            std::fflush(stdout);
+        }
+        std::printf("\n");
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -278,6 +376,8 @@ int main(int argc, char** argv) {
     int reps = 5;
     int downscale = 1;
     bool held_out = false;
+    bool variants = false;
+    bool downscale_given = false;
     bool smoke = false;
     std::vector<int> size;
     for (int i = 1; i < argc; ++i) {
@@ -286,10 +386,13 @@ int main(int argc, char** argv) {
             smoke = true;
         } else if (a == "--held-out") {
             held_out = true;
+        } else if (a == "--variants") {
+            variants = true;
         } else if (i + 1 < argc && a == "--reps") {
             reps = std::max(1, std::atoi(argv[++i]));
         } else if (i + 1 < argc && a == "--downscale") {
             downscale = std::max(1, std::atoi(argv[++i]));
+            downscale_given = true;
         } else if (!a.empty() && a[0] != '-') {
             size.push_back(std::atoi(a.c_str()));
         } else {
@@ -308,7 +411,8 @@ int main(int argc, char** argv) {
         return rc != 0 ? rc : run_held_out(16, {3});
     }
     if (held_out) {
-        return run_held_out(downscale, {0, 1, 2, 3});
+        return variants ? run_held_out_variants(downscale_given ? downscale : 0)
+                        : run_held_out(downscale, {0, 1, 2, 3});
     }
     return run_speed(width, height, reps, true);
 }

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -89,12 +90,17 @@ const Bracket kBrackets[] = {
 };
 
 TEST(DebevecDefaultsValidation, HeldOutScenesAndSeedsBeatOpenCvAndMostMeetTheTunedBound) {
-    const int width = test::kSanitizerBuild ? 100 : 200;  // ASan: a quarter of the pixels
+    // The sanitizer build (scripts/test) runs the same frames, so the same bounds hold, with
+    // one seed instead of two (half the cost). Smaller frames are not the same test: at 100 px
+    // across BrightRings' 1-stop bracket measured 0.054, above the 200-px bound.
+    const std::vector<uint64_t> seeds =
+        test::kSanitizerBuild ? std::vector<uint64_t>{2} : std::vector<uint64_t>{2, 3};
+    const int width = 200;
     for (const char* file : {"BrightRings.exr", "Cannon.exr", "Desk.exr"}) {
         const Image rad = held_out_scene(file, width);
         ASSERT_FALSE(rad.empty()) << file;
         for (const Bracket& b : kBrackets) {
-            for (uint64_t seed : {2u, 3u}) {
+            for (uint64_t seed : seeds) {
                 test::SyntheticStackParams sp;
                 sp.stops = b.stops;
                 sp.frames = b.frames;
