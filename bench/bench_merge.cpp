@@ -314,7 +314,7 @@ hdr::test::Pipeline ours_photon_weights(std::vector<std::pair<double, double>> i
     };
 }
 
-/// `downscale` 0: each stack at the size of the HeldOut CTest (1/2, 1/2, 1/4, 1/8).
+/// `downscale` 0: each stack at the size of the HeldOut CTest (1/2, 1/2, 1/4, 1/4).
 int run_held_out_variants(int downscale) {
     const std::string stacks = std::string(HDR_SHARED_DATA_DIR) + "/stacks";  // CMake
     std::printf(
@@ -329,7 +329,7 @@ int run_held_out_variants(int downscale) {
                 "equal w",
                 "photon w",
                 "OpenCV");
-    const int test_sizes[] = {2, 2, 4, 8};
+    const int test_sizes[] = {2, 2, 4, 4};
     for (size_t i = 0; i < hdr::test::real_stacks().size(); ++i) {
         const hdr::test::RealStackSpec& spec = hdr::test::real_stacks()[i];
         auto stack = hdr::test::load_real_stack(

@@ -540,9 +540,11 @@ INSTANTIATE_TEST_SUITE_P(RealRadianceMaps,
 struct HeldOutCase {
     size_t stack;   // index in test::real_stacks()
     int downscale;  // the same reduced frames for both pipelines
-    // Bound on ours / OpenCV's pooled score. Measured at these sizes (docs/measurements.md):
-    // ours is lower on Memorial, the Canon S45 and St. Louis, and 2% higher on the Nikon's
-    // ISO 2500-6400 JPEGs; the bound records that instead of claiming a win there.
+    // Bound on ours / OpenCV's pooled score. Measured at these sizes (docs/measurements.md
+    // #15): ours is lower on all four, as at full resolution (bench_merge --held-out). The
+    // Nikon runs at 1/4, not 1/8: DCT-scaling its ISO 6400 JPEGs by 8 averages 64 pixels, which
+    // removes the noise that decides the score at full size (at 1/8 ours was 2% higher, at 1/4
+    // and at full size 10% and 8% lower).
     double max_ratio;
 };
 
@@ -591,7 +593,7 @@ INSTANTIATE_TEST_SUITE_P(SharedStacks,
                          ::testing::Values(HeldOutCase{0, 2, 1.0},
                                            HeldOutCase{1, 2, 1.0},
                                            HeldOutCase{2, 4, 1.0},
-                                           HeldOutCase{3, 8, 1.05}),
+                                           HeldOutCase{3, 4, 1.0}),
                          [](const auto& p) {
                              return std::string(test::real_stacks()[p.param.stack].name);
                          });
