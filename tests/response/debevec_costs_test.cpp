@@ -51,5 +51,16 @@ TEST(DebevecCosts, SmoothnessCostResidualAndJacobian) {
     EXPECT_NEAR(r, 30.0 * 64.0 * (-1.2 + 2.0 - 0.9), 1e-12);
 }
 
+TEST(DebevecCosts, CrossChannelCostResidualAndJacobian) {
+    const CrossChannelCost cost(30.0 * 64.0);
+    std::string log;
+    EXPECT_TRUE(probe(cost, {-1.2, -1.0, -0.9, -1.5, -1.1, -0.8}, &log)) << log;
+    double v[6] = {-1.2, -1.0, -0.9, -1.5, -1.1, -0.8};
+    const double* p[6] = {&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]};
+    double r = 0.0;
+    ASSERT_TRUE(cost.Evaluate(p, &r, nullptr));
+    EXPECT_NEAR(r, 30.0 * 64.0 * ((-1.2 + 2.0 - 0.9) - (-1.5 + 2.2 - 0.8)), 1e-12);
+}
+
 }  // namespace
 }  // namespace hdr::response::detail

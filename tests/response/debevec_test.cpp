@@ -196,6 +196,47 @@ TEST(Debevec, MonotonicConstraintHolds) {
     }
 }
 
+TEST(Debevec, CrossChannelJointSolveReducesToSeparateAndKeepsTheConstraints) {
+    // The joint solve with a vanishing cross-channel weight is the separate solve; with the
+    // robust loss and the monotonicity rounds of MonotonicConstraintHolds' noisy stack it
+    // keeps both (a monotone, anchored, finite curve).
+    test::SyntheticStackParams sp;
+    sp.stops = 2.0;
+    sp.frames = 4;
+    sp.full_well = 300.0;
+    sp.read_noise = 8.0;
+    const test::SyntheticStack s = test::make_synthetic_stack(radiance("uffizi"), sp);
+    DebevecParams p;
+    p.lambda = 0.3;
+    p.samples.count = 60;
+    auto separate = recover_response_debevec(s.frames, s.exposure_values, p);
+    p.cross_channel = 1e-9;
+    auto joint = recover_response_debevec(s.frames, s.exposure_values, p);
+    ASSERT_TRUE(separate.ok()) << separate.error();
+    ASSERT_TRUE(joint.ok()) << joint.error();
+    ASSERT_GE(separate->report.monotonic_rounds, 1);
+    for (int c = 0; c < 3; ++c) {
+        for (int z = 0; z < 256; ++z) {
+            // 1e-4: the ties hold pairs to ~1e-6 and the joint problem's stopping tolerances
+            // are relative to a cost three times larger (measured: up to 2.1e-5).
+            EXPECT_NEAR(joint->curve.g[c][z], separate->curve.g[c][z], 1e-4)
+                << "channel " << c << " z " << z;
+        }
+    }
+    p.cross_channel = 30.0;
+    p.loss = RobustLoss::kHuber;
+    auto robust = recover_response_debevec(s.frames, s.exposure_values, p);
+    ASSERT_TRUE(robust.ok()) << robust.error();
+    EXPECT_LT(robust->report.max_monotonic_violation, 1e-3) << robust->report.to_string();
+    for (const auto& g : robust->curve.g) {
+        EXPECT_EQ(g[128], 0.0);
+        for (size_t z = 0; z + 1 < g.size(); ++z) {
+            EXPECT_LE(g[z], g[z + 1]) << "z " << z;
+            EXPECT_TRUE(std::isfinite(g[z]));
+        }
+    }
+}
+
 TEST(Debevec, RobustLossResistsAMovingObject) {
     test::SyntheticStackParams sp;
     sp.stops = 1.0;
@@ -393,6 +434,11 @@ TEST_F(DebevecBadInput, InvalidParams) {
     p = {};
     p.lambda = -1.0;
     expect_param_error("lambda must be finite and >= 0, got -1", p);
+    p = {};
+    p.cross_channel = -1.0;
+    expect_param_error("cross-channel weight must be finite and >= 0, got -1", p);
+    p.cross_channel = std::nan("");
+    expect_param_error("cross-channel weight must be finite and >= 0, got nan", p);
     p = {};
     p.loss = RobustLoss::kHuber;
     p.loss_scale = 0.0;

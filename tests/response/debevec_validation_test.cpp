@@ -131,5 +131,127 @@ TEST(DebevecDefaultsValidation, HeldOutScenesAndSeedsBeatOpenCvAndMostMeetTheTun
     }
 }
 
+// ---- #17: response at 3 stops, and the cross-channel prior -------------------------------------
+
+// Worst-channel RMS and, per channel, the residual g − g_true (offset removed as in
+// rms_after_offset) averaged over bins of 16 codes.
+double worst_rms(const ResponseCurve& got, const ResponseCurve& truth) {
+    double w = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        w = std::max(w, test::rms_after_offset(got, truth, c));
+    }
+    return w;
+}
+
+void print_residual_by_z(const ResponseCurve& got, const ResponseCurve& truth) {
+    for (int c = 0; c < 3; ++c) {
+        double mean = 0.0;
+        for (int z = 5; z <= 250; ++z) {
+            mean += got.g[c][z] - truth.g[c][z];
+        }
+        mean /= 246.0;
+        std::printf("    %c residual by z/16:", "RGB"[c]);
+        for (int b = 0; b < 16; ++b) {
+            double s = 0.0;
+            int n = 0;
+            for (int z = std::max(5, b * 16); z < std::min(251, b * 16 + 16); ++z) {
+                s += got.g[c][z] - truth.g[c][z] - mean;
+                ++n;
+            }
+            std::printf(" %+.3f", s / n);
+        }
+        std::printf("\n");
+    }
+}
+
+// Measurement (docs/measurements.md "#17 response at 3 stops"): the default against the
+// cross-channel prior at several μ, every bracket of kBrackets, the held-out scenes and seeds.
+TEST(DebevecCrossChannel, DISABLED_Sweep) {
+    const int width = 200;
+    for (const char* file : {"BrightRings.exr", "Cannon.exr", "Desk.exr"}) {
+        const Image rad = held_out_scene(file, width);
+        ASSERT_FALSE(rad.empty()) << file;
+        for (const Bracket& b : kBrackets) {
+            for (uint64_t seed : {2u, 3u}) {
+                test::SyntheticStackParams sp;
+                sp.stops = b.stops;
+                sp.frames = b.frames;
+                sp.stop_offsets = b.offsets;
+                sp.full_well = b.full_well;
+                sp.seed = seed;
+                sp.mid_exposure = 0.03;
+                const test::SyntheticStack s = test::make_synthetic_stack(rad, sp);
+                std::printf("%-16s %-11s seed %d:", file, b.name, static_cast<int>(seed));
+                for (double mu : {0.0, 30.0, 100.0}) {
+                    DebevecParams p;
+                    p.cross_channel = mu;
+                    auto r = recover_response_debevec(s.frames, s.exposure_values, p);
+                    ASSERT_TRUE(r.ok()) << r.error();
+                    std::printf("  mu %g %.5f (%.2f s)",
+                                mu,
+                                worst_rms(r->curve, s.truth),
+                                r->report.seconds);
+                    if (b.stops >= 3.0 && (mu == 0.0 || mu == 30.0)) {
+                        std::printf("\n");
+                        print_residual_by_z(r->curve, s.truth);
+                    }
+                }
+                const ResponseCurve cv = test::opencv_debevec(s.frames, s.exposure_values);
+                std::printf("  opencv %.4f\n", worst_rms(cv, s.truth));
+            }
+        }
+    }
+}
+
+// The prior at the μ chosen on the tuning scenes (30, debevec_sweep_test.cpp
+// DISABLED_CrossChannelWeight) on the held-out scenes' 3-stop brackets: better than the default
+// on every scene and seed, and on the worst one (BrightRings) well inside the default's bound.
+// Measured (docs/measurements.md "#17 response at 3 stops"): ratios 0.73-0.98, mean 0.84;
+// worst case 0.0445 against the default's 0.0587.
+TEST(DebevecCrossChannel, ThreeStopHeldOutBracketsImprove) {
+    const int width = test::kSanitizerBuild ? 100 : 200;
+    double ratio_sum = 0.0;
+    double worst_prior = 0.0;
+    int cases = 0;
+    for (const char* file : {"BrightRings.exr", "Cannon.exr", "Desk.exr"}) {
+        const Image rad = held_out_scene(file, width);
+        ASSERT_FALSE(rad.empty()) << file;
+        for (uint64_t seed : {2u, 3u}) {
+            test::SyntheticStackParams sp;
+            sp.stops = 3.0;
+            sp.frames = 4;
+            sp.full_well = 40000.0;
+            sp.seed = seed;
+            sp.mid_exposure = 0.03;
+            const test::SyntheticStack s = test::make_synthetic_stack(rad, sp);
+            auto plain = recover_response_debevec(s.frames, s.exposure_values);
+            DebevecParams p;
+            p.cross_channel = 30.0;
+            auto prior = recover_response_debevec(s.frames, s.exposure_values, p);
+            ASSERT_TRUE(plain.ok()) << plain.error();
+            ASSERT_TRUE(prior.ok()) << prior.error();
+            EXPECT_TRUE(prior->report.converged) << prior->report.to_string();
+            const double a = worst_rms(plain->curve, s.truth);
+            const double b = worst_rms(prior->curve, s.truth);
+            std::printf(
+                "%-16s seed %d  worst-channel rms: default %.4f (%.3f s)  mu 30 %.4f "
+                "(%.3f s)\n",
+                file,
+                static_cast<int>(seed),
+                a,
+                plain->report.seconds,
+                b,
+                prior->report.seconds);
+            SCOPED_TRACE(std::string(file) + ", seed " + std::to_string(seed));
+            EXPECT_LT(b, a);
+            ratio_sum += b / a;
+            worst_prior = std::max(worst_prior, b);
+            ++cases;
+        }
+    }
+    EXPECT_LT(ratio_sum / cases, 0.9);
+    EXPECT_LT(worst_prior, 0.05);
+}
+
 }  // namespace
 }  // namespace hdr::response

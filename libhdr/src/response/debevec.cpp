@@ -323,19 +323,25 @@ void hold_anchor(ceres::Problem& problem, ChannelProblem& cp) {
 
 // Schur ordering: the ln E_i (each in P equations only) are eliminated first, leaving the
 // L × L reduced system in g.
-std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering(const ceres::Problem& problem,
-                                                              ChannelProblem& cp) {
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+void add_to_ordering(const ceres::Problem& problem,
+                     ChannelProblem& cp,
+                     ceres::ParameterBlockOrdering& ordering) {
     for (size_t i = 0; i < cp.used.size(); ++i) {
         if (cp.used[i] && problem.HasParameterBlock(&cp.log_e[i])) {
-            ordering->AddElementToGroup(&cp.log_e[i], 0);
+            ordering.AddElementToGroup(&cp.log_e[i], 0);
         }
     }
     for (int z = 0; z < cp.levels; ++z) {
         if (problem.HasParameterBlock(&cp.g[static_cast<size_t>(z)])) {
-            ordering->AddElementToGroup(&cp.g[static_cast<size_t>(z)], 1);
+            ordering.AddElementToGroup(&cp.g[static_cast<size_t>(z)], 1);
         }
     }
+}
+
+std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering(const ceres::Problem& problem,
+                                                              ChannelProblem& cp) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    add_to_ordering(problem, cp, *ordering);
     return ordering;
 }
 
@@ -387,6 +393,66 @@ StageSummary run_stage(ChannelProblem& cp,
     hold_anchor(problem, cp);
     const ceres::Solver::Options options =
         solver_options(params, !robust, schur_ordering(problem, cp));
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    return summarize(summary);
+}
+
+// Cross-channel shape prior (DebevecParams::cross_channel), for each pair of channels (a, b)
+// and z = 1 .. L−2: μ w(z) (g_a''(z) − g_b''(z)), the term added to D&M eq. (3) in debevec.h
+// (eq. X1). A level that no data term or smoothness term of a channel reaches is not a
+// parameter of the problem, and its terms are left out.
+void add_cross_channel_terms(ceres::Problem& problem,
+                             std::vector<ChannelProblem>& cps,
+                             const DebevecParams& params,
+                             std::vector<std::unique_ptr<detail::CrossChannelCost>>& costs) {
+    const int L = cps[0].levels;
+    const int nch = static_cast<int>(cps.size());
+    for (int z = 1; z + 1 < L; ++z) {
+        const double s = params.cross_channel * cps[0].weights[static_cast<size_t>(z)];
+        if (s <= 0.0) {
+            continue;
+        }
+        costs.push_back(std::make_unique<detail::CrossChannelCost>(s));
+        for (int a = 0; a < nch; ++a) {
+            for (int b = a + 1; b < nch; ++b) {
+                double* ga = cps[static_cast<size_t>(a)].g.data() + (z - 1);
+                double* gb = cps[static_cast<size_t>(b)].g.data() + (z - 1);
+                bool present = true;
+                for (int k = 0; k < 3; ++k) {
+                    present = present && problem.HasParameterBlock(ga + k) &&
+                              problem.HasParameterBlock(gb + k);
+                }
+                if (present) {
+                    problem.AddResidualBlock(
+                        costs.back().get(), nullptr, ga, ga + 1, ga + 2, gb, gb + 1, gb + 2);
+                }
+            }
+        }
+    }
+}
+
+// run_stage for all channels at once, coupled by the cross-channel prior: one problem whose
+// Schur complement eliminates every channel's ln E_i, leaving the 3L × 3L system in g.
+StageSummary run_joint_stage(std::vector<ChannelProblem>& cps,
+                             const DebevecParams& params,
+                             bool robust,
+                             const std::vector<std::vector<int>>& ties) {
+    std::vector<StageTerms> terms(cps.size());  // outlive the problem
+    std::vector<std::unique_ptr<detail::CrossChannelCost>> cross;
+    ceres::Problem problem(problem_options());
+    for (size_t c = 0; c < cps.size(); ++c) {
+        add_data_terms(problem, cps[c], params, robust, terms[c]);
+        add_smoothness_terms(problem, cps[c], params, terms[c]);
+        add_ties(problem, cps[c], ties[c], terms[c]);
+        hold_anchor(problem, cps[c]);
+    }
+    add_cross_channel_terms(problem, cps, params, cross);
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (ChannelProblem& cp : cps) {
+        add_to_ordering(problem, cp, *ordering);
+    }
+    const ceres::Solver::Options options = solver_options(params, !robust, std::move(ordering));
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
     return summarize(summary);
@@ -562,6 +628,62 @@ ChannelOutcome solve_channel(ChannelProblem& cp, const DebevecParams& params) {
     return out;
 }
 
+// The stages of solve_channel for the three channels jointly (cross_channel > 0): the linear
+// solve, the robust one, and monotonicity rounds in which every channel's new decreasing pairs
+// are tied at once; then each channel's checks, clean-up and statistics.
+std::vector<ChannelOutcome> solve_joint(std::vector<ChannelProblem>& cps,
+                                        const DebevecParams& params) {
+    std::vector<ChannelOutcome> outs(cps.size());
+    for (ChannelProblem& cp : cps) {
+        initial_guess(cp);
+    }
+    const bool robust = params.loss != RobustLoss::kNone;
+    std::vector<std::vector<int>> ties(cps.size());
+    ChannelOutcome joint;
+    joint.first = run_joint_stage(cps, params, false, ties);
+    joint.last = joint.first;
+    joint.iterations = joint.first.iterations;
+    joint.converged = joint.first.converged;
+    if (joint.first.usable && robust) {
+        joint.add_stage(run_joint_stage(cps, params, true, ties));
+    }
+    const int L = cps[0].levels;
+    std::vector<std::vector<uint8_t>> tied(cps.size(), std::vector<uint8_t>(L, 0));
+    while (params.monotonic && joint.last.usable && joint.rounds < L) {
+        bool added = false;
+        for (size_t c = 0; c < cps.size(); ++c) {
+            const std::vector<double>& g = cps[c].g;
+            for (int z = 0; z + 1 < L; ++z) {
+                if (!tied[c][static_cast<size_t>(z)] &&
+                    g[static_cast<size_t>(z)] > g[static_cast<size_t>(z + 1)] + 1e-9) {
+                    tied[c][static_cast<size_t>(z)] = 1;
+                    ties[c].push_back(z);
+                    added = true;
+                }
+            }
+        }
+        if (!added) {
+            break;
+        }
+        joint.add_stage(run_joint_stage(cps, params, robust, ties));
+        ++joint.rounds;
+    }
+    for (size_t c = 0; c < cps.size(); ++c) {
+        ChannelOutcome& out = outs[c];
+        out = joint;
+        if (auto ok = check_solution(cps[c].g, out.last); !ok.ok()) {
+            out.error = ok.error();
+            continue;
+        }
+        if (params.monotonic) {
+            out.max_violation = flatten_ties(cps[c].g);
+        }
+        out.rms = rms_residual(cps[c], &out.equations);
+        out.ok = true;
+    }
+    return outs;
+}
+
 // ---- All channels, and the result ------------------------------------------------------------
 
 // The channels in parallel (each solve is single-threaded and deterministic).
@@ -573,6 +695,13 @@ Result<std::vector<ChannelOutcome>> solve_channels(std::vector<ChannelProblem>& 
     std::mutex progress_mutex;
     int done = 0;
     try {
+        if (params.cross_channel > 0.0 && nch == 3) {
+            outcomes = solve_joint(problems, params);
+            if (progress) {
+                progress(1.0);
+            }
+            return outcomes;
+        }
         hdr::detail::run_in_arena(params.threads, [&] {
             tbb::parallel_for(0, nch, [&](int c) {
                 outcomes[static_cast<size_t>(c)] =
@@ -683,6 +812,11 @@ Result<void> DebevecParams::validate() const {
     if (!std::isfinite(lambda) || lambda < 0.0) {
         std::ostringstream s;
         s << "smoothness lambda must be finite and >= 0, got " << lambda;
+        return make_error(ErrorCode::kInvalidArgument, "", s.str());
+    }
+    if (!std::isfinite(cross_channel) || cross_channel < 0.0) {
+        std::ostringstream s;
+        s << "cross-channel weight must be finite and >= 0, got " << cross_channel;
         return make_error(ErrorCode::kInvalidArgument, "", s.str());
     }
     if (loss != RobustLoss::kNone && !(std::isfinite(loss_scale) && loss_scale > 0.0)) {

@@ -58,4 +58,31 @@ private:
     double k_[3];
 };
 
+/// Cross-channel shape prior (DebevecParams::cross_channel): r = s · (g_a''(z) − g_b''(z)),
+/// s = μ w(z), g''(z) = g(z−1) − 2 g(z) + g(z+1). Parameters: g_a(z−1), g_a(z), g_a(z+1),
+/// g_b(z−1), g_b(z), g_b(z+1).
+class CrossChannelCost final : public ceres::SizedCostFunction<1, 1, 1, 1, 1, 1, 1> {
+public:
+    explicit CrossChannelCost(double scale) : s_(scale) {}
+
+    bool Evaluate(double const* const* p, double* r, double** jac) const override {
+        const double k[6] = {s_, -2.0 * s_, s_, -s_, 2.0 * s_, -s_};
+        r[0] = 0.0;
+        for (int i = 0; i < 6; ++i) {
+            r[0] += k[i] * p[i][0];
+        }
+        if (jac) {
+            for (int i = 0; i < 6; ++i) {
+                if (jac[i]) {
+                    jac[i][0] = k[i];
+                }
+            }
+        }
+        return true;
+    }
+
+private:
+    double s_;
+};
+
 }  // namespace hdr::response::detail

@@ -84,6 +84,19 @@ struct DebevecParams {
     /// sweep (docs/measurements.md #15): more samples cost time linearly and, on noisy
     /// uniformly spaced brackets, let noise drive the ambiguity above.
     SampleSelectionParams samples;
+    /// Cross-channel shape prior μ (>= 0, finite; 0 = off, the default). With μ > 0 and
+    /// three channels, the channels are solved jointly and eq. (3) gains (eq. X1)
+    ///
+    ///     μ² Σ_{a<b} Σ_z [w(z) (g_a''(z) − g_b''(z))]²,
+    ///
+    /// i.e. the channels' curves are assumed to share their shape up to a difference that is
+    /// linear in z (in the convention of λ: μ multiplies w(z) inside the square). The
+    /// periodic component of the ambiguity above is excited by each channel's own noise, so
+    /// it differs between channels, while a camera's tone curves differ slowly; the prior
+    /// damps the first and barely touches the second. This is not from a paper; it follows
+    /// the structure of D&M eq. (3)'s smoothness term. No effect on one-channel input. Its
+    /// measured effect is in docs/measurements.md "#17 response at 3 stops".
+    double cross_channel = 0.0;
     RobustLoss loss = RobustLoss::kNone;
     /// ρ's scale in ln-exposure units (> 0, finite); ignored for kNone.
     double loss_scale = 0.1;
