@@ -17,6 +17,7 @@
 #include "hdr/response/weighting.h"
 
 #include "response/response_test_util.h"
+#include "support/held_out.h"
 #include "support/test_support.h"
 
 namespace hdr::response {
@@ -189,6 +190,36 @@ INSTANTIATE_TEST_SUITE_P(Stacks,
                                            Case{"stlouis_arch", 4, 12.0},
                                            Case{"nikon_d90_night", 8, 6.0}),
                          [](const auto& i) { return std::string(i.param.name); });
+
+// #17 measurement (docs/measurements.md "#17 response at 3 stops"): the held-out score of
+// tests/support/held_out.h on the four real brackets, merge_frames at its defaults against the
+// same with DebevecParams::cross_channel = 30, at the merge test's reduced sizes. Disabled in
+// CTest (about a minute of merges).
+TEST(RealStacksCrossChannel, DISABLED_HeldOutScore) {
+    const int downscale[] = {2, 2, 4, 8};
+    for (size_t i = 0; i < test::real_stacks().size(); ++i) {
+        const test::RealStackSpec& spec = test::real_stacks()[i];
+        auto stack = test::load_real_stack(test::shared_data("stacks"), spec, downscale[i]);
+        ASSERT_TRUE(stack.ok()) << stack.error();
+        auto plain = test::held_out_score(*stack, test::ours_default_pipeline);
+        auto prior = test::held_out_score(
+            *stack,
+            [](const std::vector<CodeImage>& frames,
+               const std::vector<double>& exposures) -> Result<test::PipelineOutput> {
+                merge::StackMergeParams p;
+                p.debevec.cross_channel = 30.0;
+                HDR_ASSIGN_OR_RETURN(merge::StackMergeResult r,
+                                     merge::merge_frames(frames, exposures, p));
+                return test::PipelineOutput{std::move(r.merged.radiance), std::move(r.curve)};
+            });
+        ASSERT_TRUE(plain.ok()) << plain.error();
+        ASSERT_TRUE(prior.ok()) << prior.error();
+        std::printf("%-10s held-out RMS code-value error: default %.3f  cross_channel 30 %.3f\n",
+                    spec.name,
+                    plain->rms,
+                    prior->rms);
+    }
+}
 
 }  // namespace
 }  // namespace hdr::response
