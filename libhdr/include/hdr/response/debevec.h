@@ -76,7 +76,8 @@ struct DebevecParams {
     /// Note: with uniformly spaced exposures the data cannot tell g from g + p(g) for any p
     /// periodic in ln exposure with period ln(ratio) (Grossberg & Nayar, "Determining the
     /// camera response from images: what is knowable?", PAMI 2003), so only λ fixes that
-    /// component, and noise excites it: wide uniform spacings are least accurate, and
+    /// component (and, for the part that differs between channels, `cross_channel` below),
+    /// and noise excites it: wide uniform spacings are least accurate, and
     /// irregular spacings avoid it. The sweep, the validation and the accuracy of each bracket
     /// are in docs/measurements.md #15 with their commands.
     double lambda = 30.0;
@@ -91,11 +92,12 @@ struct DebevecParams {
     ///
     /// i.e. the channels' curves are assumed to share their shape up to a difference that is
     /// linear in z (in the convention of λ: μ multiplies w(z) inside the square). The
-    /// periodic component of the ambiguity above is excited by each channel's own noise, so
-    /// it differs between channels, while a camera's tone curves differ slowly; the prior
-    /// damps the first and barely touches the second. This is not from a paper; it follows
+    /// periodic component of the ambiguity above is excited partly by each channel's own
+    /// noise, a part that differs between channels, while a camera's tone curves differ
+    /// slowly; the prior damps the first and barely touches the second (the part common to
+    /// the channels it cannot see). This is not from a paper; it follows
     /// the structure of D&M eq. (3)'s smoothness term. No effect on one-channel input. Its
-    /// measured effect is in docs/measurements.md "#17 response at 3 stops".
+    /// measured effect: docs/measurements.md #17 ("response at 3 stops").
     double cross_channel = 0.0;
     RobustLoss loss = RobustLoss::kNone;
     /// ρ's scale in ln-exposure units (> 0, finite); ignored for kNone.
