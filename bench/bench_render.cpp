@@ -7,7 +7,9 @@
 // (the latter is meaningful on a loaded, shared machine).
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]   (then a short --noise 32 8 comparison)
-//   ./build/bench/bench_render --noise [SIZE] [SPP]        (the figures in the README: 64 16)
+//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY]  (README's: 64 16)
+//     ONLY: run the default and the variants whose name contains it (e.g. bssrdf)
+//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]  (512² BSSRDF)
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 
 #include <algorithm>
@@ -26,6 +28,7 @@
 
 #include "hdr/media/export.h"
 #include "hdr/media/milk.h"
+#include "hdr/render/bssrdf.h"
 #include "hdr/render/renderer.h"
 
 namespace {
@@ -121,14 +124,77 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 //   noise), cap 8× the default's spp: the samples go where the tiles are noisy;
 // - "delta-M f": Medium::delta_m(f), the APPROXIMATION of hdr-render --delta-m (its error
 //   is measured by --delta-m-table, not here; the mean Y printed shows its bias).
+// - "bssrdf": RenderParams::bssrdf with the DiffuseProfile of the milk (hdr-render --bssrdf),
+//   an APPROXIMATION whose error is the "mean Y vs default" column; the profile's own cost
+//   (computed once, cached by hdr-render) is printed before the table. PROFILE_PATHS walks per
+//   wavelength (default 16384, as hdr-render).
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
     bool noise_target = false;
     double delta_m = 0.0;
+    bool bssrdf = false;
 };
 
-int run_noise(int size, int spp) {
+// Two renders' statistics over the glass pixels (see run_noise).
+struct GlassStats {
+    int pixels = 0;
+    double mean_y = 0, median_rel = 0, rel = 0, chroma = 0, sum_d2 = 0;
+};
+
+GlassStats glass_stats(const hdr::render::Scene& scene,
+                       const hdr::Image& im0,
+                       const hdr::Image& im1) {
+    const hdr::Image* im[2] = {&im0, &im1};
+    const int size = im0.width();
+    // Mask: pixel-centre rays that hit the glass (the camera model of render()).
+    const auto& cam = scene.camera;
+    Eigen::Vector3f fw = (cam.target - cam.eye).normalized();
+    Eigen::Vector3f rt = fw.cross(cam.up).normalized();
+    Eigen::Vector3f up = rt.cross(fw);
+    float th = std::tan(cam.vfov_deg * 3.14159265f / 360.0f);
+    double sum_y = 0, sum_d2 = 0, sum_c2 = 0;
+    std::vector<double> rel_pixel;  // per pixel |Y1 − Y2| / (√2 mean): its median
+    int n = 0;
+    for (int y = 0; y < size; ++y) {
+        for (int x = 0; x < size; ++x) {
+            float px = (x + 0.5f) / size, py = (y + 0.5f) / size;
+            Eigen::Vector3f d = (fw + (2 * px - 1) * th * rt - (2 * py - 1) * th * up).normalized();
+            float t0, t1;
+            Eigen::Vector3f n0, n1;
+            if (!scene.body.shape.intersect(cam.eye, d, &t0, &t1, &n0, &n1) || t0 <= 0) {
+                continue;
+            }
+            double yy[2], c[2][2];
+            for (int k = 0; k < 2; ++k) {
+                double r = im[k]->at(x, y, 0), g = im[k]->at(x, y, 1), b = im[k]->at(x, y, 2);
+                yy[k] = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+                double s = std::max(r + g + b, 1e-9);
+                c[k][0] = r / s;
+                c[k][1] = g / s;
+            }
+            sum_y += 0.5 * (yy[0] + yy[1]);
+            rel_pixel.push_back(std::abs(yy[0] - yy[1]) / std::sqrt(2.0) /
+                                std::max(0.5 * (yy[0] + yy[1]), 1e-9));
+            sum_d2 += 0.5 * (yy[0] - yy[1]) * (yy[0] - yy[1]);
+            sum_c2 += 0.5 * ((c[0][0] - c[1][0]) * (c[0][0] - c[1][0]) +
+                             (c[0][1] - c[1][1]) * (c[0][1] - c[1][1]));
+            ++n;
+        }
+    }
+    GlassStats out;
+    out.pixels = n;
+    out.mean_y = sum_y / n;
+    std::nth_element(rel_pixel.begin(), rel_pixel.begin() + n / 2, rel_pixel.end());
+    // For a normal error, the median of |e| is 0.674 σ: report it as a σ equivalent.
+    out.median_rel = rel_pixel[n / 2] / 0.674;
+    out.rel = std::sqrt(sum_d2 / n) / out.mean_y;
+    out.chroma = std::sqrt(sum_c2 / n);
+    out.sum_d2 = sum_d2;
+    return out;
+}
+
+int run_noise(int size, int spp, int64_t profile_paths, const std::string& only = "") {
     auto medium = milk(true);
     auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
     const Variant variants[] = {
@@ -140,9 +206,10 @@ int run_noise(int size, int spp) {
         {"noise target (= default's)", true, true, false, false, true},
         {"delta-M f=0.5 (approx.)", true, true, false, false, false, 0.5},
         {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
+        {"bssrdf (approx.)", true, true, false, false, false, 0.0, true},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
-    double default_noise = 0, default_efficiency = 0;
+    double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
     double load[3] = {0, 0, 0};
     getloadavg(load, 3);
     std::printf(
@@ -152,7 +219,30 @@ int run_noise(int size, int spp) {
         size,
         spp,
         load[0]);
+    hdr::render::ProfileParams pp;
+    pp.paths = profile_paths;
+    hdr::render::ProfileReport prep;
+    const double pc0 = cpu_seconds();
+    auto profile = hdr::render::DiffuseProfile::compute(*medium, 1.345f, pp, &prep);
+    if (!profile.ok()) {
+        std::fprintf(stderr, "profile: %s\n", profile.error().message.c_str());
+        return 1;
+    }
+    auto shared_profile = std::make_shared<const hdr::render::DiffuseProfile>(*profile);
+    std::printf(
+        "  diffuse profile (BSSRDF mode): %lld walks x %zu wavelengths, %.3g events, %.1f s "
+        "(%.1f CPU-s), once per medium (hdr-render caches it); %s\n",
+        static_cast<long long>(profile_paths),
+        profile->lambda_nm().size(),
+        static_cast<double>(prep.events),
+        prep.seconds,
+        cpu_seconds() - pc0,
+        profile->to_string().c_str());
     for (const Variant& v : variants) {
+        if (!only.empty() && std::string(v.name) != "default" &&
+            std::string(v.name).find(only) == std::string::npos) {
+            continue;
+        }
         auto used = v.similarity ? similar : medium;
         if (v.delta_m > 0) {
             used = std::make_shared<const hdr::render::Medium>(medium->delta_m(v.delta_m).value());
@@ -168,6 +258,9 @@ int run_noise(int size, int spp) {
             p.noise_batch = std::max(2, spp / 2);
         }
         p.refractive_nee = v.refractive_nee;
+        if (v.bssrdf) {
+            p.bssrdf = shared_profile;
+        }
         p.stratify_wavelengths = v.stratify;
         p.single_wavelength = v.single;
         std::vector<hdr::Image> im;
@@ -182,68 +275,34 @@ int run_noise(int size, int spp) {
             mean_spp += static_cast<double>(r->report.paths) / (size * size) / 2;
             im.push_back(std::move(r->image));
         }
-        // Mask: pixel-centre rays that hit the glass (the camera model of render()).
-        const auto& cam = scene.camera;
-        Eigen::Vector3f fw = (cam.target - cam.eye).normalized();
-        Eigen::Vector3f rt = fw.cross(cam.up).normalized();
-        Eigen::Vector3f up = rt.cross(fw);
-        float th = std::tan(cam.vfov_deg * 3.14159265f / 360.0f);
-        double sum_y = 0, sum_d2 = 0, sum_c2 = 0;
-        std::vector<double> rel_pixel;  // per pixel |Y1 − Y2| / (√2 mean): its median
-        int n = 0;
-        for (int y = 0; y < size; ++y) {
-            for (int x = 0; x < size; ++x) {
-                float px = (x + 0.5f) / size, py = (y + 0.5f) / size;
-                Eigen::Vector3f d =
-                    (fw + (2 * px - 1) * th * rt - (2 * py - 1) * th * up).normalized();
-                float t0, t1;
-                Eigen::Vector3f n0, n1;
-                if (!scene.body.shape.intersect(cam.eye, d, &t0, &t1, &n0, &n1) || t0 <= 0) {
-                    continue;
-                }
-                double yy[2], c[2][2];
-                for (int k = 0; k < 2; ++k) {
-                    double r = im[k].at(x, y, 0), g = im[k].at(x, y, 1), b = im[k].at(x, y, 2);
-                    yy[k] = 0.2126 * r + 0.7152 * g + 0.0722 * b;
-                    double s = std::max(r + g + b, 1e-9);
-                    c[k][0] = r / s;
-                    c[k][1] = g / s;
-                }
-                sum_y += 0.5 * (yy[0] + yy[1]);
-                rel_pixel.push_back(std::abs(yy[0] - yy[1]) / std::sqrt(2.0) /
-                                    std::max(0.5 * (yy[0] + yy[1]), 1e-9));
-                sum_d2 += 0.5 * (yy[0] - yy[1]) * (yy[0] - yy[1]);
-                sum_c2 += 0.5 * ((c[0][0] - c[1][0]) * (c[0][0] - c[1][0]) +
-                                 (c[0][1] - c[1][1]) * (c[0][1] - c[1][1]));
-                ++n;
-            }
-        }
-        double mean_y = sum_y / n;
-        std::nth_element(rel_pixel.begin(), rel_pixel.begin() + n / 2, rel_pixel.end());
-        // For a normal error, the median of |e| is 0.674 σ: report it as a σ equivalent.
-        double median_rel = rel_pixel[n / 2] / 0.674;
-        double rel = std::sqrt(sum_d2 / n) / mean_y;
-        double chroma = std::sqrt(sum_c2 / n);
+        const GlassStats st = glass_stats(scene, im[0], im[1]);
+        const int n = st.pixels;
+        const double mean_y = st.mean_y, median_rel = st.median_rel, rel = st.rel,
+                     chroma = st.chroma, sum_d2 = st.sum_d2;
         // Extrapolated from CPU time (meaningful on a loaded machine) to two free cores.
         double cpu512 = cpu / 2 * (512.0 * 512.0) / (size * size) / 2.0;
         auto minutes = [&](double target) { return cpu512 * (rel / target) * (rel / target) / 60; };
         const double efficiency = 1.0 / (rel * rel * cpu / 2);
+        const double mean_se = std::sqrt(sum_d2 / n / n / 2);
         if (std::string(v.name) == "default") {
             default_noise = rel;
             default_efficiency = efficiency;
+            default_mean = mean_y;
+            default_mean_se = mean_se;
         }
         std::printf(
             "  %-22s %6.2f s/render (%.2f CPU-s), mean depth %.0f: glass pixels %d, mean Y %.4f "
             "± %.4f, luminance noise %.3f (median pixel %.3f), chroma noise %.4f; 512²: %.0f spp "
             "for 2 %% noise, %.0f min on 2 free cores (5 %%: %.0f spp, %.0f min); mean spp "
-            "%.1f, efficiency 1/(noise^2 CPU-s) %.3g = %.2fx the default's\n",
+            "%.1f, efficiency 1/(noise^2 CPU-s) %.3g = %.2fx the default's; mean Y vs the "
+            "default's %+.2f %% ± %.2f %%\n",
             v.name,
             seconds / 2,
             cpu / 2,
             depth,
             n,
             mean_y,
-            std::sqrt(sum_d2 / n / n / 2),
+            mean_se,
             rel,
             median_rel,
             chroma,
@@ -253,8 +312,83 @@ int run_noise(int size, int spp) {
             minutes(0.05),
             mean_spp,
             efficiency,
-            default_efficiency > 0 ? efficiency / default_efficiency : 0.0);
+            default_efficiency > 0 ? efficiency / default_efficiency : 0.0,
+            100 * (mean_y / default_mean - 1),
+            100 * std::hypot(mean_se, default_mean_se) / default_mean);
     }
+    return 0;
+}
+
+// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]: issue #14's BSSRDF target, measured at the size
+// itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf draws it, two seeds;
+// the profile's cost (once per medium), each render's wall and CPU seconds, the noise over the
+// glass pixels, and the time for 2 % (and 5 %) at this size on two free cores from the CPU
+// time (noise ∝ 1/√spp). Its error against the exact estimator is run_noise's "mean Y vs the
+// default's" (an exact render at 512² is hours).
+int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
+    auto medium = milk(true);
+    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    hdr::render::ProfileParams pp;
+    pp.paths = profile_paths;
+    hdr::render::ProfileReport prep;
+    const double pc0 = cpu_seconds();
+    auto profile = hdr::render::DiffuseProfile::compute(*medium, 1.345f, pp, &prep);
+    if (!profile.ok()) {
+        std::fprintf(stderr, "profile: %s\n", profile.error().message.c_str());
+        return 1;
+    }
+    std::printf(
+        "bssrdf target: milk-glass, whole milk (Mie), %dx%d, %d spp, built-in sky; load "
+        "average %.2f at the start\n  profile: %lld walks x %zu wavelengths, %.1f s (%.1f "
+        "CPU-s)\n",
+        size,
+        size,
+        spp,
+        load[0],
+        static_cast<long long>(profile_paths),
+        profile->lambda_nm().size(),
+        prep.seconds,
+        cpu_seconds() - pc0);
+    auto scene = hdr::render::make_builtin_scene(
+        hdr::render::SceneKind::kMilkGlass, medium, 1.345f, env, 1.0f);
+    hdr::render::RenderParams p;
+    p.width = p.height = size;
+    p.spp = spp;
+    p.bssrdf = std::make_shared<const hdr::render::DiffuseProfile>(std::move(*profile));
+    std::vector<hdr::Image> im;
+    double wall = 0, cpu = 0;
+    for (uint64_t seed : {1, 2}) {
+        p.seed = seed;
+        const double c0 = cpu_seconds();
+        auto r = hdr::render::render(scene, p);
+        cpu += cpu_seconds() - c0;
+        wall += r->report.seconds;
+        im.push_back(std::move(r->image));
+    }
+    const GlassStats st = glass_stats(scene, im[0], im[1]);
+    const double cpu1 = cpu / 2;
+    auto minutes = [&](double target) {
+        return cpu1 / 2 * (st.rel / target) * (st.rel / target) / 60;
+    };
+    std::printf(
+        "  %.1f s/render (%.1f CPU-s): glass pixels %d, mean Y %.4f, luminance noise %.4f "
+        "(median pixel %.4f), chroma noise %.4f; %dx%d at 2 %% noise: %.0f spp, %.1f min on 2 "
+        "free cores (target 1 min); at 5 %%: %.0f spp, %.2f min\n",
+        wall / 2,
+        cpu1,
+        st.pixels,
+        st.mean_y,
+        st.rel,
+        st.median_rel,
+        st.chroma,
+        size,
+        size,
+        spp * (st.rel / 0.02) * (st.rel / 0.02),
+        minutes(0.02),
+        spp * (st.rel / 0.05) * (st.rel / 0.05),
+        minutes(0.05));
     return 0;
 }
 
@@ -403,8 +537,16 @@ int main(int argc, char** argv) {
     if (argc >= 2 && std::string(argv[1]) == "--delta-m-table") {
         return run_delta_m_table(argc >= 3 ? std::atof(argv[2]) : 1.0);
     }
+    if (argc >= 2 && std::string(argv[1]) == "--bssrdf-target") {
+        return run_bssrdf_target(argc >= 3 ? std::atoi(argv[2]) : 512,
+                                 argc >= 4 ? std::atoi(argv[3]) : 64,
+                                 argc >= 5 ? std::atoll(argv[4]) : 16384);
+    }
     if (argc >= 2 && std::string(argv[1]) == "--noise") {
-        return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64, argc >= 4 ? std::atoi(argv[3]) : 16);
+        return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64,
+                         argc >= 4 ? std::atoi(argv[3]) : 16,
+                         argc >= 5 ? std::atoll(argv[4]) : 16384,
+                         argc >= 6 ? argv[5] : "");
     }
     benchmark::RunSpecifiedBenchmarks();
     double load[3] = {0, 0, 0};
@@ -437,5 +579,5 @@ int main(int argc, char** argv) {
     // Issue #14's variants beside the default estimator, from this same run, kept short
     // (32², 8 spp: ~1 CPU-s per render, noise figures ±10 %); `--noise 64 16` for the README's.
     std::printf("short comparison (the documented figures: bench_render --noise 64 16):\n");
-    return run_noise(32, 8);
+    return run_noise(32, 8, 1024);
 }

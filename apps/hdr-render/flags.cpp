@@ -32,7 +32,10 @@ const Names kSceneFlags = {"--medium",
                            "--noise-target",
                            "--variance-output",
                            "--delta-m",
-                           "--delta-m-fraction"};
+                           "--delta-m-fraction",
+                           "--bssrdf",
+                           "--bssrdf-paths",
+                           "--bssrdf-table"};
 // The slab's own flags (--scene slab --json).
 const Names kSlabFlags = {"--albedo", "--tau", "--n-rel", "--view-deg"};
 
@@ -64,6 +67,16 @@ hdr::Result<void> check_flags(const CLI::App& app, Mode mode, const std::string&
         refuse(app, kSlabFlags, "to image renders (they set the slab of --scene slab --json)"));
     if (app.count("--delta-m") == 0) {
         HDR_RETURN_IF_ERROR(refuse(app, {"--delta-m-fraction"}, "without --delta-m"));
+    }
+    if (app.count("--bssrdf") == 0) {
+        HDR_RETURN_IF_ERROR(refuse(app, {"--bssrdf-paths", "--bssrdf-table"}, "without --bssrdf"));
+    } else {
+        // The profile is of the exact medium, and no path goes inside: the interior's
+        // approximations and estimator options do not act.
+        HDR_RETURN_IF_ERROR(
+            refuse(app,
+                   {"--similarity", "--delta-m", "--delta-m-fraction", "--no-refractive-nee"},
+                   "with --bssrdf (no path enters the medium)"));
     }
     const std::string why = "to --medium " + medium;
     if (medium == "hg") {

@@ -32,6 +32,7 @@
 #include "common/outputs.h"
 #include "common/resources.h"
 #include "flags.h"
+#include "profile_cache.h"
 
 namespace {
 
@@ -46,7 +47,9 @@ struct Options {
     std::string scene = "milk-glass", medium = "milk", probe, output, size = "512x512";
     std::string phase = "mie", variance_output;
     double noise_target = 0.0, delta_m_fraction = hdr::render::kDefaultDeltaMFraction;
-    bool delta_m = false;
+    bool delta_m = false, bssrdf = false;
+    int64_t bssrdf_paths = hdr::render::ProfileParams{}.paths;
+    std::string bssrdf_table;
     std::vector<std::string> combine;
     double fat = 3.5, protein = 3.4, homogenization = -1.0;
     double sigma_s = 1.0, sigma_a = 0.01, g = 0.8, ior = 0.0, probe_scale = 1.0;
@@ -169,7 +172,8 @@ std::string scene_label(const Options& o) {
          (o.probe.empty() ? std::string("builtin-sky")
                           : std::filesystem::path(o.probe).filename().string()) +
          " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "") +
-         (o.delta_m ? " delta_m=" + num(o.delta_m_fraction) : "");
+         (o.delta_m ? " delta_m=" + num(o.delta_m_fraction) : "") +
+         (o.bssrdf ? " bssrdf paths=" + std::to_string(o.bssrdf_paths) : "");
     return s;
 }
 
@@ -332,6 +336,24 @@ int run_render(const Options& o, hdr::render::SceneKind kind) {
     if (!scene.ok()) {
         return hdr::cli::report_error(kTool, scene.error());
     }
+    if (o.bssrdf) {
+        // The medium's diffuse profile, from its cache file when there is one (profile_cache.h).
+        hdr::render::ProfileParams pp;
+        pp.paths = o.bssrdf_paths;
+        pp.threads = o.threads;
+        const auto& body = scene->body;
+        const bool given = !o.bssrdf_table.empty();
+        const std::string table =
+            given ? o.bssrdf_table
+                  : hdr_render::default_profile_path(
+                        hdr::render::DiffuseProfile::fingerprint(*body.medium, body.ior, pp));
+        auto profile =
+            hdr_render::load_or_compute_profile(*body.medium, body.ior, pp, table, given, o.quiet);
+        if (!profile.ok()) {
+            return hdr::cli::report_error(kTool, profile.error());
+        }
+        rp.bssrdf = std::move(*profile);
+    }
     return render_and_write(o, *scene, rp);
 }
 
@@ -344,6 +366,9 @@ int run(const CLI::App& app, const Options& o) {
     }
     // Every output checked before any work (a missing directory, an input): common/outputs.h.
     std::vector<std::string> inputs = o.combine;
+    if (!o.bssrdf_table.empty()) {
+        inputs.push_back(o.bssrdf_table);
+    }
     if (!o.probe.empty()) {
         inputs.push_back(o.probe);
     }
@@ -423,6 +448,18 @@ int main(int argc, char** argv) {
                    o.delta_m_fraction,
                    "--delta-m: the truncated fraction f in [0, 0.99] (default 0.1: error < 1 % "
                    "on the README's slabs)");
+    app.add_flag("--bssrdf",
+                 o.bssrdf,
+                 "APPROXIMATION: render the medium as a BSSRDF, a diffuse profile from exact "
+                 "half-space Monte Carlo (a few events per path instead of ~1500 in milk); error "
+                 "and cost in the README");
+    app.add_option("--bssrdf-paths",
+                   o.bssrdf_paths,
+                   "--bssrdf: half-space walks per wavelength for the profile (>= 16)");
+    app.add_option("--bssrdf-table",
+                   o.bssrdf_table,
+                   "--bssrdf: the profile's cache file (read if it holds this medium's, else "
+                   "computed and written); default ~/.cache/libhdr/diffuse-profile-KEY.txt");
     app.add_flag("--no-refractive-nee",
                  o.no_refractive_nee,
                  "no next-event estimation through the smooth boundary (to compare noise)");

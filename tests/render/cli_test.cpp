@@ -244,6 +244,51 @@ TEST(RenderCli, DeltaMFlags) {
 
 // Issue #20: --size 100000x100000 aborted on an uncaught std::bad_alloc (exit 134); the size is
 // refused before any allocation, with the memory it would take.
+// Issue #14: --bssrdf computes the medium's diffuse profile once, caches it in the
+// --bssrdf-table file (the next run reads it), refuses another medium's table without
+// touching it, and refuses the flags that cannot act with it.
+TEST(RenderCli, BssrdfModeCachesItsProfile) {
+    hdr::test::TempDir dir;
+    const std::string table = dir.file("profile.txt");
+    const std::string base =
+        "--scene sphere --medium hg --sigma-s 20 --sigma-a 0.2 --g 0.7 --size 8x8 --spp 4 "
+        "--bssrdf --bssrdf-paths 64 --bssrdf-table " +
+        table;
+    CliRun a = run(base + " -o " + dir.file("a.exr"));
+    ASSERT_EQ(a.code, 0) << a.out;
+    EXPECT_NE(a.out.find("diffuse profile: 64 walks"), std::string::npos) << a.out;
+    ASSERT_TRUE(std::filesystem::exists(table));
+    CliRun b = run(base + " -o " + dir.file("b.exr"));
+    ASSERT_EQ(b.code, 0) << b.out;
+    EXPECT_NE(b.out.find("diffuse profile read from"), std::string::npos) << b.out;
+    auto ia = hdr::io::read_image(dir.file("a.exr"));
+    auto ib = hdr::io::read_image(dir.file("b.exr"));
+    ASSERT_TRUE(ia.ok() && ib.ok());
+    for (int i = 0; i < 8 * 8 * 3; ++i) {
+        ASSERT_EQ(ia->data()[i], ib->data()[i]);  // the cached table is the computed one
+    }
+    // Another medium: its table is not this one's, and the file is left as it was.
+    const auto before = std::filesystem::file_size(table);
+    CliRun c =
+        run("--scene sphere --medium hg --sigma-s 10 --sigma-a 0.2 --g 0.7 --size 8x8 --spp 4 "
+            "--bssrdf --bssrdf-paths 64 --bssrdf-table " +
+            table + " -o " + dir.file("c.exr"));
+    EXPECT_EQ(c.code, 2) << c.out;
+    EXPECT_NE(c.out.find("another medium"), std::string::npos) << c.out;
+    EXPECT_EQ(std::filesystem::file_size(table), before);
+    EXPECT_FALSE(std::filesystem::exists(dir.file("c.exr")));
+    const std::string out = " -o " + dir.file("x.exr");
+    for (const std::string& args : {"--scene sphere --bssrdf-paths 64" + out,
+                                    "--scene sphere --bssrdf --similarity" + out,
+                                    "--scene sphere --bssrdf --no-refractive-nee" + out,
+                                    std::string("--scene slab --json --bssrdf --spp 10")}) {
+        CliRun r = run(args);
+        EXPECT_EQ(r.code, 1) << args << "\n" << r.out;
+        EXPECT_NE(r.out.find("does not apply"), std::string::npos) << args << "\n" << r.out;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
+}
+
 TEST(RenderCli, HugeImagesAreRefusedWithTheirSize) {
     hdr::test::TempDir dir;
     CliRun r = run("--scene sphere --medium hg --size 100000x100000 -o " + dir.file("x.exr"));

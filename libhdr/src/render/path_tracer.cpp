@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -16,6 +17,7 @@ namespace hdr::render {
 namespace {
 
 using Context = detail::TraceContext;
+using detail::fresnel_dielectric;
 using Vec3 = Eigen::Vector3f;
 constexpr int kN = kPathWavelengths;
 constexpr float kPi = std::numbers::pi_v<float>;
@@ -130,19 +132,13 @@ struct PathMedium {
     }
 };
 
-float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
-    // Unpolarised Fresnel reflectance for relative index eta = n_t / n_i (Born & Wolf §1.5.3).
-    float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
-    if (sin2_t >= 1.0f) {
-        *cos_t = 0.0f;
-        return 1.0f;
-    }
-    float ct = std::sqrt(1.0f - sin2_t);
-    *cos_t = ct;
-    float rs = (cos_i - eta * ct) / (cos_i + eta * ct);
-    float rp = (eta * cos_i - ct) / (eta * cos_i + ct);
-    return 0.5f * (rs * rs + rp * rp);
-}
+// The BSSRDF probes' probability of each tangent axis (the normal axis takes the rest).
+constexpr float kTangentAxisProb = 0.1f;
+
+// Roulette at a BSSRDF entry point survives with min(1, 4 max_i w_i): the path from there is a
+// few events long, and killing a weight near 1 with probability 1 − w (the default rule) would
+// add variance to the half of the irradiance estimate its continuation carries.
+constexpr float kBssrdfRouletteScale = 4.0f;
 
 // Refractive NEE connects only from vertices within this many mean free paths (at the path's
 // least extinguished wavelength) of the boundary: the transmittance beyond is < e^-8 (3e-4).
@@ -151,7 +147,7 @@ constexpr float kRefractiveNeeDepth = 8.0f;
 class PathTracer {
 public:
     PathTracer(const Context& ctx, const SampledSpectrum& lambdas)
-        : c_(ctx), pm_(*ctx.medium, lambdas), basis_(lambdas) {
+        : c_(ctx), pm_(*ctx.medium, lambdas), basis_(lambdas), lambdas_(lambdas) {
         if (ctx.scene->floor) {
             const auto& a = ctx.scene->floor->albedo;
             floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
@@ -161,6 +157,12 @@ public:
         inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
         refractive_nee_ =
             ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
+        if (ctx.bssrdf != nullptr) {
+            max_radius_ = ctx.bssrdf->probe_radius();
+            for (int i = 0; i < kN; ++i) {
+                ploc_[i] = ctx.bssrdf->locate(lambdas[i]);
+            }
+        }
     }
 
     SampledSpectrum env_radiance(const std::array<float, 3>& rgb) const {
@@ -374,6 +376,9 @@ private:
     // The body's surface at distance t_body (outward normal n), from outside.
     bool hit_body(Path& p, float t_body, const Vec3& n, Rng& rng) const {
         p.o += t_body * p.d;
+        if (c_.bssrdf != nullptr) {
+            return bssrdf_entry(p, n, rng);
+        }
         if (c_.matched) {
             p.inside = true;
         } else if (p.split_first) {
@@ -404,6 +409,195 @@ private:
         p.inside = true;
         p.mis = false;
         return true;
+    }
+
+    // BSSRDF mode (RenderParams::bssrdf; the model of hdr/render/bssrdf.h): at the body's
+    // surface x_o (outward normal n) the path is reflected (Fresnel, split at the camera
+    // ray's first hit as split_at_body) or goes on with the exit factor π W(μ_o) of the
+    // separable BSSRDF divided by the probability of that choice; then an entry point x_i is
+    // sampled from the profile (bssrdf_probe).
+    bool bssrdf_entry(Path& p, const Vec3& n, Rng& rng) const {
+        const float cos_o = std::clamp(-p.d.dot(n), 0.0f, 1.0f);
+        const float eta = c_.scene->body.ior;
+        float cos_t;
+        const float f = eta != 1.0f ? fresnel_dielectric(cos_o, eta, &cos_t) : 0.0f;
+        const Vec3 refl = (p.d + 2.0f * cos_o * n).normalized();
+        float choice = 1.0f;
+        if (p.split_first) {
+            p.split_first = false;
+            if (f > 0.0f) {
+                p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, p.r);
+            }
+        } else if (rng.uniform_float() < f) {
+            p.d = refl;
+            p.mis = false;
+            return true;
+        } else {
+            choice = 1.0f - f;
+        }
+        if (!(1.0f - f > 0.0f)) {
+            return false;
+        }
+        // π W(μ_o) / (1 − F) = π V(μ_o) for the chosen transmission; π W with the split.
+        p.beta *= (kPi * (choice < 1.0f ? 1.0f : 1.0f - f)) * exit_ratios(cos_o);
+        return bssrdf_probe(p, n, rng);
+    }
+
+    // The probe segments of pbrt-v4's TabulatedBSSRDF::SampleSp / PDF_Sp (src/pbrt/bssrdf.h;
+    // King et al. 2013's projection along three axes): axis b of the frame (t, s, n) at x_o is
+    // chosen with probability 0.1, 0.1, 0.8 (pbrt-v4: 1/4, 1/4, 1/2; on the milk glass, whose
+    // surface is flat within the profile's reach except at the rim, a tangent probe mostly
+    // misses or lands where R_d is small, and 0.1 renders with 1.46x the efficiency
+    // 1/(noise² CPU-s) of 1/4: bench_render --noise), a radius r from the hero wavelength's profile
+    // and an azimuth φ give a point in the plane through x_o normal to b, and the line along b
+    // through it, within the sphere of radius R = max_radius() about x_o, meets the body in
+    // up to two points, one chosen uniformly. The density of x_i per unit surface area is
+    // then Σ_b P_b pdf_λ(r_b) |n_i · b| / hits_b (r_b the distance of x_i from x_o projected
+    // along b, hits_b the intersections of b's segment through x_i: counted exactly, where
+    // pbrt-v4 uses the sampled axis' count for all three); each wavelength's density enters
+    // the path-pdf ratios (as pbrt-v4's r_u), so wavelengths and axes are combined by the
+    // balance heuristic.
+    int probe_hits(const Vec3& start, const Vec3& axis, float len, float* t, Vec3* n) const {
+        float t0, t1;
+        Vec3 n0, n1;
+        if (!c_.scene->body.shape.intersect(start, axis, &t0, &t1, &n0, &n1)) {
+            return 0;
+        }
+        int k = 0;
+        if (t0 >= 0.0f && t0 <= len) {
+            t[k] = t0;
+            n[k++] = n0;
+        }
+        if (t1 >= 0.0f && t1 <= len && t1 > t0) {
+            t[k] = t1;
+            n[k++] = n1;
+        }
+        return k;
+    }
+
+    bool bssrdf_probe(Path& p, const Vec3& n_o, Rng& rng) const {
+        const DiffuseProfile& prof = *c_.bssrdf;
+        Vec3 frame[3];
+        orthonormal_basis(n_o, &frame[0], &frame[1]);
+        frame[2] = n_o;
+        constexpr float kAxisProb[3] = {
+            kTangentAxisProb, kTangentAxisProb, 1.0f - 2.0f * kTangentAxisProb};
+        const float ua = rng.uniform_float();
+        const int a = ua < kAxisProb[0] ? 0 : (ua < 2.0f * kAxisProb[0] ? 1 : 2);
+        const float u1 = rng.uniform_float();
+        const float u2 = rng.uniform_float();
+        const float r = prof.sample_radius(lambdas_[0], u1, u2, rng.uniform_float());
+        const float big_r = max_radius_;
+        if (!(r < big_r)) {
+            return false;
+        }
+        const float phi = 2.0f * kPi * rng.uniform_float();
+        const Vec3& b1 = frame[(a + 1) % 3];
+        const Vec3& b2 = frame[(a + 2) % 3];
+        const float len = 2.0f * std::sqrt(big_r * big_r - r * r);
+        const Vec3 start =
+            p.o + r * (std::cos(phi) * b1 + std::sin(phi) * b2) - 0.5f * len * frame[a];
+        float th[2];
+        Vec3 nh[2];
+        const int hits = probe_hits(start, frame[a], len, th, nh);
+        if (hits == 0) {
+            return false;
+        }
+        const int pick = hits == 2 && rng.uniform_float() < 0.5f ? 1 : 0;
+        const Vec3 pi = start + th[pick] * frame[a];
+        const Vec3 ni = nh[pick];
+        const Vec3 dx = pi - p.o;
+        SampledSpectrum pdf = SampledSpectrum::Zero();
+        for (int b = 0; b < 3; ++b) {
+            const float along = dx.dot(frame[b]);
+            const Vec3 across = dx - along * frame[b];
+            const float rb = across.norm();
+            if (!(rb < big_r)) {
+                continue;
+            }
+            const float cos_b = std::abs(ni.dot(frame[b]));
+            if (!(cos_b > 0.0f)) {
+                continue;
+            }
+            int hb = hits;
+            if (b != a) {
+                const float lb = 2.0f * std::sqrt(big_r * big_r - rb * rb);
+                float tb[2];
+                Vec3 nb[2];
+                hb = std::max(
+                    1, probe_hits(p.o + across - 0.5f * lb * frame[b], frame[b], lb, tb, nb));
+            }
+            for (int i = 0; i < kN; ++i) {
+                pdf[i] += kAxisProb[b] * prof.pdf(rb, ploc_[i]) * cos_b / hb;
+            }
+        }
+        if (!(pdf[0] > 0.0f)) {
+            return false;
+        }
+        const float dist = dx.norm();
+        SampledSpectrum sp;
+        for (int i = 0; i < kN; ++i) {
+            sp[i] = prof.profile(dist, ploc_[i]);
+        }
+        p.beta *= sp / pdf[0];
+        p.r *= pdf / pdf[0];
+        p.o = pi + c_.eps * ni;
+        if (!count_vertex(p)) {
+            return false;
+        }
+        // The light arriving at x_i, weighted by W(μ_i) cos θ_i: next-event estimation and a
+        // cosine-distributed direction, by the balance heuristic (as floor_vertex).
+        p.radiance += nee_bssrdf(p.o, ni, p.beta, p.r, rng);
+        const float v1 = rng.uniform_float();
+        const float v2 = rng.uniform_float();
+        const float cos_i = std::sqrt(1.0f - v1);
+        const float sin_i = std::sqrt(v1);
+        const float psi = 2.0f * kPi * v2;
+        Vec3 t1, t2;
+        orthonormal_basis(ni, &t1, &t2);
+        p.d = (sin_i * std::cos(psi) * t1 + sin_i * std::sin(psi) * t2 + cos_i * ni).normalized();
+        p.beta *= kPi * transmission(cos_i) * exit_ratios(cos_i);
+        p.pre_r_mean = p.r.mean();
+        p.seg_pdf0 = cos_i / kPi;
+        p.mis = true;
+        p.inside = false;
+        renormalise(&p.beta, &p.r, &p.pre_r_mean);
+        return cos_i > 0.0f && roulette(&p.beta, p.r, kBssrdfRouletteScale, rng);
+    }
+
+    // V(μ) of the separable BSSRDF at the path's wavelengths (W = T V, bssrdf.h).
+    SampledSpectrum exit_ratios(float mu) const {
+        SampledSpectrum v;
+        for (int i = 0; i < kN; ++i) {
+            v[i] = c_.bssrdf->exit_ratio(mu, ploc_[i]);
+        }
+        return v;
+    }
+
+    // T(μ) = 1 − F: the body's Fresnel transmission at outside cosine μ.
+    float transmission(float mu) const {
+        const float eta = c_.scene->body.ior;
+        float cos_t;
+        return eta != 1.0f ? 1.0f - fresnel_dielectric(mu, eta, &cos_t) : 1.0f;
+    }
+
+    SampledSpectrum nee_bssrdf(const Vec3& o,
+                               const Vec3& n,
+                               const SampledSpectrum& beta,
+                               const SampledSpectrum& r,
+                               Rng& rng) const {
+        const float u1 = rng.uniform_float();
+        const float u2 = rng.uniform_float();
+        LightProbe::Sample ls = c_.env->sample(u1, u2);
+        const Vec3& w = ls.direction;
+        const float cos_i = w.dot(n);
+        if (!(ls.pdf > 0.0f) || !(cos_i > 0.0f) || floor_distance(o, w) < kInf) {
+            return SampledSpectrum::Zero();
+        }
+        const SampledSpectrum wi = transmission(cos_i) * exit_ratios(cos_i);
+        const float pb = cos_i / kPi;
+        const float denom = (ls.pdf + pb) * r.mean();
+        return beta * wi * cos_i * env_radiance(ls.radiance) / denom;
     }
 
     // Table top at distance t_floor: a Lambertian vertex with NEE, then a cosine-distributed
@@ -684,10 +878,13 @@ private:
     const Context& c_;
     PathMedium pm_;
     SpectralBasis basis_;
+    SampledSpectrum lambdas_;
     SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();
     float nee_delta_max_ = 0.0f;
     bool refractive_nee_ = false;
     float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
+    float max_radius_ = 0.0f;    // BSSRDF mode: R = the profile's probe_radius()
+    std::array<DiffuseProfile::Location, kN> ploc_{};  // BSSRDF mode: the path's wavelengths
 };
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "hdr/core/rng.h"
+#include "hdr/render/bssrdf.h"
 #include "hdr/render/sampled_spectrum.h"
 #include "hdr/render/scene.h"
 
@@ -27,6 +28,8 @@ struct TraceContext {
     int64_t max_depth = 0;
     float eps = 1e-4f;
     bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
+    // The BSSRDF mode (RenderParams::bssrdf): the body's interior replaced by this profile.
+    const DiffuseProfile* bssrdf = nullptr;
 };
 
 /// One path from `o` in direction `d` (|d| = 1) at the wavelengths `lambdas` (hero first):

@@ -30,6 +30,22 @@ namespace hdr::render::detail {
 
 using Vec3d = Eigen::Vector3d;
 
+// Unpolarised Fresnel reflectance of a smooth interface for the cosine of incidence cos_i and
+// relative index eta = n_t / n_i (Born & Wolf §1.5.3); 1 under total internal reflection.
+// `cos_t` receives the cosine of the refracted direction (0 under total internal reflection).
+inline float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
+    float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0f) {
+        *cos_t = 0.0f;
+        return 1.0f;
+    }
+    float ct = std::sqrt(1.0f - sin2_t);
+    *cos_t = ct;
+    float rs = (cos_i - eta * ct) / (cos_i + eta * ct);
+    float rp = (eta * cos_i - ct) / (eta * cos_i + ct);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
 struct RefractiveConnection {
     Vec3d d;                // unit inside direction from x
     Vec3d y;                // exit point

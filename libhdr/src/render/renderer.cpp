@@ -48,6 +48,7 @@ Context render_context(const Scene& scene, const RenderParams& params) {
     ctx.max_depth = params.max_depth;
     ctx.eps = scene_epsilon(scene);
     ctx.refractive_nee = params.refractive_nee;
+    ctx.bssrdf = params.bssrdf.get();
     return ctx;
 }
 
@@ -298,6 +299,19 @@ Result<void> RenderParams::validate() const {
     return {};
 }
 
+Result<void> check_profile_matches(const DiffuseProfile& profile, const Body& body) {
+    if (profile.ior() != body.ior || profile.lambda_nm() != body.medium->lambda_nm()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "render",
+                          "the diffuse profile (ior " + format_number(profile.ior()) + ", " +
+                              std::to_string(profile.lambda_nm().size()) +
+                              " wavelengths) is not of the body's medium (ior " +
+                              format_number(body.ior) + ", " + std::to_string(body.medium->size()) +
+                              " wavelengths)");
+    }
+    return {};
+}
+
 std::string RenderReport::to_string() const {
     std::ostringstream os;
     os << paths << " paths, " << vertices << " vertices (mean depth " << mean_depth() << "), "
@@ -312,6 +326,9 @@ Result<RenderResult> render(const Scene& scene,
                             const std::atomic<bool>* cancel) {
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(scene.validate());
+    if (params.bssrdf) {
+        HDR_RETURN_IF_ERROR(check_profile_matches(*params.bssrdf, scene.body));
+    }
     const Context ctx = render_context(scene, params);
     const CameraRays cam(scene.camera, params.width, params.height);
 

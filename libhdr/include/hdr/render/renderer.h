@@ -84,6 +84,7 @@
 #include "hdr/core/error.h"
 #include "hdr/core/image.h"
 #include "hdr/core/progress.h"
+#include "hdr/render/bssrdf.h"
 #include "hdr/render/scene.h"
 
 namespace hdr::render {
@@ -117,6 +118,16 @@ struct RenderParams {
     /// Also return each pixel's estimated variance of its mean (RenderResult::variance).
     /// Needs spp >= 2 (and noise_batch >= 2 with a noise target).
     bool variance = false;
+    /// BSSRDF mode, an APPROXIMATION (hdr-render --bssrdf): the body's interior is replaced by
+    /// this diffuse profile of its medium (hdr/render/bssrdf.h; computed for the body's ior and
+    /// the medium's wavelength grid). A path that meets the body is reflected (Fresnel) or
+    /// leaves it again at a point sampled from the profile (probe rays along three axes, the
+    /// balance heuristic over axes and wavelengths), where the light arriving is estimated by
+    /// next-event estimation and a cosine-distributed direction weighted by W(μ). Paths take a
+    /// few events instead of ~1500 in milk; light that crosses the body (to the table behind
+    /// it) and the body's curvature within the profile's reach are not modelled. Its measured
+    /// error is in apps/hdr-render/README.md ("BSSRDF"). nullptr: the exact estimator.
+    std::shared_ptr<const DiffuseProfile> bssrdf;
     /// What is rendered, in words (hdr-render writes its scene, medium and probe flags):
     /// recorded with the image (RenderProvenance) so that combine_partial_renders refuses parts
     /// of different scenes. One line (no newline); empty: not recorded.
@@ -133,6 +144,10 @@ struct RenderParams {
     /// `variance` with spp < 2.
     Result<void> validate() const;
 };
+
+/// kInvalidArgument unless `profile` was computed for `body`: the same refractive index and the
+/// medium's wavelength grid (render() checks this for RenderParams::bssrdf).
+Result<void> check_profile_matches(const DiffuseProfile& profile, const Body& body);
 
 /// Per-render statistics.
 struct RenderReport {
