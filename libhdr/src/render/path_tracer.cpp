@@ -207,8 +207,11 @@ public:
                           Rng& rng,
                           uint64_t* vertices,
                           const SampledSpectrum& r_init = SampledSpectrum::Ones(),
-                          bool split_first = false) const {
+                          bool split_first = false,
+                          const float* strata = nullptr) const {
         Path p;
+        p.strata = strata;
+        p.strata_left = strata != nullptr ? detail::kBssrdfStrata : 0;
         p.o = o;
         p.d = d;
         p.r = r_init;
@@ -235,10 +238,22 @@ private:
         float rnee_pdf = 0.0f;    // refractive-NEE pdf of the last exit (0: not reachable)
         bool from_scatter = false;  // the current segment starts at a scattering vertex
         Vec3 last_scatter = Vec3::Zero();
-        bool split_first = false;  // split at the next body hit (see trace)
+        bool split_first = false;       // split at the next body hit (see trace)
+        const float* strata = nullptr;  // stratified numbers for the first BSSRDF vertex
+        int strata_left = 0;
         int64_t depth = 0;
         uint64_t* vertices = nullptr;  // vertex counter of the caller
     };
+
+    // The next random number of the path's first BSSRDF vertex: from the pixel's stratified
+    // set while it lasts (trace_path), then from the generator.
+    static float draw(Path& p, Rng& rng) {
+        if (p.strata_left > 0) {
+            --p.strata_left;
+            return p.strata[detail::kBssrdfStrata - 1 - p.strata_left];
+        }
+        return rng.uniform_float();
+    }
 
     // Counts a vertex; false when it exceeds the depth limit (the path ends there).
     bool count_vertex(Path& p) const {
@@ -482,16 +497,16 @@ private:
         frame[2] = n_o;
         constexpr float kAxisProb[3] = {
             kTangentAxisProb, kTangentAxisProb, 1.0f - 2.0f * kTangentAxisProb};
-        const float ua = rng.uniform_float();
+        const float ua = draw(p, rng);
         const int a = ua < kAxisProb[0] ? 0 : (ua < 2.0f * kAxisProb[0] ? 1 : 2);
-        const float u1 = rng.uniform_float();
-        const float u2 = rng.uniform_float();
-        const float r = prof.sample_radius(lambdas_[0], u1, u2, rng.uniform_float());
+        const float u1 = draw(p, rng);
+        const float u2 = draw(p, rng);
+        const float r = prof.sample_radius(lambdas_[0], u1, u2, draw(p, rng));
         const float big_r = max_radius_;
         if (!(r < big_r)) {
             return false;
         }
-        const float phi = 2.0f * kPi * rng.uniform_float();
+        const float phi = 2.0f * kPi * draw(p, rng);
         const Vec3& b1 = frame[(a + 1) % 3];
         const Vec3& b2 = frame[(a + 2) % 3];
         const float len = 2.0f * std::sqrt(big_r * big_r - r * r);
@@ -503,7 +518,8 @@ private:
         if (hits == 0) {
             return false;
         }
-        const int pick = hits == 2 && rng.uniform_float() < 0.5f ? 1 : 0;
+        const float upick = draw(p, rng);
+        const int pick = hits == 2 && upick < 0.5f ? 1 : 0;
         const Vec3 pi = start + th[pick] * frame[a];
         const Vec3 ni = nh[pick];
         const Vec3 dx = pi - p.o;
@@ -547,9 +563,12 @@ private:
         }
         // The light arriving at x_i, weighted by W(μ_i) cos θ_i: next-event estimation and a
         // cosine-distributed direction, by the balance heuristic (as floor_vertex).
-        p.radiance += nee_bssrdf(p.o, ni, p.beta, p.r, rng);
-        const float v1 = rng.uniform_float();
-        const float v2 = rng.uniform_float();
+        const float w1 = draw(p, rng);
+        const float w2 = draw(p, rng);
+        p.radiance += nee_bssrdf(p.o, ni, p.beta, p.r, w1, w2);
+        const float v1 = draw(p, rng);
+        const float v2 = draw(p, rng);
+        p.strata_left = 0;
         const float cos_i = std::sqrt(1.0f - v1);
         const float sin_i = std::sqrt(v1);
         const float psi = 2.0f * kPi * v2;
@@ -585,9 +604,8 @@ private:
                                const Vec3& n,
                                const SampledSpectrum& beta,
                                const SampledSpectrum& r,
-                               Rng& rng) const {
-        const float u1 = rng.uniform_float();
-        const float u2 = rng.uniform_float();
+                               float u1,
+                               float u2) const {
         LightProbe::Sample ls = c_.env->sample(u1, u2);
         const Vec3& w = ls.direction;
         const float cos_i = w.dot(n);
@@ -898,8 +916,9 @@ SampledSpectrum trace_path(const TraceContext& ctx,
                            Rng& rng,
                            uint64_t* vertices,
                            const SampledSpectrum& r_init,
-                           bool split_first) {
-    return PathTracer(ctx, lambdas).trace(o, d, rng, vertices, r_init, split_first);
+                           bool split_first,
+                           const float* strata) {
+    return PathTracer(ctx, lambdas).trace(o, d, rng, vertices, r_init, split_first, strata);
 }
 
 }  // namespace detail

@@ -49,7 +49,13 @@ SampledSpectrum trace_path(const TraceContext& ctx,
                            Rng& rng,
                            uint64_t* vertices,
                            const SampledSpectrum& r_init = SampledSpectrum::Ones(),
-                           bool split_first = false);
+                           bool split_first = false,
+                           const float* strata = nullptr);
+
+/// The random numbers of a path's first BSSRDF vertex (probe axis, radius, azimuth, hit, light
+/// sample, continuation) that render() takes from a stratified set per pixel (`strata` of
+/// trace_path: kBssrdfStrata numbers in [0, 1), each uniform on its own).
+inline constexpr int kBssrdfStrata = 10;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): the seed hash of pixels and slab faces.
 inline uint64_t splitmix64(uint64_t x) {
