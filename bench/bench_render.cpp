@@ -134,6 +134,7 @@ struct Variant {
     bool noise_target = false;
     double delta_m = 0.0;
     bool bssrdf = false;
+    int64_t bssrdf_paths = 0;  // walks of its own profile (0: PROFILE_PATHS')
 };
 
 // Two renders' statistics over the glass pixels (see run_noise).
@@ -207,6 +208,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"delta-M f=0.5 (approx.)", true, true, false, false, false, 0.5},
         {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
         {"bssrdf (approx.)", true, true, false, false, false, 0.0, true},
+        {"bssrdf, 4096-walk profile (approx.)", true, true, false, false, false, 0.0, true, 4096},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
@@ -260,6 +262,12 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         p.refractive_nee = v.refractive_nee;
         if (v.bssrdf) {
             p.bssrdf = shared_profile;
+            if (v.bssrdf_paths > 0) {
+                hdr::render::ProfileParams own;
+                own.paths = v.bssrdf_paths;
+                p.bssrdf = std::make_shared<const hdr::render::DiffuseProfile>(
+                    hdr::render::DiffuseProfile::compute(*medium, 1.345f, own).value());
+            }
         }
         p.stratify_wavelengths = v.stratify;
         p.single_wavelength = v.single;

@@ -4,6 +4,7 @@
 //
 //   hdr-render --scene milk-glass|sphere|box|slab [--medium milk --fat 3.5 --protein 3.0 ...]
 //              [--probe FILE] [--spp N] [--size WxH] [--seed S] [--threads N] -o OUT.{exr,hdr}
+//              [--bssrdf [--bssrdf-paths N] [--bssrdf-table FILE]]
 //   hdr-render --scene slab --albedo A --tau T --g G --n-rel N [--view-deg D] --spp N --json
 //   hdr-render --combine PART.exr... -o OUT.exr
 

@@ -368,3 +368,40 @@ TEST(DiffuseProfile, RenderRefusesAProfileOfAnotherBody) {
 }
 
 }  // namespace
+
+namespace {
+
+// The BSSRDF mode keeps render()'s determinism: the stratified numbers of a sample depend only
+// on the seed, the pixel and the sample index, so the image is the same whatever the threads.
+TEST(DiffuseProfile, BssrdfRenderIsDeterministicWhateverTheThreadCount) {
+    auto medium = std::make_shared<const Medium>(Medium::grey(19.8f, 0.2f, 0.7f));
+    ProfileParams pp;
+    pp.paths = 256;
+    pp.threads = 1;
+    auto one = DiffuseProfile::compute(*medium, 1.345f, pp);
+    pp.threads = 2;
+    auto two = DiffuseProfile::compute(*medium, 1.345f, pp);
+    ASSERT_TRUE(one.ok() && two.ok());
+    EXPECT_EQ(one->to_text(), two->to_text());
+    auto env = std::make_shared<hdr::render::LightProbe>(hdr::render::builtin_sky());
+    auto scene = hdr::render::make_builtin_scene(
+        hdr::render::SceneKind::kMilkGlass, medium, 1.345f, env, 1.0f);
+    hdr::render::RenderParams rp;
+    rp.width = rp.height = 16;
+    rp.spp = 4;
+    rp.tile_size = 4;
+    rp.bssrdf = std::make_shared<const DiffuseProfile>(std::move(*one));
+    rp.threads = 1;
+    auto a = hdr::render::render(scene, rp);
+    rp.threads = 2;
+    auto b = hdr::render::render(scene, rp);
+    ASSERT_TRUE(a.ok() && b.ok());
+    double sum = 0.0;
+    for (size_t i = 0; i < a->image.data().size(); ++i) {
+        ASSERT_EQ(a->image.data()[i], b->image.data()[i]) << i;
+        sum += a->image.data()[i];
+    }
+    EXPECT_GT(sum, 0.0);
+}
+
+}  // namespace

@@ -38,10 +38,10 @@
 ///
 /// Why per wavelength rather than pbrt-v4's BSSRDFTable over albedo × radius (photon beam
 /// diffusion, Habel et al. 2013, for one phase function): a composed medium has its own Mie
-/// phase function at each wavelength (milk: g 0.85–0.93 over 375–775 nm), which an albedo
-/// table for a single phase function cannot hold; the medium's own grid (17 wavelengths for
-/// hdr/media's defaults) is few enough to simulate directly, and the table is cached
-/// (to_text/from_text, keyed by fingerprint()) so that a render does not pay for it again.
+/// phase function at each wavelength, which an albedo table for a single phase function
+/// cannot hold; the medium's own wavelength grid is few enough to simulate directly, and the
+/// table is cached (to_text/from_text, keyed by fingerprint()) so that a render does not pay
+/// for it again (its cost for milk: docs/measurements.md #14).
 ///
 /// Tabulation: per grid wavelength, the leaving flux in annuli of geometrically growing radius
 /// (ρ_0 = 0, ρ_1 = 1e-3, ρ_{k+1} = 1.12 ρ_k in optical units, up to the last radius reached),
