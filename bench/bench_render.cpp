@@ -245,6 +245,9 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
             std::string(v.name).find(only) == std::string::npos) {
             continue;
         }
+        if (v.bssrdf_paths > profile_paths) {
+            continue;  // the short comparison's profile is smaller than this variant's
+        }
         auto used = v.similarity ? similar : medium;
         if (v.delta_m > 0) {
             used = std::make_shared<const hdr::render::Medium>(medium->delta_m(v.delta_m).value());
