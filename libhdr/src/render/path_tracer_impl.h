@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "hdr/core/rng.h"
+#include "hdr/render/bssrdf.h"
 #include "hdr/render/sampled_spectrum.h"
 #include "hdr/render/scene.h"
 
@@ -27,6 +28,8 @@ struct TraceContext {
     int64_t max_depth = 0;
     float eps = 1e-4f;
     bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
+    // The BSSRDF mode (RenderParams::bssrdf): the body's interior replaced by this profile.
+    const DiffuseProfile* bssrdf = nullptr;
 };
 
 /// One path from `o` in direction `d` (|d| = 1) at the wavelengths `lambdas` (hero first):
@@ -46,7 +49,13 @@ SampledSpectrum trace_path(const TraceContext& ctx,
                            Rng& rng,
                            uint64_t* vertices,
                            const SampledSpectrum& r_init = SampledSpectrum::Ones(),
-                           bool split_first = false);
+                           bool split_first = false,
+                           const float* strata = nullptr);
+
+/// The random numbers of a path's first BSSRDF vertex (probe axis, radius, azimuth, hit, light
+/// sample, continuation) that render() takes from a stratified set per pixel (`strata` of
+/// trace_path: kBssrdfStrata numbers in [0, 1), each uniform on its own).
+inline constexpr int kBssrdfStrata = 10;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): the seed hash of pixels and slab faces.
 inline uint64_t splitmix64(uint64_t x) {
