@@ -362,17 +362,25 @@ TEST(RenderCli, CombineRefusesRepeatedAndForeignParts) {
 
 TEST(RenderCli, InterruptLeavesNoOutput) {
     hdr::test::TempDir dir;
+    hdr::test::TempDir logs;  // the tool's stderr, outside the directory that must stay empty
     std::string out = dir.file("never.exr");
+    std::string log = logs.file("stderr.txt");
     std::string cmd = std::string(HDR_RENDER_EXE) +
                       " --scene milk-glass --medium hg --sigma-s 20 --sigma-a 0.001 --g 0.7"
-                      " --size 256x256 --spp 100000 -q -o " +
-                      out +
+                      " --size 256x256 --spp 100000 -o " +
+                      out + " 2>" + log +
                       " & pid=$!;"
-                      // A background job of a non-interactive shell starts with SIGINT
-                      // ignored until the tool installs its handler (after its set-up, which
-                      // can take over a second on a loaded machine): resend until it stops.
-                      " for i in $(seq 60); do sleep 1; kill -INT $pid 2>/dev/null || break; done;"
-                      " wait $pid; echo rc=$?";
+                      // SIGINT only once the render has started (its first progress line):
+                      // during the set-up the signal ends the process at once (common/
+                      // interrupt.h), which leaves nothing either but is not the path under
+                      // test. A background job of a non-interactive shell may also start with
+                      // SIGINT ignored, so resend until the tool stops.
+                      " for i in $(seq 600); do grep -q rendering " +
+                      log +
+                      " && break; sleep 0.1; done;"
+                      " for i in $(seq 60); do kill -INT $pid 2>/dev/null || break; sleep 1; done;"
+                      " wait $pid; echo rc=$?; cat " +
+                      log;
     FILE* p = popen(("bash -c '" + cmd + "' 2>&1").c_str(), "r");
     std::string text;
     char buf[512];
