@@ -215,7 +215,9 @@ TEST(DebevecCrossChannel, DISABLED_Sweep) {
 // Measured (docs/measurements.md "#17 response at 3 stops"): ratios 0.73-0.98, mean 0.84;
 // worst case 0.0445 against the default's 0.0587.
 TEST(DebevecCrossChannel, ThreeStopHeldOutBracketsImprove) {
-    const int width = test::kSanitizerBuild ? 100 : 200;
+    // 200 px in the sanitized build too: its bounds are measurements at this size (at 100 px
+    // BrightRings measured 0.054 with the prior, above the 0.05 bound).
+    const int width = 200;
     double ratio_sum = 0.0;
     double worst_prior = 0.0;
     int cases = 0;
