@@ -15,9 +15,13 @@ set(HDR_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefin
   -fno-omit-frame-pointer)
 file(GLOB HDR_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/libhdr/src/core/*.cpp
-  ${PROJECT_SOURCE_DIR}/libhdr/src/io/*.cpp)
+  ${PROJECT_SOURCE_DIR}/libhdr/src/io/*.cpp
+  # The diffuse-profile table (render/bssrdf.cpp) and what it links: the render, media and mie
+  # modules (a static library: a target pulls in only the objects it uses).
+  ${PROJECT_SOURCE_DIR}/libhdr/src/render/*.cpp
+  ${PROJECT_SOURCE_DIR}/libhdr/src/mie/*.cpp
+  ${PROJECT_SOURCE_DIR}/libhdr/src/media/*.cpp)
 list(APPEND HDR_FUZZ_LIB_SOURCES
-  ${PROJECT_SOURCE_DIR}/libhdr/src/mie/complex_parse.cpp
   ${PROJECT_SOURCE_DIR}/libhdr/src/response/response_curve.cpp
   ${PROJECT_SOURCE_DIR}/libhdr/src/pipeline/response_csv.cpp
   ${PROJECT_SOURCE_DIR}/libhdr/src/tonemap/ward_human.cpp)
@@ -28,9 +32,10 @@ target_compile_definitions(hdr_fuzz_lib PRIVATE HDR_VERSION_STRING="${PROJECT_VE
 target_compile_options(hdr_fuzz_lib PRIVATE -g -fsanitize=fuzzer-no-link ${HDR_FUZZ_SANITIZE})
 target_link_libraries(hdr_fuzz_lib
   PUBLIC Eigen3::Eigen TBB::tbb Threads::Threads
-  PRIVATE ${OpenCV_LIBS} OpenEXR::OpenEXR PkgConfig::EXIV2 hdr_warnings)
+  PRIVATE ${OpenCV_LIBS} OpenEXR::OpenEXR PkgConfig::EXIV2 PkgConfig::LIBRAW ZLIB::ZLIB JPEG::JPEG
+          TIFF::TIFF hdr_warnings)
 
-set(HDR_FUZZ_TARGETS rgbe pfm exr stack_file manifest response_csv complex view)
+set(HDR_FUZZ_TARGETS rgbe pfm exr stack_file manifest response_csv complex view profile)
 foreach(name ${HDR_FUZZ_TARGETS})
   add_executable(${name}_fuzz ${name}_fuzz.cpp)
   target_compile_options(${name}_fuzz PRIVATE -g -fsanitize=fuzzer ${HDR_FUZZ_SANITIZE})
