@@ -278,6 +278,15 @@ TEST(DiffuseProfile, TextRoundTripAndErrors) {
     cut.resize(cut.size() / 2);
     EXPECT_FALSE(DiffuseProfile::from_text(cut, "t.txt").ok());
     EXPECT_FALSE(DiffuseProfile::from_text("P3\n1 1\n", "t.txt").ok());
+    // An exit weight beyond float's range (profile_fuzz: it answered exit_weight = inf).
+    std::string huge = p->to_text();
+    const size_t mu = huge.find("\nmu ");
+    ASSERT_NE(mu, std::string::npos);
+    huge.replace(mu + 4, huge.find(' ', mu + 4) - (mu + 4), "1.7e139");  // the first weight
+    auto bad = DiffuseProfile::from_text(huge, "t.txt");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("bad exit weight"), std::string::npos)
+        << bad.error().message;
 }
 
 TEST(DiffuseProfile, RejectsBadInput) {

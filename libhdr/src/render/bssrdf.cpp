@@ -615,6 +615,8 @@ Result<DiffuseProfile> DiffuseProfile::from_text(std::string_view text,
         std::string w1, w2;
         if (!next(&ls, "lambda") || !(ls >> lambda >> w1 >> t.sigma_t >> w2 >> t.mean_radius) ||
             w1 != "sigma_t" || w2 != "mean_radius" || !(t.sigma_t > 0.0f) ||
+            !std::isfinite(t.sigma_t) || !(t.mean_radius >= 0.0) ||
+            !std::isfinite(static_cast<float>(t.mean_radius)) ||
             (k > 0 && !(lambda > out.lambda_.back()))) {
             return fail("expected 'lambda L sigma_t S mean_radius M' (increasing L, S > 0)");
         }
@@ -632,7 +634,9 @@ Result<DiffuseProfile> DiffuseProfile::from_text(std::string_view text,
             return fail("expected 'mu ...'");
         }
         while (ls >> v) {
-            if (!(v >= 0.0)) {
+            // Finite as a float too: the queries answer in float (profile_fuzz found a
+            // 1.7e139 weight that read as a double and answered inf).
+            if (!(v >= 0.0) || !std::isfinite(static_cast<float>(v))) {
                 return fail("bad exit weight");
             }
             t.weight_mu.push_back(v);
