@@ -8,6 +8,8 @@
 
 #include "hdr/io/exif.h"
 
+#include "stack_checks_impl.h"
+
 namespace hdr::pipeline {
 
 Result<bool> is_raw_stack(std::span<const std::string> images) {
@@ -46,19 +48,7 @@ Result<RawStackResult> merge_raw_stack(std::span<const std::string> images,
                                        std::span<const double> exposures,
                                        const RawStackParams& params,
                                        const StageProgressFn& progress) {
-    if (images.size() != exposures.size()) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "",
-                          std::to_string(exposures.size()) + " exposure values for " +
-                              std::to_string(images.size()) + " images");
-    }
-    if (images.size() < 2) {
-        return make_error(ErrorCode::kInvalidData,
-                          images.empty() ? "" : images[0],
-                          images.empty() ? "no images"
-                                         : "is the only image: merging needs at least two "
-                                           "exposures");
-    }
+    HDR_RETURN_IF_ERROR(detail::check_stack_files(images, exposures));
     HDR_RETURN_IF_ERROR(params.read.validate());
     HDR_RETURN_IF_ERROR(params.merge.validate());
     for (size_t k = 0; k < images.size(); ++k) {

@@ -12,6 +12,8 @@
 #include "hdr/io/stack_file.h"
 #include "hdr/pipeline/response_csv.h"
 
+#include "stack_checks_impl.h"
+
 namespace hdr::pipeline {
 namespace {
 
@@ -138,19 +140,7 @@ Result<merge::StackMergeResult> merge_stack(std::span<const std::string> images,
                                             std::span<const double> exposures,
                                             const StackParams& params,
                                             const StageProgressFn& progress) {
-    if (images.size() != exposures.size()) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "",
-                          std::to_string(exposures.size()) + " exposure values for " +
-                              std::to_string(images.size()) + " images");
-    }
-    if (images.size() < 2) {
-        return make_error(ErrorCode::kInvalidData,
-                          images.empty() ? "" : images[0],
-                          images.empty() ? "no images"
-                                         : "is the only image: merging needs at least two "
-                                           "exposures");
-    }
+    HDR_RETURN_IF_ERROR(detail::check_stack_files(images, exposures));
     if (!params.response_file.empty() && params.response != merge::ResponseSource::kGiven) {
         return make_error(ErrorCode::kInvalidArgument,
                           params.response_file,

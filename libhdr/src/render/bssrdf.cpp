@@ -21,6 +21,7 @@
 #include "hdr/core/rng.h"
 
 #include "core/parallel_impl.h"
+#include "grid_impl.h"
 #include "path_tracer_impl.h"
 #include "refraction_impl.h"
 
@@ -394,23 +395,7 @@ void DiffuseProfile::finish() {
 }
 
 void DiffuseProfile::locate(float lambda_nm, int* k, float* t) const {
-    const int n = static_cast<int>(lambda_.size());
-    if (n == 1 || lambda_nm <= lambda_.front()) {
-        *k = 0;
-        *t = 0.0f;
-        return;
-    }
-    if (lambda_nm >= lambda_.back()) {
-        *k = n - 2;
-        *t = 1.0f;
-        return;
-    }
-    int i = static_cast<int>(std::upper_bound(lambda_.begin(), lambda_.end(), lambda_nm) -
-                             lambda_.begin()) -
-            1;
-    i = std::clamp(i, 0, n - 2);
-    *k = i;
-    *t = (lambda_nm - lambda_[i]) / (lambda_[i + 1] - lambda_[i]);
+    detail::locate_on_grid(lambda_, lambda_nm, k, t);
 }
 
 float DiffuseProfile::table_profile(const Table& t, float r_mm) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "grid_impl.h"
+
 namespace hdr::render {
 
 Result<void> Medium::validate(const std::vector<float>& lambda,
@@ -135,23 +137,7 @@ Result<Medium> Medium::delta_m(double f) const {
 }
 
 void Medium::locate(float lambda_nm, int* index, float* t) const {
-    const int n = static_cast<int>(lambda_.size());
-    if (n == 1 || lambda_nm <= lambda_.front()) {
-        *index = 0;
-        *t = 0.0f;
-        return;
-    }
-    if (lambda_nm >= lambda_.back()) {
-        *index = n - 2;
-        *t = 1.0f;
-        return;
-    }
-    int i = static_cast<int>(std::upper_bound(lambda_.begin(), lambda_.end(), lambda_nm) -
-                             lambda_.begin()) -
-            1;
-    i = std::clamp(i, 0, n - 2);
-    *index = i;
-    *t = (lambda_nm - lambda_[i]) / (lambda_[i + 1] - lambda_[i]);
+    detail::locate_on_grid(lambda_, lambda_nm, index, t);
 }
 
 std::string Medium::to_string() const {
