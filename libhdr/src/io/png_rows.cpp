@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // PNG by rows (hdr/io/png_rows.h), the chunks written here and the image data compressed with
-// zlib in independent segments on the thread pool, as pigz does for gzip (Adler, pigz.c):
+// zlib in independent segments on the thread pool, as pigz does for gzip (Adler, pigz.c).
+// Written by hand because libpng deflates the image data as one serial stream and has no call
+// that takes already-compressed IDAT data; the chunk layer is small (RFC 2083 §3-4) and
+// libpng still decodes every file in the tests (PngRows.SegmentedFilesDecodeToTheRoundedValues):
 // each segment of rows is a raw deflate stream started afresh and ended by a sync flush
 // (deflate.c Z_SYNC_FLUSH: the blocks end byte-aligned and not final), the last one by
 // Z_FINISH, so that their concatenation behind the two-byte zlib header is one valid deflate
