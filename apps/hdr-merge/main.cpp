@@ -102,8 +102,8 @@ Result<std::vector<double>> parse_times(const std::string& list) {
 /// Writes one radiance-like image and passes on what the writer did at its format's limits.
 Result<void> write_hdr(const Options& o, const std::string& path, const Image& image) {
     io::WriteOptions w;
-    // PIZ: lossless like the library's ZIP default, and on a 12 MP merge 2.6x faster to write
-    // and 12% smaller (docs/measurements.md, "#17 whole merge").
+    // PIZ: lossless like the library's ZIP default, faster to write and smaller on real
+    // merges (measured in docs/measurements.md, "#17 whole merge").
     w.exr_compression = io::ExrCompression::kPiz;
     if (o.half || o.full_float) {
         w.half = o.half;

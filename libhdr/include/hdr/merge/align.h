@@ -94,9 +94,9 @@ struct AlignParams {
     /// A pair that ECC cannot align (no convergence, or a correlation below min_correlation)
     /// keeps its bitmaps' translation, with a note, instead of being dropped, when the bitmaps
     /// trust it and disagree on at most this fraction of their informative bits after the
-    /// shift: the darkest frames of real stacks (St. Louis 1/30 s, Memorial 1/32 and 1/128 s),
-    /// black but for a few windows, where mid-ranks are mostly noise, have 0.01-0.16 %
-    /// differing bits; a frame of another scene had 15 %, a rotated one 6-10 %. [0, 1).
+    /// shift: the darkest frames of real stacks (black but for a few windows, where mid-ranks
+    /// are mostly noise) differ in far fewer bits than a frame of another scene or a rotated
+    /// one, and the default lies between the two. [0, 1).
     double max_bit_error_for_translation = 0.02;
     /// A warp that moves a corner of the frame by more than this fraction of the diagonal
     /// (beyond the translation search) is dropped as implausible. (0, 1].
