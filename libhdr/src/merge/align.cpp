@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <sstream>
 #include <utility>
@@ -67,6 +68,7 @@ int percentile_of(const Histogram& cdf, double p) {
 
 struct Pyramid {
     std::vector<cv::Mat> levels;  // [0] is full resolution
+    std::vector<Histogram> cdfs;  // cdf_of(levels[i]), computed once per frame
 };
 
 Pyramid build_pyramid(const CodeImage& f, int max_bits) {
@@ -84,30 +86,64 @@ Pyramid build_pyramid(const CodeImage& f, int max_bits) {
                    cv::INTER_AREA);
         p.levels.push_back(half);
     }
+    for (const cv::Mat& level : p.levels) {
+        p.cdfs.push_back(cdf_of(level));
+    }
     return p;
 }
 
-/// Threshold and exclusion bitmaps of one level (Ward 2003, section 2).
-void bitmaps(const cv::Mat& grey, int threshold, int exclude, cv::Mat* tb, cv::Mat* eb) {
-    cv::compare(grey, threshold, *tb, cv::CMP_GT);
-    cv::Mat lo;
-    cv::Mat hi;
-    cv::compare(grey, threshold - exclude, lo, cv::CMP_LT);
-    cv::compare(grey, threshold + exclude, hi, cv::CMP_GT);
-    cv::bitwise_or(lo, hi, *eb);
+/// Threshold and exclusion bitmaps of one level (Ward 2003, section 2) in one byte per pixel:
+/// bit 0 is the threshold bit (grey > threshold), bit 1 the exclusion bit (grey outside
+/// threshold ± exclude, i.e. informative).
+cv::Mat bitmaps(const cv::Mat& grey, int threshold, int exclude) {
+    cv::Mat out(grey.size(), CV_8U);
+    std::array<uint8_t, 256> code{};
+    for (int v = 0; v < 256; ++v) {
+        code[static_cast<size_t>(v)] = static_cast<uint8_t>(
+            (v > threshold ? 1 : 0) | (v < threshold - exclude || v > threshold + exclude ? 2 : 0));
+    }
+    for (int y = 0; y < grey.rows; ++y) {
+        const auto* g = grey.ptr<uint8_t>(y);
+        auto* o = out.ptr<uint8_t>(y);
+        for (int x = 0; x < grey.cols; ++x) {
+            o[x] = code[g[x]];
+        }
+    }
+    return out;
 }
 
-/// `src` moved by (dx, dy), zero-filled (as excluded) where nothing moves in.
-cv::Mat shifted(const cv::Mat& src, int dx, int dy) {
-    cv::Mat dst = cv::Mat::zeros(src.size(), src.type());
-    const int w = src.cols - std::abs(dx);
-    const int h = src.rows - std::abs(dy);
+/// Differing and informative bits of `a` against `b` moved by (dx, dy) (b's pixel (x, y) lands
+/// on a's (x + dx, y + dy); nothing moves in at the borders, which counts as excluded): Ward's
+/// XOR of the threshold bitmaps ANDed with both exclusion bitmaps, counted without making the
+/// shifted bitmaps (the same counts, in one pass over the overlap).
+struct BitCounts {
+    int64_t differing = 0;
+    int64_t informative = 0;
+};
+
+BitCounts count_bits(const cv::Mat& a, const cv::Mat& b, int dx, int dy) {
+    BitCounts c;
+    const int w = a.cols - std::abs(dx);
+    const int h = a.rows - std::abs(dy);
     if (w <= 0 || h <= 0) {
-        return dst;
+        return c;
     }
-    src(cv::Rect(std::max(0, -dx), std::max(0, -dy), w, h))
-        .copyTo(dst(cv::Rect(std::max(0, dx), std::max(0, dy), w, h)));
-    return dst;
+    const int ax = std::max(0, dx);
+    const int bx = std::max(0, -dx);
+    for (int y = std::max(0, dy); y < std::max(0, dy) + h; ++y) {
+        const uint8_t* pa = a.ptr<uint8_t>(y) + ax;
+        const uint8_t* pb = b.ptr<uint8_t>(y - dy) + bx;
+        uint32_t diff = 0;
+        uint32_t inf = 0;
+        for (int x = 0; x < w; ++x) {
+            const uint8_t both = static_cast<uint8_t>((pa[x] & pb[x]) >> 1);  // informative in both
+            inf += both;
+            diff += static_cast<uint8_t>((pa[x] ^ pb[x]) & both);
+        }
+        c.differing += diff;
+        c.informative += inf;
+    }
+    return c;
 }
 
 struct PairResult {
@@ -124,8 +160,8 @@ struct PairResult {
 PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& params) {
     PairResult r;
     // A common percentile whose thresholds are furthest from the clipped ends in both frames.
-    const Histogram ca = cdf_of(a.levels[0]);
-    const Histogram cb = cdf_of(b.levels[0]);
+    const Histogram& ca = a.cdfs[0];
+    const Histogram& cb = b.cdfs[0];
     int best_margin = -1;
     for (int i = 2; i <= 98; ++i) {
         const double p = i / 100.0;
@@ -152,33 +188,26 @@ PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& par
     for (int lev = nlev - 1; lev >= 0; --lev) {
         sx *= 2;
         sy *= 2;
-        const cv::Mat& ga = a.levels[static_cast<size_t>(lev)];
-        const cv::Mat& gb = b.levels[static_cast<size_t>(lev)];
-        cv::Mat tba, eba, tbb, ebb;
-        bitmaps(ga, percentile_of(cdf_of(ga), r.percentile), params.exclude_range, &tba, &eba);
-        bitmaps(gb, percentile_of(cdf_of(gb), r.percentile), params.exclude_range, &tbb, &ebb);
-        int best_err = -1;
+        const auto l = static_cast<size_t>(lev);
+        const cv::Mat ba =
+            bitmaps(a.levels[l], percentile_of(a.cdfs[l], r.percentile), params.exclude_range);
+        const cv::Mat bb =
+            bitmaps(b.levels[l], percentile_of(b.cdfs[l], r.percentile), params.exclude_range);
+        int64_t best_err = -1;
         int bx = sx;
         int by = sy;
-        cv::Mat diff;
-        cv::Mat mask;
         for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
-                const cv::Mat t = shifted(tbb, sx + dx, sy + dy);
-                const cv::Mat e = shifted(ebb, sx + dx, sy + dy);
-                cv::bitwise_xor(tba, t, diff);
-                cv::bitwise_and(eba, e, mask);
-                cv::bitwise_and(diff, mask, diff);
-                const int err = cv::countNonZero(diff);
+                const BitCounts c = count_bits(ba, bb, sx + dx, sy + dy);
                 // Ties keep the smaller shift, so flat frames stay put.
-                if (best_err < 0 || err < best_err ||
-                    (err == best_err &&
+                if (best_err < 0 || c.differing < best_err ||
+                    (c.differing == best_err &&
                      std::abs(sx + dx) + std::abs(sy + dy) < std::abs(bx) + std::abs(by))) {
-                    best_err = err;
+                    best_err = c.differing;
                     bx = sx + dx;
                     by = sy + dy;
                     if (lev == 0) {
-                        informative = cv::countNonZero(mask);
+                        informative = static_cast<double>(c.informative);
                     }
                 }
             }
@@ -186,14 +215,13 @@ PairResult align_pair(const Pyramid& a, const Pyramid& b, const AlignParams& par
         sx = bx;
         sy = by;
         if (lev == 0) {
-            r.bit_error = informative > 0 ? best_err / informative : 1.0;
+            r.bit_error = informative > 0 ? static_cast<double>(best_err) / informative : 1.0;
             // The same measure without any shift, to tell a real misalignment (which the shift
             // explains) from moving objects or noise (which it does not).
-            cv::bitwise_xor(tba, tbb, diff);
-            cv::bitwise_and(eba, ebb, mask);
-            cv::bitwise_and(diff, mask, diff);
-            const double inf0 = cv::countNonZero(mask);
-            r.bit_error_unshifted = inf0 > 0 ? cv::countNonZero(diff) / inf0 : 1.0;
+            const BitCounts c0 = count_bits(ba, bb, 0, 0);
+            r.bit_error_unshifted = c0.informative > 0 ? static_cast<double>(c0.differing) /
+                                                             static_cast<double>(c0.informative)
+                                                       : 1.0;
         }
     }
     r.shift = {sx, sy};
@@ -253,7 +281,7 @@ int middle_grey_frame(const std::vector<Pyramid>& pyr) {
     int reference = 0;
     int best = 256;
     for (size_t k = 0; k < pyr.size(); ++k) {
-        const int med = percentile_of(cdf_of(pyr[k].levels[0]), 0.5);
+        const int med = percentile_of(pyr[k].cdfs[0], 0.5);
         if (std::abs(med - 128) < best) {
             best = std::abs(med - 128);
             reference = static_cast<int>(k);
