@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "hdr/core/rng.h"
 #include "hdr/io/atomic_file.h"
@@ -219,6 +220,80 @@ TEST(Ldr, ConsumingWriteGivesTheSameFiles) {
             }
         }
     }
+}
+
+}  // namespace
+}  // namespace hdr::io
+
+namespace hdr::io {
+namespace {
+
+/// What read_ldr gave before its direct JPEG path: cv::imdecode (IMREAD_UNCHANGED), BGR to RGB.
+LdrImage through_imdecode(const std::string& path) {
+    const Result<std::string> bytes = read_file(path);
+    EXPECT_TRUE(bytes.ok());
+    const cv::Mat buf(1, static_cast<int>(bytes->size()), CV_8U, const_cast<char*>(bytes->data()));
+    cv::Mat mat = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+    LdrImage out;
+    if (mat.empty()) {
+        return out;
+    }
+    if (mat.channels() == 3) {
+        cv::cvtColor(mat, mat, cv::COLOR_BGR2RGB);
+    }
+    out.width = mat.cols;
+    out.height = mat.rows;
+    out.channels = mat.channels();
+    out.bits = 8;
+    for (int y = 0; y < mat.rows; ++y) {
+        const uint8_t* row = mat.ptr<uint8_t>(y);
+        out.data.insert(out.data.end(), row, row + static_cast<size_t>(mat.cols) * out.channels);
+    }
+    return out;
+}
+
+void expect_as_imdecode(const std::string& path) {
+    SCOPED_TRACE(path);
+    const LdrImage want = through_imdecode(path);
+    ASSERT_FALSE(want.data.empty());
+    Result<LdrImage> got = read_ldr(path);
+    ASSERT_TRUE(got.ok()) << got.error();
+    EXPECT_EQ(got->width, want.width);
+    EXPECT_EQ(got->height, want.height);
+    EXPECT_EQ(got->channels, want.channels);
+    EXPECT_EQ(got->bits, 8);
+    EXPECT_TRUE(got->data == want.data);
+}
+
+// read_ldr decodes JPEG with libjpeg directly (ldr_read.cpp): the pixels must be OpenCV's, on
+// real camera files (a St. Louis and a Canon S45 frame), on colour (4:2:0, progressive) and grey
+// files that we write, and on a truncated file (a libjpeg warning: it takes the
+// imdecode path, which fills the missing rows as before).
+TEST(LdrJpeg, DirectDecodeGivesOpenCvsPixels) {
+    expect_as_imdecode(test::shared_data("stacks/stlouis_arch/StLouisArchMultExpEV-4.72.jpeg"));
+    expect_as_imdecode(test::shared_data("stacks/canon_s45/img07.jpg"));
+    test::TempDir dir;
+    const LdrImage colour = random_codes(67, 45, 3, 8, 5);
+    const LdrImage grey = random_codes(33, 20, 1, 8, 6);
+    ASSERT_TRUE(write_ldr(dir.file("420.jpg"), colour, 90).ok());  // libjpeg's 4:2:0
+    expect_as_imdecode(dir.file("420.jpg"));
+    const std::string progressive = dir.file("progressive.jpg");
+    cv::Mat bgr(colour.height, colour.width, CV_8UC3);
+    for (size_t i = 0; i < colour.data.size(); ++i) {
+        bgr.data[i] = static_cast<uint8_t>(colour.data[i]);
+    }
+    ASSERT_TRUE(cv::imwrite(progressive, bgr, {cv::IMWRITE_JPEG_PROGRESSIVE, 1}));
+    expect_as_imdecode(progressive);
+    ASSERT_TRUE(write_ldr(dir.file("grey.jpg"), grey, 90).ok());
+    expect_as_imdecode(dir.file("grey.jpg"));
+    // Truncated to half: libjpeg warns ("premature end of data") and pads the rest.
+    const Result<std::string> whole = read_file(dir.file("420.jpg"));
+    ASSERT_TRUE(whole.ok());
+    {
+        std::ofstream cut(dir.file("cut.jpg"), std::ios::binary);
+        cut.write(whole->data(), static_cast<std::streamsize>(whole->size() / 2));
+    }
+    expect_as_imdecode(dir.file("cut.jpg"));
 }
 
 }  // namespace

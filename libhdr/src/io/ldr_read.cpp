@@ -4,9 +4,21 @@
 // and the ~110 shared libraries Debian's build of it pulls in: docs/measurements.md #19). BGR
 // exists only inside this file: everything that leaves it is RGB (or grey). Files are decoded from
 // memory (imdecode) so that we report I/O errors ourselves.
+//
+// JPEG first goes through libjpeg(-turbo) directly, the library OpenCV's JpegDecoder calls, with
+// the settings that decoder uses (libjpeg's defaults: JDCT_ISLOW, fancy upsampling; RGB or grey
+// out, so the same pixels: tests/io/ldr_test.cpp compares them with cv::imdecode), decoding
+// straight into the frame's 16-bit buffer a few rows at a time. Through imdecode a 12 MP frame
+// made a 37 MB BGR Mat, a second one for the swap to RGB and then the 73 MB CodeImage, three
+// passes and 147 MB of fresh pages per frame (issue #17: docs/measurements.md "#17 (session
+// 5) whole merge"). Anything that direct path does not take exactly as OpenCV would (CMYK,
+// motion JPEG without Huffman tables, a warning such as a truncated file, an error) goes on to
+// imdecode as before, so odd and damaged files are read and reported as they were.
 #include <algorithm>
 #include <cctype>
+#include <csetjmp>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,6 +27,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+// jpeglib.h needs size_t and FILE declared first.
+#include <jpeglib.h>
 
 #include "hdr/io/atomic_file.h"
 #include "hdr/io/ldr.h"
@@ -61,10 +80,109 @@ std::optional<FileFormat> ldr_format_of(const std::string& path) {
     return std::nullopt;
 }
 
+/// `n` values of room in `v`, on transparent huge pages where the kernel gives them only on
+/// request (Linux's THP "madvise" mode, Debian's default): a 73 MB frame is then 37 page faults
+/// when it is first written instead of 18,000 (measured effect: docs/measurements.md "#17
+/// (session 5) whole merge"). Only the reservation: the caller writes every value.
+void reserve_on_huge_pages(std::vector<uint16_t>& v, size_t n) {
+    v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+    const auto begin = reinterpret_cast<uintptr_t>(v.data());
+    const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+    const uintptr_t last = (begin + n * sizeof(uint16_t)) & ~(kHuge - 1);
+    if (last > first) {
+        // Advice only: where the kernel refuses it, the pages are ordinary ones.
+        madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+    }
+#endif
+}
+
+struct JpegReadError {
+    jpeg_error_mgr mgr;
+    std::jmp_buf jump;
+    bool warned;
+};
+
+void on_jpeg_read_error(j_common_ptr cinfo) {
+    std::longjmp(reinterpret_cast<JpegReadError*>(cinfo->err)->jump, 1);
+}
+
+void on_jpeg_read_message(j_common_ptr cinfo, int level) {
+    if (level < 0) {  // a warning (corrupt data that libjpeg works around); traces are ignored
+        reinterpret_cast<JpegReadError*>(cinfo->err)->warned = true;
+    }
+}
+
+/// The direct JPEG decode (see the file comment) of `bytes` into `out`; false where it does not
+/// apply or fails (then imdecode reads the file). The libjpeg calls are behind one setjmp: this
+/// function holds no object with a destructor (`out` is the caller's).
+bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
+    JpegReadError err{};
+    jpeg_decompress_struct cinfo{};
+    cinfo.err = jpeg_std_error(&err.mgr);
+    err.mgr.error_exit = on_jpeg_read_error;
+    err.mgr.emit_message = on_jpeg_read_message;
+    if (setjmp(err.jump)) {
+        jpeg_destroy_decompress(&cinfo);
+        return false;
+    }
+    jpeg_create_decompress(&cinfo);
+    jpeg_mem_src(&cinfo,
+                 reinterpret_cast<const unsigned char*>(bytes.data()),
+                 static_cast<unsigned long>(bytes.size()));
+    jpeg_read_header(&cinfo, TRUE);
+    // OpenCV converts CMYK and YCCK itself, and gives motion JPEG its standard Huffman tables.
+    // (JpegDecoder's test: no Huffman table at all).
+    const bool huffman =
+        cinfo.ac_huff_tbl_ptrs[0] != nullptr || cinfo.ac_huff_tbl_ptrs[1] != nullptr ||
+        cinfo.dc_huff_tbl_ptrs[0] != nullptr || cinfo.dc_huff_tbl_ptrs[1] != nullptr;
+    if ((cinfo.num_components != 1 && cinfo.num_components != 3) || !huffman || err.warned) {
+        jpeg_destroy_decompress(&cinfo);
+        return false;
+    }
+    // As JpegDecoder::readData with IMREAD_UNCHANGED: colour for more than one component.
+    cinfo.out_color_space = cinfo.num_components == 3 ? JCS_RGB : JCS_GRAYSCALE;
+    jpeg_start_decompress(&cinfo);
+    out->width = static_cast<int>(cinfo.output_width);
+    out->height = static_cast<int>(cinfo.output_height);
+    out->channels = cinfo.output_components;
+    out->bits = 8;
+    const size_t row_values = static_cast<size_t>(out->width) * out->channels;
+    reserve_on_huge_pages(out->data, row_values * out->height);
+    out->data.resize(row_values * out->height);
+    constexpr int kRows = 16;
+    JSAMPARRAY rows = (*cinfo.mem->alloc_sarray)(reinterpret_cast<j_common_ptr>(&cinfo),
+                                                 JPOOL_IMAGE,
+                                                 static_cast<JDIMENSION>(row_values),
+                                                 kRows);
+    while (cinfo.output_scanline < cinfo.output_height) {
+        const size_t y0 = cinfo.output_scanline;
+        const JDIMENSION got = jpeg_read_scanlines(&cinfo, rows, kRows);
+        for (JDIMENSION i = 0; i < got; ++i) {
+            const JSAMPLE* src = rows[i];
+            uint16_t* dst = out->data.data() + (y0 + i) * row_values;
+            for (size_t j = 0; j < row_values; ++j) {
+                dst[j] = src[j];
+            }
+        }
+    }
+    jpeg_finish_decompress(&cinfo);
+    jpeg_destroy_decompress(&cinfo);
+    return !err.warned;
+}
+
 Result<LdrImage> decode_ldr(const std::string& path) {
     HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
     if (bytes.empty()) {
         return make_error(ErrorCode::kCorruptData, path, "empty file");
+    }
+    if (detail::sniff_format(std::string_view(bytes.data(), std::min<size_t>(bytes.size(), 16))) ==
+        FileFormat::kJpeg) {
+        LdrImage direct;
+        if (decode_jpeg_direct(bytes, &direct)) {
+            return direct;
+        }
     }
     cv::Mat mat;
     try {
