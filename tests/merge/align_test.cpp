@@ -4,7 +4,9 @@
 
 #include "hdr/merge/align.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 
 #include <gtest/gtest.h>
 
@@ -350,6 +352,55 @@ TEST(MergeFramesAlign, DetectsAMisalignedStackByDefault) {
     auto off = merge_frames(shifted, times, sp);
     ASSERT_TRUE(off.ok()) << off.error();
     EXPECT_FALSE(off->alignment.has_value());
+}
+
+// Frames of 544x512 are measured on the 2x2 coarse level first (merge/stack.cpp): a stack
+// off by exactly misalignment_px (2 px, one coarse pixel) or by 7 px in one frame must still be
+// detected and aligned with the full-resolution shifts, a still one left alone.
+TEST(MergeFramesAlign, CoarseLevelCheckMissesNoShiftTheFullCheckFlags) {
+    // One stack rendered, its frames cut at shifted windows (a crop of frame k at m + shift).
+    const test::SyntheticStack whole =
+        test::make_synthetic_stack(test::make_procedural_radiance(560, 528, 3.0, 11), {});
+    const int m = 8;
+    auto cut = [&](const std::vector<Shift>& shifts) {
+        std::vector<CodeImage> frames;
+        for (size_t k = 0; k < shifts.size(); ++k) {
+            const CodeImage& f = whole.frames[k];
+            CodeImage c = f;
+            c.width = f.width - 2 * m;
+            c.height = f.height - 2 * m;
+            c.data.clear();
+            for (int y = 0; y < c.height; ++y) {
+                const size_t at =
+                    (static_cast<size_t>(y + m + shifts[k].dy) * f.width + m + shifts[k].dx) *
+                    f.channels;
+                c.data.insert(c.data.end(),
+                              f.data.begin() + static_cast<std::ptrdiff_t>(at),
+                              f.data.begin() + static_cast<std::ptrdiff_t>(at) +
+                                  static_cast<std::ptrdiff_t>(c.width) * f.channels);
+            }
+            frames.push_back(std::move(c));
+        }
+        return frames;
+    };
+    StackMergeParams sp;
+    sp.response = ResponseSource::kLinear;
+    for (const Shift s : {Shift{0, -2}, Shift{-7, 3}}) {
+        const std::vector<Shift> truth = {{0, 0}, {0, 0}, s, {0, 0}, {0, 0}};
+        auto r = merge_frames(cut(truth), whole.exposure_values, sp);
+        ASSERT_TRUE(r.ok()) << r.error();
+        EXPECT_TRUE(r->misalignment_detected) << s;
+        ASSERT_TRUE(r->alignment.has_value()) << s;
+        EXPECT_EQ(r->measured_shift_px, std::max(std::abs(s.dx), std::abs(s.dy))) << s;
+        const Shift ref = truth[static_cast<size_t>(r->alignment->reference)];
+        EXPECT_EQ(r->alignment->frames[2].shift, (Shift{s.dx - ref.dx, s.dy - ref.dy}))
+            << r->alignment->to_string();
+    }
+    auto still = merge_frames(cut(std::vector<Shift>(5)), whole.exposure_values, sp);
+    ASSERT_TRUE(still.ok()) << still.error();
+    EXPECT_FALSE(still->misalignment_detected);
+    EXPECT_FALSE(still->alignment.has_value());
+    EXPECT_EQ(still->measured_shift_px, 0);
 }
 
 TEST(MergeFramesAlign, StLouisIsDetectedAsMisaligned) {

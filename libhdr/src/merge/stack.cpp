@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include <tbb/parallel_for.h>
+
 namespace hdr::merge {
 namespace {
 
@@ -81,6 +83,113 @@ bool misaligned(const AlignReport& r, int px) {
     return false;
 }
 
+/// The misalignment check's coarse level (issue #17: at full resolution the check cost 2 CPU-s
+/// of a 7 s merge of five 12 MP frames): the factor f by which the frames are reduced before
+/// they are measured, 1 for none. f is the largest power of two not above `misalignment_px`
+/// (at most 4), so that a shift the full-resolution rule could flag, at least misalignment_px
+/// pixels, is at least one whole pixel of the coarse level; and the coarse level must keep at
+/// least 256 pixels on its shorter side, or its bitmaps are too few to score a shift (smaller
+/// stacks are measured at full resolution as before).
+int coarse_factor(int misalignment_px, int width, int height) {
+    int f = 1;
+    while (f < 4 && 2 * f <= misalignment_px && std::min(width, height) / (2 * f) >= 256) {
+        f *= 2;
+    }
+    return f;
+}
+
+/// Ward's grey (align.h: (54 R + 183 G + 19 B) / 256 on 8-bit codes) of `f` averaged over
+/// blocks of `factor`×`factor` pixels, rounded: one 8-bit grey channel, a sixteenth to a
+/// fourth of the frame's pixels, read in one pass (the frame's rows past the last whole block
+/// are left out).
+CodeImage coarse_grey(const CodeImage& f, int factor) {
+    CodeImage g;
+    g.width = f.width / factor;
+    g.height = f.height / factor;
+    g.channels = 1;
+    g.bits = 8;
+    g.data.assign(g.pixel_count(), 0);
+    const int shift = f.bits - 8;
+    const unsigned area = static_cast<unsigned>(factor * factor);
+    std::vector<unsigned> sums(static_cast<size_t>(g.width));
+    for (int cy = 0; cy < g.height; ++cy) {
+        std::fill(sums.begin(), sums.end(), 0u);
+        for (int y = cy * factor; y < (cy + 1) * factor; ++y) {
+            const uint16_t* row = f.data.data() + static_cast<size_t>(y) * f.width * f.channels;
+            for (int x = 0; x < g.width * factor; ++x) {
+                const uint16_t* p = row + static_cast<size_t>(x) * f.channels;
+                const unsigned grey = f.channels == 3
+                                          ? (54u * (p[0] >> shift) + 183u * (p[1] >> shift) +
+                                             19u * (p[2] >> shift)) >>
+                                                8
+                                          : static_cast<unsigned>(p[0] >> shift);
+                sums[static_cast<size_t>(x / factor)] += grey;
+            }
+        }
+        uint16_t* out = g.data.data() + static_cast<size_t>(cy) * g.width;
+        for (int x = 0; x < g.width; ++x) {
+            out[x] = static_cast<uint16_t>((sums[static_cast<size_t>(x)] + area / 2) / area);
+        }
+    }
+    return g;
+}
+
+/// The coarse level's verdict: true when every pair was measured and trusted and lines up at no
+/// shift, so the stack is not misaligned and the full-resolution check is not needed. Anything
+/// else (a shift of one coarse pixel or more, a frame too dark, clipped or featureless to
+/// measure, a shift at the search limit) sends the stack to the full-resolution check, which
+/// decides exactly as before. Why a shift the full-resolution rule flags cannot pass: it is at
+/// least misalignment_px >= f pixels, so at least one pixel of the coarse level, where the block
+/// average of a shifted frame is the block average shifted (exactly for multiples of f, within
+/// half a coarse pixel otherwise); the bitmap search lands within half a pixel of the true shift
+/// wherever the full-resolution search can measure one, so a 7-px shift (3.5 coarse pixels at
+/// f = 2) would have to be missed by 3.5 pixels to read (0, 0).
+bool coarse_level_aligned(const AlignReport& r) {
+    for (size_t k = 0; k < r.frames.size(); ++k) {
+        const FrameAlignment& f = r.frames[k];
+        if (static_cast<int>(k) == r.reference) {
+            continue;
+        }
+        if (f.dropped || !f.trusted) {
+            return false;
+        }
+        const Shift base = r.frames[static_cast<size_t>(f.aligned_to)].shift;
+        if (f.shift.dx != base.dx || f.shift.dy != base.dy) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/// The misalignment check on the coarse level (coarse_factor, coarse_grey,
+/// coarse_level_aligned): true when it settles that `frames` are aligned.
+Result<bool> aligned_at_coarse_level(std::span<const CodeImage> frames,
+                                     std::span<const double> exposures,
+                                     const StackMergeParams& params) {
+    const int factor = coarse_factor(params.misalignment_px, frames[0].width, frames[0].height);
+    if (factor == 1 || params.alignment.reference >= static_cast<int>(frames.size())) {
+        return false;  // (a bad reference is the full check's error to report)
+    }
+    for (const CodeImage& f : frames) {
+        if (f.width != frames[0].width || f.height != frames[0].height ||
+            f.channels != frames[0].channels || (f.channels != 1 && f.channels != 3) ||
+            f.bits < 8 || f.bits > 16 || f.data.size() != f.pixel_count() * f.channels) {
+            return false;  // the full check names the frame
+        }
+    }
+    std::vector<CodeImage> grey(frames.size());
+    tbb::parallel_for(
+        size_t{0}, frames.size(), [&](size_t k) { grey[k] = coarse_grey(frames[k], factor); });
+    AlignParams ap = params.alignment;
+    ap.model = AlignModel::kTranslation;
+    // The same search range in full-resolution pixels: ±(2^max_bits − 1).
+    for (int f = factor; f > 1 && ap.max_bits > 1; f /= 2) {
+        --ap.max_bits;
+    }
+    HDR_ASSIGN_OR_RETURN(const AlignResult coarse, align_translation(grey, exposures, ap));
+    return coarse_level_aligned(coarse.report);
+}
+
 /// Alignment (asked or detected) of `frames`: fills `mp` (shifts, coverage weights), `out`
 /// (report, aligned, kept) and returns the frames to merge.
 Result<AlignedStack> align_stack(std::span<const CodeImage> frames,
@@ -99,6 +208,11 @@ Result<AlignedStack> align_stack(std::span<const CodeImage> frames,
     AlignParams ap = params.alignment;
     if (!params.align) {
         ap.model = AlignModel::kTranslation;
+        HDR_ASSIGN_OR_RETURN(const bool settled,
+                             aligned_at_coarse_level(frames, exposures, params));
+        if (settled) {
+            return st;  // measured_shift_px stays 0: no shift at the coarse level
+        }
     }
     HDR_ASSIGN_OR_RETURN(AlignResult aligned, align_frames(frames, exposures, ap));
     if (!params.align) {

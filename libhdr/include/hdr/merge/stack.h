@@ -44,11 +44,17 @@ struct StackMergeParams {
     /// merge.frame_weights. The response is recovered on the region every aligned frame
     /// covers. Frames the alignment drops are left out of the merge (StackMergeResult::kept).
     bool align = false;
-    /// When `align` is false: measure the translation anyway (align_translation, about a
-    /// tenth of a merge) and align by translation if some frame is off by at least
-    /// `misalignment_px` pixels in x or y, or cannot be aligned
-    /// (StackMergeResult::misalignment_detected says so). The tripod stacks of the tests measure 0
-    /// px and are left alone; the hand-held St. Louis stack measures 9-10 px and is aligned.
+    /// When `align` is false: measure the translation anyway (align_translation) and align by
+    /// translation if some frame is off by at least `misalignment_px` pixels in x or y, or
+    /// cannot be aligned (StackMergeResult::misalignment_detected says so). The tripod stacks
+    /// of the tests measure 0 px and are left alone; the hand-held St. Louis stack measures
+    /// 9-10 px and is aligned. Frames large enough are first measured on a coarse level (block
+    /// averages of 2×2 pixels at the default misalignment_px, 4×4 from 4 px, a shorter side of
+    /// at least 256 coarse pixels): when every pair is measured, trusted and unshifted there,
+    /// the stack is left alone without the full-resolution measurement; anything else gets the
+    /// full-resolution check as before (the rule and why it cannot pass a shift the check
+    /// would flag: coarse_level_aligned in merge/stack.cpp; what it saves:
+    /// docs/measurements.md "#17 (session 5) whole merge").
     bool detect_misalignment = true;
     int misalignment_px = 2;
     AlignParams alignment;
@@ -77,7 +83,8 @@ struct StackMergeResult {
     /// Whether alignment was applied because detect_misalignment found the stack misaligned.
     bool misalignment_detected = false;
     /// With detect_misalignment (and no `align`): the largest translation found, pixels in x
-    /// or y (0 for a tripod stack), whether or not it led to alignment.
+    /// or y (0 for a tripod stack, and whenever the coarse level settled the check: below its
+    /// block size), whether or not it led to alignment.
     int measured_shift_px = 0;
     /// The input indices of the frames merged: all of them, unless the alignment dropped some.
     std::vector<int> kept;
