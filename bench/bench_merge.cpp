@@ -435,8 +435,10 @@ Stages our_stages(const std::vector<std::string>& files,
     return s;
 }
 
-/// The default alignment check's measurement alone (merge_frames runs align_frames with the
-/// translation model to detect a misaligned stack), on frames decoded outside the timing.
+/// The full-resolution misalignment check alone (align_frames with the translation model), on
+/// frames decoded outside the timing: what merge_frames' check cost before it was settled on a
+/// coarse level first (it still runs it when the coarse level finds a shift or an untrusted pair;
+/// on this tripod stack it does not).
 Timing align_check(const std::vector<std::string>& files, const std::vector<double>& exposures) {
     auto frames = hdr::io::read_stack_images(files);
     if (!frames.ok()) {
@@ -565,8 +567,8 @@ int run_whole(int rounds) {
     }
     const Timing a = med(align);
     std::printf(
-        "    of which the alignment check alone (align_frames, translation): wall %.2f s, "
-        "cpu %.2f s\n",
+        "    not run here: the full-resolution alignment check (align_frames, translation), which "
+        "the coarse level settles for this stack: wall %.2f s, cpu %.2f s\n",
         a.wall,
         a.cpu);
     std::printf("  output sizes: ours (PIZ) %.1f MB, OpenCV (ZIP) %.1f MB\n",

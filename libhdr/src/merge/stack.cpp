@@ -102,13 +102,30 @@ int coarse_factor(int misalignment_px, int width, int height) {
 /// blocks of `factor`×`factor` pixels, rounded: one 8-bit grey channel, a sixteenth to a
 /// fourth of the frame's pixels, read in one pass (the frame's rows past the last whole block
 /// are left out).
+template <int kChannels>
+void add_block_greys(const uint16_t* row, int blocks, int factor, int shift, unsigned* sums) {
+    for (int cx = 0; cx < blocks; ++cx) {
+        const uint16_t* p = row + static_cast<size_t>(cx) * factor * kChannels;
+        unsigned sum = 0;
+        for (int dx = 0; dx < factor; ++dx, p += kChannels) {
+            if constexpr (kChannels == 3) {
+                sum +=
+                    (54u * (p[0] >> shift) + 183u * (p[1] >> shift) + 19u * (p[2] >> shift)) >> 8;
+            } else {
+                sum += static_cast<unsigned>(p[0] >> shift);
+            }
+        }
+        sums[cx] += sum;
+    }
+}
+
 CodeImage coarse_grey(const CodeImage& f, int factor) {
     CodeImage g;
     g.width = f.width / factor;
     g.height = f.height / factor;
     g.channels = 1;
     g.bits = 8;
-    g.data.assign(g.pixel_count(), 0);
+    g.data.resize(g.pixel_count());
     const int shift = f.bits - 8;
     const unsigned area = static_cast<unsigned>(factor * factor);
     std::vector<unsigned> sums(static_cast<size_t>(g.width));
@@ -116,14 +133,10 @@ CodeImage coarse_grey(const CodeImage& f, int factor) {
         std::fill(sums.begin(), sums.end(), 0u);
         for (int y = cy * factor; y < (cy + 1) * factor; ++y) {
             const uint16_t* row = f.data.data() + static_cast<size_t>(y) * f.width * f.channels;
-            for (int x = 0; x < g.width * factor; ++x) {
-                const uint16_t* p = row + static_cast<size_t>(x) * f.channels;
-                const unsigned grey = f.channels == 3
-                                          ? (54u * (p[0] >> shift) + 183u * (p[1] >> shift) +
-                                             19u * (p[2] >> shift)) >>
-                                                8
-                                          : static_cast<unsigned>(p[0] >> shift);
-                sums[static_cast<size_t>(x / factor)] += grey;
+            if (f.channels == 3) {
+                add_block_greys<3>(row, g.width, factor, shift, sums.data());
+            } else {
+                add_block_greys<1>(row, g.width, factor, shift, sums.data());
             }
         }
         uint16_t* out = g.data.data() + static_cast<size_t>(cy) * g.width;
