@@ -374,6 +374,15 @@ int main(int argc, char** argv) {
         ->check(cli::greater_than(0));
     app.add_option("--lambda", o.debevec.lambda, "smoothness of the recovered response")
         ->check(cli::at_least(0));
+    // The value μ = 30 was chosen on the tuning scenes; what it does on held-out ones is in
+    // docs/measurements.md "#17 response at 3 stops".
+    app.add_flag("--cross-channel{30}",
+                 o.debevec.cross_channel,
+                 "recover R, G, B jointly with a shared-shape prior of weight MU "
+                 "(--cross-channel=MU; 30 if none given; off by default): on held-out 3-stop "
+                 "brackets 3-27 % lower response error, docs/measurements.md #17 \"response "
+                 "at 3 stops\"")
+        ->check(cli::at_least(0));
     hdr_merge::add_capture_options(app, &o.capture);
     hdr_merge::add_raw_options(app, &o.raw);
     app.add_option("--plot", o.plot, "write a plot of the response (format by extension)");
@@ -397,7 +406,7 @@ int main(int argc, char** argv) {
     if (o.linear || !o.response_in.empty()) {
         if (Result<void> r = cli::refuse_given(
                 app,
-                {"--samples", "--lambda", "--no-refine"},
+                {"--samples", "--lambda", "--cross-channel", "--no-refine"},
                 o.linear ? "with --linear (no response is recovered)"
                          : "with --response-in (the response is given, not recovered)");
             !r.ok()) {

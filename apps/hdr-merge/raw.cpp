@@ -34,6 +34,7 @@ hdr::Result<void> check_raw_flags(const CLI::App& app, const RawOptions& o, bool
          "--plot",
          "--samples",
          "--lambda",
+         "--cross-channel",
          "--no-refine",
          "--weight",
          "--mean",

@@ -20,6 +20,8 @@ foreach(case help linear recover exif_align bad_input overwrite usage batch limi
   set_tests_properties(merge.cli.${case} PROPERTIES LABELS merge)
 endforeach()
 
-# raw_stack_test.cpp runs hdr-merge on a synthetic DNG bracket (issue #17).
-target_compile_definitions(hdr_merge_tests PRIVATE HDR_MERGE_EXE="$<TARGET_FILE:hdr-merge>")
+# raw_stack_test.cpp runs hdr-merge on a synthetic DNG bracket (issue #17), pipeline_test.cpp
+# on the demo bracket of samples/data (--cross-channel against the library call).
+target_compile_definitions(hdr_merge_tests PRIVATE HDR_MERGE_EXE="$<TARGET_FILE:hdr-merge>"
+                           HDR_SAMPLES_DATA="${PROJECT_SOURCE_DIR}/samples/data")
 add_dependencies(hdr_merge_tests hdr-merge)

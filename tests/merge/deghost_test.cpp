@@ -15,6 +15,7 @@
 #include "hdr/merge/stack.h"
 
 #include "merge/merge_test_util.h"
+#include "support/held_out.h"
 #include "support/moving_stack.h"
 #include "support/reexposure.h"
 #include "support/synthetic_stack.h"
@@ -442,10 +443,10 @@ TEST(MergeFramesDeghost, RankMotionMaskFindsTheObjectsWithoutAResponse) {
 namespace hdr::merge {
 namespace {
 
+/// A real stack of support/held_out.h (its frames and exposure values) and the size this test
+/// loads it at.
 struct RealCase {
     const char* name;
-    std::vector<const char*> files;
-    std::vector<double> times;
     int downscale;
 };
 
@@ -453,8 +454,10 @@ class RealStacksDeghost : public ::testing::TestWithParam<RealCase> {};
 
 TEST_P(RealStacksDeghost, DeghostingAndWarpsKeepTheMapPredictive) {
     const RealCase& rc = GetParam();
+    const test::RealStackSpec& spec = test::real_stack(rc.name);
+    const std::vector<double>& times = spec.exposures;
     std::vector<CodeImage> frames;
-    for (const char* f : rc.files) {
+    for (const char* f : spec.files) {
         frames.push_back(test::load_codes(
             test::shared_data(std::string("stacks/") + rc.name + "/" + f), rc.downscale));
         ASSERT_GT(frames.back().width, 0) << f;
@@ -466,7 +469,7 @@ TEST_P(RealStacksDeghost, DeghostingAndWarpsKeepTheMapPredictive) {
             sp.align = true;
             sp.alignment.model = model;
         }
-        auto r = merge_frames(frames, rc.times, sp);
+        auto r = merge_frames(frames, times, sp);
         EXPECT_TRUE(r.ok()) << r.error();
         return r;
     };
@@ -480,7 +483,7 @@ TEST_P(RealStacksDeghost, DeghostingAndWarpsKeepTheMapPredictive) {
         std::vector<double> t;
         for (int k : r.kept) {
             used.push_back(frames[static_cast<size_t>(k)]);
-            t.push_back(rc.times[static_cast<size_t>(k)]);
+            t.push_back(times[static_cast<size_t>(k)]);
         }
         if (r.alignment && r.alignment->model != AlignModel::kTranslation) {
             AlignReport kept_report = *r.alignment;
@@ -532,41 +535,13 @@ TEST_P(RealStacksDeghost, DeghostingAndWarpsKeepTheMapPredictive) {
     EXPECT_LE(e_dgh, 1.25 * e_plain);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedData,
-    RealStacksDeghost,
-    ::testing::Values(RealCase{"memorial",
-                               {"memorial0061.png",
-                                "memorial0063.png",
-                                "memorial0065.png",
-                                "memorial0067.png",
-                                "memorial0069.png",
-                                "memorial0071.png",
-                                "memorial0073.png"},
-                               {32, 8, 2, 0.5, 0.125, 1.0 / 32, 1.0 / 128},
-                               2},
-                      RealCase{"canon_s45",
-                               {"img01.jpg",
-                                "img03.jpg",
-                                "img05.jpg",
-                                "img07.jpg",
-                                "img09.jpg",
-                                "img11.jpg",
-                                "img13.jpg"},
-                               {13, 4, 1, 0.3, 1.0 / 60, 1.0 / 320, 1.0 / 1000},
-                               2},
-                      RealCase{"stlouis_arch",
-                               {"StLouisArchMultExpEV-4.72.jpeg",
-                                "StLouisArchMultExpEV-1.82.jpeg",
-                                "StLouisArchMultExpEV+1.51.jpeg",
-                                "StLouisArchMultExpEV+4.09.jpeg"},
-                               {1.0 / 30, 0.25, 2.5, 15},
-                               4},
-                      RealCase{"nikon_d90_night",
-                               {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
-                               {4.0, 2.56, 1.28, 0.64},
-                               8}),
-    [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(SharedData,
+                         RealStacksDeghost,
+                         ::testing::Values(RealCase{"memorial", 2},
+                                           RealCase{"canon_s45", 2},
+                                           RealCase{"stlouis_arch", 4},
+                                           RealCase{"nikon_d90_night", 8}),
+                         [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace hdr::merge

@@ -2,8 +2,10 @@
 // The whole pipeline (response recovery, then merging) against the truth on synthetic stacks
 // and against OpenCV's CalibrateDebevec + MergeDebevec on the same frames, synthetic and real.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
@@ -12,9 +14,12 @@
 #include "hdr/merge/align.h"
 #include "hdr/merge/merge.h"
 #include "hdr/merge/refine.h"
+#include "hdr/pipeline/response_csv.h"
+#include "hdr/pipeline/stack.h"
 #include "hdr/response/debevec.h"
 
 #include "merge/merge_test_util.h"
+#include "support/held_out.h"
 #include "support/reexposure.h"
 #include "support/synthetic_stack.h"
 #include "support/test_support.h"
@@ -157,26 +162,94 @@ TEST(Pipeline, SixteenBitTiffStackThroughFilesRecoveryAndMerge) {
     EXPECT_LT(err, 0.04);
 }
 
+#ifdef HDR_MERGE_EXE
+/// The largest |g_a(z) − g_b(z)| over channels and levels.
+double max_curve_difference(const ResponseCurve& a, const ResponseCurve& b) {
+    double d = 0;
+    for (size_t c = 0; c < 3; ++c) {
+        for (size_t z = 0; z < a.g[c].size() && z < b.g[c].size(); ++z) {
+            d = std::max(d, std::abs(a.g[c][z] - b.g[c][z]));
+        }
+    }
+    return d;
+}
+
+// hdr-merge --cross-channel[=MU] recovers the response the library does with
+// DebevecParams::cross_channel = MU (30 without a value), different from the default's; it is
+// refused where no response is recovered.
+TEST(MergeCli, CrossChannelFlagGivesTheLibrarysJointResponse) {
+    test::TempDir dir;
+    const std::string data = std::string(HDR_SAMPLES_DATA) + "/";
+    std::vector<std::string> images;
+    std::string args;
+    for (int k = 0; k < 6; ++k) {
+        images.push_back(data + "bracket_" + std::to_string(k) + ".jpg");
+        args += images.back() + " ";
+    }
+    const std::vector<double> times = {1.0 / 1024, 1.0 / 256, 1.0 / 64, 1.0 / 16, 0.25, 1.0};
+    args += "--times 1/1024,1/256,1/64,1/16,1/4,1 --quiet ";
+    auto cli_curve = [&](const std::string& flags, const std::string& name) {
+        const test::CliRun r = test::run_hdr_merge(args + flags + " -o " + dir.file(name + ".hdr") +
+                                                   " --response-out " + dir.file(name + ".csv"));
+        EXPECT_EQ(r.code, 0) << r.out;
+        return pipeline::read_response_csv(dir.file(name + ".csv"));
+    };
+    auto lib_curve = [&](double mu) {
+        pipeline::StackParams sp;  // hdr-merge's defaults
+        sp.merge.weighting = sp.debevec.weighting;
+        sp.debevec.cross_channel = mu;
+        auto r = pipeline::merge_stack(images, times, sp);
+        EXPECT_TRUE(r.ok()) << r.error();
+        return r.ok() ? r->curve : ResponseCurve{};
+    };
+    const auto joint = cli_curve("--cross-channel", "joint");
+    const auto joint10 = cli_curve("--cross-channel=10", "joint10");
+    ASSERT_TRUE(joint.ok() && joint10.ok());
+    const ResponseCurve lib_plain = lib_curve(0);
+    const ResponseCurve lib_joint = lib_curve(30);
+    const ResponseCurve lib_joint10 = lib_curve(10);
+    // The CSV keeps 10 significant digits.
+    EXPECT_LT(max_curve_difference(*joint, lib_joint), 1e-6);
+    EXPECT_LT(max_curve_difference(*joint10, lib_joint10), 1e-6);
+    const double changed = max_curve_difference(lib_plain, lib_joint);
+    std::printf("[ cross-channel ] demo bracket: largest change of g by mu = 30: %.4f ln units\n",
+                changed);
+    EXPECT_GT(changed, 1e-3);
+    EXPECT_GT(max_curve_difference(lib_joint10, lib_joint), 1e-4);
+    for (const char* other : {"--linear", "--response-in "}) {
+        std::string flags = other;
+        if (flags.find("response-in") != std::string::npos) {
+            flags += dir.file("joint.csv");
+        }
+        const test::CliRun r =
+            test::run_hdr_merge(args + flags + " --cross-channel -o " + dir.file("no.hdr"));
+        EXPECT_EQ(r.code, 1) << r.out;
+        EXPECT_NE(r.out.find("--cross-channel"), std::string::npos) << r.out;
+        EXPECT_FALSE(std::filesystem::exists(dir.file("no.hdr")));
+    }
+}
+#endif
+
+/// A real stack of support/held_out.h (its frames, exposure values and whether it needs
+/// aligning) and the size this test loads it at.
 struct RealStack {
     const char* name;
-    std::vector<const char*> files;
-    std::vector<double> times;
     int downscale;
-    bool align;
 };
 
 class RealStacks : public ::testing::TestWithParam<RealStack> {};
 
 TEST_P(RealStacks, ReexposureReproducesThePhotographsBetterThanOpenCv) {
     const RealStack& rs = GetParam();
+    const test::RealStackSpec& spec = test::real_stack(rs.name);
     std::vector<CodeImage> frames;
-    for (const char* f : rs.files) {
+    for (const char* f : spec.files) {
         frames.push_back(test::load_codes(
             test::shared_data(std::string("stacks/") + rs.name + "/" + f), rs.downscale));
         ASSERT_GT(frames.back().width, 0) << f;
     }
-    std::vector<double> t = rs.times;
-    if (rs.align) {
+    std::vector<double> t = spec.exposures;
+    if (spec.align) {
         auto a = align_translation(frames, t);
         ASSERT_TRUE(a.ok());
         frames = aligned_crops(frames, a->shifts);
@@ -228,48 +301,15 @@ TEST_P(RealStacks, ReexposureReproducesThePhotographsBetterThanOpenCv) {
     EXPECT_LT(e_ours, e_unrefined);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedData,
-    RealStacks,
-    ::testing::Values(RealStack{"memorial",
-                                {"memorial0061.png",
-                                 "memorial0063.png",
-                                 "memorial0065.png",
-                                 "memorial0067.png",
-                                 "memorial0069.png",
-                                 "memorial0071.png",
-                                 "memorial0073.png"},
-                                {32, 8, 2, 0.5, 0.125, 1.0 / 32, 1.0 / 128},
-                                2,
-                                false},
-                      RealStack{"canon_s45",
-                                {"img01.jpg",
-                                 "img03.jpg",
-                                 "img05.jpg",
-                                 "img07.jpg",
-                                 "img09.jpg",
-                                 "img11.jpg",
-                                 "img13.jpg"},
-                                {13, 4, 1, 0.3, 1.0 / 60, 1.0 / 320, 1.0 / 1000},
-                                2,
-                                false},
-                      RealStack{"stlouis_arch",
-                                {"StLouisArchMultExpEV-4.72.jpeg",
-                                 "StLouisArchMultExpEV-1.82.jpeg",
-                                 "StLouisArchMultExpEV+1.51.jpeg",
-                                 "StLouisArchMultExpEV+4.09.jpeg"},
-                                {1.0 / 30, 0.25, 2.5, 15},
-                                4,
-                                true},
-                      // t * ISO / N^2 relative to 0011 (f/16 throughout; 0012 duplicates 0011's
-                      // exposure). ISO 2500-6400 JPEGs: without the refinement OpenCV's pipeline
-                      // reproduced these frames better (5.19 vs 4.48).
-                      RealStack{"nikon_d90_night",
-                                {"0011.JPG", "0013.JPG", "0014.JPG", "0015.JPG"},
-                                {4.0, 2.56, 1.28, 0.64},
-                                8,
-                                false}),
-    [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(SharedData,
+                         RealStacks,
+                         // The Nikon D90's ISO 2500-6400 JPEGs: without the refinement OpenCV's
+                         // pipeline reproduced these frames better (5.19 vs 4.48).
+                         ::testing::Values(RealStack{"memorial", 2},
+                                           RealStack{"canon_s45", 2},
+                                           RealStack{"stlouis_arch", 4},
+                                           RealStack{"nikon_d90_night", 8}),
+                         [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace hdr::merge

@@ -20,6 +20,7 @@
 #include "hdr/io/image_io.h"
 #include "hdr/merge/linear_merge.h"
 
+#include "merge/merge_test_util.h"
 #include "support/dng_writer.h"
 #include "support/test_support.h"
 
@@ -414,22 +415,10 @@ TEST(RawStack, BadInputNamesTheFile) {
 }
 
 #ifdef HDR_MERGE_EXE
-struct CliRun {
-    int code = -1;
-    std::string out;
-};
+using test::CliRun;
 
 CliRun run(const std::string& args) {
-    CliRun r;
-    const std::string cmd = std::string(HDR_MERGE_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[512];
-    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) {
-        r.out += buf;
-    }
-    const int status = p != nullptr ? pclose(p) : -1;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return test::run_hdr_merge(args);
 }
 
 TEST(RawStackCli, HdrMergeMergesADngBracket) {

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -82,6 +83,17 @@ inline const std::vector<RealStackSpec>& real_stacks() {
          {4.0, 2.56, 1.28, 0.64}},
     };
     return stacks;
+}
+
+/// The real_stacks() entry named `name` (HDR_CHECK: one of the four).
+inline const RealStackSpec& real_stack(std::string_view name) {
+    for (const RealStackSpec& s : real_stacks()) {
+        if (name == s.name) {
+            return s;
+        }
+    }
+    HDR_CHECK(false) << "no real stack named " << name;
+    return real_stacks().front();
 }
 
 /// A loaded real bracket: frames (aligned crops where the spec says so), exposure values, and
