@@ -32,6 +32,7 @@
 #include "hdr/io/atomic_file.h"
 
 #include "io/file_checks_impl.h"
+#include "io/huge_pages_impl.h"
 #include "io/value_scan_impl.h"
 
 namespace hdr::io {
@@ -444,7 +445,7 @@ Result<void> write_exr_impl(const std::string& path,
     std::vector<Imath::half> halves;
     if (half) {
         const std::span<const float> src = image.data();
-        halves.reserve(src.size());
+        detail::reserve_on_huge_pages(halves, src.size());
         for (const float v : src) {
             const bool overflow = std::fabs(v) >= detail::kHalfOverflow && std::isfinite(v);
             halves.emplace_back(overflow ? std::copysign(detail::kHalfMax, v) : v);

@@ -28,16 +28,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 // jpeglib.h needs size_t and FILE declared first.
 #include <jpeglib.h>
 
 #include "hdr/io/atomic_file.h"
 #include "hdr/io/ldr.h"
 
+#include "io/huge_pages_impl.h"
 #include "io/sniff_impl.h"
 
 namespace hdr::io {
@@ -78,24 +75,6 @@ std::optional<FileFormat> ldr_format_of(const std::string& path) {
         return FileFormat::kTiff;
     }
     return std::nullopt;
-}
-
-/// `n` values of room in `v`, on transparent huge pages where the kernel gives them only on
-/// request (Linux's THP "madvise" mode, Debian's default): a 73 MB frame is then 37 page faults
-/// when it is first written instead of 18,000 (measured effect: docs/measurements.md "#17
-/// (session 5) whole merge"). Only the reservation: the caller writes every value.
-void reserve_on_huge_pages(std::vector<uint16_t>& v, size_t n) {
-    v.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr uintptr_t kHuge = uintptr_t{2} << 20;
-    const auto begin = reinterpret_cast<uintptr_t>(v.data());
-    const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
-    const uintptr_t last = (begin + n * sizeof(uint16_t)) & ~(kHuge - 1);
-    if (last > first) {
-        // Advice only: where the kernel refuses it, the pages are ordinary ones.
-        madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-    }
-#endif
 }
 
 struct JpegReadError {
@@ -149,7 +128,7 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     out->channels = cinfo.output_components;
     out->bits = 8;
     const size_t row_values = static_cast<size_t>(out->width) * out->channels;
-    reserve_on_huge_pages(out->data, row_values * out->height);
+    detail::reserve_on_huge_pages(out->data, row_values * out->height);
     out->data.resize(row_values * out->height);
     constexpr int kRows = 16;
     JSAMPARRAY rows = (*cinfo.mem->alloc_sarray)(reinterpret_cast<j_common_ptr>(&cinfo),
