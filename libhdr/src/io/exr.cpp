@@ -31,8 +31,8 @@
 #include "hdr/core/version.h"
 #include "hdr/io/atomic_file.h"
 
+#include "core/huge_pages_impl.h"
 #include "io/file_checks_impl.h"
-#include "io/huge_pages_impl.h"
 #include "io/value_scan_impl.h"
 
 namespace hdr::io {
@@ -445,7 +445,8 @@ Result<void> write_exr_impl(const std::string& path,
     std::vector<Imath::half> halves;
     if (half) {
         const std::span<const float> src = image.data();
-        detail::reserve_on_huge_pages(halves, src.size());
+        halves.reserve(src.size());
+        hdr::detail::advise_huge_pages(halves.data(), src.size() * sizeof(Imath::half));
         for (const float v : src) {
             const bool overflow = std::fabs(v) >= detail::kHalfOverflow && std::isfinite(v);
             halves.emplace_back(overflow ? std::copysign(detail::kHalfMax, v) : v);

@@ -34,7 +34,7 @@
 #include "hdr/io/atomic_file.h"
 #include "hdr/io/ldr.h"
 
-#include "io/huge_pages_impl.h"
+#include "core/huge_pages_impl.h"
 #include "io/sniff_impl.h"
 
 namespace hdr::io {
@@ -128,7 +128,10 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     out->channels = cinfo.output_components;
     out->bits = 8;
     const size_t row_values = static_cast<size_t>(out->width) * out->channels;
-    detail::reserve_on_huge_pages(out->data, row_values * out->height);
+    // Huge pages before the first touch (core/huge_pages_impl.h: a 73 MB frame is 37 faults
+    // instead of 18,000).
+    out->data.reserve(row_values * out->height);
+    hdr::detail::advise_huge_pages(out->data.data(), row_values * out->height * sizeof(uint16_t));
     out->data.resize(row_values * out->height);
     constexpr int kRows = 16;
     JSAMPARRAY rows = (*cinfo.mem->alloc_sarray)(reinterpret_cast<j_common_ptr>(&cinfo),
