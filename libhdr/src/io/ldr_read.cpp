@@ -12,7 +12,8 @@
 // made a 37 MB BGR Mat, a second one for the swap to RGB and then the 73 MB CodeImage, three
 // passes and 147 MB of fresh pages per frame (issue #17: docs/measurements.md "#17 (session
 // 5) whole merge"). Anything that direct path does not take exactly as OpenCV would (CMYK,
-// motion JPEG without Huffman tables, a warning such as a truncated file, an error) goes on to
+// motion JPEG without Huffman tables, a header claiming more pixels than the file could hold, a
+// warning such as a truncated file, an error) goes on to
 // imdecode as before, so odd and damaged files are read and reported as they were.
 #include <algorithm>
 #include <cctype>
@@ -80,16 +81,22 @@ std::optional<FileFormat> ldr_format_of(const std::string& path) {
 struct JpegReadError {
     jpeg_error_mgr mgr;
     std::jmp_buf jump;
-    bool warned;
 };
+
+/// The direct decode takes frames of at most this many values per byte of file (a flat 12 MP
+/// JPEG holds a few hundred): a header claiming a far larger image than the file could hold
+/// goes to imdecode, which judges it as before, rather than to a huge allocation here.
+constexpr uint64_t kMaxValuesPerFileByte = 4096;
 
 void on_jpeg_read_error(j_common_ptr cinfo) {
     std::longjmp(reinterpret_cast<JpegReadError*>(cinfo->err)->jump, 1);
 }
 
+// A warning (corrupt data that libjpeg would work around, e.g. a truncated file) stops the
+// direct decode at once: imdecode then reads the file as before. Traces are ignored.
 void on_jpeg_read_message(j_common_ptr cinfo, int level) {
-    if (level < 0) {  // a warning (corrupt data that libjpeg works around); traces are ignored
-        reinterpret_cast<JpegReadError*>(cinfo->err)->warned = true;
+    if (level < 0) {
+        std::longjmp(reinterpret_cast<JpegReadError*>(cinfo->err)->jump, 1);
     }
 }
 
@@ -116,7 +123,10 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     const bool huffman =
         cinfo.ac_huff_tbl_ptrs[0] != nullptr || cinfo.ac_huff_tbl_ptrs[1] != nullptr ||
         cinfo.dc_huff_tbl_ptrs[0] != nullptr || cinfo.dc_huff_tbl_ptrs[1] != nullptr;
-    if ((cinfo.num_components != 1 && cinfo.num_components != 3) || !huffman || err.warned) {
+    const uint64_t values = static_cast<uint64_t>(cinfo.image_width) * cinfo.image_height *
+                            static_cast<uint64_t>(cinfo.num_components);
+    if ((cinfo.num_components != 1 && cinfo.num_components != 3) || !huffman ||
+        values > kMaxValuesPerFileByte * bytes.size()) {
         jpeg_destroy_decompress(&cinfo);
         return false;
     }
@@ -151,7 +161,7 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     }
     jpeg_finish_decompress(&cinfo);
     jpeg_destroy_decompress(&cinfo);
-    return !err.warned;
+    return true;
 }
 
 Result<LdrImage> decode_ldr(const std::string& path) {
