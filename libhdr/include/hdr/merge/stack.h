@@ -54,7 +54,7 @@ struct StackMergeParams {
     /// the stack is left alone without the full-resolution measurement; anything else gets the
     /// full-resolution check as before (the rule and why it cannot pass a shift the check
     /// would flag: coarse_level_aligned in merge/stack.cpp; what it saves:
-    /// docs/measurements.md "#17 (session 5) whole merge").
+    /// docs/measurements.md #17, "(session 5) whole merge").
     bool detect_misalignment = true;
     int misalignment_px = 2;
     AlignParams alignment;
