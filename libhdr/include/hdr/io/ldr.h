@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-/// 8- and 16-bit PNG, JPEG and TIFF: read through OpenCV's codecs, written without them (PNG by
+/// 8- and 16-bit PNG, JPEG and TIFF: read through OpenCV's codecs (JPEG through libjpeg directly,
+/// with OpenCV's decoder settings and so its pixels, straight into the 16-bit frame; damaged or
+/// unusual JPEGs through OpenCV: io/ldr_read.cpp says why), written without them (PNG by
 /// io::write_png_rows, JPEG through libjpeg and TIFF through libtiff, with OpenCV's default
 /// settings), so that a program that only writes these files does not load OpenCV's imgcodecs.
 /// Always RGB inside libhdr.
