@@ -35,7 +35,10 @@ const Names kSceneFlags = {"--medium",
                            "--delta-m-fraction",
                            "--bssrdf",
                            "--bssrdf-paths",
-                           "--bssrdf-table"};
+                           "--bssrdf-table",
+                           "--glass-wall",
+                           "--glass-base",
+                           "--glass-ior"};
 // The slab's own flags (--scene slab --json).
 const Names kSlabFlags = {"--albedo", "--tau", "--n-rel", "--view-deg"};
 
@@ -67,6 +70,15 @@ hdr::Result<void> check_flags(const CLI::App& app, Mode mode, const std::string&
         refuse(app, kSlabFlags, "to image renders (they set the slab of --scene slab --json)"));
     if (app.count("--delta-m") == 0) {
         HDR_RETURN_IF_ERROR(refuse(app, {"--delta-m-fraction"}, "without --delta-m"));
+    }
+    if (app.count("--glass-wall") == 0) {
+        HDR_RETURN_IF_ERROR(refuse(app, {"--glass-base", "--glass-ior"}, "without --glass-wall"));
+    } else {
+        HDR_RETURN_IF_ERROR(
+            refuse(app,
+                   {"--bssrdf", "--bssrdf-paths", "--bssrdf-table"},
+                   "with --glass-wall (the BSSRDF profile is of a medium/air boundary, not of "
+                   "a medium behind glass; the exact estimator renders the glass)"));
     }
     if (app.count("--bssrdf") == 0) {
         HDR_RETURN_IF_ERROR(refuse(app, {"--bssrdf-paths", "--bssrdf-table"}, "without --bssrdf"));

@@ -5,6 +5,7 @@
 //   hdr-render --scene milk-glass|sphere|box|slab [--medium milk --fat 3.5 --protein 3.0 ...]
 //              [--probe FILE] [--spp N] [--size WxH] [--seed S] [--threads N] -o OUT.{exr,hdr}
 //              [--bssrdf [--bssrdf-paths N] [--bssrdf-table FILE]]
+//              [--glass-wall MM [--glass-base MM] [--glass-ior N]]
 //   hdr-render --scene slab --albedo A --tau T --g G --n-rel N [--view-deg D] --spp N --json
 //   hdr-render --combine PART.exr... -o OUT.exr
 
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -49,6 +51,8 @@ struct Options {
     std::string phase = "mie", variance_output;
     double noise_target = 0.0, delta_m_fraction = hdr::render::kDefaultDeltaMFraction;
     bool delta_m = false, bssrdf = false;
+    double glass_wall = 0.0, glass_base = hdr::render::GlassWall{}.base,
+           glass_ior = hdr::render::GlassWall{}.ior;
     int64_t bssrdf_paths = hdr::render::ProfileParams{}.paths;
     std::string bssrdf_table;
     std::vector<std::string> combine;
@@ -149,7 +153,25 @@ hdr::Result<hdr::render::Scene> make_scene(const Options& o,
         HDR_ASSIGN_OR_RETURN(hdr::render::Medium m, medium->delta_m(o.delta_m_fraction));
         medium = std::make_shared<const hdr::render::Medium>(std::move(m));
     }
-    hdr::render::Scene scene = hdr::render::make_builtin_scene(kind, medium, ior, env, aspect);
+    std::optional<hdr::render::GlassWall> wall;
+    if (o.glass_wall != 0.0) {
+        if (kind == hdr::render::SceneKind::kSphere) {
+            return hdr::make_error(hdr::ErrorCode::kInvalidArgument,
+                                   "--glass-wall",
+                                   "the sphere scene has no glass (milk-glass, box and slab do)");
+        }
+        if (!(o.glass_wall > 0.0) || !(o.glass_base > 0.0) || !(o.glass_ior > 0.0)) {
+            return hdr::make_error(hdr::ErrorCode::kInvalidArgument,
+                                   "--glass-wall",
+                                   "the wall, its base (--glass-base) and --glass-ior must be > 0");
+        }
+        wall = hdr::render::GlassWall{};
+        wall->thickness = static_cast<float>(o.glass_wall);
+        wall->base = static_cast<float>(o.glass_base);
+        wall->ior = static_cast<float>(o.glass_ior);
+    }
+    hdr::render::Scene scene =
+        hdr::render::make_builtin_scene(kind, medium, ior, env, aspect, wall);
     scene.environment_scale = static_cast<float>(o.probe_scale);
     return scene;
 }
@@ -174,7 +196,10 @@ std::string scene_label(const Options& o) {
                           : std::filesystem::path(o.probe).filename().string()) +
          " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "") +
          (o.delta_m ? " delta_m=" + num(o.delta_m_fraction) : "") +
-         (o.bssrdf ? " bssrdf paths=" + std::to_string(o.bssrdf_paths) : "");
+         (o.bssrdf ? " bssrdf paths=" + std::to_string(o.bssrdf_paths) : "") +
+         (o.glass_wall != 0.0 ? " glass_wall=" + num(o.glass_wall) + " glass_base=" +
+                                    num(o.glass_base) + " glass_ior=" + num(o.glass_ior)
+                              : "");
     return s;
 }
 
@@ -461,6 +486,12 @@ int main(int argc, char** argv) {
                    o.bssrdf_table,
                    "--bssrdf: the profile's cache file (read if it holds this medium's, else "
                    "computed and written); default ~/.cache/libhdr/diffuse-profile-KEY.txt");
+    app.add_option("--glass-wall",
+                   o.glass_wall,
+                   "hold the medium in a glass (milk-glass: a tumbler; box, slab: a tank) with "
+                   "this wall thickness, mm; exact nested dielectrics (README: Glass wall)");
+    app.add_option("--glass-base", o.glass_base, "--glass-wall: the glass's bottom, mm");
+    app.add_option("--glass-ior", o.glass_ior, "--glass-wall: the glass's refractive index");
     app.add_flag("--no-refractive-nee",
                  o.no_refractive_nee,
                  "no next-event estimation through the smooth boundary (to compare noise)");

@@ -144,6 +144,13 @@ constexpr float kBssrdfRouletteScale = 4.0f;
 // least extinguished wavelength) of the boundary: the transmittance beyond is < e^-8 (3e-4).
 constexpr float kRefractiveNeeDepth = 8.0f;
 
+// A guard against a path that never leaves the clear glass (boundary events are not counted
+// by max_depth): no state reached from outside or from the medium is trapped (a ray that
+// entered the wall can leave by the face it came through; its invariants, |d_y| and the skew,
+// are kept by every reflection), so the guard is not expected to act; the glass tests count
+// zero paths ended by it (RenderReport does not: a path ended here simply stops).
+constexpr int kMaxWallCrossings = 1 << 16;
+
 class PathTracer {
 public:
     PathTracer(const Context& ctx, const SampledSpectrum& lambdas)
@@ -157,6 +164,10 @@ public:
         inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
         refractive_nee_ =
             ctx.refractive_nee && !ctx.matched && ctx.scene->body.shape.kind != ShapeKind::kSphere;
+        wall_ = ctx.scene->body.wall.has_value();
+        if (wall_) {
+            hull_ = ctx.scene->body.wall_hull();
+        }
         if (ctx.bssrdf != nullptr) {
             max_radius_ = ctx.bssrdf->probe_radius();
             for (int i = 0; i < kN; ++i) {
@@ -188,11 +199,12 @@ public:
     }
 
     // Transmittance from outside point o along d through the body (0 if a refracting
-    // boundary is in the way).
+    // boundary is in the way: with a wall, any line through its hull meets glass or medium).
     bool shadow_through_body(const Vec3& o, const Vec3& d, SampledSpectrum* tr) const {
         float t0, t1;
         Vec3 n0, n1;
-        if (c_.scene->body.shape.intersect(o, d, &t0, &t1, &n0, &n1) && t1 > c_.eps) {
+        const Shape& blocker = wall_ ? hull_ : c_.scene->body.shape;
+        if (blocker.intersect(o, d, &t0, &t1, &n0, &n1) && t1 > c_.eps) {
             if (!c_.matched) {
                 return false;
             }
@@ -231,7 +243,9 @@ private:
         SampledSpectrum beta = SampledSpectrum::Ones();  // f_i / p_hero of the path so far
         SampledSpectrum r = SampledSpectrum::Ones();     // path-pdf ratios p_i / p_hero
         SampledSpectrum radiance = SampledSpectrum::Zero();
-        bool inside = false;
+        bool inside = false;   // in the body's medium
+        bool in_wall = false;  // in the glass wall (Body::wall); else in air when !inside
+        int wall_crossings = 0;
         bool mis = false;         // the last vertex did NEE and the path since can be reached by it
         float pre_r_mean = 1.0f;  // mean(r) before the last vertex's direction was sampled
         float seg_pdf0 = 1.0f;    // hero pdf of the path since the last vertex
@@ -341,14 +355,22 @@ private:
             p.inside = false;
             return;
         }
+        // With a wall, the medium's top face is its free surface (air beyond); the glass lines
+        // the rest (GlassWall).
+        const Region to = wall_ && !(n.y() > 0.5f) ? Region::kWall : Region::kOutside;
         float f = 0.0f;
-        bool refracted = boundary(n, &p.d, &p.beta, &p.inside, rng, &f);
+        bool refracted =
+            boundary(n, c_.scene->body.ior, c_.scene->body.index(to), &p.d, &p.beta, rng, &f);
+        if (refracted) {
+            p.inside = false;
+            p.in_wall = to == Region::kWall;
+        }
         p.mis = false;
         // A path that left straight from a scattering vertex through the boundary could also
         // have come from refractive NEE there: its pdf (per inside direction) enters the MIS
         // weight at the environment.
         p.rnee_pdf = 0.0f;
-        if (refracted && p.from_scatter && refractive_nee_) {
+        if (refracted && p.from_scatter && refractive_nee_ && to == Region::kOutside) {
             p.rnee_pdf = refractive_nee_pdf(p.last_scatter, p.o, p.d) / (1.0f - f);
         }
         p.from_scatter = false;
@@ -356,6 +378,9 @@ private:
 
     // Outside: the nearest of body, table and environment.
     bool outside_step(Path& p, Rng& rng) const {
+        if (wall_) {
+            return wall_step(p, rng);
+        }
         float t0, t1;
         Vec3 n0, n1;
         float t_body = kInf;
@@ -398,21 +423,60 @@ private:
             p.inside = true;
         } else if (p.split_first) {
             p.split_first = false;
-            return split_at_body(p, n, rng);
+            return split_at_body(p, n, c_.scene->body.ior, Region::kBody, rng);
         } else {
-            boundary(n, &p.d, &p.beta, &p.inside, rng);
+            p.inside = boundary(n, 1.0f, c_.scene->body.ior, &p.d, &p.beta, rng);
             p.mis = false;
         }
         return true;
     }
 
-    // The first hit of a refracting body, split: the reflected branch (weight F) is traced as
-    // its own path, and this path goes on refracted (weight (1 − F) / η²).
-    bool split_at_body(Path& p, const Vec3& n, Rng& rng) const {
+    // With a glass wall (Body::wall), in air or in the glass: the nearest of the next crossing
+    // of a surface (Body::next_crossing: air/glass, glass/medium, the medium's free surface),
+    // the table, and the environment. A crossing is a smooth dielectric interface between the
+    // regions' indices (boundary()); the camera ray's first one is split (split_at_body).
+    bool wall_step(Path& p, Rng& rng) const {
+        const Body& body = c_.scene->body;
+        const Region from = p.in_wall ? Region::kWall : Region::kOutside;
+        Crossing x;
+        const bool hit = body.next_crossing(p.o, p.d, from, c_.eps, &x);
+        const float t_floor = p.in_wall ? kInf : floor_distance(p.o, p.d);
+        if (!hit && t_floor == kInf) {
+            if (p.in_wall) {
+                return false;  // unreachable: a ray in the glass leaves its hull
+            }
+            escape(p);
+            return false;
+        }
+        p.rnee_pdf = 0.0f;
+        if (!hit || t_floor < x.t) {
+            return floor_vertex(p, t_floor, rng);
+        }
+        p.o += x.t * p.d;
+        if (++p.wall_crossings > kMaxWallCrossings) {
+            return false;
+        }
+        const float eta_from = body.index(from);
+        const float eta_to = body.index(x.to);
+        if (p.split_first && from == Region::kOutside) {
+            p.split_first = false;
+            return split_at_body(p, x.normal, eta_to / eta_from, x.to, rng);
+        }
+        if (boundary(x.normal, eta_from, eta_to, &p.d, &p.beta, rng)) {
+            p.inside = x.to == Region::kBody;
+            p.in_wall = x.to == Region::kWall;
+        }
+        p.mis = false;
+        return true;
+    }
+
+    // The first hit of a refracting surface from air (relative index eta, into region `to`),
+    // split: the reflected branch (weight F) is traced as its own path, and this path goes on
+    // refracted (weight (1 − F) / η²).
+    bool split_at_body(Path& p, const Vec3& n, float eta, Region to, Rng& rng) const {
         Vec3 nn = p.d.dot(n) < 0.0f ? n : Vec3(-n);
         float cos_i = std::min(1.0f, -p.d.dot(nn));
         float cos_t;
-        const float eta = c_.scene->body.ior;
         float f = fresnel_dielectric(cos_i, eta, &cos_t);
         Vec3 refl = (p.d + 2.0f * cos_i * nn).normalized();
         p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, p.r);
@@ -421,7 +485,8 @@ private:
         }
         p.d = (p.d / eta + (cos_i / eta - cos_t) * nn).normalized();
         p.beta *= (1.0f - f) / (eta * eta);
-        p.inside = true;
+        p.inside = to == Region::kBody;
+        p.in_wall = to == Region::kWall;
         p.mis = false;
         return true;
     }
@@ -667,16 +732,17 @@ private:
         }
     }
 
-    // Smooth dielectric boundary with outward normal n at the path's position: reflect with
-    // probability F, else refract (radiance scales by (η_from / η_to)² along the camera path).
+    // Smooth dielectric boundary with normal n (either orientation) at the path's position,
+    // from index eta_from to eta_to: reflect with probability F, else refract (radiance scales
+    // by (η_from / η_to)² along the camera path). True if refracted (the caller changes the
+    // path's region).
     bool boundary(const Vec3& n,
+                  float eta_from,
+                  float eta_to,
                   Vec3* d,
                   SampledSpectrum* beta,
-                  bool* inside,
                   Rng& rng,
                   float* fresnel = nullptr) const {
-        float eta_from = *inside ? c_.scene->body.ior : 1.0f;
-        float eta_to = *inside ? 1.0f : c_.scene->body.ior;
         Vec3 nn = d->dot(n) < 0.0f ? n : Vec3(-n);  // faces against d
         float cos_i = std::min(1.0f, -d->dot(nn));
         float eta = eta_to / eta_from;
@@ -692,7 +758,6 @@ private:
         *d = (*d / eta + (cos_i / eta - cos_t) * nn).normalized();
         float s = eta_from / eta_to;
         *beta *= s * s;
-        *inside = !*inside;
         return true;
     }
 
@@ -731,6 +796,7 @@ private:
         const detail::Vec3d q = qf.cast<double>();
         const detail::Vec3d he = sh.half_extent.cast<double>();
         *side = false;
+        *n = detail::Vec3d::Zero();
         auto face = [&](int axis) {
             double up = he[axis] - q[axis], down = he[axis] + q[axis];
             double dist = std::min(up, down);
@@ -764,6 +830,12 @@ private:
                 }
                 break;
             }
+        }
+        if (wall_ && (*side || !(n->y() > 0.5))) {
+            // Through the glass the connection would cross two more interfaces, which the
+            // single-interface solution does not know: refractive NEE is off there (phase
+            // sampling alone reaches those paths; unbiased), and stays on for the free surface.
+            return false;
         }
         return *delta > 0.0 && *delta <= nee_delta_max_;
     }
@@ -818,6 +890,11 @@ private:
         Vec3 y = con.y.cast<float>();
         if (floor_distance(y, ls.direction) < kInf) {
             return SampledSpectrum::Zero();
+        }
+        Crossing blocked;
+        if (wall_ &&
+            c_.scene->body.next_crossing(y, ls.direction, Region::kOutside, c_.eps, &blocked)) {
+            return SampledSpectrum::Zero();  // the glass above the free surface is in the way
         }
         const float eta = c_.scene->body.ior;
         float cos_t;
@@ -900,6 +977,8 @@ private:
     SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();
     float nee_delta_max_ = 0.0f;
     bool refractive_nee_ = false;
+    bool wall_ = false;          // the body is held in a glass wall (Body::wall)
+    Shape hull_;                 // with a wall: its hull (Body::wall_hull)
     float inside_scale_ = 1.0f;  // η² of the body: the radiance scaling of a path inside it
     float max_radius_ = 0.0f;    // BSSRDF mode: R = the profile's probe_radius()
     std::array<DiffuseProfile::Location, kN> ploc_{};  // BSSRDF mode: the path's wavelengths

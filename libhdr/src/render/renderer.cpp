@@ -45,7 +45,7 @@ Context render_context(const Scene& scene, const RenderParams& params) {
     ctx.medium = scene.body.medium.get();
     ctx.env = scene.environment.get();
     ctx.env_scale = scene.environment_scale;
-    ctx.matched = scene.body.ior == 1.0f;
+    ctx.matched = scene.body.ior == 1.0f && !scene.body.wall;
     ctx.max_depth = params.max_depth;
     ctx.eps = scene_epsilon(scene);
     ctx.refractive_nee = params.refractive_nee;
@@ -348,6 +348,16 @@ Result<void> RenderParams::validate() const {
 }
 
 Result<void> check_profile_matches(const DiffuseProfile& profile, const Body& body) {
+    if (body.wall) {
+        // The profile is of one medium/air boundary; behind glass light crosses two more
+        // interfaces, is carried sideways in the wall by total internal reflection, and the
+        // medium's own boundary is glass/medium: not the model the profile was computed for.
+        return make_error(ErrorCode::kInvalidArgument,
+                          "render",
+                          "the BSSRDF mode does not model a glass wall (its diffuse profile is "
+                          "of a medium/air boundary): render a walled body with the exact "
+                          "estimator");
+    }
     if (profile.ior() != body.ior || profile.lambda_nm() != body.medium->lambda_nm()) {
         return make_error(ErrorCode::kInvalidArgument,
                           "render",

@@ -2,6 +2,7 @@
 #include "hdr/render/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -111,6 +112,111 @@ bool Shape::intersect(const Eigen::Vector3f& o,
     return false;
 }
 
+// The hull's and cavity's vertical extent: the body's bottom y_b − base to its top y_t + rim,
+// and y_b to well above the hull (its top face must not coincide with the rim's plane, so the
+// cavity is open).
+Shape Body::wall_hull() const {
+    HDR_CHECK(wall.has_value()) << "wall_hull of a body without a wall";
+    Shape s = shape;
+    const float lo = shape.center.y() - shape.half_extent.y() - wall->base;
+    const float hi = shape.center.y() + shape.half_extent.y() + wall->rim;
+    s.center.y() = 0.5f * (lo + hi);
+    s.half_extent.y() = 0.5f * (hi - lo);
+    s.radius += wall->thickness;
+    s.half_extent.x() += wall->thickness;
+    s.half_extent.z() += wall->thickness;
+    return s;
+}
+
+Shape Body::wall_cavity() const {
+    HDR_CHECK(wall.has_value()) << "wall_cavity of a body without a wall";
+    Shape s = shape;
+    const float lo = shape.center.y() - shape.half_extent.y();
+    const float hi = shape.center.y() + shape.half_extent.y() + wall->rim + wall->base +
+                     wall->thickness + shape.half_extent.y();
+    s.center.y() = 0.5f * (lo + hi);
+    s.half_extent.y() = 0.5f * (hi - lo);
+    return s;
+}
+
+Region Body::region_at(const Eigen::Vector3f& p) const {
+    if (shape.contains(p)) {
+        return Region::kBody;
+    }
+    if (wall && wall_hull().contains(p) && !wall_cavity().contains(p)) {
+        return Region::kWall;
+    }
+    return Region::kOutside;
+}
+
+float Body::index(Region r) const {
+    switch (r) {
+        case Region::kOutside:
+            return 1.0f;
+        case Region::kWall:
+            return wall ? wall->ior : 1.0f;
+        case Region::kBody:
+            return ior;
+    }
+    return 1.0f;
+}
+
+// The candidates are the entry and exit points of the three convex shapes (body, hull,
+// cavity) beyond t_min, in order; the region is constant between two consecutive ones, and is
+// found at the midpoint of each interval (beyond the last, the ray is outside all three).
+bool Body::next_crossing(const Eigen::Vector3f& o,
+                         const Eigen::Vector3f& d,
+                         Region from,
+                         float t_min,
+                         Crossing* c) const {
+    struct Candidate {
+        float t;
+        Eigen::Vector3f n;
+    };
+
+    std::array<Candidate, 6> cand;
+    int k = 0;
+    auto add = [&](const Shape& s) {
+        float t0, t1;
+        Eigen::Vector3f n0, n1;
+        if (!s.intersect(o, d, &t0, &t1, &n0, &n1)) {
+            return;
+        }
+        if (t0 > t_min) {
+            cand[k++] = {t0, n0};
+        }
+        if (t1 > t_min && t1 > t0) {
+            cand[k++] = {t1, n1};
+        }
+    };
+    add(shape);
+    float tol = 0.0f;
+    if (wall) {
+        add(wall_hull());
+        add(wall_cavity());
+        tol = 1e-3f * std::min(wall->thickness, wall->base);
+    }
+    for (int i = 1; i < k; ++i) {  // insertion sort of at most six
+        for (int j = i; j > 0 && cand[j].t < cand[j - 1].t; --j) {
+            std::swap(cand[j], cand[j - 1]);
+        }
+    }
+    for (int i = 0; i < k;) {
+        int j = i + 1;
+        while (j < k && cand[j].t - cand[i].t <= tol) {
+            ++j;
+        }
+        const Region beyond =
+            j < k ? region_at(o + (0.5f * (cand[i].t + cand[j].t)) * d) : Region::kOutside;
+        if (beyond != from) {
+            *c = {cand[i].t, cand[i].n, beyond};
+            return true;
+        }
+        i = j;
+    }
+    return false;
+}
+
 Result<void> Scene::validate() const {
     auto bad = [](const std::string& what) {
         return make_error(ErrorCode::kInvalidArgument, "scene", what);
@@ -136,6 +242,23 @@ Result<void> Scene::validate() const {
     if (!(environment_scale >= 0.0f)) {
         return bad("environment scale must be >= 0");
     }
+    if (body.wall) {
+        const GlassWall& w = *body.wall;
+        if (body.shape.kind != ShapeKind::kCylinder && body.shape.kind != ShapeKind::kBox) {
+            return bad("a glass wall needs a cylinder (a tumbler) or box (a tank) body");
+        }
+        if (!(w.thickness > 0.0f) || !(w.base > 0.0f) || !(w.rim >= 0.0f) ||
+            !std::isfinite(w.thickness + w.base + w.rim)) {
+            return bad("glass wall thickness and base must be > 0 and its rim >= 0");
+        }
+        if (!(w.ior > 0.0f) || !std::isfinite(w.ior)) {
+            return bad("glass refractive index must be > 0");
+        }
+        const Shape hull = body.wall_hull();
+        if (floor && hull.center.y() - hull.half_extent.y() < floor->y) {
+            return bad("the glass's base reaches below the table top");
+        }
+    }
     return {};
 }
 
@@ -157,10 +280,12 @@ Scene make_builtin_scene(SceneKind kind,
                          std::shared_ptr<const Medium> medium,
                          float ior,
                          std::shared_ptr<const LightProbe> environment,
-                         float aspect) {
+                         float aspect,
+                         const std::optional<GlassWall>& wall) {
     Scene s;
     s.body.medium = std::move(medium);
     s.body.ior = ior;
+    s.body.wall = wall;
     s.environment = std::move(environment);
     Floor table;
     table.y = 0.0f;
@@ -204,6 +329,12 @@ Scene make_builtin_scene(SceneKind kind,
             s.camera.target = Eigen::Vector3f(0.0f, 10.0f, 0.0f);
             s.camera.vfov_deg = 45.0f;
             break;
+    }
+    if (wall && kind != SceneKind::kSphere) {
+        // The glass stands on the table (its base below the medium) and rises above it: the
+        // camera aims at the glass's middle.
+        sh.center.y() += wall->base;
+        s.camera.target.y() += 0.5f * (wall->base + wall->rim);
     }
     if (aspect < 1.0f) {
         // Keep the horizontal framing for portrait images.

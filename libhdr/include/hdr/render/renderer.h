@@ -146,7 +146,8 @@ struct RenderParams {
 };
 
 /// kInvalidArgument unless `profile` was computed for `body`: the same refractive index and the
-/// medium's wavelength grid (render() checks this for RenderParams::bssrdf).
+/// medium's wavelength grid, and no glass wall (Body::wall: the profile models one medium/air
+/// boundary). render() checks this for RenderParams::bssrdf.
 Result<void> check_profile_matches(const DiffuseProfile& profile, const Body& body);
 
 /// Per-render statistics.

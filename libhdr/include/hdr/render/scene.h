@@ -2,11 +2,12 @@
 #pragma once
 
 /// What the medium renderer draws: one medium-filled convex body with a smooth dielectric (or
-/// index-matched) boundary, an optional diffuse table top, a light probe, and a pinhole
-/// camera; plus the built-in scenes of `hdr-render` (milk glass, sphere, box, slab).
+/// index-matched) boundary, optionally held in a glass wall (a tumbler or a tank: nested
+/// dielectrics), an optional diffuse table top, a light probe, and a pinhole camera; plus the
+/// built-in scenes of `hdr-render` (milk glass, sphere, box, slab).
 ///
 /// Use this for: building a scene to hand to `render()`. Not for: general geometry (meshes,
-/// nested media, textured surfaces are out of scope).
+/// media nested other than in one glass wall, textured surfaces are out of scope).
 ///
 /// Frame: +Y up (the light probe's frame, see light_probe.h), lengths in scene units (mm for
 /// the built-in scenes, matching media coefficients in mm⁻¹).
@@ -67,12 +68,65 @@ struct Shape {
     }
 };
 
-/// The medium-filled body. `ior` is the medium's refractive index relative to the outside
-/// (1 = index matched: no refraction, no reflection).
+/// A glass wall holding the body's medium: the container of a liquid, open at the top. The
+/// body's shape is the liquid (its top face the free surface, in contact with air); the glass
+/// lines its sides (`thickness`) and bottom (`base`) and rises `rim` above the liquid. For a
+/// cylinder body this is a tumbler; for a box, a tank. The glass is clear (non-absorbing,
+/// non-scattering) with a smooth surface, so light meets Fresnel reflection and total internal
+/// reflection at air/glass, glass/medium (relative index Body::ior / ior) and the free
+/// surface (medium/air). Simplified against a real tumbler: straight sides, sharp edges (no
+/// rounded rim or heel), no meniscus; edges round on a real glass over ~1 mm and the rim's
+/// rounding would only move highlights.
+struct GlassWall {
+    float thickness = 2.5f;  ///< side wall, scene units (mm), > 0
+    float base = 6.0f;       ///< the bottom's thickness, > 0
+    float rim = 15.0f;       ///< height of the wall above the liquid's surface, >= 0
+    float ior = 1.5f;        ///< the glass's refractive index (air = 1), > 0
+};
+
+/// Which medium a point is in: air (outside everything, and the glass's empty upper part),
+/// the glass wall, or the body's medium.
+enum class Region { kOutside, kWall, kBody };
+
+/// A boundary a ray crosses (Body::next_crossing).
+struct Crossing {
+    float t = 0.0f;  ///< ray parameter of the crossing
+    Eigen::Vector3f normal =
+        Eigen::Vector3f::UnitY();  ///< unit normal of the surface (either side)
+    Region to = Region::kOutside;  ///< the region beyond it
+};
+
+/// The medium-filled body. `ior` is the medium's refractive index relative to the outside air
+/// (1 = index matched: no refraction, no reflection; with a wall, the glass/medium interface
+/// still refracts with relative index ior / wall->ior).
 struct Body {
     Shape shape;
     std::shared_ptr<const Medium> medium;
     float ior = 1.0f;
+    std::optional<GlassWall> wall;  ///< none: the medium's boundary faces air everywhere
+
+    /// With a wall: the glass's outer hull (the body's shape grown by `thickness` sideways,
+    /// `base` down and `rim` up) and its cavity (the body's cross-section from the body's
+    /// bottom to above the hull: the glass is hull minus cavity, the cavity's air the part not
+    /// filled). Only for a wall (HDR_CHECK).
+    Shape wall_hull() const;
+    Shape wall_cavity() const;
+
+    /// The region containing p (points on a surface go to either side).
+    Region region_at(const Eigen::Vector3f& p) const;
+
+    /// Refractive index of a region: 1, the wall's, the medium's.
+    float index(Region r) const;
+
+    /// The first surface the ray o + t d (|d| = 1), t > t_min, crosses out of region `from`
+    /// (the ray is in `from` just after t_min), with the region beyond; false if it meets none
+    /// (it leaves to the environment). Crossings of surfaces that coincide (the body's side and
+    /// bottom against the glass) within 1e-3 of the wall's thickness count as one.
+    bool next_crossing(const Eigen::Vector3f& o,
+                       const Eigen::Vector3f& d,
+                       Region from,
+                       float t_min,
+                       Crossing* c) const;
 };
 
 /// An opaque Lambertian square at height y, |x − cx|, |z − cz| <= half_size, lit from above.
@@ -98,7 +152,9 @@ struct Scene {
     float environment_scale = 1.0f;                 ///< multiplies the probe's radiance
     Camera camera;
 
-    /// Errors (kInvalidArgument): no environment or medium, ior <= 0, bad camera or shape.
+    /// Errors (kInvalidArgument): no environment or medium, ior <= 0, bad camera or shape; a
+    /// wall with a non-positive thickness, base or index, a negative rim, on a body that is not
+    /// a cylinder or box, or whose base reaches below the table top.
     Result<void> validate() const;
 };
 
@@ -111,11 +167,15 @@ Result<SceneKind> parse_scene_kind(const std::string& name);
 /// for an image of aspect width/height `aspect`. milk-glass: a cylinder of liquid 70 mm across
 /// and 90 mm high standing on a 600 mm table top; sphere: a 60 mm ball just above the table;
 /// box: a 60 mm cube on it; slab: a 200 × 20 × 200 mm block seen from above at 45°.
+/// `wall`: the medium held in a glass (milk-glass: a tumbler, 70 mm inside, the milk 90 mm
+/// deep; box and slab: a tank), which then stands on the table with the medium raised by its
+/// base and the camera aimed at the glass's middle; Scene::validate refuses it for the sphere.
 Scene make_builtin_scene(SceneKind kind,
                          std::shared_ptr<const Medium> medium,
                          float ior,
                          std::shared_ptr<const LightProbe> environment,
-                         float aspect);
+                         float aspect,
+                         const std::optional<GlassWall>& wall = std::nullopt);
 
 /// The built-in environment used when no probe is given: an analytic sky (a lat-long map,
 /// 256 × 128): a blue-to-white gradient sky, a warm-grey ground, and a large soft key light
