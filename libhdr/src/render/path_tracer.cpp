@@ -147,8 +147,8 @@ constexpr float kRefractiveNeeDepth = 8.0f;
 // A guard against a path that never leaves the clear glass (boundary events are not counted
 // by max_depth): no state reached from outside or from the medium is trapped (a ray that
 // entered the wall can leave by the face it came through; its invariants, |d_y| and the skew,
-// are kept by every reflection), so the guard is not expected to act; the glass tests count
-// zero paths ended by it (RenderReport does not: a path ended here simply stops).
+// are kept by every reflection), so the guard is not expected to act (a path ended here
+// simply stops; nothing counts it).
 constexpr int kMaxWallCrossings = 1 << 16;
 
 class PathTracer {
