@@ -19,6 +19,7 @@
 #include <ctime>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -128,6 +129,12 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 //   an APPROXIMATION whose error is the "mean Y vs default" column; the profile's own cost
 //   (computed once, cached by hdr-render) is printed before the table. PROFILE_PATHS walks per
 //   wavelength (default 16384, as hdr-render).
+// - "glass wall": the milk in a tumbler of glass (hdr-render --glass-wall 2.5: n = 1.5, 2.5 mm
+//   wall, 6 mm base, rim 15 mm above the milk), exact; another scene, so its mean Y differs
+//   and "glass pixels" are those whose centre ray meets the glass. Refractive NEE acts only
+//   through the free surface there (the side and bottom connections would cross the glass);
+//   the "no refractive NEE" wall variant shows what that part still buys, and the default
+//   against "no refractive NEE" what the whole of it buys without a wall.
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
@@ -135,6 +142,7 @@ struct Variant {
     double delta_m = 0.0;
     bool bssrdf = false;
     int64_t bssrdf_paths = 0;  // walks of its own profile (0: PROFILE_PATHS')
+    float wall_mm = 0.0f;      // the glass wall's thickness (0: none)
 };
 
 // Two renders' statistics over the glass pixels (see run_noise).
@@ -163,7 +171,9 @@ GlassStats glass_stats(const hdr::render::Scene& scene,
             Eigen::Vector3f d = (fw + (2 * px - 1) * th * rt - (2 * py - 1) * th * up).normalized();
             float t0, t1;
             Eigen::Vector3f n0, n1;
-            if (!scene.body.shape.intersect(cam.eye, d, &t0, &t1, &n0, &n1) || t0 <= 0) {
+            const hdr::render::Shape& glass =
+                scene.body.wall ? scene.body.wall_hull() : scene.body.shape;
+            if (!glass.intersect(cam.eye, d, &t0, &t1, &n0, &n1) || t0 <= 0) {
                 continue;
             }
             double yy[2], c[2][2];
@@ -209,6 +219,17 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
         {"bssrdf (approx.)", true, true, false, false, false, 0.0, true},
         {"bssrdf, 4096-walk profile (approx.)", true, true, false, false, false, 0.0, true, 4096},
+        {"glass wall 2.5 mm", true, true, false, false, false, 0.0, false, 0, 2.5f},
+        {"glass wall 2.5 mm, no refractive NEE",
+         false,
+         true,
+         false,
+         false,
+         false,
+         0.0,
+         false,
+         0,
+         2.5f},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
@@ -252,8 +273,13 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         if (v.delta_m > 0) {
             used = std::make_shared<const hdr::render::Medium>(medium->delta_m(v.delta_m).value());
         }
+        std::optional<hdr::render::GlassWall> wall;
+        if (v.wall_mm > 0.0f) {
+            wall = hdr::render::GlassWall{};
+            wall->thickness = v.wall_mm;
+        }
         auto scene = hdr::render::make_builtin_scene(
-            hdr::render::SceneKind::kMilkGlass, used, 1.345f, env, 1.0f);
+            hdr::render::SceneKind::kMilkGlass, used, 1.345f, env, 1.0f, wall);
         hdr::render::RenderParams p;
         p.width = p.height = size;
         p.spp = spp;

@@ -289,6 +289,38 @@ TEST(RenderCli, BssrdfModeCachesItsProfile) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 
+// Issue #14 (a real glass): --glass-wall renders the medium in a tumbler; its companions need
+// it, and the BSSRDF mode, the sphere scene and the slab mode refuse it, writing nothing.
+TEST(RenderCli, GlassWallFlags) {
+    hdr::test::TempDir dir;
+    const std::string hg = "--medium hg --sigma-s 2 --sigma-a 0.1 --size 8x8 --spp 2 ";
+    CliRun ok =
+        run("--scene milk-glass " + hg + "--glass-wall 2.5 --glass-base 5 --glass-ior 1.52" +
+            " -o " + dir.file("a.exr"));
+    ASSERT_EQ(ok.code, 0) << ok.out;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("a.exr")));
+    const std::string out = " -o " + dir.file("x.exr");
+
+    const struct {
+        std::string args, message;
+    } cases[] = {
+        {"--scene milk-glass " + hg + "--glass-ior 1.6" + out, "without --glass-wall"},
+        {"--scene milk-glass " + hg + "--glass-base 4" + out, "without --glass-wall"},
+        {"--scene milk-glass " + hg + "--glass-wall 2 --bssrdf" + out,
+         "not of a medium behind glass"},
+        {"--scene sphere " + hg + "--glass-wall 2" + out, "the sphere scene has no glass"},
+        {"--scene milk-glass " + hg + "--glass-wall -1" + out, "must be > 0"},
+        {"--scene slab --json --glass-wall 2 --spp 10", "does not apply"},
+    };
+
+    for (const auto& c : cases) {
+        CliRun r = run(c.args);
+        EXPECT_EQ(r.code, 1) << c.args << "\n" << r.out;
+        EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
+}
+
 TEST(RenderCli, HugeImagesAreRefusedWithTheirSize) {
     hdr::test::TempDir dir;
     CliRun r = run("--scene sphere --medium hg --size 100000x100000 -o " + dir.file("x.exr"));

@@ -49,6 +49,12 @@
 /// - Smooth dielectric boundaries: unpolarised Fresnel reflectance (Born & Wolf §1.5.3),
 ///   total internal reflection, reflect-or-refract chosen with probability F, and the n²
 ///   radiance scaling on refraction (radiance/n² is invariant, Veach 1997 §5.2).
+/// - A glass wall (Body::wall, nested dielectrics): every crossing of air/glass, glass/medium
+///   (relative index ior / wall ior) and the free surface is such a boundary, found by
+///   Body::next_crossing; refractive NEE then connects only through the free surface (the
+///   single-interface solution does not hold through the glass: phase sampling alone reaches
+///   light through the side and base, unbiased), its connections tested against the glass
+///   above; the BSSRDF mode refuses a wall.
 /// - Russian roulette after every vertex with survival probability min(1, max_i w_i), w_i the
 ///   current spectral weight with the boundary's η² radiance scaling divided out (pbrt-v4's
 ///   `etaScale`): unbiased, and in a high-albedo medium the kill probability per vertex is
