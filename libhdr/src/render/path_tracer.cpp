@@ -766,6 +766,10 @@ private:
     bool near_boundary(const Vec3& x) const {
         const Shape& sh = c_.scene->body.shape;
         const Vec3 q = x - sh.center;
+        if (wall_) {
+            // Only the free surface (the top face) connects: see nee_patch.
+            return sh.half_extent.y() - q.y() <= 1.001f * nee_delta_max_;
+        }
         float near = kInf;
         switch (sh.kind) {
             case ShapeKind::kSphere:
