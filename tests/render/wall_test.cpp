@@ -210,6 +210,7 @@ Scene furnace(const Medium& m, bool wall) {
 
 struct PixelStats {
     double mean = 0.0;        // over pixels and channels
+    double mean_se = 0.0;     // its standard error (from the pixels' variance estimates)
     double max_excess = 0.0;  // max over pixels and channels of |v − 1| / (5 se + 0.02)
     double max_above = 0.0;   // the same of v − 1 (excess above the furnace only)
     double glass_mean = 0.0;  // mean over pixels whose value differs from 1 by > 1e-3
@@ -233,6 +234,7 @@ PixelStats furnace_stats(const Scene& s, int side, int spp, uint64_t seed = 1) {
     const auto& var = r->variance.data();
     for (size_t i = 0; i < v.size(); ++i) {
         st.mean += v[i];
+        st.mean_se += var[i];
         const double bound = 5.0 * std::sqrt(var[i]) + 0.02;
         st.max_excess = std::max(st.max_excess, std::abs(v[i] - 1.0) / bound);
         st.max_above = std::max(st.max_above, (v[i] - 1.0) / bound);
@@ -242,6 +244,7 @@ PixelStats furnace_stats(const Scene& s, int side, int spp, uint64_t seed = 1) {
         }
     }
     st.mean /= v.size();
+    st.mean_se = std::sqrt(st.mean_se) / v.size();
     if (st.glass_pixels > 0) {
         st.glass_mean /= st.glass_pixels;
     }
@@ -261,7 +264,9 @@ TEST(GlassWall, WhiteFurnace) {
                 furnace_stats(furnace(Medium::grey(sigma_s, 0.0f, 0.6f), wall), 16, 128);
             const std::string what =
                 "sigma_s " + std::to_string(sigma_s) + (wall ? " with" : " without") + " wall";
-            EXPECT_NEAR(st.mean, 1.0, 0.004) << what;
+            // One render's mean has an SE of 0.0013-0.0036 here (over 12 seeds, each case's
+            // mean was within 1.4 of its SE of 1).
+            EXPECT_NEAR(st.mean, 1.0, 4.0 * st.mean_se + 5e-4) << what << ", SE " << st.mean_se;
             EXPECT_LE(st.max_excess, 1.0) << what;
         }
     }
