@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
@@ -222,6 +223,41 @@ void hash_vector(uint64_t* h, const std::vector<T>& v) {
     }
 }
 
+// annulus_of without a logarithm, for the renderer's lookups (several per entry point): the
+// float's exponent and top 4 mantissa bits pick a bucket at most 1 + 1/16 wide (less
+// than the annuli's 1.12), whose first annulus is tabulated; one comparison with the edges
+// finishes it. Equal to annulus_of except where the double logarithm rounds at an edge.
+size_t annulus_fast(double rho) {
+    constexpr int kShift = 19;  // 23 mantissa bits − 4
+    static const uint32_t kBase = std::bit_cast<uint32_t>(static_cast<float>(kFirstEdge)) >> kShift;
+    static const std::vector<uint16_t> first = [] {
+        const uint32_t top =
+            std::bit_cast<uint32_t>(static_cast<float>(edges()[kMaxAnnuli])) >> kShift;
+        std::vector<uint16_t> f(top - kBase + 1);
+        for (uint32_t key = kBase; key <= top; ++key) {
+            const double lo = std::bit_cast<float>(key << kShift);
+            size_t j = annulus_of(lo);
+            while (j > 0 && lo < edges()[j]) {
+                --j;
+            }
+            f[key - kBase] = static_cast<uint16_t>(j);
+        }
+        return f;
+    }();
+    if (!(rho >= kFirstEdge)) {
+        return 0;
+    }
+    const uint32_t key = std::bit_cast<uint32_t>(static_cast<float>(rho)) >> kShift;
+    if (key - kBase >= first.size()) {
+        return kMaxAnnuli - 1;
+    }
+    size_t j = first[key - kBase];
+    while (j + 1 < kMaxAnnuli && rho >= edges()[j + 1]) {
+        ++j;
+    }
+    return j;
+}
+
 }  // namespace
 
 Result<void> ProfileParams::validate() const {
@@ -386,6 +422,13 @@ void DiffuseProfile::finish() {
         for (double& c : t.cdf) {
             c /= t.rho > 0.0 ? t.rho : 1.0;
         }
+        t.inv_rho = t.rho > 0.0 ? static_cast<float>(1.0 / t.rho) : 0.0f;
+        t.density.resize(t.mass.size());
+        const double st2 = static_cast<double>(t.sigma_t) * t.sigma_t;
+        for (size_t j = 0; j < t.mass.size(); ++j) {
+            const double e0 = edge(j), e1 = edge(j + 1);
+            t.density[j] = static_cast<float>(st2 * t.mass[j] / (kPi * (e1 * e1 - e0 * e0)));
+        }
         reach_ = std::max(reach_, static_cast<float>(edge(t.mass.size()) / t.sigma_t));
         const size_t q = static_cast<size_t>(
             std::lower_bound(t.cdf.begin(), t.cdf.end(), kProbeQuantile) - t.cdf.begin());
@@ -399,18 +442,12 @@ void DiffuseProfile::locate(float lambda_nm, int* k, float* t) const {
 }
 
 float DiffuseProfile::table_profile(const Table& t, float r_mm) {
-    const double rho = static_cast<double>(t.sigma_t) * r_mm;
-    const size_t j = annulus_of(rho);
-    if (j >= t.mass.size() || rho >= edge(t.mass.size())) {
-        return 0.0f;
-    }
-    const double e0 = edge(j), e1 = edge(j + 1);
-    return static_cast<float>(static_cast<double>(t.sigma_t) * t.sigma_t * t.mass[j] /
-                              (kPi * (e1 * e1 - e0 * e0)));
+    const size_t j = annulus_fast(static_cast<double>(t.sigma_t) * r_mm);
+    return j < t.density.size() ? t.density[j] : 0.0f;
 }
 
 float DiffuseProfile::table_pdf(const Table& t, float r_mm) {
-    return t.rho > 0.0 ? static_cast<float>(table_profile(t, r_mm) / t.rho) : 0.0f;
+    return table_profile(t, r_mm) * t.inv_rho;
 }
 
 float DiffuseProfile::profile(float r_mm, float lambda_nm) const {

@@ -241,6 +241,9 @@ private:
         bool split_first = false;       // split at the next body hit (see trace)
         const float* strata = nullptr;  // stratified numbers for the first BSSRDF vertex
         int strata_left = 0;
+        // Splitting factor of this path's weight (bssrdf_entry): roulette divides it out, so
+        // that a split path survives as often as the unsplit one would.
+        float split = 1.0f;
         int64_t depth = 0;
         uint64_t* vertices = nullptr;  // vertex counter of the caller
     };
@@ -455,7 +458,26 @@ private:
         }
         // π W(μ_o) / (1 − F) = π V(μ_o) for the chosen transmission; π W with the split.
         p.beta *= (kPi * (choice < 1.0f ? 1.0f : 1.0f - f)) * exit_ratios(cos_o);
-        return bssrdf_probe(p, n, rng);
+        if (p.strata_left < detail::kBssrdfStrata || c_.bssrdf_probes <= 1) {
+            return bssrdf_probe(p, n, rng);
+        }
+        // A camera ray's first exit point: kBssrdfProbes entry points, each a path of its own
+        // with its share of the weight and its own stratified numbers.
+        const int k = c_.bssrdf_probes;
+        const float* strata = p.strata;
+        p.beta /= static_cast<float>(k);
+        p.split *= static_cast<float>(k);
+        for (int j = 0; j < k; ++j) {
+            Path q = p;
+            q.radiance = SampledSpectrum::Zero();
+            q.strata = strata + static_cast<size_t>(j) * detail::kBssrdfStrata;
+            if (bssrdf_probe(q, n, rng)) {
+                while (q.inside ? medium_step(q, rng) : outside_step(q, rng)) {
+                }
+            }
+            p.radiance += q.radiance;
+        }
+        return false;
     }
 
     // The probe segments of pbrt-v4's TabulatedBSSRDF::SampleSp / PDF_Sp (src/pbrt/bssrdf.h;
@@ -581,7 +603,7 @@ private:
         p.mis = true;
         p.inside = false;
         renormalise(&p.beta, &p.r, &p.pre_r_mean);
-        return cos_i > 0.0f && roulette(&p.beta, p.r, kBssrdfRouletteScale, rng);
+        return cos_i > 0.0f && roulette(&p.beta, p.r, kBssrdfRouletteScale * p.split, rng);
     }
 
     // V(μ) of the separable BSSRDF at the path's wavelengths (W = T V, bssrdf.h).
@@ -637,7 +659,7 @@ private:
         p.pre_r_mean = p.r.mean();
         p.seg_pdf0 = cos_t / kPi;
         p.mis = true;
-        return cos_t > 0.0f && roulette(&p.beta, p.r, 1.0f, rng);
+        return cos_t > 0.0f && roulette(&p.beta, p.r, p.split, rng);
     }
 
     // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of

@@ -10,6 +10,7 @@
 #include <new>
 #include <numbers>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <tbb/blocked_range.h>
@@ -50,6 +51,7 @@ Context render_context(const Scene& scene, const RenderParams& params) {
     ctx.eps = scene_epsilon(scene);
     ctx.refractive_nee = params.refractive_nee;
     ctx.bssrdf = params.bssrdf.get();
+    ctx.bssrdf_probes = detail::kBssrdfProbes;
     return ctx;
 }
 
@@ -164,7 +166,8 @@ void add_pixel_samples(const Context& ctx,
     uint64_t pixel_seed = splitmix64(params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
     const double lambda_offset = static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
     std::array<double, detail::kBssrdfStrata> strata_offset{};
-    std::array<float, detail::kBssrdfStrata> strata{};
+    const int probes = ctx.bssrdf != nullptr ? ctx.bssrdf_probes : 0;
+    std::vector<float> strata(static_cast<size_t>(probes) * detail::kBssrdfStrata);
     if (ctx.bssrdf != nullptr) {
         for (int d = 0; d < detail::kBssrdfStrata; ++d) {
             strata_offset[d] =
@@ -178,11 +181,14 @@ void add_pixel_samples(const Context& ctx,
         const SampleWavelengths wl = sample_wavelengths_for(params, lambda_offset, index, rng);
         float px = (x + rng.uniform_float()) / w;
         float py = (y + rng.uniform_float()) / h;
-        if (ctx.bssrdf != nullptr) {
-            const auto& alpha = kronecker_steps();
+        // Entry point j of sample s takes point s · probes + j of the pixel's sequence.
+        const auto& alpha = kronecker_steps();
+        for (int j = 0; j < probes; ++j) {
+            const double point = static_cast<double>(index * probes + j);
             for (int d = 0; d < detail::kBssrdfStrata; ++d) {
-                double u = strata_offset[d] + alpha[d] * static_cast<double>(index);
-                strata[d] = std::min(static_cast<float>(u - std::floor(u)), 0.99999994f);
+                double u = strata_offset[d] + alpha[d] * point;
+                strata[static_cast<size_t>(j) * detail::kBssrdfStrata + d] =
+                    std::min(static_cast<float>(u - std::floor(u)), 0.99999994f);
             }
         }
         SampledSpectrum l = detail::trace_path(ctx,
@@ -193,7 +199,7 @@ void add_pixel_samples(const Context& ctx,
                                                vertices,
                                                wl.r_init,
                                                true,
-                                               ctx.bssrdf != nullptr ? strata.data() : nullptr);
+                                               probes > 0 ? strata.data() : nullptr);
         auto rgb = spectrum_to_rgb(l, wl.lambdas, wl.hero_pdf);
         double lum = 0;
         for (int c = 0; c < 3; ++c) {

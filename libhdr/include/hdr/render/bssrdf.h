@@ -189,6 +189,8 @@ private:
         std::vector<double> weight_mu;  // W per μ² bin
         double rho = 0.0;               // Σ mass
         double mean_radius = 0.0;       // optical units
+        std::vector<float> density;     // R_d per annulus, mm⁻² (finish())
+        float inv_rho = 0.0f;           // 1 / rho (0 for rho = 0)
     };
 
     static double edge(size_t k);  // annulus k spans [edge(k), edge(k + 1)), optical units
