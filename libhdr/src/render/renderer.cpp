@@ -21,6 +21,7 @@
 
 #include "core/parallel_impl.h"
 #include "path_tracer_impl.h"
+#include "sampler_impl.h"
 
 namespace hdr::render {
 namespace {
@@ -116,30 +117,6 @@ SampleWavelengths sample_wavelengths_for(const RenderParams& params,
     return out;
 }
 
-// The steps of the R_d Kronecker sequence (Roberts 2018, "The unreasonable effectiveness of
-// quasirandom sequences"): α_j = 1/φ^j mod 1, φ the positive root of x^(d+1) = x + 1, for
-// d = kBssrdfStrata. Sample s of a pixel takes u_j = (o_j + s α_j) mod 1 with a random offset
-// o_j per pixel (Cranley–Patterson rotation), so each u_j is uniform (the estimator stays
-// unbiased) and a pixel's samples cover the BSSRDF vertex's probe and light dimensions evenly,
-// as the golden-ratio hero wavelengths cover λ.
-const std::array<double, detail::kBssrdfStrata>& kronecker_steps() {
-    static const std::array<double, detail::kBssrdfStrata> steps = [] {
-        constexpr int d = detail::kBssrdfStrata;
-        double phi = 1.5;
-        for (int it = 0; it < 200; ++it) {
-            phi -= (std::pow(phi, d + 1) - phi - 1.0) / ((d + 1) * std::pow(phi, d) - 1.0);
-        }
-        std::array<double, d> a{};
-        double x = 1.0;
-        for (int j = 0; j < d; ++j) {
-            x /= phi;
-            a[j] = x - std::floor(x);
-        }
-        return a;
-    }();
-    return steps;
-}
-
 // The running sums of one pixel's samples: RGB, their squares, and the squared luminance
 // (for the variance of the pixel's mean and the tile's error estimate).
 struct PixelSums {
@@ -165,31 +142,17 @@ void add_pixel_samples(const Context& ctx,
     const int h = params.height;
     uint64_t pixel_seed = splitmix64(params.seed ^ splitmix64(static_cast<uint64_t>(y) * w + x));
     const double lambda_offset = static_cast<double>(splitmix64(pixel_seed) >> 11) * 0x1p-53;
-    std::array<double, detail::kBssrdfStrata> strata_offset{};
     const int probes = ctx.bssrdf != nullptr ? ctx.bssrdf_probes : 0;
     std::vector<float> strata(static_cast<size_t>(probes) * detail::kBssrdfStrata);
-    if (ctx.bssrdf != nullptr) {
-        for (int d = 0; d < detail::kBssrdfStrata; ++d) {
-            strata_offset[d] =
-                static_cast<double>(splitmix64(pixel_seed + 1 + static_cast<uint64_t>(d)) >> 11) *
-                0x1p-53;
-        }
-    }
+    const detail::BssrdfSequence sequence(pixel_seed);
     for (int s = first; s < first + count; ++s) {
         const uint64_t index = static_cast<uint64_t>(params.first_sample + s);
         Rng rng(pixel_seed, index);
         const SampleWavelengths wl = sample_wavelengths_for(params, lambda_offset, index, rng);
         float px = (x + rng.uniform_float()) / w;
         float py = (y + rng.uniform_float()) / h;
-        // Entry point j of sample s takes point s · probes + j of the pixel's sequence.
-        const auto& alpha = kronecker_steps();
-        for (int j = 0; j < probes; ++j) {
-            const double point = static_cast<double>(index * probes + j);
-            for (int d = 0; d < detail::kBssrdfStrata; ++d) {
-                double u = strata_offset[d] + alpha[d] * point;
-                strata[static_cast<size_t>(j) * detail::kBssrdfStrata + d] =
-                    std::min(static_cast<float>(u - std::floor(u)), 0.99999994f);
-            }
+        if (probes > 0) {
+            sequence.fill(index, probes, strata.data());
         }
         SampledSpectrum l = detail::trace_path(ctx,
                                                wl.lambdas,
