@@ -135,6 +135,7 @@ struct Variant {
     double delta_m = 0.0;
     bool bssrdf = false;
     int64_t bssrdf_paths = 0;  // walks of its own profile (0: PROFILE_PATHS')
+    int bssrdf_probes = 8;     // RenderParams::bssrdf_probes
 };
 
 // Two renders' statistics over the glass pixels (see run_noise).
@@ -209,6 +210,16 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
         {"bssrdf (approx.)", true, true, false, false, false, 0.0, true},
         {"bssrdf, 4096-walk profile (approx.)", true, true, false, false, false, 0.0, true, 4096},
+        {"bssrdf, 1 entry point per exit (approx.)",
+         true,
+         true,
+         false,
+         false,
+         false,
+         0.0,
+         true,
+         0,
+         1},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
@@ -264,6 +275,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         }
         p.refractive_nee = v.refractive_nee;
         if (v.bssrdf) {
+            p.bssrdf_probes = v.bssrdf_probes;
             p.bssrdf = shared_profile;
             if (v.bssrdf_paths > 0) {
                 hdr::render::ProfileParams own;
@@ -334,8 +346,10 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
 // itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf draws it, two seeds;
 // the profile's cost (once per medium), each render's wall and CPU seconds, the noise over the
 // glass pixels, and the time for 2 % (and 5 %) at this size on two free cores from the CPU
-// time (noise ∝ 1/√spp). Its error against the exact estimator is run_noise's "mean Y vs the
-// default's" (an exact render at 512² is hours).
+// time (noise ∝ 1/√spp); first today's estimator (RenderParams::bssrdf_probes = 8), then the
+// unsplit one (1 entry point per exit point, session 4's but for its sequence's dimension
+// order) at the same spp with its efficiency ratio. Its error against the exact estimator is
+// run_noise's "mean Y vs the default's" (an exact render at 512² is hours).
 int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
     auto medium = milk(true);
     auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
@@ -368,38 +382,54 @@ int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
     p.width = p.height = size;
     p.spp = spp;
     p.bssrdf = std::make_shared<const hdr::render::DiffuseProfile>(std::move(*profile));
-    std::vector<hdr::Image> im;
-    double wall = 0, cpu = 0;
-    for (uint64_t seed : {1, 2}) {
-        p.seed = seed;
-        const double c0 = cpu_seconds();
-        auto r = hdr::render::render(scene, p);
-        cpu += cpu_seconds() - c0;
-        wall += r->report.seconds;
-        im.push_back(std::move(r->image));
+    // Today's estimator (8 entry points per camera exit point), then beside it the unsplit one
+    // of session 4 (1 entry point) at the same spp: its efficiency ratio.
+    double first_efficiency = 0;
+    for (int probes : {8, 1}) {
+        p.bssrdf_probes = probes;
+        std::vector<hdr::Image> im;
+        double wall = 0, cpu = 0;
+        for (uint64_t seed : {1, 2}) {
+            p.seed = seed;
+            const double c0 = cpu_seconds();
+            auto r = hdr::render::render(scene, p);
+            cpu += cpu_seconds() - c0;
+            wall += r->report.seconds;
+            im.push_back(std::move(r->image));
+        }
+        const GlassStats st = glass_stats(scene, im[0], im[1]);
+        const double cpu1 = cpu / 2;
+        auto minutes = [&](double target) {
+            return cpu1 / 2 * (st.rel / target) * (st.rel / target) / 60;
+        };
+        const double efficiency = 1.0 / (st.rel * st.rel * cpu1);
+        if (first_efficiency == 0) {
+            first_efficiency = efficiency;
+        }
+        std::printf(
+            "  %d entry point%s per exit point: %.1f s/render (%.1f CPU-s): glass pixels %d, mean "
+            "Y %.4f, luminance noise %.4f (median pixel %.4f), chroma noise %.4f; %dx%d at 2 %% "
+            "noise: %.0f spp, %.2f min on 2 free cores (target 1 min); at 5 %%: %.0f spp, %.2f "
+            "min; efficiency 1/(noise^2 CPU-s) %.3g = %.2fx the first row's\n",
+            probes,
+            probes == 1 ? "" : "s",
+            wall / 2,
+            cpu1,
+            st.pixels,
+            st.mean_y,
+            st.rel,
+            st.median_rel,
+            st.chroma,
+            size,
+            size,
+            spp * (st.rel / 0.02) * (st.rel / 0.02),
+            minutes(0.02),
+            spp * (st.rel / 0.05) * (st.rel / 0.05),
+            minutes(0.05),
+            efficiency,
+            efficiency / first_efficiency);
+        std::fflush(stdout);
     }
-    const GlassStats st = glass_stats(scene, im[0], im[1]);
-    const double cpu1 = cpu / 2;
-    auto minutes = [&](double target) {
-        return cpu1 / 2 * (st.rel / target) * (st.rel / target) / 60;
-    };
-    std::printf(
-        "  %.1f s/render (%.1f CPU-s): glass pixels %d, mean Y %.4f, luminance noise %.4f "
-        "(median pixel %.4f), chroma noise %.4f; %dx%d at 2 %% noise: %.0f spp, %.1f min on 2 "
-        "free cores (target 1 min); at 5 %%: %.0f spp, %.2f min\n",
-        wall / 2,
-        cpu1,
-        st.pixels,
-        st.mean_y,
-        st.rel,
-        st.median_rel,
-        st.chroma,
-        size,
-        size,
-        spp * (st.rel / 0.02) * (st.rel / 0.02),
-        minutes(0.02),
-        spp * (st.rel / 0.05) * (st.rel / 0.05),
-        minutes(0.05));
     return 0;
 }
 

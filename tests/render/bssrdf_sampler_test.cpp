@@ -23,7 +23,7 @@ using hdr::render::detail::kBssrdfStrata;
 using hdr::render::detail::kronecker_steps;
 using hdr::render::detail::splitmix64;
 
-constexpr int kProbes = 8;     // as kBssrdfProbes
+constexpr int kProbes = 8;     // RenderParams::bssrdf_probes' default
 constexpr int kSamples = 128;  // a pixel's camera samples: 1024 entry points
 
 std::vector<float> pixel_points(uint64_t pixel_seed, uint64_t first_sample = 0) {

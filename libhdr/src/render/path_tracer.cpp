@@ -461,7 +461,7 @@ private:
         if (p.strata_left < detail::kBssrdfStrata || c_.bssrdf_probes <= 1) {
             return bssrdf_probe(p, n, rng);
         }
-        // A camera ray's first exit point: kBssrdfProbes entry points, each a path of its own
+        // A camera ray's first exit point: bssrdf_probes entry points, each a path of its own
         // with its share of the weight and its own stratified numbers.
         const int k = c_.bssrdf_probes;
         const float* strata = p.strata;

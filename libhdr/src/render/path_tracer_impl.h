@@ -30,7 +30,12 @@ struct TraceContext {
     bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
     // The BSSRDF mode (RenderParams::bssrdf): the body's interior replaced by this profile.
     const DiffuseProfile* bssrdf = nullptr;
-    // BSSRDF mode: entry points sampled per camera ray's exit point (kBssrdfProbes).
+    // BSSRDF mode: the entry points x_i sampled for a camera ray's first exit point x_o
+    // (RenderParams::bssrdf_probes; splitting, each with 1/bssrdf_probes of the weight and its
+    // own point of the pixel's sequence). Nearly all the glass's variance lies downstream of
+    // x_o (the entry point, its light sample and its continuation), while the camera ray, its
+    // reflected branch and the background pixels cost about as much as two or three entry
+    // points (docs/measurements.md "#14 (session 5)").
     int bssrdf_probes = 1;
 };
 
@@ -59,14 +64,6 @@ SampledSpectrum trace_path(const TraceContext& ctx,
 /// trace_path: TraceContext::bssrdf_probes × kBssrdfStrata numbers in [0, 1), each uniform on
 /// its own, kBssrdfStrata per entry point).
 inline constexpr int kBssrdfStrata = 10;
-
-/// BSSRDF mode: the entry points x_i sampled for each exit point x_o that a camera ray reaches
-/// (splitting; each carries 1/kBssrdfProbes of the weight and takes its own point of the
-/// pixel's stratified sequence). Nearly all the glass's variance lies downstream of x_o (the
-/// entry point, its light sample and its continuation), while the camera ray, its reflected
-/// branch and the background pixels cost about as much as one entry point: 8 gives 1.9x the
-/// efficiency of 1 on the milk glass, 16 less again (docs/measurements.md "#14 (session 5)").
-inline constexpr int kBssrdfProbes = 8;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): the seed hash of pixels and slab faces.
 inline uint64_t splitmix64(uint64_t x) {

@@ -52,7 +52,7 @@ Context render_context(const Scene& scene, const RenderParams& params) {
     ctx.eps = scene_epsilon(scene);
     ctx.refractive_nee = params.refractive_nee;
     ctx.bssrdf = params.bssrdf.get();
-    ctx.bssrdf_probes = detail::kBssrdfProbes;
+    ctx.bssrdf_probes = params.bssrdf_probes;
     return ctx;
 }
 
@@ -305,6 +305,10 @@ Result<void> RenderParams::validate() const {
     }
     if (!(noise_target >= 0.0 && noise_target < 1.0)) {
         return bad("noise target must lie in [0, 1) (0: off), got " + format_number(noise_target));
+    }
+    if (bssrdf_probes < 1) {
+        return bad("BSSRDF entry points per exit point must be >= 1, got " +
+                   std::to_string(bssrdf_probes));
     }
     if (noise_batch < 2) {
         return bad("noise batch must be >= 2 samples per pixel, got " +

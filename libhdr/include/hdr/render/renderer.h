@@ -123,11 +123,16 @@ struct RenderParams {
     /// the medium's wavelength grid). A path that meets the body is reflected (Fresnel) or
     /// leaves it again at a point sampled from the profile (probe rays along three axes, the
     /// balance heuristic over axes and wavelengths), where the light arriving is estimated by
-    /// next-event estimation and a cosine-distributed direction weighted by W(μ). Paths take a
-    /// few events instead of ~1500 in milk; light that crosses the body (to the table behind
-    /// it) and the body's curvature within the profile's reach are not modelled. Its measured
-    /// error is in apps/hdr-render/README.md ("BSSRDF"). nullptr: the exact estimator.
+    /// next-event estimation and a cosine-distributed direction weighted by W(μ); a camera
+    /// ray's first exit point is split into bssrdf_probes entry points, each with its own point
+    /// of the pixel's rotated Kronecker sequence (unbiased). Paths
+    /// take a few events instead of ~1500 in milk; light that crosses the body (to the table
+    /// behind it) and the body's curvature within the profile's reach are not modelled. Its
+    /// measured error is in apps/hdr-render/README.md ("BSSRDF"). nullptr: the exact estimator.
     std::shared_ptr<const DiffuseProfile> bssrdf;
+    /// BSSRDF mode: the entry points sampled for a camera ray's first exit point (splitting),
+    /// >= 1; 1 is the unsplit estimator (why 8: docs/measurements.md #14).
+    int bssrdf_probes = 8;
     /// What is rendered, in words (hdr-render writes its scene, medium and probe flags):
     /// recorded with the image (RenderProvenance) so that combine_partial_renders refuses parts
     /// of different scenes. One line (no newline); empty: not recorded.
