@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -332,8 +333,6 @@ TEST(DiffuseProfile, RenderUnderUniformLightIsTheModels) {
     rp.spp = 50000;
     rp.variance = true;
     rp.bssrdf = std::make_shared<const DiffuseProfile>(std::move(*prof));
-    auto r = hdr::render::render(scene, rp);
-    ASSERT_TRUE(r.ok()) << r.error().message;
     float ct;
     const float f = [&] {
         const float s2 = (1.0f - mu * mu) / (ior * ior);
@@ -344,18 +343,34 @@ TEST(DiffuseProfile, RenderUnderUniformLightIsTheModels) {
     }();
     const double expect =
         f + kPi * rp.bssrdf->exit_weight(mu, 550.0f) * rp.bssrdf->total_reflectance(550.0f);
-    // Green (the grey medium renders (k, k, k) in expectation), the 4 pixels' mean.
-    double mean = 0.0, var = 0.0;
-    for (int y = 0; y < 2; ++y) {
-        for (int x = 0; x < 2; ++x) {
-            mean += r->image.at(x, y, 1) / 4.0;
-            var += r->variance.at(x, y, 1) / 16.0;
-        }
-    }
-    const double se = std::sqrt(var);
-    EXPECT_NEAR(mean, expect, 4.0 * se + 0.002 * expect) << "se " << se;
-    std::printf("uniform-light render %.5f vs model %.5f (se %.5f)\n", mean, expect, se);
     EXPECT_GT(expect, 0.3);
+    // The default (8 entry points per camera exit point, split) and the unsplit estimator.
+    for (int probes : {8, 1}) {
+        rp.bssrdf_probes = probes;
+        auto r = hdr::render::render(scene, rp);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        // Green (the grey medium renders (k, k, k) in expectation), the 4 pixels' mean.
+        double mean = 0.0, var = 0.0;
+        for (int y = 0; y < 2; ++y) {
+            for (int x = 0; x < 2; ++x) {
+                mean += r->image.at(x, y, 1) / 4.0;
+                var += r->variance.at(x, y, 1) / 16.0;
+            }
+        }
+        const double se = std::sqrt(var);
+        EXPECT_NEAR(mean, expect, 4.0 * se + 0.002 * expect)
+            << probes << " entry points, se " << se;
+        std::printf("uniform-light render, %d entry points: %.5f vs model %.5f (se %.5f)\n",
+                    probes,
+                    mean,
+                    expect,
+                    se);
+    }
+    rp.bssrdf_probes = 0;
+    auto bad = hdr::render::render(scene, rp);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, hdr::ErrorCode::kInvalidArgument);
+    EXPECT_NE(bad.error().message.find("entry points"), std::string::npos) << bad.error().message;
 }
 
 TEST(DiffuseProfile, RenderRefusesAProfileOfAnotherBody) {
