@@ -207,9 +207,14 @@ struct TileOutcome {
     uint64_t paths = 0;
 };
 
+// Samples per pixel between two looks at the cancel flag.
+constexpr int kCancelChunk = 64;
+
 // Tile `tile` of the row-major grid of tile_size² tiles, `tiles_x` across: batches of samples
 // over all its pixels (one batch of spp without a noise target) until the noise target or the
-// cap. Returns false, with the tile unfinished, when `cancel` is set before a row.
+// cap. Returns false, with the tile unfinished, when `cancel` is set before a row or a chunk
+// of a pixel's samples.
+
 bool render_tile(const Context& ctx,
                  const CameraRays& cam,
                  const RenderParams& params,
@@ -235,15 +240,23 @@ bool render_tile(const Context& ctx,
                 return false;
             }
             for (int x = x0; x < x1; ++x) {
-                add_pixel_samples(ctx,
-                                  cam,
-                                  params,
-                                  x,
-                                  y,
-                                  n,
-                                  k,
-                                  sums[static_cast<size_t>(y - y0) * nx + (x - x0)],
-                                  &outcome->vertices);
+                // In chunks, so that a cancel is seen within one chunk of one pixel even at
+                // 10⁵ spp (a row was seconds there); sample s draws from its own index, so
+                // the sums are the same however they are chunked.
+                for (int c = 0; c < k; c += kCancelChunk) {
+                    if (c > 0 && cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+                        return false;
+                    }
+                    add_pixel_samples(ctx,
+                                      cam,
+                                      params,
+                                      x,
+                                      y,
+                                      n + c,
+                                      std::min(kCancelChunk, k - c),
+                                      sums[static_cast<size_t>(y - y0) * nx + (x - x0)],
+                                      &outcome->vertices);
+                }
             }
         }
         n += k;
