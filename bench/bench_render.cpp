@@ -11,6 +11,7 @@
 //     ONLY: run the default and the variants whose name contains it (e.g. bssrdf)
 //   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]  (512² BSSRDF)
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
+//   ./build/bench/bench_render --zoned-table [SCALE] [D] [normal|angles]  (zoned similarity)
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <ctime>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -128,6 +130,10 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 //   an APPROXIMATION whose error is the "mean Y vs default" column; the profile's own cost
 //   (computed once, cached by hdr-render) is printed before the table. PROFILE_PATHS walks per
 //   wavelength (default 16384, as hdr-render).
+// - "zoned D": RenderParams::zoned_similarity = D (hdr-render --zoned-similarity), an
+//   APPROXIMATION; its slab errors are --zoned-table's, its glass error the mean-Y column.
+// - "hero after k events": RenderParams::hero_after = k (exact): spectral MIS on the first k
+//   scattering events, the hero wavelength alone after.
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
@@ -135,6 +141,8 @@ struct Variant {
     double delta_m = 0.0;
     bool bssrdf = false;
     int64_t bssrdf_paths = 0;  // walks of its own profile (0: PROFILE_PATHS')
+    double zoned = -1;         // zoned-similarity depth D (< 0: off)
+    int64_t hero_after = -1;   // RenderParams::hero_after (< 0: off)
 };
 
 // Two renders' statistics over the glass pixels (see run_noise).
@@ -209,6 +217,13 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
         {"bssrdf (approx.)", true, true, false, false, false, 0.0, true},
         {"bssrdf, 4096-walk profile (approx.)", true, true, false, false, false, 0.0, true, 4096},
+        {"zoned D=4 (approx.)", true, true, false, false, false, 0.0, false, 0, 4.0},
+        {"zoned D=2 (approx.)", true, true, false, false, false, 0.0, false, 0, 2.0},
+        {"zoned D=1 (approx.)", true, true, false, false, false, 0.0, false, 0, 1.0},
+        {"hero after 0 events", true, true, false, false, false, 0.0, false, 0, -1, 0},
+        {"hero after 4 events", true, true, false, false, false, 0.0, false, 0, -1, 4},
+        {"hero after 16 events", true, true, false, false, false, 0.0, false, 0, -1, 16},
+        {"hero after 64 events", true, true, false, false, false, 0.0, false, 0, -1, 64},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
@@ -274,6 +289,10 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         }
         p.stratify_wavelengths = v.stratify;
         p.single_wavelength = v.single;
+        if (v.zoned >= 0) {
+            p.zoned_similarity = v.zoned;
+        }
+        p.hero_after = v.hero_after;
         std::vector<hdr::Image> im;
         double seconds = 0, cpu = 0, depth = 0, mean_spp = 0;
         for (uint64_t seed : {1, 2}) {
@@ -541,12 +560,171 @@ int run_delta_m_table(double scale) {
     return 0;
 }
 
+// --zoned-table [SCALE] [D] [PART]: the error table of zoned similarity (hdr-render
+// --zoned-similarity D) against the exact estimator, on the slabs of --delta-m-table (whole
+// milk's Mie phase at 550 nm, n = 1.345, τ = 1, 10, 100, 1000, albedo 0.99, 0.999, 0.9999;
+// SCALE × 200k, 100k, 40k, 20k paths per quantity): total R and T at normal incidence for
+// D = 8, 4, 2, 1, 0.5 and 0 (plain similarity) transport mean free paths, each ± its
+// standard error with the difference from the exact value in % and in standard errors of the
+// difference (skipped where no point of the slab is D deep: that is the exact estimator, the
+// same numbers); then, for the exact estimator and D alone, R and T at the view angles 30°, 50°,
+// 70° and 80° (by reciprocity the radiance leaving the slab at that angle under a uniform sky
+// of radiance 1). PART "normal" or "angles" runs only that half, "thick" only the τ = 100,
+// albedo 0.99 slab at D = 4 and 2 (SCALE × 40k paths). The vertices per path give the speed-up per
+// path; the CPU seconds are printed beside each.
+int run_zoned_table(double scale, double d_angles, const std::string& part) {
+    hdr::media::MediumOptions mo;
+    mo.phase_tables = true;
+    auto props = hdr::media::compute_milk(hdr::media::MilkParams{}, mo);
+    if (!props.ok()) {
+        std::fprintf(stderr, "milk: %s\n", props.error().message.c_str());
+        return 1;
+    }
+    size_t k550 = 0;
+    for (size_t i = 0; i < props->wavelengths_nm.size(); ++i) {
+        if (std::abs(props->wavelengths_nm[i] - 550) <
+            std::abs(props->wavelengths_nm[k550] - 550)) {
+            k550 = i;
+        }
+    }
+    auto exact = hdr::render::TabulatedPhase::from_mie(props->phase[k550]);
+    if (!exact.ok()) {
+        std::fprintf(stderr, "phase: %s\n", exact.error().message.c_str());
+        return 1;
+    }
+    auto phase = std::make_shared<const hdr::render::TabulatedPhase>(*exact);
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    std::printf(
+        "zoned-similarity table: slabs of whole milk's Mie phase at %.0f nm (g = %.4f), n = "
+        "1.345; D in transport mean free paths 1/(sigma_s (1 - g) + sigma_a); load average "
+        "%.2f\n",
+        props->wavelengths_nm[k550],
+        exact->mean_cosine(),
+        load[0]);
+    const double taus[] = {1, 10, 100, 1000};
+    const double paths[] = {200000, 100000, 40000, 20000};
+    const double ds[] = {8, 4, 2, 1, 0.5, 0};
+    auto slab = [&](double albedo, int ti, double view, std::optional<double> d, double* cpu) {
+        hdr::render::SlabParams sp;
+        sp.n_rel = 1.345;
+        sp.spp = std::max<int64_t>(1000, static_cast<int64_t>(paths[ti] * scale));
+        sp.seed = 11;
+        sp.albedo = albedo;
+        sp.tau = taus[ti];
+        sp.view_deg = view;
+        sp.phase = phase;
+        sp.zoned_similarity = d;
+        const double c0 = cpu_seconds();
+        auto r = hdr::render::estimate_slab(sp);
+        *cpu = cpu_seconds() - c0;
+        if (!r.ok()) {
+            std::fprintf(stderr, "slab: %s\n", r.error().message.c_str());
+            std::exit(1);
+        }
+        return *r;
+    };
+    auto line = [](double albedo,
+                   double tau,
+                   double view,
+                   const std::string& name,
+                   const hdr::render::SlabResult& r,
+                   const hdr::render::SlabResult& r0,
+                   double cpu,
+                   double cpu0) {
+        auto diff = [](double v, double se, double v0, double se0) {
+            char buf[64];
+            const double s = std::hypot(se, se0);
+            std::snprintf(buf,
+                          sizeof buf,
+                          "(%+6.2f %%, %+5.1f SE)",
+                          v0 > 0 ? 100 * (v / v0 - 1) : 0.0,
+                          s > 0 ? (v - v0) / s : 0.0);
+            return std::string(buf);
+        };
+        std::printf(
+            "  albedo %.4f tau %5.0f view %2.0f %-10s R %.5f ± %.5f %s  T %.5f ± %.5f %s  %.0f "
+            "vertices/path (%.2fx fewer), %.1f CPU-s (%.2fx less)\n",
+            albedo,
+            tau,
+            view,
+            name.c_str(),
+            r.reflectance,
+            r.reflectance_se,
+            diff(r.reflectance, r.reflectance_se, r0.reflectance, r0.reflectance_se).c_str(),
+            r.transmittance,
+            r.transmittance_se,
+            diff(r.transmittance, r.transmittance_se, r0.transmittance, r0.transmittance_se)
+                .c_str(),
+            r.report.mean_depth(),
+            r0.report.mean_depth() / r.report.mean_depth(),
+            cpu,
+            cpu0 / std::max(cpu, 1e-9));
+        std::fflush(stdout);
+    };
+    char dname[32];
+    if (part == "thick") {
+        // The slab whose T separates D = 2 from D = 4: τ = 100, albedo 0.99 (reduced albedo
+        // 0.89, where similarity theory errs most), normal incidence.
+        double cpu0 = 0;
+        const hdr::render::SlabResult r0 = slab(0.99, 2, 0, std::nullopt, &cpu0);
+        line(0.99, 100, 0, "exact", r0, r0, cpu0, cpu0);
+        for (double d : {4.0, 2.0}) {
+            double cpu = 0;
+            const hdr::render::SlabResult r = slab(0.99, 2, 0, d, &cpu);
+            std::snprintf(dname, sizeof dname, "D=%g", d);
+            line(0.99, 100, 0, dname, r, r0, cpu, cpu0);
+        }
+        return 0;
+    }
+    for (double albedo : {0.99, 0.999, 0.9999}) {
+        for (int ti = 0; ti < 4 && (part == "all" || part == "normal"); ++ti) {
+            double cpu0 = 0;
+            const hdr::render::SlabResult r0 = slab(albedo, ti, 0, std::nullopt, &cpu0);
+            line(albedo, taus[ti], 0, "exact", r0, r0, cpu0, cpu0);
+            for (double d : ds) {
+                // No point at depth D ℓ* (half the slab is less): the exact estimator itself,
+                // the same numbers (tests/render/zoned_test.cpp); not run again.
+                const double ell = 1.0 / (albedo * (1.0 - exact->mean_cosine()) + 1.0 - albedo);
+                if (d * ell >= taus[ti] / 2) {
+                    continue;
+                }
+                double cpu = 0;
+                const hdr::render::SlabResult r = slab(albedo, ti, 0, d, &cpu);
+                std::snprintf(dname, sizeof dname, "D=%g", d);
+                line(albedo, taus[ti], 0, dname, r, r0, cpu, cpu0);
+            }
+        }
+    }
+    std::snprintf(dname, sizeof dname, "D=%g", d_angles);
+    for (double albedo : {0.99, 0.999, 0.9999}) {
+        for (int ti = 0; ti < 4 && (part == "all" || part == "angles"); ++ti) {
+            for (double view : {30.0, 50.0, 70.0, 80.0}) {
+                double cpu0 = 0, cpu = 0;
+                const double ell = 1.0 / (albedo * (1.0 - exact->mean_cosine()) + 1.0 - albedo);
+                if (d_angles * ell >= taus[ti] / 2) {
+                    continue;  // no deep zone: the exact estimator
+                }
+                const hdr::render::SlabResult r0 = slab(albedo, ti, view, std::nullopt, &cpu0);
+                const hdr::render::SlabResult r = slab(albedo, ti, view, d_angles, &cpu);
+                line(albedo, taus[ti], view, dname, r, r0, cpu, cpu0);
+            }
+        }
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
     if (argc >= 2 && std::string(argv[1]) == "--delta-m-table") {
         return run_delta_m_table(argc >= 3 ? std::atof(argv[2]) : 1.0);
+    }
+    if (argc >= 2 && std::string(argv[1]) == "--zoned-table") {
+        return run_zoned_table(argc >= 3 ? std::atof(argv[2]) : 1.0,
+                               argc >= 4 ? std::atof(argv[3]) : 2.0,
+                               argc >= 5 ? argv[4] : "all");
     }
     if (argc >= 2 && std::string(argv[1]) == "--bssrdf-target") {
         return run_bssrdf_target(argc >= 3 ? std::atoi(argv[2]) : 512,

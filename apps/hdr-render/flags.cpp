@@ -51,13 +51,24 @@ hdr::Result<void> check_flags(const CLI::App& app, Mode mode, const std::string&
             const std::string why = "to --combine (the parts carry their own settings)";
             HDR_RETURN_IF_ERROR(refuse(app, kSceneFlags, why));
             HDR_RETURN_IF_ERROR(refuse(app, kSlabFlags, why));
-            return refuse(
-                app, {"--scene", "--spp", "--seed", "--g", "--similarity", "--json"}, why);
+            return refuse(app,
+                          {"--scene",
+                           "--spp",
+                           "--seed",
+                           "--g",
+                           "--similarity",
+                           "--zoned-similarity",
+                           "--zoned-depth",
+                           "--json"},
+                          why);
         }
         case Mode::kSlab: {
             const std::string why =
                 "to the slab mode (--json prints R and T; it renders no image and writes no file)";
             HDR_RETURN_IF_ERROR(refuse(app, {"-o"}, why));
+            if (app.count("--zoned-similarity") == 0) {
+                HDR_RETURN_IF_ERROR(refuse(app, {"--zoned-depth"}, "without --zoned-similarity"));
+            }
             return refuse(app, kSceneFlags, why);
         }
         case Mode::kImage:
@@ -65,6 +76,14 @@ hdr::Result<void> check_flags(const CLI::App& app, Mode mode, const std::string&
     }
     HDR_RETURN_IF_ERROR(
         refuse(app, kSlabFlags, "to image renders (they set the slab of --scene slab --json)"));
+    if (app.count("--zoned-similarity") == 0) {
+        HDR_RETURN_IF_ERROR(refuse(app, {"--zoned-depth"}, "without --zoned-similarity"));
+    } else {
+        HDR_RETURN_IF_ERROR(refuse(app,
+                                   {"--similarity", "--delta-m", "--bssrdf"},
+                                   "with --zoned-similarity (it is a model of the interior "
+                                   "of its own)"));
+    }
     if (app.count("--delta-m") == 0) {
         HDR_RETURN_IF_ERROR(refuse(app, {"--delta-m-fraction"}, "without --delta-m"));
     }

@@ -49,6 +49,8 @@ struct Options {
     std::string phase = "mie", variance_output;
     double noise_target = 0.0, delta_m_fraction = hdr::render::kDefaultDeltaMFraction;
     bool delta_m = false, bssrdf = false;
+    bool zoned = false;  // --zoned-similarity, with --zoned-depth D
+    double zoned_depth = hdr::render::kDefaultZonedDepth;
     int64_t bssrdf_paths = hdr::render::ProfileParams{}.paths;
     std::string bssrdf_table;
     std::vector<std::string> combine;
@@ -174,7 +176,8 @@ std::string scene_label(const Options& o) {
                           : std::filesystem::path(o.probe).filename().string()) +
          " probe_scale=" + num(o.probe_scale) + (o.similarity ? " similarity" : "") +
          (o.delta_m ? " delta_m=" + num(o.delta_m_fraction) : "") +
-         (o.bssrdf ? " bssrdf paths=" + std::to_string(o.bssrdf_paths) : "");
+         (o.bssrdf ? " bssrdf paths=" + std::to_string(o.bssrdf_paths) : "") +
+         (o.zoned ? " zoned_similarity=" + num(o.zoned_depth) : "");
     return s;
 }
 
@@ -233,6 +236,9 @@ int run_slab(const Options& o, hdr::render::SceneKind kind) {
     sp.seed = o.seed;
     sp.threads = o.threads;
     sp.similarity = o.similarity;
+    if (o.zoned) {
+        sp.zoned_similarity = o.zoned_depth;
+    }
     hdr::cli::ProgressPrinter progress(std::string(kTool) + ": slab", o.quiet);
     auto r = hdr::render::estimate_slab(sp, progress.callback());
     progress.finish();
@@ -254,6 +260,9 @@ void set_render_params(const Options& o, hdr::render::RenderParams* rp) {
     rp->scene_label = scene_label(o);
     rp->noise_target = o.noise_target;
     rp->variance = !o.variance_output.empty();
+    if (o.zoned) {
+        rp->zoned_similarity = o.zoned_depth;
+    }
     if (o.spp > (1 << 30)) {
         rp->spp = 0;  // rejected by validate()
     }
@@ -449,6 +458,16 @@ int main(int argc, char** argv) {
                    o.delta_m_fraction,
                    "--delta-m: the truncated fraction f in [0, 0.99] (default 0.1: error < 1 % "
                    "on the README's slabs)");
+    app.add_flag("--zoned-similarity",
+                 o.zoned,
+                 "APPROXIMATION: the exact medium within --zoned-depth of the boundary, "
+                 "similarity theory deeper (milk glass: ~3x fewer events); error table in the "
+                 "README");
+    app.add_option("--zoned-depth",
+                   o.zoned_depth,
+                   "--zoned-similarity: the exact zone's depth D in transport mean free paths "
+                   "1/(sigma_s (1 - g) + sigma_a) at the longest (default 2: error < 1 % on the "
+                   "README's slabs and the milk glass)");
     app.add_flag("--bssrdf",
                  o.bssrdf,
                  "APPROXIMATION: render the medium as a BSSRDF, a diffuse profile from exact "

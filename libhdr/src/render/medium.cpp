@@ -136,6 +136,15 @@ Result<Medium> Medium::delta_m(double f) const {
     return create_tabulated(lambda_, std::move(sigma_s), sigma_a_, std::move(tables));
 }
 
+double Medium::max_transport_mean_free_path() const {
+    double ell = 0.0;
+    for (size_t i = 0; i < lambda_.size(); ++i) {
+        const double reduced = static_cast<double>(sigma_s_[i]) * (1.0 - g_[i]) + sigma_a_[i];
+        ell = std::max(ell, reduced > 0.0 ? 1.0 / reduced : HUGE_VAL);
+    }
+    return ell;
+}
+
 void Medium::locate(float lambda_nm, int* index, float* t) const {
     detail::locate_on_grid(lambda_, lambda_nm, index, t);
 }

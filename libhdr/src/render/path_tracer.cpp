@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Geometry>
 
@@ -92,6 +93,11 @@ struct PathMedium {
         return p;
     }
 
+    float eval_set_hero(const PhaseTableSet::Location& loc) const {
+        float a = set->eval(table[0], loc);
+        return mix[0] > 0.0f ? a + mix[0] * (set->eval(table[0] + 1, loc) - a) : a;
+    }
+
     // All wavelengths' phase values at a located μ (PhaseTableSet media).
     SampledSpectrum eval_set(const PhaseTableSet::Location& loc) const {
         auto at = [&](int i) {
@@ -111,7 +117,8 @@ struct PathMedium {
     // μ for the hero wavelength: pick one of its two neighbouring grid tables with its
     // mixture weight, then sample that table.
     // `ph` receives the phase values of all wavelengths at the sampled μ.
-    float sample_hero(Rng& rng, SampledSpectrum* ph) const {
+    // `hero_only`: only ph[0] is needed (the others are set to it).
+    float sample_hero(Rng& rng, SampledSpectrum* ph, bool hero_only = false) const {
         if (!medium->tabulated()) {
             float mu = HenyeyGreenstein{g[0]}.sample(rng.uniform_float());
             *ph = eval_all(mu);
@@ -123,7 +130,7 @@ struct PathMedium {
             float u2 = rng.uniform_float();
             PhaseTableSet::Location loc;
             float mu = set->sample(k, u1, u2, rng.uniform_float(), &loc);
-            *ph = eval_set(loc);
+            *ph = hero_only ? SampledSpectrum::Constant(eval_set_hero(loc)) : eval_set(loc);
             return mu;
         }
         float mu = medium->phase_tables()[k].sample(rng.uniform_float());
@@ -148,6 +155,9 @@ class PathTracer {
 public:
     PathTracer(const Context& ctx, const SampledSpectrum& lambdas)
         : c_(ctx), pm_(*ctx.medium, lambdas), basis_(lambdas), lambdas_(lambdas) {
+        if (ctx.deep_medium) {
+            pm_deep_.emplace(*ctx.deep_medium, lambdas);
+        }
         if (ctx.scene->floor) {
             const auto& a = ctx.scene->floor->albedo;
             floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
@@ -196,7 +206,8 @@ public:
             if (!c_.matched) {
                 return false;
             }
-            *tr *= (-pm_.sigma_t * (t1 - std::max(t0, 0.0f))).exp();
+            const float in = std::max(t0, 0.0f);
+            *tr *= transmittance(o + in * d, d, t1 - in);
         }
         return true;
     }
@@ -238,7 +249,10 @@ private:
         float rnee_pdf = 0.0f;    // refractive-NEE pdf of the last exit (0: not reachable)
         bool from_scatter = false;  // the current segment starts at a scattering vertex
         Vec3 last_scatter = Vec3::Zero();
-        bool split_first = false;       // split at the next body hit (see trace)
+        bool split_first = false;  // split at the next body hit (see trace)
+        bool deep = false;         // zoned similarity: the current vertex lies in the deep zone
+        int64_t scatters = 0;      // medium scattering vertices so far (hero_after)
+        bool hero_only = false;    // hero_after: only the hero wavelength is carried on
         const float* strata = nullptr;  // stratified numbers for the first BSSRDF vertex
         int strata_left = 0;
         int64_t depth = 0;
@@ -266,6 +280,9 @@ private:
     // the (convex) body cannot have crossed its boundary, so the exit intersection is only
     // needed otherwise.
     bool medium_step(Path& p, Rng& rng) const {
+        if (pm_deep_) {
+            return zoned_medium_step(p, rng);
+        }
         const Body& body = c_.scene->body;
         float u = rng.uniform_float();
         // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
@@ -282,8 +299,106 @@ private:
         if (scatter) {
             return scatter_vertex(p, t, rng);
         }
-        reach_boundary(p, tb, n1, rng);
+        reach_boundary(p, tb, (-pm_.sigma_t * tb).exp(), n1, rng);
         return true;
+    }
+
+    // Zoned similarity (TraceContext::deep_medium): the flight crosses at most three pieces,
+    // exact [0, a), similarity [a, b) (the ray's interval in the deep zone's convex shape) and
+    // exact [b, exit). The hero's optical depth to the event, −ln(1 − ξ), is spent piece by
+    // piece, so the event's density is σ_t,0(t) e^{−∫σ_t,0}, the free-flight density of the
+    // piecewise-homogeneous medium, exactly; every wavelength's ratio uses its own optical
+    // depth over the same pieces.
+    bool zoned_medium_step(Path& p, Rng& rng) const {
+        const Body& body = c_.scene->body;
+        const PathMedium& deep = *pm_deep_;
+        float tau = -std::log(1.0f - rng.uniform_float());
+        SampledSpectrum od = SampledSpectrum::Zero();
+        float start = 0.0f;
+        float a, b;
+        Vec3 na, nb;
+        if (c_.zone_inner.intersect(p.o, p.d, &a, &b, &na, &nb) && b > 0.0f) {
+            a = std::max(a, 0.0f);
+            const float exact_depth = pm_.sigma_t[0] * a;
+            if (tau < exact_depth) {
+                const float t = tau * pm_.inv_sigma_t0;
+                return zoned_scatter(p, t, od + pm_.sigma_t * t, false, rng);
+            }
+            tau -= exact_depth;
+            od += pm_.sigma_t * a;
+            const float deep_depth = deep.sigma_t[0] * (b - a);
+            if (tau < deep_depth) {
+                const float t = a + tau * deep.inv_sigma_t0;
+                return zoned_scatter(p, t, od + deep.sigma_t * (t - a), true, rng);
+            }
+            tau -= deep_depth;
+            od += deep.sigma_t * (b - a);
+            start = b;
+        }
+        // The exact piece from `start` to the boundary (as medium_step).
+        float t = pm_.sigma_t[0] > 0.0f ? start + tau * pm_.inv_sigma_t0 : kInf;
+        float t0, t1;
+        Vec3 n0, n1;
+        float tb = 0.0f;
+        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
+        if (!scatter) {
+            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
+            tb = hit ? std::max(t1, 0.0f) : 0.0f;
+            scatter = t < tb;
+        }
+        if (scatter) {
+            return zoned_scatter(p, t, od + pm_.sigma_t * (t - start), false, rng);
+        }
+        od += pm_.sigma_t * std::max(tb - start, 0.0f);
+        reach_boundary(p, tb, (-od).exp(), n1, rng);
+        return true;
+    }
+
+    // A zoned flight's scattering vertex at distance t, `od` the optical depths to it:
+    // f_i = σ_s,i T_i and hero pdf σ_t,0 T_0 with the coefficients of the zone it lies in.
+    bool zoned_scatter(Path& p, float t, const SampledSpectrum& od, bool deep, Rng& rng) const {
+        const PathMedium& m = deep ? *pm_deep_ : pm_;
+        SampledSpectrum e = (od[0] - od).exp();  // T_i / T_0
+        p.beta *= m.ss_ratio * e;
+        p.r *= m.st_ratio * e;
+        p.o += t * p.d;
+        p.deep = deep;
+        return scatter_at(p, rng);
+    }
+
+    // RenderParams::hero_after: from this vertex on, the path's contributions are weighted 1
+    // for the hero wavelength and 0 for the others (β_i = r_i = 0 for i > 0, so that
+    // β L / mean(r) = kN β_0 L / r_0 and spectrum_to_rgb's 1/kN leave f_0 / p_0). For a path
+    // of this many scattering vertices or more every technique (every choice of hero) uses the
+    // same rule, so the weights of the kN techniques still sum to one for each (path, λ): the
+    // path's own length picks the weighting, and the estimator stays unbiased (Veach 1997,
+    // §9.2.2: any weights that sum to one over the techniques). NEE and phase sampling of the
+    // same path see the same length, so their balance heuristic is unchanged.
+    static void to_hero_only(Path& p) {
+        p.hero_only = true;
+        const float b0 = p.beta[0], r0 = p.r[0];
+        p.beta = SampledSpectrum::Zero();
+        p.r = SampledSpectrum::Zero();
+        p.beta[0] = b0;
+        p.r[0] = r0;
+    }
+
+    // The medium at the path's current vertex (the deep zone's under zoned similarity).
+    const PathMedium& vertex_medium(const Path& p) const { return p.deep ? *pm_deep_ : pm_; }
+
+    // Transmittance along x + s' w, s' in [0, s], inside the body: e^{−σ_t s}, or with zoned
+    // similarity the deep zone's σ_t over the ray's interval in it.
+    SampledSpectrum transmittance(const Vec3& x, const Vec3& w, float s) const {
+        if (!pm_deep_) {
+            return (-pm_.sigma_t * s).exp();
+        }
+        float a, b;
+        Vec3 na, nb;
+        float in_deep = 0.0f;
+        if (c_.zone_inner.intersect(x, w, &a, &b, &na, &nb)) {
+            in_deep = std::max(0.0f, std::min(b, s) - std::max(a, 0.0f));
+        }
+        return (-(pm_.sigma_t * (s - in_deep) + pm_deep_->sigma_t * in_deep)).exp();
     }
 
     // Scattering vertex at distance t: f_i = σ_s,i T_i, hero pdf σ_t,0 T_0; next-event
@@ -295,31 +410,42 @@ private:
         p.beta *= pm_.ss_ratio * e;
         p.r *= pm_.st_ratio * e;
         p.o += t * p.d;
+        return scatter_at(p, rng);
+    }
+
+    // The vertex at p.o (its flight's ratios applied): NEE, the phase, roulette.
+    bool scatter_at(Path& p, Rng& rng) const {
         if (!count_vertex(p)) {
             return false;
         }
+        if (c_.hero_after >= 0 && !p.hero_only && ++p.scatters > c_.hero_after) {
+            to_hero_only(p);
+        }
+        const PathMedium& m = vertex_medium(p);
         if (c_.matched) {
-            p.radiance += nee_medium(p.o, p.d, p.beta, p.r, rng);
+            p.radiance += nee_medium(m, p.o, p.d, p.beta, p.r, rng);
         } else if (refractive_nee_ && near_boundary(p.o)) {
-            p.radiance += nee_refractive(p.o, p.d, p.beta, p.r, rng);
+            p.radiance += nee_refractive(m, p.o, p.d, p.beta, p.r, rng);
         }
         p.last_scatter = p.o;
         p.from_scatter = true;
-        sample_phase(p, rng);
+        sample_phase(m, p, rng);
         renormalise(&p.beta, &p.r, &p.pre_r_mean);
-        return roulette(&p.beta, p.r, inside_scale_, rng);
+        // Hero only: mean(r) is r_0 / kN, so the survival weight is β_0 η² / r_0 (as the
+        // single-wavelength estimator's), not kN times it.
+        return roulette(&p.beta, p.r, p.hero_only ? inside_scale_ / kN : inside_scale_, rng);
     }
 
     // The direction after a scattering vertex, sampled from the hero's phase function; the
     // other wavelengths' phase values enter β and r as ratios to the hero's.
-    void sample_phase(Path& p, Rng& rng) const {
+    void sample_phase(const PathMedium& m, Path& p, Rng& rng) const {
         SampledSpectrum ph;
-        float mu = pm_.sample_hero(rng, &ph);
+        float mu = m.sample_hero(rng, &ph, p.hero_only);
         Vec3 nd = direction_from_cosine(p.d, mu, rng.uniform_float());
         nd *= 1.5f - 0.5f * nd.squaredNorm();  // Newton step: no drift off |d| = 1
         float ph0 = ph[0];
         p.pre_r_mean = p.r.mean();
-        if (!pm_.grey_phase) {
+        if (!m.grey_phase && !p.hero_only) {
             SampledSpectrum q = ph * (1.0f / ph0);
             p.beta *= q;
             p.r *= q;
@@ -331,8 +457,8 @@ private:
 
     // The flight reached the boundary at distance tb (outward normal n): the transmittance
     // there, then the dielectric boundary (a matched body is simply left).
-    void reach_boundary(Path& p, float tb, const Vec3& n, Rng& rng) const {
-        SampledSpectrum tr = (-pm_.sigma_t * tb).exp();
+    void reach_boundary(
+        Path& p, float tb, const SampledSpectrum& tr, const Vec3& n, Rng& rng) const {
         p.beta *= tr / tr[0];
         p.r *= tr / tr[0];
         p.seg_pdf0 *= tr[0];
@@ -803,7 +929,8 @@ private:
     // the inside direction that refracts into it, Fresnel transmission, the n² radiance
     // scaling and |dw/dd|; balance heuristic against phase sampling of the same path (which
     // must then choose refraction, probability 1 − F), spectral as nee_medium.
-    SampledSpectrum nee_refractive(const Vec3& x,
+    SampledSpectrum nee_refractive(const PathMedium& m,
+                                   const Vec3& x,
                                    const Vec3& d,
                                    const SampledSpectrum& beta,
                                    const SampledSpectrum& r,
@@ -822,8 +949,9 @@ private:
         const float eta = c_.scene->body.ior;
         float cos_t;
         float ft = 1.0f - fresnel_dielectric(static_cast<float>(con.cos_i), 1.0f / eta, &cos_t);
-        SampledSpectrum tr = (-pm_.sigma_t * static_cast<float>(con.s)).exp();
-        SampledSpectrum ph = pm_.eval_all(d.dot(con.d.cast<float>()));
+        const Vec3 dir = con.d.cast<float>();
+        SampledSpectrum tr = transmittance(x, dir, static_cast<float>(con.s));
+        SampledSpectrum ph = m.eval_all(d.dot(dir));
         float p_nee = ls.pdf * static_cast<float>(con.jacobian);
         float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
         if (!(denom > 0.0f)) {
@@ -845,7 +973,8 @@ private:
         return c_.env->pdf(w) * static_cast<float>(con.jacobian);
     }
 
-    SampledSpectrum nee_medium(const Vec3& o,
+    SampledSpectrum nee_medium(const PathMedium& m,
+                               const Vec3& o,
                                const Vec3& d,
                                const SampledSpectrum& beta,
                                const SampledSpectrum& r,
@@ -866,8 +995,8 @@ private:
         if (floor_distance(o + t_exit * w, w) < kInf) {
             return SampledSpectrum::Zero();
         }
-        SampledSpectrum tr = (-pm_.sigma_t * t_exit).exp();
-        SampledSpectrum ph = pm_.eval_all(d.dot(w));
+        SampledSpectrum tr = transmittance(o, w, t_exit);
+        SampledSpectrum ph = m.eval_all(d.dot(w));
         float denom = ls.pdf * r.mean() + (r * ph * tr).mean();
         return beta * ph * tr * env_radiance(ls.radiance) / denom;
     }
@@ -895,6 +1024,7 @@ private:
 
     const Context& c_;
     PathMedium pm_;
+    std::optional<PathMedium> pm_deep_;  // zoned similarity: the deep zone's medium
     SpectralBasis basis_;
     SampledSpectrum lambdas_;
     SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();

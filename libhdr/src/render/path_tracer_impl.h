@@ -7,6 +7,7 @@
 // balance heuristic, Fresnel boundaries, roulette).
 
 #include <cstdint>
+#include <memory>
 
 #include <Eigen/Core>
 
@@ -30,7 +31,20 @@ struct TraceContext {
     bool refractive_nee = true;  // NEE through a smooth boundary (RenderParams)
     // The BSSRDF mode (RenderParams::bssrdf): the body's interior replaced by this profile.
     const DiffuseProfile* bssrdf = nullptr;
+    // Zoned similarity (RenderParams::zoned_similarity; zoned_impl.h): deeper than the body's
+    // inset shape `zone_inner` the medium is `deep_medium` (the similarity-theory medium).
+    // nullptr: the exact medium everywhere (also when no point is deep enough).
+    std::shared_ptr<const Medium> deep_medium;
+    Shape zone_inner;
+    // hero_after (RenderParams::hero_after): after this many scattering events a path carries
+    // only its hero wavelength (its contributions are then weighted 1 for the hero, 0 for the
+    // others); < 0: spectral MIS on every event.
+    int64_t hero_after = -1;
 };
+
+/// Sets ctx's zones for zoned similarity with depth `d_tmfp` (>= 0, may be +inf) in transport
+/// mean free paths of the medium's least extinguished wavelength (zoned.cpp).
+void set_zoned_similarity(TraceContext* ctx, double d_tmfp);
 
 /// One path from `o` in direction `d` (|d| = 1) at the wavelengths `lambdas` (hero first):
 /// per wavelength, the estimate of the radiance arriving at `o` from direction −d, weighted by

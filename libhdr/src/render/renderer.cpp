@@ -50,6 +50,10 @@ Context render_context(const Scene& scene, const RenderParams& params) {
     ctx.eps = scene_epsilon(scene);
     ctx.refractive_nee = params.refractive_nee;
     ctx.bssrdf = params.bssrdf.get();
+    if (params.zoned_similarity) {
+        detail::set_zoned_similarity(&ctx, *params.zoned_similarity);
+    }
+    ctx.hero_after = params.hero_after;
     return ctx;
 }
 
@@ -343,6 +347,15 @@ Result<void> RenderParams::validate() const {
     }
     if (variance && spp < 2) {
         return bad("a variance estimate needs at least 2 samples per pixel");
+    }
+    if (zoned_similarity && !(*zoned_similarity >= 0.0)) {
+        return bad("zoned-similarity depth must be >= 0 transport mean free paths, got " +
+                   format_number(*zoned_similarity));
+    }
+    if (zoned_similarity && bssrdf) {
+        return bad(
+            "zoned similarity and the BSSRDF mode are two different models of the "
+            "interior: choose one");
     }
     return {};
 }

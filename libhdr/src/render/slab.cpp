@@ -68,6 +68,9 @@ Context slab_context(const Scene& scene, const SlabParams& p) {
     ctx.matched = p.n_rel == 1.0;
     ctx.flat_spectrum = true;
     ctx.eps = 1e-6f * static_cast<float>(std::max(1.0, p.tau));
+    if (p.zoned_similarity) {
+        detail::set_zoned_similarity(&ctx, *p.zoned_similarity);
+    }
     return ctx;
 }
 
@@ -153,6 +156,10 @@ Result<void> SlabParams::validate() const {
         return bad("delta-M truncation needs a tabulated phase function");
     if (!(delta_m >= 0.0 && delta_m <= 0.99))
         return bad("delta-M fraction must be in [0, 0.99]");
+    if (zoned_similarity && !(*zoned_similarity >= 0.0))
+        return bad("zoned-similarity depth must be >= 0 transport mean free paths");
+    if (zoned_similarity && (similarity || delta_m != 0.0))
+        return bad("zoned similarity is neither combined with plain similarity nor delta-M");
     return {};
 }
 

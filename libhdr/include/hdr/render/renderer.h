@@ -89,6 +89,12 @@
 
 namespace hdr::render {
 
+/// The zoned-similarity depth hdr-render --zoned-similarity uses unless told otherwise, in
+/// transport mean free paths (RenderParams::zoned_similarity): chosen from the slab and
+/// milk-glass errors against the exact estimator (apps/hdr-render/README.md, "Zoned
+/// similarity"; docs/measurements.md #14 (session 5)).
+inline constexpr double kDefaultZonedDepth = 2.0;
+
 /// The largest image side render() accepts (a 65536² image is 51 GB of float RGB).
 inline constexpr int kMaxRenderSide = 65536;
 
@@ -107,6 +113,15 @@ struct RenderParams {
     /// Each path carries only its hero wavelength (no spectral MIS): the plain single-
     /// wavelength estimator, for tests and noise comparisons. Unbiased either way.
     bool single_wavelength = false;
+    /// Spectral MIS on the first `hero_after` scattering events of a path only: from the
+    /// (hero_after + 1)-th event on, the path carries its hero wavelength alone (its
+    /// contributions weighted 1 for the hero, 0 for the others), so a long path in a dense
+    /// chromatic medium is roulette-d and priced as a single-wavelength path while short paths
+    /// (glints, single scattering) keep the spectral MIS that keeps their colour noise down.
+    /// Unbiased: the weighting is chosen by the path's own number of events, the same for
+    /// every choice of hero, so the weights of the wavelengths' techniques still sum to one
+    /// (path_tracer.cpp, to_hero_only). < 0: spectral MIS throughout (the default).
+    int64_t hero_after = -1;
     /// Hero wavelengths stratified over each pixel's samples (see render's comment); false
     /// draws them independently per sample. Unbiased either way.
     bool stratify_wavelengths = true;
@@ -128,6 +143,20 @@ struct RenderParams {
     /// it) and the body's curvature within the profile's reach are not modelled. Its measured
     /// error is in apps/hdr-render/README.md ("BSSRDF"). nullptr: the exact estimator.
     std::shared_ptr<const DiffuseProfile> bssrdf;
+    /// Zoned similarity, an APPROXIMATION (hdr-render --zoned-similarity D): the body's
+    /// medium is exact (its own σ_s and phase function) within depth D of the boundary and the
+    /// similarity-theory medium (Medium::similarity: σ_s (1 − g), isotropic, the same σ_a)
+    /// deeper, so the long diffuse part of a path takes cheap isotropic steps while the light
+    /// that leaves the surface keeps the exact angular structure of its last events. D is in
+    /// transport mean free paths ℓ* = Medium::max_transport_mean_free_path() (the wavelength
+    /// where 1/(σ_s (1 − g) + σ_a) is longest): one zone for all wavelengths, so the spectral
+    /// MIS is that of one zoned medium, and the unit in which similarity theory's error decays,
+    /// so the same D fits slabs in optical units and milk in mm. A flight that crosses between
+    /// the zones is sampled as a piecewise-homogeneous medium (exact for the zoned medium).
+    /// D = 0 is plain similarity (the whole body), D = +inf the exact estimator (the same
+    /// numbers for a seed). Its measured error: apps/hdr-render/README.md ("Zoned
+    /// similarity"). nullopt: off. Not with `bssrdf`.
+    std::optional<double> zoned_similarity;
     /// What is rendered, in words (hdr-render writes its scene, medium and probe flags):
     /// recorded with the image (RenderProvenance) so that combine_partial_renders refuses parts
     /// of different scenes. One line (no newline); empty: not recorded.
@@ -141,7 +170,8 @@ struct RenderParams {
     /// kInvalidArgument for a size outside [1, kMaxRenderSide] per side (the message gives
     /// estimated_bytes()), spp < 1, or negative first_sample/threads/max_depth, tile_size < 1,
     /// a scene_label with a newline, noise_target outside [0, 1), noise_batch < 2, or
-    /// `variance` with spp < 2.
+    /// `variance` with spp < 2, a zoned-similarity depth that is negative or NaN, or given with
+    /// `bssrdf`.
     Result<void> validate() const;
 };
 
@@ -212,6 +242,10 @@ struct SlabParams {
     /// With `phase`: render its δ-M truncation with this fraction f (Medium::delta_m), to
     /// measure that approximation against the exact phase; 0 = exact.
     double delta_m = 0.0;
+    /// Zoned similarity with depth D in transport mean free paths (RenderParams::
+    /// zoned_similarity), to measure it against the exact estimator; nullopt: off. Not with
+    /// `similarity` or `delta_m`.
+    std::optional<double> zoned_similarity;
 
     Result<void> validate() const;
 };
