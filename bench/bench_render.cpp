@@ -134,15 +134,17 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 //   APPROXIMATION; its slab errors are --zoned-table's, its glass error the mean-Y column.
 // - "hero after k events": RenderParams::hero_after = k (exact): spectral MIS on the first k
 //   scattering events, the hero wavelength alone after.
+// - "depth window": RenderParams::depth_window (exact): roulette and splitting on β e^{−σ_tr z}.
 struct Variant {
     const char* name;
     bool refractive_nee, stratify, single, similarity;
     bool noise_target = false;
     double delta_m = 0.0;
     bool bssrdf = false;
-    int64_t bssrdf_paths = 0;  // walks of its own profile (0: PROFILE_PATHS')
-    double zoned = -1;         // zoned-similarity depth D (< 0: off)
-    int64_t hero_after = -1;   // RenderParams::hero_after (< 0: off)
+    int64_t bssrdf_paths = 0;   // walks of its own profile (0: PROFILE_PATHS')
+    double zoned = -1;          // zoned-similarity depth D (< 0: off)
+    int64_t hero_after = -1;    // RenderParams::hero_after (< 0: off)
+    bool depth_window = false;  // RenderParams::depth_window
 };
 
 // Two renders' statistics over the glass pixels (see run_noise).
@@ -224,6 +226,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"hero after 4 events", true, true, false, false, false, 0.0, false, 0, -1, 4},
         {"hero after 16 events", true, true, false, false, false, 0.0, false, 0, -1, 16},
         {"hero after 64 events", true, true, false, false, false, 0.0, false, 0, -1, 64},
+        {"depth window", true, true, false, false, false, 0.0, false, 0, -1, -1, true},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
@@ -293,6 +296,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
             p.zoned_similarity = v.zoned;
         }
         p.hero_after = v.hero_after;
+        p.depth_window = v.depth_window;
         std::vector<hdr::Image> im;
         double seconds = 0, cpu = 0, depth = 0, mean_spp = 0;
         for (uint64_t seed : {1, 2}) {
@@ -570,7 +574,7 @@ int run_delta_m_table(double scale) {
 // same numbers); then, for the exact estimator and D alone, R and T at the view angles 30°, 50°,
 // 70° and 80° (by reciprocity the radiance leaving the slab at that angle under a uniform sky
 // of radiance 1). PART "normal" or "angles" runs only that half, "thick" only the τ = 100,
-// albedo 0.99 slab at D = 4 and 2 (SCALE × 40k paths). The vertices per path give the speed-up per
+// albedo 0.99 slab at D (SCALE × 40k paths). The vertices per path give the speed-up per
 // path; the CPU seconds are printed beside each.
 int run_zoned_table(double scale, double d_angles, const std::string& part) {
     hdr::media::MediumOptions mo;
@@ -664,17 +668,15 @@ int run_zoned_table(double scale, double d_angles, const std::string& part) {
     };
     char dname[32];
     if (part == "thick") {
-        // The slab whose T separates D = 2 from D = 4: τ = 100, albedo 0.99 (reduced albedo
-        // 0.89, where similarity theory errs most), normal incidence.
+        // The slab whose T decides the default D: τ = 100, albedo 0.99 (reduced albedo 0.89,
+        // where similarity theory errs most), normal incidence, exact and D.
         double cpu0 = 0;
         const hdr::render::SlabResult r0 = slab(0.99, 2, 0, std::nullopt, &cpu0);
         line(0.99, 100, 0, "exact", r0, r0, cpu0, cpu0);
-        for (double d : {4.0, 2.0}) {
-            double cpu = 0;
-            const hdr::render::SlabResult r = slab(0.99, 2, 0, d, &cpu);
-            std::snprintf(dname, sizeof dname, "D=%g", d);
-            line(0.99, 100, 0, dname, r, r0, cpu, cpu0);
-        }
+        double cpu = 0;
+        const hdr::render::SlabResult r = slab(0.99, 2, 0, d_angles, &cpu);
+        std::snprintf(dname, sizeof dname, "D=%g", d_angles);
+        line(0.99, 100, 0, dname, r, r0, cpu, cpu0);
         return 0;
     }
     for (double albedo : {0.99, 0.999, 0.9999}) {

@@ -461,12 +461,12 @@ int main(int argc, char** argv) {
     app.add_flag("--zoned-similarity",
                  o.zoned,
                  "APPROXIMATION: the exact medium within --zoned-depth of the boundary, "
-                 "similarity theory deeper (milk glass: ~3x fewer events); error table in the "
+                 "similarity theory deeper (milk glass: 2.2x the efficiency); error table in the "
                  "README");
     app.add_option("--zoned-depth",
                    o.zoned_depth,
                    "--zoned-similarity: the exact zone's depth D in transport mean free paths "
-                   "1/(sigma_s (1 - g) + sigma_a) at the longest (default 2: error < 1 % on the "
+                   "1/(sigma_s (1 - g) + sigma_a) at the longest (default 4: error < 1 % on the "
                    "README's slabs and the milk glass)");
     app.add_flag("--bssrdf",
                  o.bssrdf,

@@ -13,6 +13,7 @@
 
 #include "path_tracer_impl.h"
 #include "refraction_impl.h"
+#include "zoned_impl.h"
 
 namespace hdr::render {
 namespace {
@@ -162,6 +163,11 @@ public:
             const auto& a = ctx.scene->floor->albedo;
             floor_albedo_ = basis_(a[0], a[1], a[2]).max(0.0f);
         }
+        {
+            const float sa = pm_.sigma_t[0] - pm_.sigma_s[0];
+            sigma_tr0_ =
+                std::sqrt(std::max(0.0f, 3.0f * sa * (pm_.sigma_s[0] * (1.0f - pm_.g[0]) + sa)));
+        }
         float sigma_min = pm_.sigma_t.minCoeff();
         nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
         inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
@@ -256,6 +262,7 @@ private:
         const float* strata = nullptr;  // stratified numbers for the first BSSRDF vertex
         int strata_left = 0;
         int64_t depth = 0;
+        int splits = 0;  // depth_window: nesting of the splits this path descends from
         uint64_t* vertices = nullptr;  // vertex counter of the caller
     };
 
@@ -313,6 +320,14 @@ private:
         const Body& body = c_.scene->body;
         const PathMedium& deep = *pm_deep_;
         float tau = -std::log(1.0f - rng.uniform_float());
+        // Most flights of a deep path start and end in the (convex) deep zone: then the
+        // segment lies in it and no intersection is needed (as medium_step's test).
+        if (deep.sigma_t[0] > 0.0f && c_.zone_inner.contains(p.o)) {
+            const float t = tau * deep.inv_sigma_t0;
+            if (c_.zone_inner.contains(p.o + t * p.d)) {
+                return zoned_scatter(p, t, deep.sigma_t * t, true, rng);
+            }
+        }
         SampledSpectrum od = SampledSpectrum::Zero();
         float start = 0.0f;
         float a, b;
@@ -364,6 +379,49 @@ private:
         p.o += t * p.d;
         p.deep = deep;
         return scatter_at(p, rng);
+    }
+
+    // RenderParams::depth_window: a weight window on the path's expected contribution
+    // w = (β η² / mean(r))_max e^{−σ_tr z}, z the vertex's depth below the body's surface and
+    // σ_tr = sqrt(3 σ_a (σ_s (1 − g) + σ_a)) the hero's diffusion attenuation: the fluence of
+    // light entering a diffusing half-space falls as e^{−σ_tr z}, so this approximates the
+    // adjoint of the camera path (Vorba & Křivánek 2016, "Adjoint-driven Russian roulette
+    // and splitting in light transport simulation", with the diffusion solution as the
+    // adjoint). Below kWindowLow the path is roulette-d to kWindowSurvive, above kWindowHigh
+    // it is split into n = ceil(w / kWindowSurvive) <= kMaxSplit copies of weight β / n, each
+    // traced on with the same generator. Unbiased (survivors are divided by their survival
+    // probability, copies share the weight); deterministic given the seed.
+    static constexpr float kWindowLow = 0.25f, kWindowSurvive = 0.5f, kWindowHigh = 2.0f;
+    static constexpr int kMaxSplit = 8, kMaxSplitNesting = 12;
+
+    bool depth_window(Path& p, float scale, Rng& rng) const {
+        const float z = std::max(0.0f, detail::depth_below_surface(c_.scene->body.shape, p.o));
+        const float imp = std::exp(-sigma_tr0_ * z);
+        const float w = p.beta.maxCoeff() * scale / p.r.mean() * imp;
+        if (!(w > 0.0f)) {
+            return false;
+        }
+        if (w < kWindowLow) {
+            const float q = w / kWindowSurvive;
+            if (rng.uniform_float() >= q) {
+                return false;
+            }
+            p.beta /= q;
+            return true;
+        }
+        if (w > kWindowHigh && p.splits < kMaxSplitNesting) {
+            const int n = std::min(kMaxSplit, static_cast<int>(std::ceil(w / kWindowSurvive)));
+            p.beta /= static_cast<float>(n);
+            ++p.splits;
+            for (int i = 1; i < n; ++i) {
+                Path q = p;
+                q.radiance = SampledSpectrum::Zero();
+                while (q.inside ? medium_step(q, rng) : outside_step(q, rng)) {
+                }
+                p.radiance += q.radiance;
+            }
+        }
+        return true;
     }
 
     // RenderParams::hero_after: from this vertex on, the path's contributions are weighted 1
@@ -433,7 +491,11 @@ private:
         renormalise(&p.beta, &p.r, &p.pre_r_mean);
         // Hero only: mean(r) is r_0 / kN, so the survival weight is β_0 η² / r_0 (as the
         // single-wavelength estimator's), not kN times it.
-        return roulette(&p.beta, p.r, p.hero_only ? inside_scale_ / kN : inside_scale_, rng);
+        const float scale = p.hero_only ? inside_scale_ / kN : inside_scale_;
+        if (c_.depth_window) {
+            return depth_window(p, scale, rng);
+        }
+        return roulette(&p.beta, p.r, scale, rng);
     }
 
     // The direction after a scattering vertex, sampled from the hero's phase function; the
@@ -1025,6 +1087,7 @@ private:
     const Context& c_;
     PathMedium pm_;
     std::optional<PathMedium> pm_deep_;  // zoned similarity: the deep zone's medium
+    float sigma_tr0_ = 0.0f;             // depth_window: the hero's diffusion attenuation
     SpectralBasis basis_;
     SampledSpectrum lambdas_;
     SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();

@@ -40,6 +40,7 @@ struct TraceContext {
     // only its hero wavelength (its contributions are then weighted 1 for the hero, 0 for the
     // others); < 0: spectral MIS on every event.
     int64_t hero_after = -1;
+    bool depth_window = false;  // RenderParams::depth_window
 };
 
 /// Sets ctx's zones for zoned similarity with depth `d_tmfp` (>= 0, may be +inf) in transport

@@ -54,6 +54,7 @@ Context render_context(const Scene& scene, const RenderParams& params) {
         detail::set_zoned_similarity(&ctx, *params.zoned_similarity);
     }
     ctx.hero_after = params.hero_after;
+    ctx.depth_window = params.depth_window;
     return ctx;
 }
 

@@ -82,7 +82,7 @@ public:
     Result<Medium> delta_m(double f) const;
 
     /// The transport mean free path ℓ* = 1 / (σ_s (1 − g) + σ_a) of the grid wavelength where
-    /// it is longest (in scene units; whole milk: ≈ 0.36 mm at 775 nm): the length unit of
+    /// it is longest (in scene units; whole milk: 0.35 mm at 775 nm): the length unit of
     /// zoned similarity's depth (RenderParams::zoned_similarity). +inf for a medium with a
     /// wavelength that neither absorbs nor scatters.
     double max_transport_mean_free_path() const;

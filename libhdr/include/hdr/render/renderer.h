@@ -93,7 +93,7 @@ namespace hdr::render {
 /// transport mean free paths (RenderParams::zoned_similarity): chosen from the slab and
 /// milk-glass errors against the exact estimator (apps/hdr-render/README.md, "Zoned
 /// similarity"; docs/measurements.md #14 (session 5)).
-inline constexpr double kDefaultZonedDepth = 2.0;
+inline constexpr double kDefaultZonedDepth = 4.0;
 
 /// The largest image side render() accepts (a 65536² image is 51 GB of float RGB).
 inline constexpr int kMaxRenderSide = 65536;
@@ -122,6 +122,13 @@ struct RenderParams {
     /// every choice of hero, so the weights of the wavelengths' techniques still sum to one
     /// (path_tracer.cpp, to_hero_only). < 0: spectral MIS throughout (the default).
     int64_t hero_after = -1;
+    /// Roulette and splitting on a weight window around the path's expected contribution
+    /// β e^{−σ_tr z} (z the depth below the body's surface; the diffusion solution as the
+    /// adjoint, Vorba & Křivánek 2016): deep paths, whose light mostly never comes back out,
+    /// are roulette-d, and the survivors that come back near the surface are split (at most 8
+    /// copies). Unbiased either way (path_tracer.cpp, depth_window); its effect on the milk
+    /// glass: docs/measurements.md #14 (session 5).
+    bool depth_window = false;
     /// Hero wavelengths stratified over each pixel's samples (see render's comment); false
     /// draws them independently per sample. Unbiased either way.
     bool stratify_wavelengths = true;

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+// The exact estimator's efficiency options (issue #14, target 1): RenderParams::hero_after
+// (spectral MIS on the first k events, the hero wavelength alone after) and
+// RenderParams::depth_window (roulette and splitting on β e^{−σ_tr z}) must converge to the
+// default estimator's image, in a chromatic medium behind a dielectric boundary under the
+// built-in sky, and in the white furnace.
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hdr/render/renderer.h"
+
+namespace hdr::render {
+namespace {
+
+Scene chromatic_cylinder() {
+    Scene s;
+    s.environment = std::make_shared<LightProbe>(builtin_sky());
+    // σ_t varies 6× over the spectrum and the albedo with it (absorbing in the red).
+    auto m = Medium::create_hg(
+        {400.0f, 550.0f, 700.0f}, {24.0f, 10.0f, 4.0f}, {0.05f, 0.2f, 1.0f}, {0.8f, 0.6f, 0.3f});
+    s.body.medium = std::make_shared<Medium>(std::move(m).value());
+    s.body.ior = 1.33f;
+    s.body.shape.kind = ShapeKind::kCylinder;
+    s.body.shape.radius = 1.0f;
+    s.body.shape.half_extent = Eigen::Vector3f(1.0f, 0.8f, 1.0f);
+    s.camera.eye = Eigen::Vector3f(0.5f, 1.0f, 4.0f);
+    s.camera.target = Eigen::Vector3f::Zero();
+    s.camera.vfov_deg = 35.0f;
+    return s;
+}
+
+// Per-channel image means of `seeds` renders with different seeds, and their standard errors.
+struct ChannelMeans {
+    double mean[3] = {}, se[3] = {};
+};
+
+ChannelMeans image_means(const Scene& s, RenderParams p, int seeds) {
+    std::vector<std::array<double, 3>> m;
+    for (int k = 0; k < seeds; ++k) {
+        p.seed = 200 + k;
+        auto r = render(s, p);
+        EXPECT_TRUE(r.ok());
+        std::array<double, 3> acc{};
+        for (int y = 0; y < p.height; ++y) {
+            for (int x = 0; x < p.width; ++x) {
+                for (int c = 0; c < 3; ++c) {
+                    acc[c] += r->image.at(x, y, c) / (p.width * p.height);
+                }
+            }
+        }
+        m.push_back(acc);
+    }
+    ChannelMeans out;
+    for (int c = 0; c < 3; ++c) {
+        double s1 = 0, s2 = 0;
+        for (const auto& v : m) {
+            s1 += v[c];
+            s2 += v[c] * v[c];
+        }
+        out.mean[c] = s1 / seeds;
+        out.se[c] = std::sqrt(std::max(0.0, s2 / seeds - out.mean[c] * out.mean[c]) / (seeds - 1));
+    }
+    return out;
+}
+
+void expect_same(const ChannelMeans& a, const ChannelMeans& b, const char* what) {
+    for (int c = 0; c < 3; ++c) {
+        const double tol = 4.0 * std::hypot(a.se[c], b.se[c]) + 1e-3 * b.mean[c];
+        EXPECT_NEAR(a.mean[c], b.mean[c], tol)
+            << what << ", channel " << c << ": " << a.mean[c] << " ± " << a.se[c]
+            << " vs the default's " << b.mean[c] << " ± " << b.se[c];
+    }
+}
+
+TEST(ExactEfficiency, HeroAfterAndDepthWindowConvergeToTheDefault) {
+    const Scene s = chromatic_cylinder();
+    RenderParams p;
+    p.width = p.height = 12;
+    p.spp = 48;
+    const ChannelMeans base = image_means(s, p, 10);
+    for (int64_t k : {0, 3}) {
+        RenderParams h = p;
+        h.hero_after = k;
+        expect_same(image_means(s, h, 10), base, k == 0 ? "hero after 0" : "hero after 3");
+    }
+    RenderParams w = p;
+    w.depth_window = true;
+    expect_same(image_means(s, w, 10), base, "depth window");
+}
+
+TEST(ExactEfficiency, HeroAfterKeepsTheFurnaceWhite) {
+    // Albedo 1 in a uniform environment: every path's weight is 1 whatever its wavelengths,
+    // so the hero-only switch must leave exactly 1 (a wrong kN factor of the hero-only
+    // weights would scale it by 4 or 1/4). (The depth window needs absorption, σ_tr > 0: the
+    // test above covers it.)
+    Scene s = chromatic_cylinder();
+    s.environment = std::make_shared<LightProbe>(LightProbe::constant({1.0f, 1.0f, 1.0f}));
+    s.body.medium = std::make_shared<Medium>(Medium::grey(20.0f, 0.0f, 0.5f));
+    RenderParams p;
+    p.width = p.height = 10;
+    p.spp = 128;
+    p.hero_after = 2;
+    auto r = render(s, p);
+    ASSERT_TRUE(r.ok());
+    double sum = 0;
+    for (float v : r->image.data()) {
+        sum += v;
+    }
+    EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01);
+}
+
+}  // namespace
+}  // namespace hdr::render
