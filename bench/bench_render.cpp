@@ -219,6 +219,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"delta-M f=0.8 (approx.)", true, true, false, false, false, 0.8},
         {"bssrdf (approx.)", true, true, false, false, false, 0.0, true},
         {"bssrdf, 4096-walk profile (approx.)", true, true, false, false, false, 0.0, true, 4096},
+        {"zoned D=8 (approx.)", true, true, false, false, false, 0.0, false, 0, 8.0},
         {"zoned D=4 (approx.)", true, true, false, false, false, 0.0, false, 0, 4.0},
         {"zoned D=2 (approx.)", true, true, false, false, false, 0.0, false, 0, 2.0},
         {"zoned D=1 (approx.)", true, true, false, false, false, 0.0, false, 0, 1.0},
@@ -227,6 +228,18 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {"hero after 16 events", true, true, false, false, false, 0.0, false, 0, -1, 16},
         {"hero after 64 events", true, true, false, false, false, 0.0, false, 0, -1, 64},
         {"depth window", true, true, false, false, false, 0.0, false, 0, -1, -1, true},
+        {"depth window + hero after 16",
+         true,
+         true,
+         false,
+         false,
+         false,
+         0.0,
+         false,
+         0,
+         -1,
+         16,
+         true},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;

@@ -461,13 +461,13 @@ int main(int argc, char** argv) {
     app.add_flag("--zoned-similarity",
                  o.zoned,
                  "APPROXIMATION: the exact medium within --zoned-depth of the boundary, "
-                 "similarity theory deeper (milk glass: 2.2x the efficiency); error table in the "
-                 "README");
+                 "similarity theory deeper (milk glass: 1.5x the efficiency, 2.2x at depth 4); "
+                 "error table in the README");
     app.add_option("--zoned-depth",
                    o.zoned_depth,
                    "--zoned-similarity: the exact zone's depth D in transport mean free paths "
-                   "1/(sigma_s (1 - g) + sigma_a) at the longest (default 4: error < 1 % on the "
-                   "README's slabs and the milk glass)");
+                   "1/(sigma_s (1 - g) + sigma_a) at the longest (default 8: error < 1 % on all "
+                   "the README's slabs; 4 for weakly absorbing media such as milk)");
     app.add_flag("--bssrdf",
                  o.bssrdf,
                  "APPROXIMATION: render the medium as a BSSRDF, a diffuse profile from exact "

@@ -93,7 +93,7 @@ namespace hdr::render {
 /// transport mean free paths (RenderParams::zoned_similarity): chosen from the slab and
 /// milk-glass errors against the exact estimator (apps/hdr-render/README.md, "Zoned
 /// similarity"; docs/measurements.md #14 (session 5)).
-inline constexpr double kDefaultZonedDepth = 4.0;
+inline constexpr double kDefaultZonedDepth = 8.0;
 
 /// The largest image side render() accepts (a 65536² image is 51 GB of float RGB).
 inline constexpr int kMaxRenderSide = 65536;
