@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <new>
 #include <sstream>
 #include <string>
@@ -27,6 +28,7 @@
 #include <ImfRgbaFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 
 #include "hdr/core/version.h"
 #include "hdr/io/atomic_file.h"
@@ -38,10 +40,22 @@
 namespace hdr::io {
 namespace {
 
-/// Threads for OpenEXR's (de)compression of one file, passed per call rather than through
-/// Imf::setGlobalThreadCount so that we change no process-wide state.
+/// Threads for OpenEXR's (de)compression of one file. The per-file count only says how many
+/// of OpenEXR's global worker threads a file may keep busy (ImfThreading.h): the global pool
+/// starts with none, and then every block is compressed in the calling thread whatever the
+/// per-file count (our 12 MP PIZ write took as long in wall time as in CPU time). So the first
+/// EXR call gives the pool one worker per hardware thread if it has none; a count the
+/// application has set itself (Imf::setGlobalThreadCount, before or after) is left as it is.
+/// The bytes of a file do not depend on the thread count (blocks are written in line order).
 int thread_count() {
-    return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    static std::once_flag once;
+    std::call_once(once, [n] {
+        if (Imf::globalThreadCount() == 0) {
+            Imf::setGlobalThreadCount(n);
+        }
+    });
+    return n;
 }
 
 /// Header attributes that the writer sets itself: metadata entries of these names are not
