@@ -288,6 +288,14 @@ TEST(DiffuseProfile, TextRoundTripAndErrors) {
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("bad exit weight"), std::string::npos)
         << bad.error().message;
+    // A positive total reflectance too small for a float's inverse (profile_fuzz: pdf was NaN).
+    std::string tiny = p->to_text();
+    const size_t mass = tiny.find("\nmass ");
+    ASSERT_NE(mass, std::string::npos);
+    tiny.replace(mass + 6, tiny.find('\n', mass + 1) - (mass + 6), "4e-180");
+    auto small = DiffuseProfile::from_text(tiny, "t.txt");
+    ASSERT_FALSE(small.ok());
+    EXPECT_NE(small.error().message.find("too small"), std::string::npos) << small.error().message;
 }
 
 TEST(DiffuseProfile, RejectsBadInput) {

@@ -422,7 +422,11 @@ void DiffuseProfile::finish() {
         for (double& c : t.cdf) {
             c /= t.rho > 0.0 ? t.rho : 1.0;
         }
-        t.inv_rho = t.rho > 0.0 ? static_cast<float>(1.0 / t.rho) : 0.0f;
+        // In float, as the lookups use it; a ρ_d too small for a float (a table read from
+        // text may hold one, e.g. 4e-180) has no finite inverse and reads as no reflectance
+        // (0 · inf would make pdf NaN; profile_fuzz found it).
+        const float inv_rho = static_cast<float>(1.0 / t.rho);
+        t.inv_rho = t.rho > 0.0 && std::isfinite(inv_rho) ? inv_rho : 0.0f;
         t.density.resize(t.mass.size());
         const double st2 = static_cast<double>(t.sigma_t) * t.sigma_t;
         for (size_t j = 0; j < t.mass.size(); ++j) {
@@ -672,6 +676,11 @@ Result<DiffuseProfile> DiffuseProfile::from_text(std::string_view text,
         }
         if (!(rho <= 1.0 + 1e-9)) {
             return fail("total reflectance above 1");
+        }
+        // The lookups divide by ρ_d in float: a positive ρ_d whose inverse a float cannot hold
+        // is no table a simulation makes.
+        if (rho > 0.0 && !std::isfinite(static_cast<float>(1.0 / rho))) {
+            return fail("total reflectance too small (positive but below 3e-39)");
         }
         out.lambda_.push_back(lambda);
         out.tables_.push_back(std::move(t));
