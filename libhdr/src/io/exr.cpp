@@ -29,6 +29,8 @@
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "hdr/core/version.h"
 #include "hdr/io/atomic_file.h"
@@ -456,21 +458,30 @@ Result<void> write_exr_impl(const std::string& path,
     // Imath::half rounds to nearest even, so finite magnitudes >= 65520 would become infinity:
     // they are clamped to half's largest, 65504, first (NaN and infinities pass unchanged).
     Imf::FrameBuffer fb;
-    std::vector<Imath::half> halves;
+    // The conversion runs over rows on oneTBB's threads (each value on its own: the same
+    // halves for any thread count), into fresh huge pages that are not zero-filled first.
+    hdr::detail::HugePageBuffer half_buffer;
+    Imath::half* halves = nullptr;
     if (half) {
         const std::span<const float> src = image.data();
-        halves.reserve(src.size());
-        hdr::detail::advise_huge_pages(halves.data(), src.size() * sizeof(Imath::half));
-        for (const float v : src) {
-            const bool overflow = std::fabs(v) >= detail::kHalfOverflow && std::isfinite(v);
-            halves.emplace_back(overflow ? std::copysign(detail::kHalfMax, v) : v);
-        }
+        half_buffer = hdr::detail::allocate_huge_pages(src.size() * sizeof(Imath::half));
+        halves = static_cast<Imath::half*>(half_buffer.get());
+        const size_t row = static_cast<size_t>(image.width()) * channels;
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, image.height(), 16),
+            [&](const tbb::blocked_range<int>& rows) {
+                for (size_t i = rows.begin() * row; i < rows.end() * row; ++i) {
+                    const float v = src[i];
+                    const bool overflow = std::fabs(v) >= detail::kHalfOverflow && std::isfinite(v);
+                    halves[i] = Imath::half(overflow ? std::copysign(detail::kHalfMax, v) : v);
+                }
+            });
     }
     const size_t elem = half ? sizeof(Imath::half) : sizeof(float);
     const size_t xs = elem * channels;
     const size_t ys = xs * image.width();
     // OpenEXR only reads output slices; the const_cast is its API's, not a write.
-    char* base = half ? reinterpret_cast<char*>(halves.data())
+    char* base = half ? reinterpret_cast<char*>(halves)
                       : reinterpret_cast<char*>(const_cast<float*>(image.data().data()));
     for (int c = 0; c < channels; ++c) {
         fb.insert(names[c], Imf::Slice(type, base + c * elem, xs, ys));

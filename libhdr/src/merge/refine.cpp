@@ -112,15 +112,21 @@ std::array<ChannelBins, 3> empty_bins(const ResponseCurve& curve, int channels, 
     return out;
 }
 
+/// Each row chunk's partial bins per channel (kChunks × channels × nbins, 22 MB at the
+/// defaults), kept from round to round so that each round refills the same memory instead of
+/// zero-filling fresh pages.
+using PartialBins = std::vector<std::array<std::vector<Bin>, 3>>;
+
 /// Step 2 of refine.h: every frame's code at u = ln L + ln Δt_k, weighted by the merge's
 /// confidence, binned in u per channel. Pixels the merge filled by its fallback (confidence
-/// 0) are left out.
+/// 0) are left out. `partial` is scratch memory.
 std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
                                       std::span<const double> exposures,
                                       const MergeResult& merged,
                                       const ResponseCurve& curve,
                                       int nbins,
-                                      int threads) {
+                                      int threads,
+                                      PartialBins& partial) {
     const int nc = frames[0].channels;
     const int width = frames[0].width;
     const int height = frames[0].height;
@@ -133,7 +139,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     for (size_t k = 0; k < exposures.size(); ++k) {
         ln_dt[k] = std::log(exposures[k]);
     }
-    std::vector<std::array<std::vector<Bin>, 3>> partial(kChunks);
+    partial.resize(kChunks);
     std::vector<std::array<size_t, 3>> partial_samples(kChunks, {0, 0, 0});
     hdr::detail::run_in_arena(threads, [&] {
         tbb::parallel_for(0, kChunks, [&](int chunk) {
@@ -444,26 +450,34 @@ int pixel_step(std::span<const CodeImage> frames, size_t max_pixels) {
         std::sqrt(static_cast<double>(frames[0].pixel_count()) / static_cast<double>(max_pixels))));
 }
 
-/// Every `step`-th pixel of each frame in x and y, starting at (step / 2, step / 2).
-std::vector<CodeImage> point_sample(std::span<const CodeImage> frames, int step) {
-    std::vector<CodeImage> out;
-    out.reserve(frames.size());
-    for (const CodeImage& f : frames) {
-        CodeImage s;
+/// Every `step`-th pixel of each frame in x and y, starting at (step / 2, step / 2); the
+/// sampled rows are copied on oneTBB's threads.
+std::vector<CodeImage> point_sample(std::span<const CodeImage> frames, int step, int threads) {
+    std::vector<CodeImage> out(frames.size());
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const CodeImage& f = frames[k];
+        CodeImage& s = out[k];
         s.channels = f.channels;
         s.bits = f.bits;
         s.width = (f.width - step / 2 + step - 1) / step;
         s.height = (f.height - step / 2 + step - 1) / step;
-        s.data.reserve(static_cast<size_t>(s.width) * s.height * s.channels);
-        for (int y = step / 2; y < f.height; y += step) {
+        s.data.resize(static_cast<size_t>(s.width) * s.height * s.channels);
+    }
+    const int rows = out.empty() ? 0 : out[0].height;
+    hdr::detail::run_in_arena(threads, [&] {
+        tbb::parallel_for(0, static_cast<int>(frames.size()) * rows, [&](int task) {
+            const CodeImage& f = frames[static_cast<size_t>(task / rows)];
+            CodeImage& s = out[static_cast<size_t>(task / rows)];
+            const int sy = task % rows;
+            const int y = step / 2 + sy * step;
+            auto* dst = s.data.data() + static_cast<size_t>(sy) * s.width * s.channels;
             for (int x = step / 2; x < f.width; x += step) {
                 for (int c = 0; c < f.channels; ++c) {
-                    s.data.push_back(f.at(x, y, c));
+                    *dst++ = f.at(x, y, c);
                 }
             }
-        }
-        out.push_back(std::move(s));
-    }
+        });
+    });
     return out;
 }
 
@@ -544,7 +558,7 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
     const int step = pixel_step(frames, params.max_pixels);
     std::vector<CodeImage> sampled;
     if (step > 1) {
-        sampled = point_sample(frames, step);
+        sampled = point_sample(frames, step, mp.threads);
         frames = sampled;
     }
 
@@ -557,12 +571,13 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
     const int rounds = params.iterations + 1;  // the last one only measures
     ResponseCurve kept = initial;
     double kept_rms = std::numeric_limits<double>::infinity();
+    PartialBins partial;
     for (int round = 0; round < rounds; ++round) {
         HDR_ASSIGN_OR_RETURN(const MergeResult m,
                              merge_exposures(frames, exposures, out.curve, mp));
         const int nc = frames[0].channels;
         const std::array<ChannelBins, 3> bins =
-            accumulate(frames, exposures, m, out.curve, params.exposure_bins, mp.threads);
+            accumulate(frames, exposures, m, out.curve, params.exposure_bins, mp.threads, partial);
         const std::optional<Residual> r = measure(bins, out.curve, nc, frames[0].levels());
         if (!r) {
             // Nothing in the fitted code range (a stack clipped or black everywhere in a
