@@ -140,6 +140,7 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
         ln_dt[k] = std::log(exposures[k]);
     }
     partial.resize(kChunks);
+    const auto last_bin = static_cast<double>(nbins - 1);
     std::vector<std::array<size_t, 3>> partial_samples(kChunks, {0, 0, 0});
     hdr::detail::run_in_arena(threads, [&] {
         tbb::parallel_for(0, kChunks, [&](int chunk) {
@@ -166,8 +167,10 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
                     const size_t offset = static_cast<size_t>(y) * width * nc + i;
                     for (size_t k = 0; k < frames.size(); ++k) {
                         const double u = ln_l + ln_dt[k];
-                        const int b = std::clamp(
-                            static_cast<int>(std::floor((u - cb.lo) / cb.width)), 0, nbins - 1);
+                        // floor((u − lo) / width) clamped to the bins: clamping first and
+                        // truncating is the same integer (truncation is floor from 0 up).
+                        const int b =
+                            static_cast<int>(std::clamp((u - cb.lo) / cb.width, 0.0, last_bin));
                         const int code = frames[k].data[offset];
                         const double z = code * to_level;
                         Bin& bin = bins[static_cast<size_t>(b)];

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -99,18 +100,24 @@ Result<void> check_frame(const CodeImage& f, const CodeImage& f0, size_t j) {
                               std::to_string(f.pixel_count() * f.channels));
     }
     const int zmax = f.levels() - 1;
-    bool all_black = true;
-    bool all_clipped = true;
-    for (uint16_t z : f.data) {
-        if (z > zmax) {
-            return make_error(ErrorCode::kInvalidData,
-                              where,
-                              "code value " + std::to_string(z) + " exceeds the " +
-                                  std::to_string(f.bits) + "-bit maximum " + std::to_string(zmax));
-        }
-        all_black = all_black && z == 0;
-        all_clipped = all_clipped && z == zmax;
+    // The smallest and largest code in one branch-free (vectorised) pass; the first code
+    // beyond the maximum is looked for only when there is one.
+    uint16_t lo = std::numeric_limits<uint16_t>::max();
+    uint16_t hi = 0;
+    for (const uint16_t z : f.data) {
+        lo = std::min(lo, z);
+        hi = std::max(hi, z);
     }
+    if (hi > zmax) {
+        const uint16_t z =
+            *std::find_if(f.data.begin(), f.data.end(), [zmax](uint16_t v) { return v > zmax; });
+        return make_error(ErrorCode::kInvalidData,
+                          where,
+                          "code value " + std::to_string(z) + " exceeds the " +
+                              std::to_string(f.bits) + "-bit maximum " + std::to_string(zmax));
+    }
+    const bool all_black = hi == 0;
+    const bool all_clipped = lo == zmax;
     if (all_black) {
         return make_error(ErrorCode::kInvalidData, where, "is entirely black (every code is 0)");
     }
