@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include <tbb/parallel_for.h>
+
 #include "hdr/core/error.h"
 
 #include "core/huge_pages_impl.h"
@@ -35,6 +37,30 @@ void advise_huge_pages(void* data, size_t bytes) {
     }
     const auto begin = reinterpret_cast<uintptr_t>(data);
     advise_aligned((begin + kHuge - 1) & ~(kHuge - 1), (begin + bytes) & ~(kHuge - 1));
+}
+
+void populate_pages_in_parallel(void* data, size_t bytes) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+    constexpr size_t kMinBytes = size_t{16} << 20;
+    if (bytes < kMinBytes) {
+        return;
+    }
+    // 2 MB-aligned pieces (madvise wants page-aligned starts); the ends go with the first and
+    // last piece, rounded to whole 4 KB pages inside the buffer's own pages.
+    constexpr uintptr_t kPage = 4096;
+    const auto begin = reinterpret_cast<uintptr_t>(data) & ~(kPage - 1);
+    const auto end = reinterpret_cast<uintptr_t>(data) + bytes;
+    const size_t pieces = (end - begin + kHugePageBytes - 1) / kHugePageBytes;
+    tbb::parallel_for(size_t{0}, pieces, [&](size_t i) {
+        const uintptr_t a = begin + i * kHugePageBytes;
+        const uintptr_t b = std::min(end, a + kHugePageBytes);
+        // A failure (an old kernel: EINVAL) leaves the pages to fault on first touch.
+        ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
+    });
+#else
+    (void)data;
+    (void)bytes;
+#endif
 }
 
 void FreeDeleter::operator()(void* p) const {

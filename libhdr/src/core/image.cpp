@@ -15,6 +15,8 @@ Image::Image(int width, int height, int channels, float fill)
     const size_t n = static_cast<size_t>(width) * height * channels;
     data_.reserve(n);
     advise_huge_pages(data_.data(), n * sizeof(float));
+    // Large images: the kernel zero-fills their fresh pages on all cores, not in this thread.
+    detail::populate_pages_in_parallel(data_.data(), n * sizeof(float));
     data_.assign(n, fill);
 }
 
