@@ -128,9 +128,10 @@ CodeImage coarse_grey(const CodeImage& f, int factor) {
     g.data.resize(g.pixel_count());
     const int shift = f.bits - 8;
     const unsigned area = static_cast<unsigned>(factor * factor);
-    std::vector<unsigned> sums(static_cast<size_t>(g.width));
-    for (int cy = 0; cy < g.height; ++cy) {
-        std::fill(sums.begin(), sums.end(), 0u);
+    // Coarse rows on oneTBB's threads (each is its own: the same level for any thread count),
+    // so that five frames do not leave one of two cores idle for the fifth.
+    tbb::parallel_for(0, g.height, [&](int cy) {
+        std::vector<unsigned> sums(static_cast<size_t>(g.width), 0u);
         for (int y = cy * factor; y < (cy + 1) * factor; ++y) {
             const uint16_t* row = f.data.data() + static_cast<size_t>(y) * f.width * f.channels;
             if (f.channels == 3) {
@@ -143,7 +144,7 @@ CodeImage coarse_grey(const CodeImage& f, int factor) {
         for (int x = 0; x < g.width; ++x) {
             out[x] = static_cast<uint16_t>((sums[static_cast<size_t>(x)] + area / 2) / area);
         }
-    }
+    });
     return g;
 }
 
