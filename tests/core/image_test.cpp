@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "hdr/core/image.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "hdr/core/error.h"
@@ -17,6 +19,18 @@ TEST(Image, InterleavedRowMajorLayout) {
     EXPECT_EQ(im.data()[16], 7.0f);
     EXPECT_EQ(im.row(1)[2 * 3 + 1], 7.0f);
     EXPECT_EQ(im.pixel_count(), 6u);
+}
+
+// Images of 16 MB and more have their pages faulted in on oneTBB's threads before the fill
+// (core/huge_pages_impl.h): every value is still the fill, in fresh memory and in memory reused
+// from a freed image that held other values.
+TEST(Image, LargeImageIsFilledEverywhere) {
+    for (const float fill : {0.25f, -3.0f}) {
+        Image im(2048, 1024, 3, fill);  // 24 MB
+        const std::span<const float> d = im.data();
+        ASSERT_EQ(d.size(), size_t{2048} * 1024 * 3);
+        EXPECT_EQ(std::count(d.begin(), d.end(), fill), static_cast<std::ptrdiff_t>(d.size()));
+    }
 }
 
 TEST(ImageView, ChannelAndCropViewsShareStorage) {
