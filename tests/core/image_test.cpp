@@ -21,7 +21,7 @@ TEST(Image, InterleavedRowMajorLayout) {
     EXPECT_EQ(im.pixel_count(), 6u);
 }
 
-// Images of 16 MB and more have their pages faulted in on oneTBB's threads before the fill
+// Images of 4 MB and more have their pages faulted in on oneTBB's threads before the fill
 // (core/huge_pages_impl.h): every value is still the fill, in fresh memory and in memory reused
 // from a freed image that held other values.
 TEST(Image, LargeImageIsFilledEverywhere) {

@@ -41,7 +41,7 @@ void advise_huge_pages(void* data, size_t bytes) {
 
 void populate_pages_in_parallel(void* data, size_t bytes) {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
-    constexpr size_t kMinBytes = size_t{16} << 20;
+    constexpr size_t kMinBytes = size_t{4} << 20;
     if (bytes < kMinBytes) {
         return;
     }

@@ -23,7 +23,7 @@ void advise_huge_pages(void* data, size_t bytes);
 /// Faults in the pages of [data, data + bytes) on oneTBB's threads (madvise
 /// MADV_POPULATE_WRITE, 2 MB at a time) so that the kernel's zeroing of fresh pages, which
 /// otherwise falls on the one thread that first writes the buffer, is shared by the cores.
-/// Contents are unchanged (pages already present stay as they are); buffers under 16 MB, and
+/// Contents are unchanged (pages already present stay as they are); buffers under 4 MB, and
 /// systems without it, are left to fault on first touch.
 void populate_pages_in_parallel(void* data, size_t bytes);
 
