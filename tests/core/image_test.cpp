@@ -22,8 +22,7 @@ TEST(Image, InterleavedRowMajorLayout) {
 }
 
 // Images of 4 MB and more have their pages faulted in on oneTBB's threads before the fill
-// (core/huge_pages_impl.h): every value is still the fill, in fresh memory and in memory reused
-// from a freed image that held other values.
+// (core/huge_pages_impl.h): every value is still the fill.
 TEST(Image, LargeImageIsFilledEverywhere) {
     for (const float fill : {0.25f, -3.0f}) {
         Image im(2048, 1024, 3, fill);  // 24 MB
