@@ -288,14 +288,26 @@ TEST(DiffuseProfile, TextRoundTripAndErrors) {
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("bad exit weight"), std::string::npos)
         << bad.error().message;
-    // A positive total reflectance too small for a float's inverse (profile_fuzz: pdf was NaN).
+    // Values that a float cannot hold (profile_fuzz: pdf was inf for a σ_t of 2e18 and NaN for
+    // a ρ_d of 4e-180 when the pdf was the float R_d times a float 1/ρ_d).
+    std::string dense = p->to_text();
+    const size_t st = dense.find(" sigma_t ");
+    ASSERT_NE(st, std::string::npos);
+    dense.replace(st + 9, dense.find(' ', st + 9) - (st + 9), "1e30");
+    auto huge_st = DiffuseProfile::from_text(dense, "t.txt");
+    ASSERT_FALSE(huge_st.ok());
+    EXPECT_NE(huge_st.error().message.find("beyond a float"), std::string::npos)
+        << huge_st.error().message;
     std::string tiny = p->to_text();
     const size_t mass = tiny.find("\nmass ");
     ASSERT_NE(mass, std::string::npos);
     tiny.replace(mass + 6, tiny.find('\n', mass + 1) - (mass + 6), "4e-180");
     auto small = DiffuseProfile::from_text(tiny, "t.txt");
-    ASSERT_FALSE(small.ok());
-    EXPECT_NE(small.error().message.find("too small"), std::string::npos) << small.error().message;
+    ASSERT_TRUE(small.ok()) << small.error().message;  // ρ_d ≈ 0, but the pdf is well defined
+    const float l0 = small->lambda_nm()[0];
+    EXPECT_EQ(small->total_reflectance(l0), 0.0f);
+    EXPECT_TRUE(std::isfinite(small->pdf(0.0f, l0)));
+    EXPECT_GT(small->pdf(0.0f, l0), 0.0f);
 }
 
 TEST(DiffuseProfile, RejectsBadInput) {

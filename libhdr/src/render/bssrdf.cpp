@@ -422,16 +422,15 @@ void DiffuseProfile::finish() {
         for (double& c : t.cdf) {
             c /= t.rho > 0.0 ? t.rho : 1.0;
         }
-        // In float, as the lookups use it; a ρ_d too small for a float (a table read from
-        // text may hold one, e.g. 4e-180) has no finite inverse and reads as no reflectance
-        // (0 · inf would make pdf NaN; profile_fuzz found it).
-        const float inv_rho = static_cast<float>(1.0 / t.rho);
-        t.inv_rho = t.rho > 0.0 && std::isfinite(inv_rho) ? inv_rho : 0.0f;
+        // Both in double, then stored as floats for the lookups (from_text refuses a table
+        // whose values a float cannot hold: profile_fuzz found a pdf of inf and of NaN when
+        // the pdf was the float density times a float 1/ρ_d).
         t.density.resize(t.mass.size());
-        const double st2 = static_cast<double>(t.sigma_t) * t.sigma_t;
+        t.pdf_density.resize(t.mass.size());
         for (size_t j = 0; j < t.mass.size(); ++j) {
-            const double e0 = edge(j), e1 = edge(j + 1);
-            t.density[j] = static_cast<float>(st2 * t.mass[j] / (kPi * (e1 * e1 - e0 * e0)));
+            const double d = annulus_density(t, j);
+            t.density[j] = static_cast<float>(d);
+            t.pdf_density[j] = t.rho > 0.0 ? static_cast<float>(d / t.rho) : 0.0f;
         }
         reach_ = std::max(reach_, static_cast<float>(edge(t.mass.size()) / t.sigma_t));
         const size_t q = static_cast<size_t>(
@@ -451,7 +450,13 @@ float DiffuseProfile::table_profile(const Table& t, float r_mm) {
 }
 
 float DiffuseProfile::table_pdf(const Table& t, float r_mm) {
-    return table_profile(t, r_mm) * t.inv_rho;
+    const size_t j = annulus_fast(static_cast<double>(t.sigma_t) * r_mm);
+    return j < t.pdf_density.size() ? t.pdf_density[j] : 0.0f;
+}
+
+double DiffuseProfile::annulus_density(const Table& t, size_t j) {
+    const double e0 = edge(j), e1 = edge(j + 1);
+    return static_cast<double>(t.sigma_t) * t.sigma_t * t.mass[j] / (kPi * (e1 * e1 - e0 * e0));
 }
 
 float DiffuseProfile::profile(float r_mm, float lambda_nm) const {
@@ -677,10 +682,17 @@ Result<DiffuseProfile> DiffuseProfile::from_text(std::string_view text,
         if (!(rho <= 1.0 + 1e-9)) {
             return fail("total reflectance above 1");
         }
-        // The lookups divide by ρ_d in float: a positive ρ_d whose inverse a float cannot hold
-        // is no table a simulation makes.
-        if (rho > 0.0 && !std::isfinite(static_cast<float>(1.0 / rho))) {
-            return fail("total reflectance too small (positive but below 3e-39)");
+        // The lookups answer R_d and its pdf R_d / ρ_d in float: a table whose values a float
+        // cannot hold (a σ_t of 1e18 mm⁻¹, a ρ_d of 1e-180) is no table a simulation makes.
+        t.rho = rho;
+        for (size_t j = 0; j < t.mass.size(); ++j) {
+            const double d = annulus_density(t, j);
+            if (!std::isfinite(static_cast<float>(d)) ||
+                (rho > 0.0 && !std::isfinite(static_cast<float>(d / rho)))) {
+                return fail(
+                    "R_d or its pdf beyond a float's range (sigma_t too large or total "
+                    "reflectance too small)");
+            }
         }
         out.lambda_.push_back(lambda);
         out.tables_.push_back(std::move(t));

@@ -183,17 +183,19 @@ public:
 private:
     // One grid wavelength's table in optical units (σ_t = 1).
     struct Table {
-        float sigma_t = 0.0f;           // mm⁻¹
-        std::vector<double> mass;       // leaving flux per annulus, per unit incident flux
-        std::vector<double> cdf;        // cdf[k] = Σ_{j<=k} mass / ρ_d
-        std::vector<double> weight_mu;  // W per μ² bin
-        double rho = 0.0;               // Σ mass
-        double mean_radius = 0.0;       // optical units
-        std::vector<float> density;     // R_d per annulus, mm⁻² (finish())
-        float inv_rho = 0.0f;           // 1 / rho (0 for rho = 0)
+        float sigma_t = 0.0f;            // mm⁻¹
+        std::vector<double> mass;        // leaving flux per annulus, per unit incident flux
+        std::vector<double> cdf;         // cdf[k] = Σ_{j<=k} mass / ρ_d
+        std::vector<double> weight_mu;   // W per μ² bin
+        double rho = 0.0;                // Σ mass
+        double mean_radius = 0.0;        // optical units
+        std::vector<float> density;      // R_d per annulus, mm⁻² (finish())
+        std::vector<float> pdf_density;  // density / rho, mm⁻² (finish(); 0 for rho = 0)
     };
 
     static double edge(size_t k);  // annulus k spans [edge(k), edge(k + 1)), optical units
+    // R_d of annulus j in mm⁻² and its pdf, in double (finish() stores them as floats).
+    static double annulus_density(const Table& t, size_t j);
     static float table_profile(const Table& t, float r_mm);
     static float table_pdf(const Table& t, float r_mm);
     void locate(float lambda_nm, int* k, float* t) const;
