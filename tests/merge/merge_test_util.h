@@ -4,7 +4,6 @@
 // Helpers for the merge tests: loading test images, downscaling stacks, error measures.
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -12,12 +11,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
-#include <sys/wait.h>
 
 #include "hdr/core/code_image.h"
 #include "hdr/core/image.h"
 
 #include "support/cv_codes.h"
+#include "support/test_support.h"
 
 namespace hdr::test {
 
@@ -62,24 +61,9 @@ inline double log_rms_after_scale(const Image& a,
 }
 
 #ifdef HDR_MERGE_EXE
-/// An hdr-merge run: its exit code and what it printed (stdout and stderr).
-struct CliRun {
-    int code = -1;
-    std::string out;
-};
-
 /// Runs the hdr-merge built with the tests (HDR_MERGE_EXE) with `args` through the shell.
 inline CliRun run_hdr_merge(const std::string& args) {
-    CliRun r;
-    const std::string cmd = std::string(HDR_MERGE_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[512];
-    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) {
-        r.out += buf;
-    }
-    const int status = p != nullptr ? pclose(p) : -1;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return run_tool(HDR_MERGE_EXE, args);
 }
 #endif
 

@@ -20,29 +20,13 @@
 
 namespace {
 
-struct CliRun {
-    int code = -1;
-    std::string out;  // stdout + stderr
-};
+#ifdef HDR_RENDER_EXE
+
+using hdr::test::CliRun;
 
 CliRun run(const std::string& args) {
-    CliRun r;
-#ifdef HDR_RENDER_EXE
-    std::string cmd = std::string(HDR_RENDER_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[512];
-    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) {
-        r.out += buf;
-    }
-    int status = p != nullptr ? pclose(p) : -1;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-#else
-    (void)args;
-#endif
-    return r;
+    return hdr::test::run_tool(HDR_RENDER_EXE, args);
 }
-
-#ifdef HDR_RENDER_EXE
 
 TEST(RenderCli, SlabJsonMatchesVanDeHulst) {
     CliRun r = run("--scene slab --albedo 0.9 --tau 2 --g 0.75 --n-rel 1 --spp 100000 --json");
@@ -413,15 +397,7 @@ TEST(RenderCli, InterruptLeavesNoOutput) {
                       " for i in $(seq 60); do kill -INT $pid 2>/dev/null || break; sleep 1; done;"
                       " wait $pid; echo rc=$?; cat " +
                       log;
-    FILE* p = popen(("bash -c '" + cmd + "' 2>&1").c_str(), "r");
-    std::string text;
-    char buf[512];
-    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) {
-        text += buf;
-    }
-    if (p != nullptr) {
-        pclose(p);
-    }
+    const std::string text = hdr::test::run_tool("bash", "-c '" + cmd + "'").out;
     EXPECT_NE(text.find("rc=130"), std::string::npos) << text;
     EXPECT_NE(text.find("no output written"), std::string::npos) << text;
     EXPECT_FALSE(std::filesystem::exists(out));

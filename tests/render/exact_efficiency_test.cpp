@@ -14,6 +14,8 @@
 
 #include "hdr/render/renderer.h"
 
+#include "render/render_test_util.h"
+
 namespace hdr::render {
 namespace {
 
@@ -34,38 +36,10 @@ Scene chromatic_cylinder() {
     return s;
 }
 
-// Per-channel image means of `seeds` renders with different seeds, and their standard errors.
-struct ChannelMeans {
-    double mean[3] = {}, se[3] = {};
-};
+using test::ChannelMeans;
 
-ChannelMeans image_means(const Scene& s, RenderParams p, int seeds) {
-    std::vector<std::array<double, 3>> m;
-    for (int k = 0; k < seeds; ++k) {
-        p.seed = 200 + k;
-        auto r = render(s, p);
-        EXPECT_TRUE(r.ok());
-        std::array<double, 3> acc{};
-        for (int y = 0; y < p.height; ++y) {
-            for (int x = 0; x < p.width; ++x) {
-                for (int c = 0; c < 3; ++c) {
-                    acc[c] += r->image.at(x, y, c) / (p.width * p.height);
-                }
-            }
-        }
-        m.push_back(acc);
-    }
-    ChannelMeans out;
-    for (int c = 0; c < 3; ++c) {
-        double s1 = 0, s2 = 0;
-        for (const auto& v : m) {
-            s1 += v[c];
-            s2 += v[c] * v[c];
-        }
-        out.mean[c] = s1 / seeds;
-        out.se[c] = std::sqrt(std::max(0.0, s2 / seeds - out.mean[c] * out.mean[c]) / (seeds - 1));
-    }
-    return out;
+ChannelMeans image_means(const Scene& s, const RenderParams& p, int seeds) {
+    return test::image_means(s, p, seeds, 200);
 }
 
 void expect_same(const ChannelMeans& a, const ChannelMeans& b, const char* what) {

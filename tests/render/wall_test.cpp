@@ -16,6 +16,7 @@
 #include "hdr/render/renderer.h"
 
 #include "render/refraction_impl.h"
+#include "render/render_test_util.h"
 
 namespace hdr::render {
 namespace {
@@ -282,43 +283,10 @@ TEST(GlassWall, AbsorbingMediumStaysBelowTheFurnace) {
     EXPECT_GT(st.glass_mean, 0.2);
 }
 
-struct ChannelMeans {
-    double mean[3] = {};
-    double se[3] = {};
-};
+using test::ChannelMeans;
 
-ChannelMeans image_means(const Scene& s, RenderParams p, int seeds) {
-    ChannelMeans out;
-    std::vector<double> per[3];
-    for (int k = 0; k < seeds; ++k) {
-        p.seed = 100 + k;
-        auto r = render(s, p);
-        EXPECT_TRUE(r.ok()) << r.error();
-        double sum[3] = {};
-        for (int y = 0; y < p.height; ++y) {
-            for (int x = 0; x < p.width; ++x) {
-                for (int c = 0; c < 3; ++c) {
-                    sum[c] += r->image.at(x, y, c);
-                }
-            }
-        }
-        for (int c = 0; c < 3; ++c) {
-            per[c].push_back(sum[c] / (p.width * p.height));
-        }
-    }
-    for (int c = 0; c < 3; ++c) {
-        double m = 0, v = 0;
-        for (double x : per[c]) {
-            m += x;
-        }
-        m /= seeds;
-        for (double x : per[c]) {
-            v += (x - m) * (x - m);
-        }
-        out.mean[c] = m;
-        out.se[c] = std::sqrt(v / (seeds - 1) / seeds);
-    }
-    return out;
+ChannelMeans image_means(const Scene& s, const RenderParams& p, int seeds) {
+    return test::image_means(s, p, seeds, 100);
 }
 
 TEST(GlassWall, RefractiveNeeThroughTheFreeSurfaceIsUnbiased) {

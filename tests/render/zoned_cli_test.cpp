@@ -16,24 +16,12 @@
 
 namespace {
 
-struct CliRun {
-    int code = -1;
-    std::string out;  // stdout + stderr
-};
-
 #ifdef HDR_RENDER_EXE
 
+using hdr::test::CliRun;
+
 CliRun run(const std::string& args) {
-    CliRun r;
-    std::string cmd = std::string(HDR_RENDER_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[512];
-    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) {
-        r.out += buf;
-    }
-    int status = p != nullptr ? pclose(p) : -1;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return hdr::test::run_tool(HDR_RENDER_EXE, args);
 }
 
 TEST(RenderCli, ZonedSimilarityFlags) {

@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace hdr::test {
@@ -105,6 +107,19 @@ double max_rel_diff(const Image& a, const Image& b, double floor) {
     return max_pair_diff(a, b, [floor](double x, double y) {
         return std::abs(x - y) / std::max({std::abs(x), std::abs(y), floor});
     });
+}
+
+CliRun run_tool(const std::string& exe, const std::string& args) {
+    CliRun r;
+    const std::string cmd = exe + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[512];
+    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) {
+        r.out += buf;
+    }
+    const int status = p != nullptr ? pclose(p) : -1;
+    r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
 }
 
 }  // namespace hdr::test

@@ -81,4 +81,15 @@ double max_abs_diff(const Image& a, const Image& b);
 /// Largest relative difference |a-b| / max(|a|, |b|, floor); NaN and inf as for max_abs_diff.
 double max_rel_diff(const Image& a, const Image& b, double floor = 1e-6);
 
+/// A command-line tool's run: its exit code (-1 if it did not exit normally) and what it
+/// printed (stdout and stderr together).
+struct CliRun {
+    int code = -1;
+    std::string out;
+};
+
+/// Runs `exe args` through the shell (so `args` may hold quotes and redirections) and
+/// collects its output.
+CliRun run_tool(const std::string& exe, const std::string& args);
+
 }  // namespace hdr::test
