@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <new>
 #include <optional>
 #include <string>
 #include <vector>
@@ -88,6 +89,10 @@ struct JpegReadError {
 /// goes to imdecode, which judges it as before, rather than to a huge allocation here.
 constexpr uint64_t kMaxValuesPerFileByte = 4096;
 
+/// And at most OpenCV's own default limit (CV_IO_MAX_IMAGE_PIXELS, 2^30 pixels): a larger frame
+/// goes to imdecode, which refuses it as before.
+constexpr uint64_t kMaxDirectPixels = uint64_t{1} << 30;
+
 void on_jpeg_read_error(j_common_ptr cinfo) {
     std::longjmp(reinterpret_cast<JpegReadError*>(cinfo->err)->jump, 1);
 }
@@ -126,7 +131,8 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     const uint64_t values = static_cast<uint64_t>(cinfo.image_width) * cinfo.image_height *
                             static_cast<uint64_t>(cinfo.num_components);
     if ((cinfo.num_components != 1 && cinfo.num_components != 3) || !huffman ||
-        values > kMaxValuesPerFileByte * bytes.size()) {
+        values > kMaxValuesPerFileByte * bytes.size() ||
+        static_cast<uint64_t>(cinfo.image_width) * cinfo.image_height > kMaxDirectPixels) {
         jpeg_destroy_decompress(&cinfo);
         return false;
     }
@@ -140,9 +146,15 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     const size_t row_values = static_cast<size_t>(out->width) * out->channels;
     // Huge pages before the first touch (core/huge_pages_impl.h: a 73 MB frame is 37 faults
     // instead of 18,000).
-    out->data.reserve(row_values * out->height);
-    hdr::detail::advise_huge_pages(out->data.data(), row_values * out->height * sizeof(uint16_t));
-    out->data.resize(row_values * out->height);
+    try {
+        out->data.reserve(row_values * out->height);
+        hdr::detail::advise_huge_pages(out->data.data(),
+                                       row_values * out->height * sizeof(uint16_t));
+        out->data.resize(row_values * out->height);
+    } catch (const std::bad_alloc&) {  // imdecode then reports it (nothing may throw out)
+        jpeg_destroy_decompress(&cinfo);
+        return false;
+    }
     constexpr int kRows = 16;
     JSAMPARRAY rows = (*cinfo.mem->alloc_sarray)(reinterpret_cast<j_common_ptr>(&cinfo),
                                                  JPOOL_IMAGE,
