@@ -486,8 +486,8 @@ int main(int argc, char** argv) {
     app.add_flag("--zoned-similarity",
                  o.zoned,
                  "APPROXIMATION: the exact medium within --zoned-depth of the boundary, "
-                 "similarity theory deeper (milk glass: 1.5x the efficiency, 2.2x at depth 4); "
-                 "error table in the README");
+                 "similarity theory deeper; its speed-up and error table: the README, \"Zoned "
+                 "similarity\"");
     app.add_option("--zoned-depth",
                    o.zoned_depth,
                    "--zoned-similarity: the exact zone's depth D in transport mean free paths "

@@ -83,13 +83,13 @@ bool misaligned(const AlignReport& r, int px) {
     return false;
 }
 
-/// The misalignment check's coarse level (issue #17: at full resolution the check cost 2 CPU-s
-/// of a 7 s merge of five 12 MP frames): the factor f by which the frames are reduced before
-/// they are measured, 1 for none. f is the largest power of two not above `misalignment_px`
-/// (at most 4), so that a shift the full-resolution rule could flag, at least misalignment_px
-/// pixels, is at least one whole pixel of the coarse level; and the coarse level must keep at
-/// least 256 pixels on its shorter side, or its bitmaps are too few to score a shift (smaller
-/// stacks are measured at full resolution as before).
+/// The misalignment check's coarse level (issue #17: at full resolution the check was a large
+/// share of a whole merge, docs/measurements.md "#17 (session 5) whole merge"): the factor f by
+/// which the frames are reduced before they are measured, 1 for none. f is the largest power of two
+/// not above `misalignment_px` (at most 4), so that a shift the full-resolution rule could flag, at
+/// least misalignment_px pixels, is at least one whole pixel of the coarse level; and the coarse
+/// level must keep at least 256 pixels on its shorter side, or its bitmaps are too few to score a
+/// shift (smaller stacks are measured at full resolution as before).
 int coarse_factor(int misalignment_px, int width, int height) {
     int f = 1;
     while (f < 4 && 2 * f <= misalignment_px && std::min(width, height) / (2 * f) >= 256) {
