@@ -64,6 +64,13 @@ private:
 };
 
 /// Equal samples: the same bits, or NaN on both sides (a NaN's payload need not survive).
+/// `v` with every digit that tells two doubles apart (std::to_string prints 1e-40 as 0.000000).
+inline std::string exact(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
 inline bool same_sample(float a, float b) {
     return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b) ||
            (std::isnan(a) && std::isnan(b));

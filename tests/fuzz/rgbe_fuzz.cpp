@@ -62,8 +62,10 @@ void require_quantised(const hdr::Image& a, const hdr::Image& b, const char* wha
         for (int c = 0; c < 3; ++c) {
             if (!(std::abs(double(x[c]) - double(y[c])) <= bound)) {
                 hdr::fuzz::fail(std::string(what) + " moved pixel " + std::to_string(p) +
-                                " channel " + std::to_string(c) + " from " + std::to_string(x[c]) +
-                                " to " + std::to_string(y[c]) + ", beyond the quantisation bound");
+                                " channel " + std::to_string(c) + " from " +
+                                hdr::fuzz::exact(x[c]) + " to " + hdr::fuzz::exact(y[c]) +
+                                " (exposure " + hdr::fuzz::exact(exposure) +
+                                "), beyond the quantisation bound");
             }
         }
     }

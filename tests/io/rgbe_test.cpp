@@ -24,6 +24,7 @@
 #include "hdr/core/metadata.h"
 #include "hdr/core/rng.h"
 #include "hdr/core/version.h"
+#include "hdr/io/rgbe_rows.h"
 
 #include "io/rgbe_impl.h"
 #include "support/test_support.h"
@@ -329,6 +330,44 @@ TEST(RgbeRoundTrip, FailedWriteLeavesTargetUntouched) {
     ASSERT_FALSE(missing_dir.ok());
     EXPECT_EQ(missing_dir.error().code, ErrorCode::kIoError);
     EXPECT_NE(missing_dir.error().message.find("x.hdr"), std::string::npos);
+}
+
+TEST(RgbeRead, LargeExposureAndSmallExponentRoundOnce) {
+    // EXPOSURE 1e6 and exponents 1..24: (M + 0.5) 2^(E - 136) / 1e6 is a subnormal float, and
+    // so is a float step 2^(E - 136) / 1e6, which keeps only a few bits (rgbe_fuzz found a
+    // channel 2.3 % off). Each channel must be the double value rounded once to float, the
+    // larger exponents too, and the row reader must give the same floats.
+    const int w = 24;
+    std::vector<Code> line(w);
+    for (int x = 0; x < w; ++x) {
+        line[x] = {static_cast<uint8_t>(128 + 5 * x),
+                   static_cast<uint8_t>(255 - 3 * x),
+                   131,
+                   static_cast<uint8_t>(x == w - 1 ? 200 : 1 + x)};
+    }
+    Bytes b = header("#?RADIANCE\nEXPOSURE=1000000\nFORMAT=32-bit_rle_rgbe\n", "-Y 1 +X 24");
+    put_new_rle(b, line);
+    auto im = decode(b);
+    ASSERT_TRUE(im.ok()) << im.error();
+    for (int x = 0; x < w; ++x) {
+        const Code& k = line[x];
+        EXPECT_EQ(im->at(x, 0, 0), static_cast<float>(expected_channel(k.r, k.e) / 1e6)) << x;
+        EXPECT_EQ(im->at(x, 0, 1), static_cast<float>(expected_channel(k.g, k.e) / 1e6)) << x;
+        EXPECT_EQ(im->at(x, 0, 2), static_cast<float>(expected_channel(k.b, k.e) / 1e6)) << x;
+    }
+    test::TempDir dir;
+    const std::string path = dir.file("tiny.hdr");
+    {
+        std::ofstream out(path, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    }
+    auto reader = RgbeRowReader::open(path);
+    ASSERT_TRUE(reader.ok()) << reader.error();
+    std::vector<float> row(3 * w);
+    ASSERT_TRUE(reader->read_rows(row).ok());
+    for (int i = 0; i < 3 * w; ++i) {
+        EXPECT_EQ(row[i], im->data()[i]) << i;
+    }
 }
 
 TEST(RgbeRoundTrip, ExposureIsWrittenBackAndPixelsPreserved) {
@@ -852,6 +891,36 @@ TEST(RgbeCorrupt, ImplausibleExposureProduct) {
     EXPECT_EQ(im.error().code, ErrorCode::kCorruptData);
     EXPECT_NE(im.error().message.find("e.hdr: implausible EXPOSURE"), std::string::npos)
         << im.error();
+}
+
+TEST(RgbeCorrupt, XyzeExposureWhoseReadValueLeavesTheRange) {
+    // An XYZE file's exposure is read as 179 times its own; 1e29 would come back as 1.79e31,
+    // which no file we write or read may hold, so the file is refused (1e27 is read).
+    const std::vector<std::array<float, 3>> xyz = {{1.0f, 1.0f, 1.0f}};
+    auto far = decode(xyze_file("EXPOSURE=1e29\n", xyz), "x.hdr");
+    ASSERT_FALSE(far.ok());
+    EXPECT_EQ(far.error().code, ErrorCode::kCorruptData);
+    EXPECT_NE(far.error().message.find("x.hdr: implausible EXPOSURE"), std::string::npos)
+        << far.error();
+    auto near = decode(xyze_file("EXPOSURE=1e27\n", xyz), "x.hdr");
+    ASSERT_TRUE(near.ok()) << near.error();
+    auto bytes = encode_rgbe(*near);
+    ASSERT_TRUE(bytes.ok()) << bytes.error();
+    EXPECT_TRUE(decode(Bytes(bytes->begin(), bytes->end())).ok());
+}
+
+TEST(RgbeWrite, RefusesHeaderValuesTheReaderWouldRefuse) {
+    for (std::string_view key : {kMetaExposure, kMetaPixAspect}) {
+        Image im(2, 2, 3, 0.5f);
+        im.metadata().set(key, "1e31");
+        auto bytes = encode_rgbe(im);
+        ASSERT_FALSE(bytes.ok()) << key;
+        EXPECT_EQ(bytes.error().code, ErrorCode::kInvalidData);
+        EXPECT_NE(bytes.error().message.find("1e31"), std::string::npos) << bytes.error();
+    }
+    Image im(2, 2, 3, 0.5f);
+    im.metadata().set(kMetaColorCorr, "1 1e-31 1");
+    EXPECT_FALSE(encode_rgbe(im).ok());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -25,6 +25,12 @@ namespace hdr::io::rgbe_detail {
 inline constexpr int kMinRleWidth = 8;
 inline constexpr int kMaxRleWidth = 0x7fff;
 
+/// The range the reader accepts for the products of EXPOSURE, COLORCORR and PIXASPECT lines
+/// (outside it a file cannot be meant), and so the range the writer writes.
+inline bool plausible_header_product(double v) {
+    return v >= 1e-30 && v <= 1e30;
+}
+
 /// 2^(E - 136) for E = 1..255 and 0 for E = 0: one mantissa step, so that a channel decodes
 /// as (M + 0.5) * table[E] with no branch for black. Every entry is an exact power of two (the
 /// smallest are float subnormals, still exact).

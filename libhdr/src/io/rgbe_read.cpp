@@ -7,8 +7,10 @@
 #include <atomic>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -429,15 +431,21 @@ Result<bool> parse_variables(HeaderLines* lines, const std::string& name, Header
     return false;
 }
 
-// Products of many lines can leave the float range; such a file cannot be meant.
+// Products of many lines can leave the float range; such a file cannot be meant. An XYZE
+// file's exposure is returned as 179 times its own (pixel_transform), so that product must be
+// in the range too, or the picture read could not be written back as a file we read
+// (rgbe_fuzz: EXPOSURE 1e29 in an XYZE file).
 Result<void> check_products(const Header& h, const std::string& name) {
-    auto plausible = [](double v) { return v >= 1e-30 && v <= 1e30; };
-    if (!plausible(h.exposure) || !plausible(h.pixaspect) || !plausible(h.colorcorr[0]) ||
-        !plausible(h.colorcorr[1]) || !plausible(h.colorcorr[2])) {
+    using rgbe_detail::plausible_header_product;
+    if (!plausible_header_product(h.exposure) || !plausible_header_product(h.pixaspect) ||
+        !plausible_header_product(h.colorcorr[0]) || !plausible_header_product(h.colorcorr[1]) ||
+        !plausible_header_product(h.colorcorr[2]) ||
+        (h.xyze && !plausible_header_product(h.exposure * hdr::kWhiteEfficacy))) {
         return make_error(ErrorCode::kCorruptData,
                           name,
                           "implausible EXPOSURE, COLORCORR or PIXASPECT product (outside "
-                          "1e-30 .. 1e30)");
+                          "1e-30 .. 1e30" +
+                              std::string(h.xyze ? ", for XYZE 179 times EXPOSURE too" : "") + ")");
     }
     return {};
 }
@@ -707,8 +715,52 @@ Placement place_scanline(Image& im, const Resolution& res, int s) {
     return {im.pixel(x0, y0), step};
 }
 
+// One mantissa step per exponent with EXPOSURE divided out: channel = (M + 0.5) * scale[E].
+// In float while the step is a normal float (its relative error 2^-24, so the channel is the
+// correctly rounded value within one float step); for the exponents where it would be a
+// subnormal float (a small E with a large EXPOSURE: 2^(E - 136) / 1e6) the float step keeps
+// only a few bits (rgbe_fuzz found a channel 2.3 % off, 8.35e-43 re-read as 8.16e-43 at
+// EXPOSURE 1023726), so there the product is formed in double and rounded once. With
+// EXPOSURE = 1 every step is an exact power of two (decode_scale_table) and the double path
+// is never taken.
+struct DecodeScale {
+    std::array<float, 256> f{};
+    std::array<double, 256> d{};
+    int first_float = 0;  // exponents >= this use f
+
+    DecodeScale() = default;
+
+    explicit DecodeScale(double inv_exposure) {
+        const auto& unit = rgbe_detail::decode_scale_table();
+        for (int e = 0; e < 256; ++e) {
+            d[e] = e == 0 ? 0.0 : std::ldexp(1.0, e - 136) * inv_exposure;
+            f[e] = inv_exposure == 1.0 ? unit[e] : static_cast<float>(d[e]);
+        }
+        if (inv_exposure != 1.0) {
+            first_float = 1;
+            while (first_float < 256 && f[first_float] < std::numeric_limits<float>::min()) {
+                ++first_float;
+            }
+        }
+    }
+
+    void put(uint8_t r, uint8_t g, uint8_t b, uint8_t e, float* out) const {
+        if (e >= first_float) {
+            const float s = f[e];
+            out[0] = (static_cast<float>(r) + 0.5f) * s;
+            out[1] = (static_cast<float>(g) + 0.5f) * s;
+            out[2] = (static_cast<float>(b) + 0.5f) * s;
+        } else {
+            const double s = d[e];
+            out[0] = static_cast<float>((r + 0.5) * s);
+            out[1] = static_cast<float>((g + 0.5) * s);
+            out[2] = static_cast<float>((b + 0.5) * s);
+        }
+    }
+};
+
 // Planes -> floats: channel = (M + 0.5) * scale[E] (scale already holds 1 / exposure).
-void convert_planes(const uint8_t* planes, int len, const float* scale, Placement pl) {
+void convert_planes(const uint8_t* planes, int len, const DecodeScale& scale, Placement pl) {
     const uint8_t* r = planes;
     const uint8_t* g = planes + len;
     const uint8_t* b = planes + 2 * static_cast<size_t>(len);
@@ -716,30 +768,19 @@ void convert_planes(const uint8_t* planes, int len, const float* scale, Placemen
     if (pl.step == 3) {
         float* d = pl.dst;
         for (int p = 0; p < len; ++p) {
-            const float s = scale[e[p]];
-            d[3 * p + 0] = (static_cast<float>(r[p]) + 0.5f) * s;
-            d[3 * p + 1] = (static_cast<float>(g[p]) + 0.5f) * s;
-            d[3 * p + 2] = (static_cast<float>(b[p]) + 0.5f) * s;
+            scale.put(r[p], g[p], b[p], e[p], d + 3 * p);
         }
         return;
     }
     for (int p = 0; p < len; ++p) {
-        float* d = pl.dst + p * pl.step;
-        const float s = scale[e[p]];
-        d[0] = (static_cast<float>(r[p]) + 0.5f) * s;
-        d[1] = (static_cast<float>(g[p]) + 0.5f) * s;
-        d[2] = (static_cast<float>(b[p]) + 0.5f) * s;
+        scale.put(r[p], g[p], b[p], e[p], pl.dst + p * pl.step);
     }
 }
 
-void convert_interleaved(const uint8_t* px, int len, const float* scale, Placement pl) {
+void convert_interleaved(const uint8_t* px, int len, const DecodeScale& scale, Placement pl) {
     for (int p = 0; p < len; ++p) {
-        float* d = pl.dst + p * pl.step;
         const uint8_t* q = px + 4 * static_cast<size_t>(p);
-        const float s = scale[q[3]];
-        d[0] = (static_cast<float>(q[0]) + 0.5f) * s;
-        d[1] = (static_cast<float>(q[1]) + 0.5f) * s;
-        d[2] = (static_cast<float>(q[2]) + 0.5f) * s;
+        scale.put(q[0], q[1], q[2], q[3], pl.dst + p * pl.step);
     }
 }
 
@@ -784,7 +825,7 @@ void xyz_to_rgb_scanline(const double* m, const double* bright, int len, Placeme
 // From codes to radiance: the decode table with EXPOSURE divided out, or for XYZE the matrix.
 
 struct PixelTransform {
-    std::array<float, 256> scale;  // channel = (M + 0.5) * scale[E]
+    DecodeScale scale;  // channel = (M + 0.5) * scale[E]
     bool xyze = false;
     double xyz_m[9] = {};   // XYZE: XYZ -> RGB with exposure and 179 lm/W divided out
     double bright[3] = {};  // XYZE: Radiance's bright() weights for the gamut clip
@@ -794,19 +835,14 @@ struct PixelTransform {
 
 Result<PixelTransform> pixel_transform(const Header& h, const std::string& name) {
     PixelTransform t;
-    t.scale = rgbe_detail::decode_scale_table();
     t.xyze = h.xyze;
     t.primaries = h.has_primaries ? h.primaries : rgbe_detail::kStdPrimaries;
     t.meta_exposure = h.exposure;
     if (!h.xyze) {
-        if (h.exposure != 1.0) {
-            const float inv = static_cast<float>(1.0 / h.exposure);
-            for (float& v : t.scale) {
-                v *= inv;
-            }
-        }
+        t.scale = DecodeScale(1.0 / h.exposure);
         return t;
     }
+    t.scale = DecodeScale(1.0);
     // XYZE: decoded unscaled, then one matrix does exposure, 179 lm/W and XYZ -> RGB.
     // Radiance's XYZE pixels are photometric (Y in cd/m2) while its RGB pixels are
     // radiometric (W/sr/m2, luminance = 179 * bright(rgb)); 179 lm/W is the efficacy
@@ -853,13 +889,13 @@ bool decode_scanlines(const ScanTable& table,
                     inconsistent = true;
                     return;
                 }
-                convert_planes(buf.data(), len, t.scale.data(), pl);
+                convert_planes(buf.data(), len, t.scale, pl);
             } else {
                 if (!decode_old(table.starts[s], table.starts[s + 1], len, buf.data())) {
                     inconsistent = true;
                     return;
                 }
-                convert_interleaved(buf.data(), len, t.scale.data(), pl);
+                convert_interleaved(buf.data(), len, t.scale, pl);
             }
             if (t.xyze) {
                 xyz_to_rgb_scanline(t.xyz_m, t.bright, len, pl);
@@ -1147,9 +1183,9 @@ Result<void> RgbeRowReader::read_rows(std::span<float> rows) {
             return make_error(ErrorCode::kInternal, m.path, "RGBE decoder passes disagree");
         }
         if (rle) {
-            convert_planes(m.scan.data(), len, m.transform.scale.data(), pl);
+            convert_planes(m.scan.data(), len, m.transform.scale, pl);
         } else {
-            convert_interleaved(m.scan.data(), len, m.transform.scale.data(), pl);
+            convert_interleaved(m.scan.data(), len, m.transform.scale, pl);
         }
         if (m.transform.xyze) {
             xyz_to_rgb_scanline(m.transform.xyz_m, m.transform.bright, len, pl);

@@ -200,7 +200,8 @@ Result<void> add_history(const Metadata& md, HeaderText* hdr) {
 }
 
 // EXPOSURE, COLORCORR, PRIMARIES, PIXASPECT and VIEW from their metadata keys; returns the gain
-// the pixels are multiplied by (the exposure).
+// the pixels are multiplied by (the exposure). EXPOSURE, COLORCORR and PIXASPECT must lie in
+// the range the reader accepts (plausible_header_product): we never write a file we refuse.
 Result<float> add_variables(const Metadata& md, HeaderText* hdr) {
     // Exposure is written back and multiplied into the pixels, so a file read (EXPOSURE
     // divided out), written and read again gives the same pixels and the same exposure, and
@@ -208,7 +209,7 @@ Result<float> add_variables(const Metadata& md, HeaderText* hdr) {
     float gain = 1.0f;
     if (const std::string* ex = md.find(kMetaExposure)) {
         double v = 0;
-        if (!rgbe_detail::parse_doubles(*ex, &v, 1) || !(v > 0)) {
+        if (!rgbe_detail::parse_doubles(*ex, &v, 1) || !rgbe_detail::plausible_header_product(v)) {
             return bad_value(kMetaExposure, *ex);
         }
         gain = static_cast<float>(v);
@@ -216,7 +217,10 @@ Result<float> add_variables(const Metadata& md, HeaderText* hdr) {
     }
     if (const std::string* cc = md.find(kMetaColorCorr)) {
         double v[3];
-        if (!rgbe_detail::parse_doubles(*cc, v, 3) || !(v[0] > 0 && v[1] > 0 && v[2] > 0)) {
+        if (!rgbe_detail::parse_doubles(*cc, v, 3) ||
+            !rgbe_detail::plausible_header_product(v[0]) ||
+            !rgbe_detail::plausible_header_product(v[1]) ||
+            !rgbe_detail::plausible_header_product(v[2])) {
             return bad_value(kMetaColorCorr, *cc);
         }
         HDR_RETURN_IF_ERROR(hdr->add("COLORCORR=" + rgbe_detail::format_double(v[0]) + " " +
@@ -232,7 +236,7 @@ Result<float> add_variables(const Metadata& md, HeaderText* hdr) {
     }
     if (const std::string* pa = md.find(kMetaPixAspect)) {
         double v = 0;
-        if (!rgbe_detail::parse_doubles(*pa, &v, 1) || !(v > 0)) {
+        if (!rgbe_detail::parse_doubles(*pa, &v, 1) || !rgbe_detail::plausible_header_product(v)) {
             return bad_value(kMetaPixAspect, *pa);
         }
         HDR_RETURN_IF_ERROR(hdr->add("PIXASPECT=" + rgbe_detail::format_double(v)));
