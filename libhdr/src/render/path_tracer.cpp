@@ -11,6 +11,7 @@
 #include "hdr/render/light_probe.h"
 #include "hdr/render/medium.h"
 
+#include "guiding_impl.h"
 #include "path_tracer_impl.h"
 #include "refraction_impl.h"
 #include "zoned_impl.h"
@@ -175,6 +176,9 @@ public:
             sigma_tr0_ =
                 std::sqrt(std::max(0.0f, 3.0f * sa * (pm_.sigma_s[0] * (1.0f - pm_.g[0]) + sa)));
         }
+        if (ctx.guide_probability > 0.0f && !ctx.deep_medium) {
+            init_guiding();
+        }
         float sigma_min = pm_.sigma_t.minCoeff();
         nee_delta_max_ = sigma_min > 0.0f ? kRefractiveNeeDepth / sigma_min : kInf;
         inside_scale_ = ctx.scene->body.ior * ctx.scene->body.ior;
@@ -244,6 +248,11 @@ public:
         p.o = o;
         p.d = d;
         p.r = r_init;
+        if (guide_) {
+            // Before any medium event both strategies have the same pdf.
+            p.rg = r_init;
+            p.walk_guided = rng.uniform_float() < guide_c_;
+        }
         p.vertices = vertices;
         p.split_first = split_first;
         // One event per step, until the path escapes, is absorbed or is killed by roulette.
@@ -280,6 +289,18 @@ private:
         float split = 1.0f;
         int64_t depth = 0;
         int splits = 0;  // depth_window: nesting of the splits this path descends from
+        // Guiding (RenderParams::guiding): the current flight starts at a scattering vertex
+        // whose direction came from the mixture of phase and Dwivedi sampling; which of the two
+        // drew it, the direction's cosine to the vertex's outward normal, and every
+        // wavelength's phase value for it (the flight's end applies the mixture's weights).
+        bool guided = false;
+        bool walk_guided = false;  // this path's strategy: guided (else classical)
+        // Path-pdf ratios of the guided strategy p_{i,g} / p_chosen (`r` holds the classical
+        // strategy's, p_{i,c} / p_chosen); the estimator's mixture is (1 − c) r + c rg (mix).
+        SampledSpectrum rg = SampledSpectrum::Zero();
+        bool seg_dw = false;
+        float seg_mu0 = 0.0f;
+        SampledSpectrum seg_ph = SampledSpectrum::Zero();
         uint64_t* vertices = nullptr;  // vertex counter of the caller
     };
 
@@ -304,6 +325,9 @@ private:
     // the (convex) body cannot have crossed its boundary, so the exit intersection is only
     // needed otherwise.
     bool medium_step(Path& p, Rng& rng) const {
+        if (p.guided) {
+            return guided_medium_step(p, rng);
+        }
         if (pm_deep_) {
             return zoned_medium_step(p, rng);
         }
@@ -324,6 +348,125 @@ private:
             return scatter_vertex(p, t, rng);
         }
         reach_boundary(p, tb, (-pm_.sigma_t * tb).exp(), n1, rng);
+        return true;
+    }
+
+    // RenderParams::guiding (see renderer.h, DwivediGuiding). Two strategies for the walk in
+    // the body, chosen once per path (trace): the classical one (phase function, free flight
+    // σ_t) with probability 1 − c, the guided one with probability c, whose vertices draw
+    // Dwivedi's direction about the nearest boundary point's outward normal and its stretched
+    // distance with probability a, the phase function and free flight otherwise
+    // (guiding_impl.h). Both strategies' path pdfs are carried for every wavelength (r, rg)
+    // and the estimator is the balance heuristic over (wavelength, strategy), one sample
+    // (Veach 1997 §9.2.4): f / ((1 − c) p_{i,c} + c p_{i,g}) averaged over the wavelengths as
+    // in the default's spectral MIS. A weight is then at most f / ((1 − c) p_c), the classical
+    // walk's weight over 1 − c (≈ albedo^n / (1 − c)): the path-level combination keeps the
+    // weights bounded where a per-vertex mixture of a forward phase function and Dwivedi's
+    // directions multiplies ratios of mean 1 along ~600 vertices into a heavy-tailed product
+    // (measured: a furnace slab τ = 20, g = 0.5 gave R + T = 0.67 ± 0.05 at 4e4 paths).
+    //
+    // ν0 per wavelength: given (each wavelength's own mean free paths), or from its transport
+    // albedo α' = σ_s (1 − g) / σ_t' (σ_t' = σ_s (1 − g) + σ_a): the isotropic eigenvalue ν0'
+    // of α' (d'Eon & Křivánek 2020 eq. 67) gives the importance e^{−σ_t' z / ν0'} of the
+    // similarity medium, i.e. ν0 = ν0' σ_t / σ_t' in the true medium's mean free paths (for
+    // milk ≈ 180: nearly uniform directions, the weak guiding that the references predict for
+    // a reduced albedo near 1).
+    void init_guiding() {
+        guide_ = true;
+        guide_c_ = c_.guide_probability;
+        guide_a_ = c_.guide_direction_probability;
+        for (int i = 0; i < kN; ++i) {
+            double nu = c_.guide_nu0;
+            if (!(nu > 1.0)) {
+                const double st = pm_.sigma_t[i], ss = pm_.sigma_s[i];
+                const double ssr = ss * (1.0 - pm_.g[i]);
+                const double str = ssr + (st - ss);
+                nu = str > 0.0 ? detail::dwivedi_nu0(ssr / str) * st / str : 1e6;
+            }
+            nu = std::clamp(nu, 1.0 + 1e-4, 1e6);
+            nu_[i] = static_cast<float>(nu);
+            lg_[i] = static_cast<float>(detail::dwivedi_log(nu));
+            inv_nu_[i] = static_cast<float>(1.0 / nu);
+            // Solid-angle pdf 1 / (2π L (ν0 − μ0)) = dw_norm / (ν0 − μ0).
+            dw_norm_[i] = static_cast<float>(0.5 / std::numbers::pi / detail::dwivedi_log(nu));
+        }
+    }
+
+    // Every wavelength's pdf under the guided strategy (per unit solid angle) of leaving a
+    // vertex at x in direction w and flying a length s without an event, whose transport
+    // (phase value ph, transmittance tr = e^{−σ_t s}) is given:
+    // (1 − a) ph tr + a p_D(μ0) e^{−σ_t (1 − μ0/ν0) s}. (The classical strategy's is ph tr.)
+    // For NEE's balance heuristic against the unidirectional path.
+    SampledSpectrum guided_pdf(const Vec3& x,
+                               const Vec3& w,
+                               const SampledSpectrum& ph,
+                               const SampledSpectrum& tr,
+                               float s) const {
+        const float mu0 = w.dot(detail::nearest_outward_normal(c_.scene->body.shape, x));
+        const SampledSpectrum st = 1.0f - mu0 * inv_nu_;
+        const SampledSpectrum pd = dw_norm_ / (nu_ - mu0);
+        return (1.0f - guide_a_) * ph * tr + guide_a_ * pd * (-pm_.sigma_t * st * s).exp();
+    }
+
+    // A flight from a scattering vertex with guiding on (Path::guided): its distance from the
+    // technique that drew the direction (the free flight σ_t,0, or Dwivedi's stretched
+    // σ_t,0 (1 − μ0/ν0,0)), then per wavelength the transport f_i = ph_i σ_s,i e^{−σ_t,i t} at
+    // a vertex (ph_i e^{−σ_t,i s} to the boundary), the classical pdf
+    // q_c,i = ph_i σ_t,i e^{−σ_t,i t} (ph_i e^{−σ_t,i s}) and the guided one
+    // q_g,i = (1 − a) q_c,i + a p_D,i σ_t,i (1 − μ0/ν0,i) e^{−σ_t,i (1 − μ0/ν0,i) t}
+    // (without the σ factor at the boundary); β gets f / q_0 and r, rg the ratios q_c / q_0,
+    // q_g / q_0, q_0 the hero's pdf under this path's strategy. The exponentials are scaled by
+    // the hero's larger one (no underflow for long stretched flights).
+    bool guided_medium_step(Path& p, Rng& rng) const {
+        p.guided = false;
+        const Body& body = c_.scene->body;
+        const SampledSpectrum st = 1.0f - p.seg_mu0 * inv_nu_;
+        const float sigma0 = pm_.sigma_t[0] * (p.seg_dw ? st[0] : 1.0f);
+        const float u = rng.uniform_float();
+        float t = sigma0 > 0.0f ? -std::log(1.0f - u) / sigma0 : kInf;
+        float t0, t1;
+        Vec3 n0, n1;
+        float tb = 0.0f;
+        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
+        if (!scatter) {
+            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
+            tb = hit ? std::max(t1, 0.0f) : 0.0f;
+            scatter = t < tb;
+        }
+        const float len = scatter ? t : tb;
+        const SampledSpectrum ea = -pm_.sigma_t * len;
+        const SampledSpectrum eb = ea * st;
+        const float top = std::max(ea[0], eb[0]);
+        const SampledSpectrum ta = (ea - top).exp();
+        const SampledSpectrum pd = dw_norm_ / (nu_ - p.seg_mu0) * (eb - top).exp();
+        SampledSpectrum f = p.seg_ph * ta;
+        SampledSpectrum qc = f;
+        SampledSpectrum qd = pd;
+        if (scatter) {
+            f *= pm_.sigma_s;
+            qc *= pm_.sigma_t;
+            qd *= pm_.sigma_t * st;
+        }
+        SampledSpectrum qg = (1.0f - guide_a_) * qc + guide_a_ * qd;
+        if (p.hero_only) {
+            for (int i = 1; i < kN; ++i) {
+                f[i] = qc[i] = qg[i] = 0.0f;
+            }
+        }
+        const float q0 = p.walk_guided ? qg[0] : qc[0];
+        if (!(q0 > 0.0f)) {
+            return false;
+        }
+        const float inv = 1.0f / q0;
+        p.beta *= f * inv;
+        p.r *= qc * inv;
+        p.rg *= qg * inv;
+        if (scatter) {
+            p.o += t * p.d;
+            return scatter_at(p, rng);
+        }
+        p.seg_pdf0 = q0 * std::exp(top);  // the hero's pdf of the segment (escape's MIS)
+        reach_boundary(p, tb, SampledSpectrum::Ones(), n1, rng);
         return true;
     }
 
@@ -414,7 +557,7 @@ private:
     bool depth_window(Path& p, float scale, Rng& rng) const {
         const float z = std::max(0.0f, detail::depth_below_surface(c_.scene->body.shape, p.o));
         const float imp = std::exp(-sigma_tr0_ * z);
-        const float w = p.beta.maxCoeff() * scale / p.r.mean() * imp;
+        const float w = p.beta.maxCoeff() * scale / mix(p).mean() * imp;
         if (!(w > 0.0f)) {
             return false;
         }
@@ -451,11 +594,19 @@ private:
     // same path see the same length, so their balance heuristic is unchanged.
     static void to_hero_only(Path& p) {
         p.hero_only = true;
-        const float b0 = p.beta[0], r0 = p.r[0];
+        const float b0 = p.beta[0], r0 = p.r[0], g0 = p.rg[0];
         p.beta = SampledSpectrum::Zero();
         p.r = SampledSpectrum::Zero();
+        p.rg = SampledSpectrum::Zero();
         p.beta[0] = b0;
         p.r[0] = r0;
+        p.rg[0] = g0;
+    }
+
+    // The path-pdf ratios of the estimator's techniques: the classical ones, or with guiding
+    // the strategies' mixture (1 − c) p_{i,c} / p_chosen + c p_{i,g} / p_chosen.
+    SampledSpectrum mix(const Path& p) const {
+        return guide_ ? SampledSpectrum((1.0f - guide_c_) * p.r + guide_c_ * p.rg) : p.r;
     }
 
     // The medium at the path's current vertex (the deep zone's under zoned similarity).
@@ -484,6 +635,9 @@ private:
         SampledSpectrum e = (-pm_.dsig * t).exp();  // T_i / T_0
         p.beta *= pm_.ss_ratio * e;
         p.r *= pm_.st_ratio * e;
+        if (guide_) {
+            p.rg *= pm_.st_ratio * e;  // a flight from the boundary: the same for both strategies
+        }
         p.o += t * p.d;
         return scatter_at(p, rng);
     }
@@ -498,26 +652,30 @@ private:
         }
         const PathMedium& m = vertex_medium(p);
         if (c_.matched) {
-            p.radiance += nee_medium(m, p.o, p.d, p.beta, p.r, rng);
+            p.radiance += nee_medium(m, p.o, p.d, p.beta, p.r, p.rg, rng);
         } else if (refractive_nee_ && near_boundary(p.o)) {
-            p.radiance += nee_refractive(m, p.o, p.d, p.beta, p.r, rng);
+            p.radiance += nee_refractive(m, p.o, p.d, p.beta, p.r, p.rg, rng);
         }
         p.last_scatter = p.o;
         p.from_scatter = true;
         sample_phase(m, p, rng);
-        renormalise(&p.beta, &p.r, &p.pre_r_mean);
+        renormalise(&p.beta, &p.r, &p.pre_r_mean, &p.rg);
         // Hero only: mean(r) is r_0 / kN, so the survival weight is β_0 η² / r_0 (as the
         // single-wavelength estimator's), not kN times it.
         const float scale = p.hero_only ? inside_scale_ / kN : inside_scale_;
         if (c_.depth_window) {
             return depth_window(p, scale, rng);
         }
-        return roulette(&p.beta, p.r, scale, rng);
+        return roulette(&p.beta, mix(p), scale, rng);
     }
 
     // The direction after a scattering vertex, sampled from the hero's phase function; the
     // other wavelengths' phase values enter β and r as ratios to the hero's.
     void sample_phase(const PathMedium& m, Path& p, Rng& rng) const {
+        if (guide_) {
+            guided_direction(m, p, rng);
+            return;
+        }
         SampledSpectrum ph;
         float mu = m.sample_hero(rng, &ph, p.hero_only);
         Vec3 nd = direction_from_cosine(p.d, mu, rng.uniform_float());
@@ -534,12 +692,45 @@ private:
         p.d = nd;
     }
 
+    // RenderParams::guiding: the direction from the hero's mixture, Dwivedi's pdf about the
+    // outward normal n of the nearest boundary point with probability a (guiding_impl.h), the
+    // phase function otherwise; the weights wait for the flight's end (guided_medium_step),
+    // which needs the distance as well.
+    void guided_direction(const PathMedium& m, Path& p, Rng& rng) const {
+        const Vec3 n = detail::nearest_outward_normal(c_.scene->body.shape, p.o);
+        SampledSpectrum ph;
+        Vec3 nd;
+        // The classical strategy draws the phase function alone.
+        p.seg_dw = p.walk_guided && rng.uniform_float() < guide_a_;
+        if (p.seg_dw) {
+            const float mu0 =
+                static_cast<float>(detail::dwivedi_sample(nu_[0], lg_[0], rng.uniform_float()));
+            nd = direction_from_cosine(n, mu0, rng.uniform_float());
+            nd *= 1.5f - 0.5f * nd.squaredNorm();
+            ph = m.eval_all(p.d.dot(nd));
+        } else {
+            const float mu = m.sample_hero(rng, &ph, p.hero_only);
+            nd = direction_from_cosine(p.d, mu, rng.uniform_float());
+            nd *= 1.5f - 0.5f * nd.squaredNorm();
+        }
+        p.seg_mu0 = std::clamp(nd.dot(n), -1.0f, 1.0f);
+        p.seg_ph = ph;
+        p.guided = true;
+        p.pre_r_mean = mix(p).mean();
+        p.seg_pdf0 = 1.0f;  // set at the flight's end
+        p.mis = c_.matched;
+        p.d = nd;
+    }
+
     // The flight reached the boundary at distance tb (outward normal n): the transmittance
     // there, then the dielectric boundary (a matched body is simply left).
     void reach_boundary(
         Path& p, float tb, const SampledSpectrum& tr, const Vec3& n, Rng& rng) const {
         p.beta *= tr / tr[0];
         p.r *= tr / tr[0];
+        if (guide_) {
+            p.rg *= tr / tr[0];
+        }
         p.seg_pdf0 *= tr[0];
         p.o += tb * p.d;
         if (c_.matched) {
@@ -595,7 +786,7 @@ private:
     // or refractive NEE through the boundary).
     void escape(Path& p) const {
         SampledSpectrum le = env_radiance(c_.env->eval(p.d));
-        float denom = p.r.mean();
+        float denom = mix(p).mean();
         if (p.mis) {
             denom += c_.env->pdf(p.d) * p.pre_r_mean / p.seg_pdf0;
         } else if (p.rnee_pdf > 0.0f) {
@@ -670,7 +861,7 @@ private:
         float cos_t;
         float f = fresnel_dielectric(cos_i, eta, &cos_t);
         Vec3 refl = (p.d + 2.0f * cos_i * nn).normalized();
-        p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, p.r);
+        p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, mix(p));
         if (!(f < 1.0f)) {
             return false;
         }
@@ -697,7 +888,7 @@ private:
         if (p.split_first) {
             p.split_first = false;
             if (f > 0.0f) {
-                p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, p.r);
+                p.radiance += p.beta * f * trace(p.o, refl, rng, p.vertices, mix(p));
             }
         } else if (rng.uniform_float() < f) {
             p.d = refl;
@@ -901,7 +1092,7 @@ private:
         if (!count_vertex(p)) {
             return false;
         }
-        p.radiance += nee_floor(p.o, p.beta, p.r, rng);
+        p.radiance += nee_floor(p.o, p.beta, mix(p), rng);
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
         float cos_t = std::sqrt(1.0f - u1);
@@ -909,10 +1100,10 @@ private:
         float phi = 2.0f * kPi * u2;
         p.d = Vec3(sin_t * std::cos(phi), cos_t, sin_t * std::sin(phi));
         p.beta *= floor_albedo_;
-        p.pre_r_mean = p.r.mean();
+        p.pre_r_mean = mix(p).mean();
         p.seg_pdf0 = cos_t / kPi;
         p.mis = true;
-        return cos_t > 0.0f && roulette(&p.beta, p.r, p.split, rng);
+        return cos_t > 0.0f && roulette(&p.beta, mix(p), p.split, rng);
     }
 
     // Survival probability min(1, max_i w_i): w = β η² / mean(r), with the radiance scaling of
@@ -933,12 +1124,21 @@ private:
         return true;
     }
 
-    static void renormalise(SampledSpectrum* beta, SampledSpectrum* r, float* pre_r_mean) {
+    static void renormalise(SampledSpectrum* beta,
+                            SampledSpectrum* r,
+                            float* pre_r_mean,
+                            SampledSpectrum* rg = nullptr) {
         float m = r->maxCoeff();
+        if (rg != nullptr) {
+            m = std::max(m, rg->maxCoeff());
+        }
         if (m > 1e16f) {
             *beta /= m;
             *r /= m;
             *pre_r_mean /= m;
+            if (rg != nullptr) {
+                *rg /= m;
+            }
         }
     }
 
@@ -1094,6 +1294,7 @@ private:
                                    const Vec3& d,
                                    const SampledSpectrum& beta,
                                    const SampledSpectrum& r,
+                                   const SampledSpectrum& rg,
                                    Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
@@ -1119,6 +1320,12 @@ private:
         SampledSpectrum ph = m.eval_all(d.dot(dir));
         float p_nee = ls.pdf * static_cast<float>(con.jacobian);
         float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
+        if (guide_) {
+            const SampledSpectrum qg = guided_pdf(x, dir, ph, tr, static_cast<float>(con.s));
+            const float c = guide_c_;
+            denom = p_nee * ((1.0f - c) * r + c * rg).mean() +
+                    ft * ((1.0f - c) * r * ph * tr + c * rg * qg).mean();
+        }
         if (!(denom > 0.0f)) {
             return SampledSpectrum::Zero();
         }
@@ -1143,6 +1350,7 @@ private:
                                const Vec3& d,
                                const SampledSpectrum& beta,
                                const SampledSpectrum& r,
+                               const SampledSpectrum& rg,
                                Rng& rng) const {
         float u1 = rng.uniform_float();
         float u2 = rng.uniform_float();
@@ -1163,6 +1371,12 @@ private:
         SampledSpectrum tr = transmittance(o, w, t_exit);
         SampledSpectrum ph = m.eval_all(d.dot(w));
         float denom = ls.pdf * r.mean() + (r * ph * tr).mean();
+        if (guide_) {
+            const SampledSpectrum qg = guided_pdf(o, w, ph, tr, t_exit);
+            const float c = guide_c_;
+            denom = ls.pdf * ((1.0f - c) * r + c * rg).mean() +
+                    ((1.0f - c) * r * ph * tr + c * rg * qg).mean();
+        }
         return beta * ph * tr * env_radiance(ls.radiance) / denom;
     }
 
@@ -1191,6 +1405,13 @@ private:
     PathMedium pm_;
     std::optional<PathMedium> pm_deep_;  // zoned similarity: the deep zone's medium
     float sigma_tr0_ = 0.0f;             // depth_window: the hero's diffusion attenuation
+    // RenderParams::guiding (init_guiding): on, the Dwivedi technique's probability, and per
+    // wavelength ν0, ln((ν0 + 1)/(ν0 − 1)), 1/ν0 and 1 / (2π ln(...)).
+    bool guide_ = false;
+    float guide_c_ = 0.0f;  // the guided strategy's share of the paths
+    float guide_a_ = 0.0f;  // a guided vertex's probability of Dwivedi's direction
+    SampledSpectrum nu_ = SampledSpectrum::Ones(), lg_ = SampledSpectrum::Ones(),
+                    inv_nu_ = SampledSpectrum::Ones(), dw_norm_ = SampledSpectrum::Ones();
     SpectralBasis basis_;
     SampledSpectrum lambdas_;
     SampledSpectrum floor_albedo_ = SampledSpectrum::Zero();

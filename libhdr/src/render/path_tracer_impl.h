@@ -48,6 +48,11 @@ struct TraceContext {
     // others); < 0: spectral MIS on every event.
     int64_t hero_after = -1;
     bool depth_window = false;  // RenderParams::depth_window
+    // RenderParams::guiding (DwivediGuiding): the guided walk's share of the paths (0: off), its
+    // vertices' probability of Dwivedi's direction, and ν0 (0: from the albedo).
+    float guide_probability = 0.0f;
+    float guide_direction_probability = 0.5f;
+    float guide_nu0 = 0.0f;
 };
 
 /// Sets ctx's zones for zoned similarity with depth `d_tmfp` (>= 0, may be +inf) in transport

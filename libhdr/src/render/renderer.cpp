@@ -20,6 +20,7 @@
 #include "hdr/core/rng.h"
 
 #include "core/parallel_impl.h"
+#include "guiding_impl.h"
 #include "path_tracer_impl.h"
 #include "sampler_impl.h"
 
@@ -58,6 +59,9 @@ Context render_context(const Scene& scene, const RenderParams& params) {
     }
     ctx.hero_after = params.hero_after;
     ctx.depth_window = params.depth_window;
+    ctx.guide_probability = static_cast<float>(params.guiding.probability);
+    ctx.guide_nu0 = static_cast<float>(params.guiding.nu0);
+    ctx.guide_direction_probability = static_cast<float>(params.guiding.direction_probability);
     return ctx;
 }
 
@@ -338,6 +342,11 @@ Result<void> RenderParams::validate() const {
     if (zoned_similarity && !(*zoned_similarity >= 0.0)) {
         return bad("zoned-similarity depth must be >= 0 transport mean free paths, got " +
                    format_number(*zoned_similarity));
+    }
+    HDR_RETURN_IF_ERROR(detail::check_guiding(guiding, "render"));
+    if (guiding.probability > 0.0 && (bssrdf || zoned_similarity)) {
+        return bad(
+            "guiding applies to the exact walk: not with the BSSRDF mode or zoned similarity");
     }
     if (zoned_similarity && bssrdf) {
         return bad(

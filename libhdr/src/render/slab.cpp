@@ -17,6 +17,7 @@
 #include "hdr/render/renderer.h"
 
 #include "core/parallel_impl.h"
+#include "guiding_impl.h"
 #include "path_tracer_impl.h"
 
 namespace hdr::render {
@@ -71,6 +72,9 @@ Context slab_context(const Scene& scene, const SlabParams& p) {
     if (p.zoned_similarity) {
         detail::set_zoned_similarity(&ctx, *p.zoned_similarity);
     }
+    ctx.guide_probability = static_cast<float>(p.guiding.probability);
+    ctx.guide_nu0 = static_cast<float>(p.guiding.nu0);
+    ctx.guide_direction_probability = static_cast<float>(p.guiding.direction_probability);
     return ctx;
 }
 
@@ -160,6 +164,9 @@ Result<void> SlabParams::validate() const {
         return bad("zoned-similarity depth must be >= 0 transport mean free paths");
     if (zoned_similarity && (similarity || delta_m != 0.0))
         return bad("zoned similarity is neither combined with plain similarity nor delta-M");
+    HDR_RETURN_IF_ERROR(detail::check_guiding(guiding, "slab"));
+    if (guiding.probability > 0.0 && zoned_similarity)
+        return bad("guiding applies to the exact walk: not with zoned similarity");
     return {};
 }
 

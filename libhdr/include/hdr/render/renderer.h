@@ -104,6 +104,28 @@ inline constexpr double kDefaultZonedDepth = 8.0;
 /// The largest image side render() accepts (a 65536² image is 51 GB of float RGB).
 inline constexpr int kMaxRenderSide = 65536;
 
+/// Zero-variance-based (Dwivedi) guiding of the exact estimator's walk in the body (exact:
+/// path_tracer.cpp init_guiding, guiding_impl.h). A share `probability` of the paths take the
+/// guided walk: at each scattering vertex, with probability `direction_probability`, the
+/// direction is drawn towards the nearest boundary point with p(μ0) ∝ 1 / (ν0 − μ0) and the
+/// distance with σ_t (1 − μ0 / ν0) (Křivánek & d'Eon 2014, Meng et al. 2016), else from the
+/// phase function and free flight; the other paths take the classical walk. Both walks' path
+/// pdfs are carried for every wavelength and combined by the balance heuristic (one sample,
+/// with the spectral MIS), so any setting converges to the same image. Its effect on the milk
+/// glass: docs/measurements.md "#14 (session 6) exact-mode guiding".
+struct DwivediGuiding {
+    /// The share of paths that take the guided walk, in [0, 1); 0: off (the default).
+    double probability = 0.0;
+    /// In a guided walk, the probability of Dwivedi's direction at a vertex, in (0, 1] (1: the
+    /// pure zero-variance-based walk; below 1 the phase function keeps a forward medium's
+    /// peak).
+    double direction_probability = 0.5;
+    /// ν0 in mean free paths of each wavelength, > 1 (smaller: more strongly towards the
+    /// boundary); 0: each wavelength's own, from its transport albedo
+    /// σ_s (1 − g) / (σ_s (1 − g) + σ_a) (d'Eon & Křivánek 2020 eq. 67) times σ_t / σ_t'.
+    double nu0 = 0.0;
+};
+
 struct RenderParams {
     int width = 256;           ///< pixels, in [1, kMaxRenderSide]
     int height = 256;          ///< pixels, in [1, kMaxRenderSide]
@@ -135,6 +157,9 @@ struct RenderParams {
     /// copies). Unbiased either way (path_tracer.cpp, depth_window); its effect on the milk
     /// glass: docs/measurements.md #14 (session 5).
     bool depth_window = false;
+    /// Zero-variance-based guiding of the walk in the body (exact; see DwivediGuiding). Not
+    /// with `bssrdf` or `zoned_similarity`.
+    DwivediGuiding guiding;
     /// Hero wavelengths stratified over each pixel's samples (see render's comment); false
     /// draws them independently per sample. Unbiased either way.
     bool stratify_wavelengths = true;
@@ -189,7 +214,7 @@ struct RenderParams {
     /// estimated_bytes()), spp < 1, or negative first_sample/threads/max_depth, tile_size < 1,
     /// a scene_label with a newline, noise_target outside [0, 1), noise_batch < 2, or
     /// `variance` with spp < 2, a zoned-similarity depth that is negative or NaN, or given with
-    /// `bssrdf`.
+    /// `bssrdf`, or `guiding` outside its ranges or given with `bssrdf` or `zoned_similarity`.
     Result<void> validate() const;
 };
 
@@ -265,6 +290,9 @@ struct SlabParams {
     /// zoned_similarity), to measure it against the exact estimator; nullopt: off. Not with
     /// `similarity` or `delta_m`.
     std::optional<double> zoned_similarity;
+    /// RenderParams::guiding (exact), to check it against the references. Not with
+    /// `zoned_similarity`.
+    DwivediGuiding guiding;
 
     Result<void> validate() const;
 };
