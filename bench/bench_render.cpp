@@ -143,8 +143,8 @@ BENCHMARK(BM_MilkGlassMie)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRe
 // - "depth window": RenderParams::depth_window (exact): roulette and splitting on β e^{−σ_tr z}.
 // - "guided c= a= nu=": RenderParams::guiding (exact): a share c of the paths take the
 //   zero-variance-based (Dwivedi) walk, whose vertices draw Dwivedi's direction with
-//   probability a (ν0 = nu mean free paths; "auto": from the albedo), combined with the
-//   classical walk by the balance heuristic.
+//   probability a (else the phase function's) and the stretched distance (ν0 = nu mean free
+//   paths; "auto": from the albedo), combined with the classical walk by the balance heuristic.
 struct Variant {
     const char* name;
     bool refractive_nee = true, stratify = true, single = false, similarity = false;
@@ -249,16 +249,12 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {.name = "hero after 64 events", .hero_after = 64},
         {.name = "depth window", .depth_window = true},
         {.name = "depth window + hero after 16", .hero_after = 16, .depth_window = true},
+        {.name = "guided c=0.5 a=0 nu=auto", .guide_c = 0.5, .guide_a = 0.0},
+        {.name = "guided c=0.5 a=0 nu=30", .guide_c = 0.5, .guide_a = 0.0, .guide_nu = 30.0},
+        {.name = "guided c=0.5 a=0 nu=10", .guide_c = 0.5, .guide_a = 0.0, .guide_nu = 10.0},
         {.name = "guided c=0.5 a=0.5 nu=auto", .guide_c = 0.5},
         {.name = "guided c=0.5 a=1 nu=auto", .guide_c = 0.5, .guide_a = 1.0},
-        {.name = "guided c=0.5 a=0.5 nu=10", .guide_c = 0.5, .guide_nu = 10.0},
-        {.name = "guided c=0.5 a=0.2 nu=2", .guide_c = 0.5, .guide_a = 0.2, .guide_nu = 2.0},
         {.name = "guided c=0.25 a=0.1 nu=2", .guide_c = 0.25, .guide_a = 0.1, .guide_nu = 2.0},
-        {.name = "guided c=0.5 a=0.2 nu=2 + hero after 16",
-         .hero_after = 16,
-         .guide_c = 0.5,
-         .guide_a = 0.2,
-         .guide_nu = 2.0},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;

@@ -63,7 +63,8 @@ void expect_matches(double est, double se, double ref, const std::string& what) 
         << what << ": " << est << " ± " << se << " vs reference " << ref;
 }
 
-SlabResult guided_slab(double a, double tau, double g, double n, int64_t spp, double nu0) {
+SlabResult guided_slab(
+    double a, double tau, double g, double n, int64_t spp, double nu0, double dir = 0.5) {
     SlabParams p;
     p.albedo = a;
     p.tau = tau;
@@ -72,7 +73,7 @@ SlabResult guided_slab(double a, double tau, double g, double n, int64_t spp, do
     p.spp = spp;
     p.seed = 7;
     p.guiding.probability = 0.5;
-    p.guiding.direction_probability = 0.5;
+    p.guiding.direction_probability = dir;
     p.guiding.nu0 = nu0;
     auto r = estimate_slab(p);
     EXPECT_TRUE(r.ok()) << r.error();
@@ -80,17 +81,20 @@ SlabResult guided_slab(double a, double tau, double g, double n, int64_t spp, do
 }
 
 // The references of renderer_test.cpp (Slab.*): van de Hulst 1980 Table 35 and Prahl's
-// adding-doubling, with guiding on, at ν0 from the albedo (0) and a strongly guided ν0 = 1.5.
+// adding-doubling, with guiding on: ν0 from the albedo (0) with half the guided vertices
+// drawing Dwivedi's direction, the pure Dwivedi walk strongly guided (ν0 = 1.5), and
+// distance-only guiding (ν0 = 10).
 TEST(Guiding, SlabMatchesVanDeHulstAndAddingDoubling) {
-    for (double nu0 : {0.0, 1.5}) {
-        const std::string at = " (nu0 " + std::to_string(nu0) + ")";
-        SlabResult v = guided_slab(0.9, 2.0, 0.75, 1.0, 60000, nu0);
+    const double settings[3][2] = {{0.0, 0.5}, {1.5, 1.0}, {10.0, 0.0}};
+    for (const auto& [nu0, dir] : settings) {
+        const std::string at = " (nu0 " + std::to_string(nu0) + ", a " + std::to_string(dir) + ")";
+        SlabResult v = guided_slab(0.9, 2.0, 0.75, 1.0, 60000, nu0, dir);
         expect_matches(v.reflectance, v.reflectance_se, 0.09739, "R vdH" + at);
         expect_matches(v.transmittance, v.transmittance_se, 0.66096, "T vdH" + at);
-        SlabResult iso = guided_slab(0.8, 1.0, 0.0, 1.0, 60000, nu0);
+        SlabResult iso = guided_slab(0.8, 1.0, 0.0, 1.0, 60000, nu0, dir);
         expect_matches(iso.reflectance, iso.reflectance_se, 0.21085, "R iso" + at);
         expect_matches(iso.transmittance, iso.transmittance_se, 0.54140, "T iso" + at);
-        SlabResult thick = guided_slab(0.8, 60.0, 0.0, 1.0, 40000, nu0);
+        SlabResult thick = guided_slab(0.8, 60.0, 0.0, 1.0, 40000, nu0, dir);
         expect_matches(thick.reflectance, thick.reflectance_se, 0.28525, "R semi-inf" + at);
         EXPECT_LT(thick.transmittance, 1e-5) << at;
     }
@@ -178,7 +182,7 @@ TEST(Guiding, RejectsBadSettings) {
     p.guiding.probability = 1.0;
     EXPECT_FALSE(p.validate().ok());
     p.guiding.probability = 0.5;
-    p.guiding.direction_probability = 0.0;
+    p.guiding.direction_probability = 1.5;
     EXPECT_FALSE(p.validate().ok());
     p.guiding.direction_probability = 1.0;
     EXPECT_TRUE(p.validate().ok());

@@ -90,12 +90,12 @@ inline Eigen::Vector3f nearest_outward_normal(const Shape& shape, const Eigen::V
 }
 
 /// kInvalidArgument (at `where`) unless probability is in [0, 1), direction_probability in
-/// (0, 1] and ν0 is 0 or > 1 (finite).
+/// [0, 1] and ν0 is 0 or > 1 (finite).
 inline Result<void> check_guiding(const DwivediGuiding& g, const char* where) {
-    if (!(g.direction_probability > 0.0 && g.direction_probability <= 1.0)) {
+    if (!(g.direction_probability >= 0.0 && g.direction_probability <= 1.0)) {
         return make_error(ErrorCode::kInvalidArgument,
                           where,
-                          "guiding direction probability must lie in (0, 1], got " +
+                          "guiding direction probability must lie in [0, 1], got " +
                               format_number(g.direction_probability));
     }
     if (!(g.probability >= 0.0 && g.probability < 1.0)) {

@@ -354,16 +354,17 @@ private:
     // RenderParams::guiding (see renderer.h, DwivediGuiding). Two strategies for the walk in
     // the body, chosen once per path (trace): the classical one (phase function, free flight
     // σ_t) with probability 1 − c, the guided one with probability c, whose vertices draw
-    // Dwivedi's direction about the nearest boundary point's outward normal and its stretched
-    // distance with probability a, the phase function and free flight otherwise
-    // (guiding_impl.h). Both strategies' path pdfs are carried for every wavelength (r, rg)
-    // and the estimator is the balance heuristic over (wavelength, strategy), one sample
-    // (Veach 1997 §9.2.4): f / ((1 − c) p_{i,c} + c p_{i,g}) averaged over the wavelengths as
-    // in the default's spectral MIS. A weight is then at most f / ((1 − c) p_c), the classical
-    // walk's weight over 1 − c (≈ albedo^n / (1 − c)): the path-level combination keeps the
-    // weights bounded where a per-vertex mixture of a forward phase function and Dwivedi's
-    // directions multiplies ratios of mean 1 along ~600 vertices into a heavy-tailed product
-    // (measured: a furnace slab τ = 20, g = 0.5 gave R + T = 0.67 ± 0.05 at 4e4 paths).
+    // Dwivedi's direction about the nearest boundary point's outward normal with probability
+    // a, the phase function's otherwise, and always the stretched distance σ_t (1 − μ0/ν0)
+    // (guiding_impl.h; a = 0 is distance-only guiding, which for a forward phase and ν0 >> 1
+    // is close to the zero-variance kernel ph(ω) / (1 − μ0/ν0) itself). Both strategies' path pdfs
+    // are carried for every wavelength (r, rg) and the estimator is the balance heuristic over
+    // (wavelength, strategy), one sample (Veach 1997 §9.2.4): f / ((1 − c) p_{i,c} + c p_{i,g})
+    // averaged over the wavelengths as in the default's spectral MIS. A weight is then at most f /
+    // ((1 − c) p_c), the classical walk's weight over 1 − c (≈ albedo^n / (1 − c)): the path-level
+    // combination keeps the weights bounded where a per-vertex mixture of a forward phase function
+    // and Dwivedi's directions multiplies ratios of mean 1 along ~600 vertices into a heavy-tailed
+    // product (measured: a furnace slab τ = 20, g = 0.5 gave R + T = 0.67 ± 0.05 at 4e4 paths).
     //
     // ν0 per wavelength: given (each wavelength's own mean free paths), or from its transport
     // albedo α' = σ_s (1 − g) / σ_t' (σ_t' = σ_s (1 − g) + σ_a): the isotropic eigenvalue ν0'
@@ -393,10 +394,9 @@ private:
     }
 
     // Every wavelength's pdf under the guided strategy (per unit solid angle) of leaving a
-    // vertex at x in direction w and flying a length s without an event, whose transport
-    // (phase value ph, transmittance tr = e^{−σ_t s}) is given:
-    // (1 − a) ph tr + a p_D(μ0) e^{−σ_t (1 − μ0/ν0) s}. (The classical strategy's is ph tr.)
-    // For NEE's balance heuristic against the unidirectional path.
+    // vertex at x in direction w and flying a length s without an event, whose phase value ph
+    // is given: ((1 − a) ph + a p_D(μ0)) e^{−σ_t (1 − μ0/ν0) s}. (The classical strategy's is
+    // ph e^{−σ_t s}.) For NEE's balance heuristic against the unidirectional path.
     SampledSpectrum guided_pdf(const Vec3& x,
                                const Vec3& w,
                                const SampledSpectrum& ph,
@@ -405,23 +405,23 @@ private:
         const float mu0 = w.dot(detail::nearest_outward_normal(c_.scene->body.shape, x));
         const SampledSpectrum st = 1.0f - mu0 * inv_nu_;
         const SampledSpectrum pd = dw_norm_ / (nu_ - mu0);
-        return (1.0f - guide_a_) * ph * tr + guide_a_ * pd * (-pm_.sigma_t * st * s).exp();
+        return ((1.0f - guide_a_) * ph + guide_a_ * pd) * (-pm_.sigma_t * st * s).exp();
     }
 
     // A flight from a scattering vertex with guiding on (Path::guided): its distance from the
-    // technique that drew the direction (the free flight σ_t,0, or Dwivedi's stretched
-    // σ_t,0 (1 − μ0/ν0,0)), then per wavelength the transport f_i = ph_i σ_s,i e^{−σ_t,i t} at
-    // a vertex (ph_i e^{−σ_t,i s} to the boundary), the classical pdf
-    // q_c,i = ph_i σ_t,i e^{−σ_t,i t} (ph_i e^{−σ_t,i s}) and the guided one
-    // q_g,i = (1 − a) q_c,i + a p_D,i σ_t,i (1 − μ0/ν0,i) e^{−σ_t,i (1 − μ0/ν0,i) t}
-    // (without the σ factor at the boundary); β gets f / q_0 and r, rg the ratios q_c / q_0,
+    // path's strategy (the free flight σ_t,0, or the guided walk's stretched σ_t,0 s_0 with
+    // s = 1 − μ0/ν0), then per wavelength the transport f_i = ph_i σ_s,i e^{−σ_t,i t} at a
+    // vertex (ph_i e^{−σ_t,i t} at the boundary, t its distance), the classical pdf
+    // q_c,i = ph_i σ_t,i e^{−σ_t,i t} (ph_i e^{−σ_t,i t}) and the guided one
+    // q_g,i = ((1 − a) ph_i + a p_D,i) σ_t,i s_i e^{−σ_t,i s_i t} (without σ_t,i s_i at the
+    // boundary); β gets f / q_0 and r, rg the ratios q_c / q_0,
     // q_g / q_0, q_0 the hero's pdf under this path's strategy. The exponentials are scaled by
     // the hero's larger one (no underflow for long stretched flights).
     bool guided_medium_step(Path& p, Rng& rng) const {
         p.guided = false;
         const Body& body = c_.scene->body;
         const SampledSpectrum st = 1.0f - p.seg_mu0 * inv_nu_;
-        const float sigma0 = pm_.sigma_t[0] * (p.seg_dw ? st[0] : 1.0f);
+        const float sigma0 = pm_.sigma_t[0] * (p.walk_guided ? st[0] : 1.0f);
         const float u = rng.uniform_float();
         float t = sigma0 > 0.0f ? -std::log(1.0f - u) / sigma0 : kInf;
         float t0, t1;
@@ -438,16 +438,15 @@ private:
         const SampledSpectrum eb = ea * st;
         const float top = std::max(ea[0], eb[0]);
         const SampledSpectrum ta = (ea - top).exp();
-        const SampledSpectrum pd = dw_norm_ / (nu_ - p.seg_mu0) * (eb - top).exp();
+        const SampledSpectrum pd = dw_norm_ / (nu_ - p.seg_mu0);
         SampledSpectrum f = p.seg_ph * ta;
         SampledSpectrum qc = f;
-        SampledSpectrum qd = pd;
+        SampledSpectrum qg = ((1.0f - guide_a_) * p.seg_ph + guide_a_ * pd) * (eb - top).exp();
         if (scatter) {
             f *= pm_.sigma_s;
             qc *= pm_.sigma_t;
-            qd *= pm_.sigma_t * st;
+            qg *= pm_.sigma_t * st;
         }
-        SampledSpectrum qg = (1.0f - guide_a_) * qc + guide_a_ * qd;
         if (p.hero_only) {
             for (int i = 1; i < kN; ++i) {
                 f[i] = qc[i] = qg[i] = 0.0f;

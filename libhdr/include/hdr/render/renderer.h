@@ -106,19 +106,19 @@ inline constexpr int kMaxRenderSide = 65536;
 
 /// Zero-variance-based (Dwivedi) guiding of the exact estimator's walk in the body (exact:
 /// path_tracer.cpp init_guiding, guiding_impl.h). A share `probability` of the paths take the
-/// guided walk: at each scattering vertex, with probability `direction_probability`, the
-/// direction is drawn towards the nearest boundary point with p(μ0) ∝ 1 / (ν0 − μ0) and the
-/// distance with σ_t (1 − μ0 / ν0) (Křivánek & d'Eon 2014, Meng et al. 2016), else from the
-/// phase function and free flight; the other paths take the classical walk. Both walks' path
-/// pdfs are carried for every wavelength and combined by the balance heuristic (one sample,
-/// with the spectral MIS), so any setting converges to the same image. Its effect on the milk
+/// guided walk: at each scattering vertex the direction is drawn, with probability
+/// `direction_probability`, towards the nearest boundary point with p(μ0) ∝ 1 / (ν0 − μ0),
+/// else from the phase function, and the distance with σ_t (1 − μ0 / ν0) (Křivánek & d'Eon
+/// 2014, Meng et al. 2016); the other paths take the classical walk. Both walks' path pdfs
+/// are carried for every wavelength and combined by the balance heuristic (one sample, with
+/// the spectral MIS), so any setting converges to the same image. Its effect on the milk
 /// glass: docs/measurements.md "#14 (session 6) exact-mode guiding".
 struct DwivediGuiding {
     /// The share of paths that take the guided walk, in [0, 1); 0: off (the default).
     double probability = 0.0;
-    /// In a guided walk, the probability of Dwivedi's direction at a vertex, in (0, 1] (1: the
-    /// pure zero-variance-based walk; below 1 the phase function keeps a forward medium's
-    /// peak).
+    /// In a guided walk, the probability of Dwivedi's direction at a vertex, in [0, 1] (1: the
+    /// zero-variance-based walk of an isotropic medium; 0: distances only, the phase function
+    /// keeping a forward medium's peak).
     double direction_probability = 0.5;
     /// ν0 in mean free paths of each wavelength, > 1 (smaller: more strongly towards the
     /// boundary); 0: each wavelength's own, from its transport albedo
