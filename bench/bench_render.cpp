@@ -251,10 +251,16 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         {.name = "depth window + hero after 16", .hero_after = 16, .depth_window = true},
         {.name = "guided c=0.5 a=0 nu=auto", .guide_c = 0.5, .guide_a = 0.0},
         {.name = "guided c=0.5 a=0 nu=30", .guide_c = 0.5, .guide_a = 0.0, .guide_nu = 30.0},
+        {.name = "guided c=0.25 a=0 nu=30", .guide_c = 0.25, .guide_a = 0.0, .guide_nu = 30.0},
         {.name = "guided c=0.5 a=0 nu=10", .guide_c = 0.5, .guide_a = 0.0, .guide_nu = 10.0},
         {.name = "guided c=0.5 a=0.5 nu=auto", .guide_c = 0.5},
         {.name = "guided c=0.5 a=1 nu=auto", .guide_c = 0.5, .guide_a = 1.0},
         {.name = "guided c=0.25 a=0.1 nu=2", .guide_c = 0.25, .guide_a = 0.1, .guide_nu = 2.0},
+        {.name = "guided c=0.5 a=0 nu=30 + hero after 16",
+         .hero_after = 16,
+         .guide_c = 0.5,
+         .guide_a = 0.0,
+         .guide_nu = 30.0},
     };
     auto similar = std::make_shared<const hdr::render::Medium>(medium->similarity());
     double default_noise = 0, default_efficiency = 0, default_mean = 0, default_mean_se = 0;
