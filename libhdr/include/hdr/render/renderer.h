@@ -111,8 +111,9 @@ inline constexpr int kMaxRenderSide = 65536;
 /// else from the phase function, and the distance with σ_t (1 − μ0 / ν0) (Křivánek & d'Eon
 /// 2014, Meng et al. 2016); the other paths take the classical walk. Both walks' path pdfs
 /// are carried for every wavelength and combined by the balance heuristic (one sample, with
-/// the spectral MIS), so any setting converges to the same image. Its effect on the milk
-/// glass: docs/measurements.md "#14 (session 6) exact-mode guiding".
+/// the spectral MIS), so any setting converges to the same image. It does not pay on the milk
+/// glass (a forward phase and a transport albedo near 1: ν0 ≈ 180 mean free paths), hence off
+/// by default: docs/measurements.md #14 (session 6).
 struct DwivediGuiding {
     /// The share of paths that take the guided walk, in [0, 1); 0: off (the default).
     double probability = 0.0;
