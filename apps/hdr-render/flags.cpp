@@ -29,6 +29,8 @@ const Names kSceneFlags = {"--medium",
                            "--size",
                            "--no-refractive-nee",
                            "--single-wavelength",
+                           "--hero-after",
+                           "--depth-window",
                            "--noise-target",
                            "--variance-output",
                            "--delta-m",
@@ -104,10 +106,20 @@ hdr::Result<void> check_flags(const CLI::App& app, Mode mode, const std::string&
     } else {
         // The profile is of the exact medium, and no path goes inside: the interior's
         // approximations and estimator options do not act.
-        HDR_RETURN_IF_ERROR(
-            refuse(app,
-                   {"--similarity", "--delta-m", "--delta-m-fraction", "--no-refractive-nee"},
-                   "with --bssrdf (no path enters the medium)"));
+        HDR_RETURN_IF_ERROR(refuse(app,
+                                   {"--similarity",
+                                    "--delta-m",
+                                    "--delta-m-fraction",
+                                    "--no-refractive-nee",
+                                    "--hero-after",
+                                    "--depth-window"},
+                                   "with --bssrdf (no path enters the medium)"));
+    }
+    if (app.count("--single-wavelength") != 0) {
+        HDR_RETURN_IF_ERROR(refuse(app,
+                                   {"--hero-after"},
+                                   "with --single-wavelength (every path carries its hero "
+                                   "wavelength alone from the start)"));
     }
     const std::string why = "to --medium " + medium;
     if (medium == "hg") {

@@ -6,6 +6,7 @@
 //              [--probe FILE] [--spp N] [--size WxH] [--seed S] [--threads N] -o OUT.{exr,hdr}
 //              [--bssrdf [--bssrdf-paths N] [--bssrdf-table FILE]]
 //              [--glass-wall MM [--glass-base MM] [--glass-ior N]]
+//              [--hero-after K] [--depth-window]
 //   hdr-render --scene slab --albedo A --tau T --g G --n-rel N [--view-deg D] --spp N --json
 //   hdr-render --combine PART.exr... -o OUT.exr
 
@@ -66,6 +67,8 @@ struct Options {
     int threads = 0;
     bool json = false, quiet = false, similarity = false, no_refractive_nee = false,
          single_wavelength = false;
+    int64_t hero_after = -1;  // --hero-after K (< 0: not given)
+    bool depth_window = false;
 };
 
 void print_json(const hdr::render::SlabResult& r) {
@@ -180,7 +183,8 @@ hdr::Result<hdr::render::Scene> make_scene(const Options& o,
 
 // What the flags render, in words: recorded with the image so that --combine refuses parts
 // of different scenes. Everything that changes the expected image is in it; the estimator's
-// options (--no-refractive-nee, --single-wavelength) are not, as every estimator is unbiased.
+// options (--no-refractive-nee, --single-wavelength, --hero-after, --depth-window) are not, as
+// every estimator is unbiased.
 std::string scene_label(const Options& o) {
     auto num = [](double v) { return hdr::format_number(v); };
     std::string s = "scene=" + o.scene + " medium=" + o.medium;
@@ -282,6 +286,8 @@ void set_render_params(const Options& o, hdr::render::RenderParams* rp) {
     rp->threads = o.threads;
     rp->refractive_nee = !o.no_refractive_nee;
     rp->single_wavelength = o.single_wavelength;
+    rp->hero_after = o.hero_after;
+    rp->depth_window = o.depth_window;
     rp->scene_label = scene_label(o);
     rp->noise_target = o.noise_target;
     rp->variance = !o.variance_output.empty();
@@ -518,6 +524,18 @@ int main(int argc, char** argv) {
                  o.single_wavelength,
                  "one wavelength per path instead of hero-wavelength spectral MIS (unbiased; "
                  "cheaper per sample in dense chromatic media such as milk)");
+    app.add_option("--hero-after",
+                   o.hero_after,
+                   "exact (unbiased): spectral MIS on a path's first K scattering events, its "
+                   "hero wavelength alone after (fewer events per path in dense chromatic media; "
+                   "efficiency: docs/measurements.md, #14 exact-mode efficiency)")
+        ->check(hdr::cli::at_least(0))
+        ->default_str("off");
+    app.add_flag("--depth-window",
+                 o.depth_window,
+                 "exact (unbiased): roulette and splitting on a weight window around the path's "
+                 "expected contribution (diffusion adjoint e^(-sigma_tr z)); efficiency: "
+                 "docs/measurements.md, #14 exact-mode efficiency");
     hdr::cli::add_quiet_flag(app, &o.quiet);
     int exit_code = 0;
     if (!hdr::cli::parse(app, argc, argv, &exit_code)) {
