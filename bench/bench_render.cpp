@@ -7,8 +7,10 @@
 // (the latter is meaningful on a loaded, shared machine).
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]   (then a short --noise 32 8 comparison)
-//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY]  (README's: 64 16)
-//     ONLY: run the default and the variants whose name contains it (e.g. bssrdf)
+//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY] [PROBE]  (README's:
+//     64 16). ONLY: run the default and the variants whose name contains it (e.g. bssrdf), or
+//     one of its '|'-separated parts ("" or "all": every variant); PROBE: a light probe file
+//     (angular or lat-long, as hdr-render --probe) instead of the built-in sky
 //   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]  (512² BSSRDF)
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 //   ./build/bench/bench_render --zoned-table [SCALE] [D] [normal|angles]  (zoned similarity)
@@ -30,6 +32,7 @@
 
 #include "hdr/media/export.h"
 #include "hdr/media/milk.h"
+#include "hdr/pipeline/light_probe.h"
 #include "hdr/render/bssrdf.h"
 #include "hdr/render/renderer.h"
 
@@ -215,9 +218,34 @@ GlassStats glass_stats(const hdr::render::Scene& scene,
     return out;
 }
 
-int run_noise(int size, int spp, int64_t profile_paths, const std::string& only = "") {
+int run_noise(int size,
+              int spp,
+              int64_t profile_paths,
+              const std::string& only = "",
+              const std::string& probe = "") {
     auto medium = milk(true);
     auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    if (!probe.empty()) {
+        auto read = hdr::pipeline::read_light_probe(probe);
+        if (!read.ok()) {
+            std::fprintf(stderr, "probe: %s\n", read.error().message.c_str());
+            return 1;
+        }
+        env = std::make_shared<const hdr::render::LightProbe>(std::move(*read));
+    }
+    auto wanted = [&](const std::string& name) {
+        if (only.empty() || only == "all" || name == "default") {
+            return true;
+        }
+        for (size_t a = 0; a <= only.size();) {
+            const size_t b = std::min(only.find('|', a), only.size());
+            if (b > a && name.find(only.substr(a, b - a)) != std::string::npos) {
+                return true;
+            }
+            a = b + 1;
+        }
+        return false;
+    };
     // Designated initialisers: every field not named keeps Variant's default (the default
     // estimator's).
     const Variant variants[] = {
@@ -250,11 +278,12 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
     double load[3] = {0, 0, 0};
     getloadavg(load, 3);
     std::printf(
-        "noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant; load "
-        "average %.2f at the start\n",
+        "noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant, under %s; "
+        "load average %.2f at the start\n",
         size,
         size,
         spp,
+        probe.empty() ? "the built-in sky" : probe.c_str(),
         load[0]);
     hdr::render::ProfileParams pp;
     pp.paths = profile_paths;
@@ -276,8 +305,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         cpu_seconds() - pc0,
         profile->to_string().c_str());
     for (const Variant& v : variants) {
-        if (!only.empty() && std::string(v.name) != "default" &&
-            std::string(v.name).find(only) == std::string::npos) {
+        if (!wanted(v.name)) {
             continue;
         }
         if (v.bssrdf_paths > profile_paths) {
@@ -778,7 +806,8 @@ int main(int argc, char** argv) {
         return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64,
                          argc >= 4 ? std::atoi(argv[3]) : 16,
                          argc >= 5 ? std::atoll(argv[4]) : 16384,
-                         argc >= 6 ? argv[5] : "");
+                         argc >= 6 ? argv[5] : "",
+                         argc >= 7 ? argv[6] : "");
     }
     benchmark::RunSpecifiedBenchmarks();
     double load[3] = {0, 0, 0};
