@@ -19,7 +19,7 @@ namespace hdr::python {
 namespace {
 
 const char* const kRenderDoc =
-    R"(render(*, scene="milk-glass", medium="milk", spp=16, size=(256, 256), probe=None, probe_scale=1.0, ior=None, phase=None, similarity=False, seed=1, first_sample=0, max_depth=0, refractive_nee=True, single_wavelength=False, threads=0, progress=None, full_output=False)
+    R"(render(*, scene="milk-glass", medium="milk", spp=16, size=(256, 256), probe=None, probe_scale=1.0, ior=None, phase=None, similarity=False, glass_wall=None, glass_base=None, glass_ior=None, seed=1, first_sample=0, max_depth=0, refractive_nee=True, single_wavelength=False, threads=0, progress=None, full_output=False)
 --
 
 Renders a built-in scene holding a participating medium, lit by a light probe, by spectral
@@ -36,6 +36,10 @@ probe       None (a built-in analytic sky), the path of a probe image, or an (H,
 ior         the medium's refractive index (default: the model's bulk index at 550 nm; 1.33 for
             a grey medium).
 similarity  APPROXIMATION: similarity theory, sigma_s (1 - g) with isotropic scattering.
+glass_wall  hold the medium in a glass with this wall thickness, mm (milk-glass: a tumbler; box,
+            slab: a tank; the sphere has none): exact nested dielectrics (hdr-render
+            --glass-wall). glass_base: its bottom, mm (default 6); glass_ior: its refractive
+            index (default 1.5); both only with glass_wall.
 spp, size   samples per pixel and (width, height). seed, first_sample: split renders combine
             exactly (see hdr-render --combine). max_depth: events per path (0: unlimited).
 refractive_nee, single_wavelength  estimator choices (both unbiased; see hdr-render --help).
@@ -98,6 +102,9 @@ void register_render(py::module_& m) {
            std::optional<double> ior_arg,
            std::optional<std::string> phase,
            bool similarity,
+           std::optional<double> glass_wall,
+           std::optional<double> glass_base,
+           std::optional<double> glass_ior,
            uint64_t seed,
            int64_t first_sample,
            int64_t max_depth,
@@ -141,9 +148,20 @@ void register_render(py::module_& m) {
             if (similarity) {
                 medium = std::make_shared<const render::Medium>(medium->similarity());
             }
+            // The glass wall (hdr-render --glass-wall): its values are checked by
+            // Scene::validate.
+            std::optional<render::GlassWall> wall;
+            if (glass_wall) {
+                wall = render::GlassWall{};
+                wall->thickness = static_cast<float>(*glass_wall);
+                wall->base = static_cast<float>(glass_base.value_or(wall->base));
+                wall->ior = static_cast<float>(glass_ior.value_or(wall->ior));
+            } else if (glass_base || glass_ior) {
+                value_error("glass_base and glass_ior apply only with glass_wall");
+            }
             std::shared_ptr<const render::LightProbe> env = make_probe(probe);
             render::Scene scene = render::make_builtin_scene(
-                kind, medium, ior, env, static_cast<float>(rp.width) / rp.height);
+                kind, medium, ior, env, static_cast<float>(rp.width) / rp.height, wall);
             scene.environment_scale = static_cast<float>(probe_scale);
             unwrap(scene.validate());
 
@@ -181,6 +199,9 @@ void register_render(py::module_& m) {
         py::arg("ior") = py::none(),
         py::arg("phase") = py::none(),
         py::arg("similarity") = false,
+        py::arg("glass_wall") = py::none(),
+        py::arg("glass_base") = py::none(),
+        py::arg("glass_ior") = py::none(),
         py::arg("seed") = 1,
         py::arg("first_sample") = 0,
         py::arg("max_depth") = 0,

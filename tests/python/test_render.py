@@ -39,6 +39,28 @@ def test_named_medium_equals_the_cpp_tool(tmp_path):
     assert np.array_equal(img, cli)
 
 
+def test_glass_wall_equals_the_cpp_tool(tmp_path):
+    """glass_wall/glass_base/glass_ior render what hdr-render --glass-wall/--glass-base/
+    --glass-ior does (same floats); the wall changes the image; the values are checked."""
+    run_app("hdr-render", "-q", "--scene", "milk-glass", "--medium", "hg", "--sigma-s", 1.0,
+            "--sigma-a", 0.01, "--g", 0.8, "--spp", 1, "--size", "12x12", "--glass-wall", 2.5,
+            "--glass-base", 5, "--glass-ior", 1.52, "-o", tmp_path / "cli.exr")
+    cli, _ = libhdr.read(tmp_path / "cli.exr")
+    img = libhdr.render(scene="milk-glass", medium=HG, spp=1, size=(12, 12), glass_wall=2.5,
+                        glass_base=5, glass_ior=1.52)
+    assert np.array_equal(img, cli)
+    bare = libhdr.render(scene="milk-glass", medium=HG, spp=1, size=(12, 12))
+    other_ior = libhdr.render(scene="milk-glass", medium=HG, spp=1, size=(12, 12),
+                              glass_wall=2.5, glass_base=5)
+    assert not np.array_equal(img, bare) and not np.array_equal(img, other_ior)
+    with pytest.raises(ValueError, match="only with glass_wall"):
+        libhdr.render(scene="milk-glass", medium=HG, spp=1, size=(8, 8), glass_ior=1.6)
+    with pytest.raises(ValueError, match="cylinder"):
+        libhdr.render(scene="sphere", medium=HG, spp=1, size=(8, 8), glass_wall=2)
+    with pytest.raises(ValueError, match="must be > 0"):
+        libhdr.render(scene="box", medium=HG, spp=1, size=(8, 8), glass_wall=-1)
+
+
 def test_media_dict_and_probes(shared_data, tmp_path):
     """A libhdr.media dict with Mie tables renders like the named medium (same model, same
     tables); a probe given as an array renders like the same probe read from its file."""
