@@ -5,10 +5,7 @@
 // default estimator's image, in a chromatic medium behind a dielectric boundary under the
 // built-in sky, and in the white furnace.
 
-#include <array>
-#include <cmath>
 #include <memory>
-#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -42,15 +39,6 @@ ChannelMeans image_means(const Scene& s, const RenderParams& p, int seeds) {
     return test::image_means(s, p, seeds, 200);
 }
 
-void expect_same(const ChannelMeans& a, const ChannelMeans& b, const char* what) {
-    for (int c = 0; c < 3; ++c) {
-        const double tol = 4.0 * std::hypot(a.se[c], b.se[c]) + 1e-3 * b.mean[c];
-        EXPECT_NEAR(a.mean[c], b.mean[c], tol)
-            << what << ", channel " << c << ": " << a.mean[c] << " ± " << a.se[c]
-            << " vs the default's " << b.mean[c] << " ± " << b.se[c];
-    }
-}
-
 TEST(ExactEfficiency, HeroAfterAndDepthWindowConvergeToTheDefault) {
     const Scene s = chromatic_cylinder();
     RenderParams p;
@@ -60,11 +48,12 @@ TEST(ExactEfficiency, HeroAfterAndDepthWindowConvergeToTheDefault) {
     for (int64_t k : {0, 3}) {
         RenderParams h = p;
         h.hero_after = k;
-        expect_same(image_means(s, h, 10), base, k == 0 ? "hero after 0" : "hero after 3");
+        test::expect_same(
+            image_means(s, h, 10), base, k == 0 ? "hero after 0" : "hero after 3", "the default's");
     }
     RenderParams w = p;
     w.depth_window = true;
-    expect_same(image_means(s, w, 10), base, "depth window");
+    test::expect_same(image_means(s, w, 10), base, "depth window", "the default's");
 }
 
 TEST(ExactEfficiency, HeroAfterKeepsTheFurnaceWhite) {

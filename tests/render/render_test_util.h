@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Helpers for the render tests: image means over independent renders.
+// Helpers for the render tests: image means over independent renders, and the check that two
+// unbiased estimators agree on them.
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -59,6 +61,20 @@ inline ChannelMeans image_means(const Scene& s, RenderParams p, int seeds, uint6
         out.se[c] = std::sqrt(v / (seeds - 1) / seeds);
     }
     return out;
+}
+
+/// Expects each channel's mean of `a` (named `what` in the message) within 4 combined standard
+/// errors, plus 0.1 % of the mean, of `b`'s (named `ref`): two unbiased estimators of one image.
+inline void expect_same(const ChannelMeans& a,
+                        const ChannelMeans& b,
+                        const std::string& what,
+                        const std::string& ref) {
+    for (int c = 0; c < 3; ++c) {
+        const double tol = 4.0 * std::hypot(a.se[c], b.se[c]) + 1e-3 * b.mean[c];
+        EXPECT_NEAR(a.mean[c], b.mean[c], tol)
+            << what << ", channel " << c << ": " << a.mean[c] << " ± " << a.se[c] << " vs " << ref
+            << " " << b.mean[c] << " ± " << b.se[c];
+    }
 }
 
 }  // namespace hdr::render::test

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -403,14 +404,8 @@ TEST(Render, ChromaticMediumConvergesToSingleWavelengthRendering) {
     p.stratify_wavelengths = true;
     p.single_wavelength = true;
     ChannelMeans single = image_means(s, p, 12);
-    for (int c = 0; c < 3; ++c) {
-        for (const ChannelMeans* other : {&hero, &random_hero}) {
-            double tol = 4.0 * std::hypot(other->se[c], single.se[c]) + 1e-3 * single.mean[c];
-            EXPECT_NEAR(other->mean[c], single.mean[c], tol)
-                << "channel " << c << ": spectral MIS " << other->mean[c] << " ± " << other->se[c]
-                << ", single wavelength " << single.mean[c] << " ± " << single.se[c];
-        }
-    }
+    test::expect_same(hero, single, "spectral MIS", "single wavelength");
+    test::expect_same(random_hero, single, "spectral MIS, random hero", "single wavelength");
 }
 
 TEST(Render, RefractiveNeeIsUnbiased) {
@@ -429,12 +424,8 @@ TEST(Render, RefractiveNeeIsUnbiased) {
         ChannelMeans on = image_means(s, p, 6);
         p.refractive_nee = false;
         ChannelMeans off = image_means(s, p, 6);
-        for (int c = 0; c < 3; ++c) {
-            double tol = 4.0 * std::hypot(on.se[c], off.se[c]) + 1e-3 * off.mean[c];
-            EXPECT_NEAR(on.mean[c], off.mean[c], tol)
-                << "shape " << static_cast<int>(kind) << " channel " << c << ": NEE " << on.mean[c]
-                << " ± " << on.se[c] << ", phase sampling " << off.mean[c] << " ± " << off.se[c];
-        }
+        const std::string shape = "shape " + std::to_string(static_cast<int>(kind));
+        test::expect_same(on, off, shape + ": NEE", "phase sampling");
     }
 }
 
