@@ -11,7 +11,7 @@
 //     64 16). ONLY: run the default and the variants whose name contains it (e.g. bssrdf), or
 //     one of its '|'-separated parts ("" or "all": every variant); PROBE: a light probe file
 //     (angular or lat-long, as hdr-render --probe) instead of the built-in sky
-//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]  (512² BSSRDF)
+//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE]  (512²)
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 //   ./build/bench/bench_render --zoned-table [SCALE] [D] [normal|angles]  (zoned similarity)
 
@@ -218,20 +218,29 @@ GlassStats glass_stats(const hdr::render::Scene& scene,
     return out;
 }
 
+// The light probe file `probe` (as hdr-render --probe reads it), or the built-in sky for "";
+// nullptr (with the error on stderr) if it cannot be read.
+std::shared_ptr<const hdr::render::LightProbe> environment(const std::string& probe) {
+    if (probe.empty()) {
+        return std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    }
+    auto read = hdr::pipeline::read_light_probe(probe);
+    if (!read.ok()) {
+        std::fprintf(stderr, "probe: %s\n", read.error().message.c_str());
+        return nullptr;
+    }
+    return std::make_shared<const hdr::render::LightProbe>(std::move(*read));
+}
+
 int run_noise(int size,
               int spp,
               int64_t profile_paths,
               const std::string& only = "",
               const std::string& probe = "") {
     auto medium = milk(true);
-    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
-    if (!probe.empty()) {
-        auto read = hdr::pipeline::read_light_probe(probe);
-        if (!read.ok()) {
-            std::fprintf(stderr, "probe: %s\n", read.error().message.c_str());
-            return 1;
-        }
-        env = std::make_shared<const hdr::render::LightProbe>(std::move(*read));
+    auto env = environment(probe);
+    if (!env) {
+        return 1;
     }
     auto wanted = [&](const std::string& name) {
         if (only.empty() || only == "all" || name == "default") {
@@ -404,17 +413,21 @@ int run_noise(int size,
     return 0;
 }
 
-// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]: issue #14's BSSRDF target, measured at the size
-// itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf draws it, two seeds;
-// the profile's cost (once per medium), each render's wall and CPU seconds, the noise over the
-// glass pixels, and the time for 2 % (and 5 %) at this size on two free cores from the CPU
-// time (noise ∝ 1/√spp); first today's estimator (RenderParams::bssrdf_probes = 8), then the
-// unsplit one (1 entry point per exit point, session 4's but for its sequence's dimension
-// order) at the same spp with its efficiency ratio. Its error against the exact estimator is
-// run_noise's "mean Y vs the default's" (an exact render at 512² is hours).
-int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
+// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE]: issue #14's BSSRDF target, measured at
+// the size itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf draws it (under
+// PROBE, else the built-in sky), two seeds; the profile's cost (once per medium), each render's
+// wall and CPU seconds, the noise over the glass pixels, and the time for 2 % (and 5 %) at this
+// size on two free cores from the CPU time (noise ∝ 1/√spp); first today's estimator
+// (RenderParams::bssrdf_probes = 8), then the unsplit one (1 entry point per exit point, session
+// 4's but for its sequence's dimension order) at the same spp with its efficiency ratio. Its error
+// against the exact estimator is run_noise's "mean Y vs the default's" (an exact render at 512² is
+// hours).
+int run_bssrdf_target(int size, int spp, int64_t profile_paths, const std::string& probe = "") {
     auto medium = milk(true);
-    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    auto env = environment(probe);
+    if (!env) {
+        return 1;
+    }
     double load[3] = {0, 0, 0};
     getloadavg(load, 3);
     hdr::render::ProfileParams pp;
@@ -427,12 +440,13 @@ int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
         return 1;
     }
     std::printf(
-        "bssrdf target: milk-glass, whole milk (Mie), %dx%d, %d spp, built-in sky; load "
+        "bssrdf target: milk-glass, whole milk (Mie), %dx%d, %d spp, under %s; load "
         "average %.2f at the start\n  profile: %lld walks x %zu wavelengths, %.1f s (%.1f "
         "CPU-s)\n",
         size,
         size,
         spp,
+        probe.empty() ? "the built-in sky" : probe.c_str(),
         load[0],
         static_cast<long long>(profile_paths),
         profile->lambda_nm().size(),
@@ -800,7 +814,8 @@ int main(int argc, char** argv) {
     if (argc >= 2 && std::string(argv[1]) == "--bssrdf-target") {
         return run_bssrdf_target(argc >= 3 ? std::atoi(argv[2]) : 512,
                                  argc >= 4 ? std::atoi(argv[3]) : 64,
-                                 argc >= 5 ? std::atoll(argv[4]) : 16384);
+                                 argc >= 5 ? std::atoll(argv[4]) : 16384,
+                                 argc >= 6 ? argv[5] : "");
     }
     if (argc >= 2 && std::string(argv[1]) == "--noise") {
         return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64,
