@@ -11,7 +11,7 @@
 //     64 16). ONLY: run the default and the variants whose name contains it (e.g. bssrdf), or
 //     one of its '|'-separated parts ("" or "all": every variant); PROBE: a light probe file
 //     (angular or lat-long, as hdr-render --probe) instead of the built-in sky
-//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE]  (512²)
+//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE] [no-table]
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 //   ./build/bench/bench_render --zoned-table [SCALE] [D] [normal|angles]  (zoned similarity)
 
@@ -413,16 +413,17 @@ int run_noise(int size,
     return 0;
 }
 
-// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE]: issue #14's BSSRDF target, measured at
-// the size itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf draws it (under
-// PROBE, else the built-in sky), two seeds; the profile's cost (once per medium), each render's
-// wall and CPU seconds, the noise over the glass pixels, and the time for 2 % (and 5 %) at this
-// size on two free cores from the CPU time (noise ∝ 1/√spp); first today's estimator
-// (RenderParams::bssrdf_probes = 8), then the unsplit one (1 entry point per exit point, session
-// 4's but for its sequence's dimension order) at the same spp with its efficiency ratio. Its error
-// against the exact estimator is run_noise's "mean Y vs the default's" (an exact render at 512² is
-// hours).
-int run_bssrdf_target(int size, int spp, int64_t profile_paths, const std::string& probe = "") {
+// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE] [no-table]: issue #14's BSSRDF target,
+// measured at the size itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf
+// draws it (under PROBE, else the built-in sky; "" is the sky; no-table: without the table), two
+// seeds; the profile's cost (once per medium), each render's wall and CPU seconds, the noise
+// over the glass pixels, and the time for 2 % (and 5 %) at this size on two free cores from the
+// CPU time (noise ∝ 1/√spp); first today's estimator (RenderParams::bssrdf_probes = 8), then the
+// unsplit one (1 entry point per exit point, session 4's but for its sequence's dimension order)
+// at the same spp with its efficiency ratio. Its error against the exact estimator is
+// run_noise's "mean Y vs the default's" (an exact render at 512² is hours).
+int run_bssrdf_target(
+    int size, int spp, int64_t profile_paths, const std::string& probe = "", bool table = true) {
     auto medium = milk(true);
     auto env = environment(probe);
     if (!env) {
@@ -440,9 +441,10 @@ int run_bssrdf_target(int size, int spp, int64_t profile_paths, const std::strin
         return 1;
     }
     std::printf(
-        "bssrdf target: milk-glass, whole milk (Mie), %dx%d, %d spp, under %s; load "
+        "bssrdf target: milk-glass%s, whole milk (Mie), %dx%d, %d spp, under %s; load "
         "average %.2f at the start\n  profile: %lld walks x %zu wavelengths, %.1f s (%.1f "
         "CPU-s)\n",
+        table ? "" : " without its table",
         size,
         size,
         spp,
@@ -454,6 +456,9 @@ int run_bssrdf_target(int size, int spp, int64_t profile_paths, const std::strin
         cpu_seconds() - pc0);
     auto scene = hdr::render::make_builtin_scene(
         hdr::render::SceneKind::kMilkGlass, medium, 1.345f, env, 1.0f);
+    if (!table) {
+        scene.floor.reset();  // to see which light the table brings (docs/measurements.md)
+    }
     hdr::render::RenderParams p;
     p.width = p.height = size;
     p.spp = spp;
@@ -815,7 +820,8 @@ int main(int argc, char** argv) {
         return run_bssrdf_target(argc >= 3 ? std::atoi(argv[2]) : 512,
                                  argc >= 4 ? std::atoi(argv[3]) : 64,
                                  argc >= 5 ? std::atoll(argv[4]) : 16384,
-                                 argc >= 6 ? argv[5] : "");
+                                 argc >= 6 ? argv[5] : "",
+                                 !(argc >= 7 && std::string(argv[6]) == "no-table"));
     }
     if (argc >= 2 && std::string(argv[1]) == "--noise") {
         return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64,
