@@ -7,10 +7,11 @@
 // (the latter is meaningful on a loaded, shared machine).
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]   (then a short --noise 32 8 comparison)
-//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY] [PROBE]  (README's:
-//     64 16). ONLY: run the default and the variants whose name contains it (e.g. bssrdf), or
-//     one of its '|'-separated parts ("" or "all": every variant); PROBE: a light probe file
-//     (angular or lat-long, as hdr-render --probe) instead of the built-in sky
+//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY] [PROBE] [no-table]
+//     (README's: 64 16). ONLY: run the default and the variants whose name contains it (e.g.
+//     bssrdf), or one of its '|'-separated parts ("" or "all": every variant); PROBE: a light
+//     probe file (angular or lat-long, as hdr-render --probe; "": the built-in sky);
+//     no-table: the scene without its table
 //   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE] [no-table]
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 //   ./build/bench/bench_render --zoned-table [SCALE] [D] [normal|angles]  (zoned similarity)
@@ -236,7 +237,8 @@ int run_noise(int size,
               int spp,
               int64_t profile_paths,
               const std::string& only = "",
-              const std::string& probe = "") {
+              const std::string& probe = "",
+              bool table = true) {
     auto medium = milk(true);
     auto env = environment(probe);
     if (!env) {
@@ -287,8 +289,9 @@ int run_noise(int size,
     double load[3] = {0, 0, 0};
     getloadavg(load, 3);
     std::printf(
-        "noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant, under %s; "
-        "load average %.2f at the start\n",
+        "noise: milk-glass%s, whole milk (Mie), %dx%d, %d spp, 2 renders per variant, under "
+        "%s; load average %.2f at the start\n",
+        table ? "" : " without its table",
         size,
         size,
         spp,
@@ -331,6 +334,9 @@ int run_noise(int size,
         }
         auto scene = hdr::render::make_builtin_scene(
             hdr::render::SceneKind::kMilkGlass, used, 1.345f, env, 1.0f, wall);
+        if (!table) {
+            scene.floor.reset();
+        }
         hdr::render::RenderParams p;
         p.width = p.height = size;
         p.spp = spp;
@@ -828,7 +834,8 @@ int main(int argc, char** argv) {
                          argc >= 4 ? std::atoi(argv[3]) : 16,
                          argc >= 5 ? std::atoll(argv[4]) : 16384,
                          argc >= 6 ? argv[5] : "",
-                         argc >= 7 ? argv[6] : "");
+                         argc >= 7 ? argv[6] : "",
+                         !(argc >= 8 && std::string(argv[7]) == "no-table"));
     }
     benchmark::RunSpecifiedBenchmarks();
     double load[3] = {0, 0, 0};
