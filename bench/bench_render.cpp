@@ -7,9 +7,12 @@
 // (the latter is meaningful on a loaded, shared machine).
 //
 //   ./build/bench/bench_render [--benchmark_min_time=2]   (then a short --noise 32 8 comparison)
-//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY]  (README's: 64 16)
-//     ONLY: run the default and the variants whose name contains it (e.g. bssrdf)
-//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]  (512² BSSRDF)
+//   ./build/bench/bench_render --noise [SIZE] [SPP] [PROFILE_PATHS] [ONLY] [PROBE] [no-table]
+//     (README's: 64 16). ONLY: run the default and the variants whose name contains it (e.g.
+//     bssrdf), or one of its '|'-separated parts ("" or "all": every variant); PROBE: a light
+//     probe file (angular or lat-long, as hdr-render --probe; "": the built-in sky);
+//     no-table: the scene without its table
+//   ./build/bench/bench_render --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE] [no-table]
 //   ./build/bench/bench_render --delta-m-table [SCALE]     (δ-M and export errors on slabs)
 //   ./build/bench/bench_render --zoned-table [SCALE] [D] [normal|angles]  (zoned similarity)
 
@@ -30,6 +33,7 @@
 
 #include "hdr/media/export.h"
 #include "hdr/media/milk.h"
+#include "hdr/pipeline/light_probe.h"
 #include "hdr/render/bssrdf.h"
 #include "hdr/render/renderer.h"
 
@@ -220,9 +224,44 @@ GlassStats glass_stats(const hdr::render::Scene& scene,
     return out;
 }
 
-int run_noise(int size, int spp, int64_t profile_paths, const std::string& only = "") {
+// The light probe file `probe` (as hdr-render --probe reads it), or the built-in sky for "";
+// nullptr (with the error on stderr) if it cannot be read.
+std::shared_ptr<const hdr::render::LightProbe> environment(const std::string& probe) {
+    if (probe.empty()) {
+        return std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    }
+    auto read = hdr::pipeline::read_light_probe(probe);
+    if (!read.ok()) {
+        std::fprintf(stderr, "probe: %s\n", read.error().message.c_str());
+        return nullptr;
+    }
+    return std::make_shared<const hdr::render::LightProbe>(std::move(*read));
+}
+
+int run_noise(int size,
+              int spp,
+              int64_t profile_paths,
+              const std::string& only = "",
+              const std::string& probe = "",
+              bool table = true) {
     auto medium = milk(true);
-    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    auto env = environment(probe);
+    if (!env) {
+        return 1;
+    }
+    auto wanted = [&](const std::string& name) {
+        if (only.empty() || only == "all" || name == "default") {
+            return true;
+        }
+        for (size_t a = 0; a <= only.size();) {
+            const size_t b = std::min(only.find('|', a), only.size());
+            if (b > a && name.find(only.substr(a, b - a)) != std::string::npos) {
+                return true;
+            }
+            a = b + 1;
+        }
+        return false;
+    };
     // Designated initialisers: every field not named keeps Variant's default (the default
     // estimator's).
     const Variant variants[] = {
@@ -267,11 +306,13 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
     double load[3] = {0, 0, 0};
     getloadavg(load, 3);
     std::printf(
-        "noise: milk-glass, whole milk (Mie), %dx%d, %d spp, 2 renders per variant; load "
-        "average %.2f at the start\n",
+        "noise: milk-glass%s, whole milk (Mie), %dx%d, %d spp, 2 renders per variant, under "
+        "%s; load average %.2f at the start\n",
+        table ? "" : " without its table",
         size,
         size,
         spp,
+        probe.empty() ? "the built-in sky" : probe.c_str(),
         load[0]);
     hdr::render::ProfileParams pp;
     pp.paths = profile_paths;
@@ -293,8 +334,7 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         cpu_seconds() - pc0,
         profile->to_string().c_str());
     for (const Variant& v : variants) {
-        if (!only.empty() && std::string(v.name) != "default" &&
-            std::string(v.name).find(only) == std::string::npos) {
+        if (!wanted(v.name)) {
             continue;
         }
         if (v.bssrdf_paths > profile_paths) {
@@ -311,6 +351,9 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
         }
         auto scene = hdr::render::make_builtin_scene(
             hdr::render::SceneKind::kMilkGlass, used, 1.345f, env, 1.0f, wall);
+        if (!table) {
+            scene.floor.reset();
+        }
         hdr::render::RenderParams p;
         p.width = p.height = size;
         p.spp = spp;
@@ -396,17 +439,22 @@ int run_noise(int size, int spp, int64_t profile_paths, const std::string& only 
     return 0;
 }
 
-// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS]: issue #14's BSSRDF target, measured at the size
-// itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf draws it, two seeds;
-// the profile's cost (once per medium), each render's wall and CPU seconds, the noise over the
-// glass pixels, and the time for 2 % (and 5 %) at this size on two free cores from the CPU
-// time (noise ∝ 1/√spp); first today's estimator (RenderParams::bssrdf_probes = 8), then the
-// unsplit one (1 entry point per exit point, session 4's but for its sequence's dimension
-// order) at the same spp with its efficiency ratio. Its error against the exact estimator is
+// --bssrdf-target [SIZE] [SPP] [PROFILE_PATHS] [PROBE] [no-table]: issue #14's BSSRDF target,
+// measured at the size itself (default 512², 64 spp): the milk glass as hdr-render --bssrdf
+// draws it (under PROBE, else the built-in sky; "" is the sky; no-table: without the table), two
+// seeds; the profile's cost (once per medium), each render's wall and CPU seconds, the noise
+// over the glass pixels, and the time for 2 % (and 5 %) at this size on two free cores from the
+// CPU time (noise ∝ 1/√spp); first today's estimator (RenderParams::bssrdf_probes = 8), then the
+// unsplit one (1 entry point per exit point, session 4's but for its sequence's dimension order)
+// at the same spp with its efficiency ratio. Its error against the exact estimator is
 // run_noise's "mean Y vs the default's" (an exact render at 512² is hours).
-int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
+int run_bssrdf_target(
+    int size, int spp, int64_t profile_paths, const std::string& probe = "", bool table = true) {
     auto medium = milk(true);
-    auto env = std::make_shared<const hdr::render::LightProbe>(hdr::render::builtin_sky());
+    auto env = environment(probe);
+    if (!env) {
+        return 1;
+    }
     double load[3] = {0, 0, 0};
     getloadavg(load, 3);
     hdr::render::ProfileParams pp;
@@ -419,12 +467,14 @@ int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
         return 1;
     }
     std::printf(
-        "bssrdf target: milk-glass, whole milk (Mie), %dx%d, %d spp, built-in sky; load "
+        "bssrdf target: milk-glass%s, whole milk (Mie), %dx%d, %d spp, under %s; load "
         "average %.2f at the start\n  profile: %lld walks x %zu wavelengths, %.1f s (%.1f "
         "CPU-s)\n",
+        table ? "" : " without its table",
         size,
         size,
         spp,
+        probe.empty() ? "the built-in sky" : probe.c_str(),
         load[0],
         static_cast<long long>(profile_paths),
         profile->lambda_nm().size(),
@@ -432,6 +482,9 @@ int run_bssrdf_target(int size, int spp, int64_t profile_paths) {
         cpu_seconds() - pc0);
     auto scene = hdr::render::make_builtin_scene(
         hdr::render::SceneKind::kMilkGlass, medium, 1.345f, env, 1.0f);
+    if (!table) {
+        scene.floor.reset();  // to see which light the table brings (docs/measurements.md)
+    }
     hdr::render::RenderParams p;
     p.width = p.height = size;
     p.spp = spp;
@@ -792,13 +845,17 @@ int main(int argc, char** argv) {
     if (argc >= 2 && std::string(argv[1]) == "--bssrdf-target") {
         return run_bssrdf_target(argc >= 3 ? std::atoi(argv[2]) : 512,
                                  argc >= 4 ? std::atoi(argv[3]) : 64,
-                                 argc >= 5 ? std::atoll(argv[4]) : 16384);
+                                 argc >= 5 ? std::atoll(argv[4]) : 16384,
+                                 argc >= 6 ? argv[5] : "",
+                                 !(argc >= 7 && std::string(argv[6]) == "no-table"));
     }
     if (argc >= 2 && std::string(argv[1]) == "--noise") {
         return run_noise(argc >= 3 ? std::atoi(argv[2]) : 64,
                          argc >= 4 ? std::atoi(argv[3]) : 16,
                          argc >= 5 ? std::atoll(argv[4]) : 16384,
-                         argc >= 6 ? argv[5] : "");
+                         argc >= 6 ? argv[5] : "",
+                         argc >= 7 ? argv[6] : "",
+                         !(argc >= 8 && std::string(argv[7]) == "no-table"));
     }
     benchmark::RunSpecifiedBenchmarks();
     double load[3] = {0, 0, 0};
