@@ -400,7 +400,6 @@ private:
     SampledSpectrum guided_pdf(const Vec3& x,
                                const Vec3& w,
                                const SampledSpectrum& ph,
-                               const SampledSpectrum& tr,
                                float s) const {
         const float mu0 = w.dot(detail::nearest_outward_normal(c_.scene->body.shape, x));
         const SampledSpectrum st = 1.0f - mu0 * inv_nu_;
@@ -1320,7 +1319,7 @@ private:
         float p_nee = ls.pdf * static_cast<float>(con.jacobian);
         float denom = p_nee * r.mean() + ft * (r * ph * tr).mean();
         if (guide_) {
-            const SampledSpectrum qg = guided_pdf(x, dir, ph, tr, static_cast<float>(con.s));
+            const SampledSpectrum qg = guided_pdf(x, dir, ph, static_cast<float>(con.s));
             const float c = guide_c_;
             denom = p_nee * ((1.0f - c) * r + c * rg).mean() +
                     ft * ((1.0f - c) * r * ph * tr + c * rg * qg).mean();
@@ -1371,7 +1370,7 @@ private:
         SampledSpectrum ph = m.eval_all(d.dot(w));
         float denom = ls.pdf * r.mean() + (r * ph * tr).mean();
         if (guide_) {
-            const SampledSpectrum qg = guided_pdf(o, w, ph, tr, t_exit);
+            const SampledSpectrum qg = guided_pdf(o, w, ph, t_exit);
             const float c = guide_c_;
             denom = ls.pdf * ((1.0f - c) * r + c * rg).mean() +
                     ((1.0f - c) * r * ph * tr + c * rg * qg).mean();
