@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -35,7 +36,6 @@
 #include "hdr/core/version.h"
 #include "hdr/io/atomic_file.h"
 
-#include "core/huge_pages_impl.h"
 #include "io/file_checks_impl.h"
 #include "io/value_scan_impl.h"
 
@@ -454,41 +454,60 @@ Result<void> write_exr_impl(const std::string& path,
     for (const char* n : names) {
         header.channels().insert(n, Imf::Channel(type));
     }
-    // OpenEXR's OutputFile does not convert pixel types, so half output gets a half buffer.
-    // Imath::half rounds to nearest even, so finite magnitudes >= 65520 would become infinity:
-    // they are clamped to half's largest, 65504, first (NaN and infinities pass unchanged).
-    Imf::FrameBuffer fb;
-    // The conversion runs over rows on oneTBB's threads (each value on its own: the same
-    // halves for any thread count), into fresh huge pages that are not zero-filled first.
-    hdr::detail::HugePageBuffer half_buffer;
-    Imath::half* halves = nullptr;
-    if (half) {
-        const std::span<const float> src = image.data();
-        half_buffer = hdr::detail::allocate_huge_pages(src.size() * sizeof(Imath::half));
-        halves = static_cast<Imath::half*>(half_buffer.get());
-        const size_t row = static_cast<size_t>(image.width()) * channels;
+    Imf::OutputFile out(tmp.c_str(), header, thread_count());
+    if (!half) {
+        const size_t xs = sizeof(float) * channels;
+        const size_t ys = xs * image.width();
+        // OpenEXR only reads output slices; the const_cast is its API's, not a write.
+        char* base = reinterpret_cast<char*>(const_cast<float*>(image.data().data()));
+        Imf::FrameBuffer fb;
+        for (int c = 0; c < channels; ++c) {
+            fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
+        }
+        out.setFrameBuffer(fb);
+        out.writePixels(image.height());
+        return {};
+    }
+    // OpenEXR's OutputFile does not convert pixel types, so half output goes through a half
+    // buffer. Imath::half rounds to nearest even, so finite magnitudes >= 65520 would become
+    // infinity: they are clamped to half's largest, 65504, first (NaN and infinities pass
+    // unchanged). The buffer holds one band of kHalfBandRows rows, reused band after band
+    // (issue #17: a whole-image half buffer was 73 MB of fresh pages for a 12 MP merge, whose
+    // zeroing by the kernel was a measurable share of the write, docs/measurements.md "#17
+    // (session 6) whole merge"). The band is a whole number of every scan-line compression's
+    // blocks (1, 16, 32 or 256 rows), so each writePixels call hands OpenEXR whole blocks to
+    // compress on its threads; a file's bytes do not depend on how its lines are handed over
+    // (blocks are compressed from their own lines and written in line order). The conversion
+    // runs over rows on oneTBB's threads, each value on its own: the same halves for any
+    // thread count.
+    constexpr int kHalfBandRows = 256;
+    const int band_rows = std::min(kHalfBandRows, image.height());
+    const size_t row = static_cast<size_t>(image.width()) * channels;
+    const size_t xs = sizeof(Imath::half) * channels;
+    const size_t ys = xs * image.width();
+    std::vector<Imath::half> band(row * static_cast<size_t>(band_rows));
+    const std::span<const float> src = image.data();
+    for (int y0 = 0; y0 < image.height(); y0 += band_rows) {
+        const int rows = std::min(band_rows, image.height() - y0);
         tbb::parallel_for(
-            tbb::blocked_range<int>(0, image.height(), 16),
-            [&](const tbb::blocked_range<int>& rows) {
-                for (size_t i = rows.begin() * row; i < rows.end() * row; ++i) {
-                    const float v = src[i];
+            tbb::blocked_range<int>(0, rows, 16), [&](const tbb::blocked_range<int>& r) {
+                const float* in = src.data() + static_cast<size_t>(y0) * row;
+                for (size_t i = r.begin() * row; i < r.end() * row; ++i) {
+                    const float v = in[i];
                     const bool overflow = std::fabs(v) >= detail::kHalfOverflow && std::isfinite(v);
-                    halves[i] = Imath::half(overflow ? std::copysign(detail::kHalfMax, v) : v);
+                    band[i] = Imath::half(overflow ? std::copysign(detail::kHalfMax, v) : v);
                 }
             });
+        // The slices' base is where pixel (0, 0) would be for this band's rows (OpenEXR
+        // addresses pixel (x, y) at base + x * xStride + y * yStride).
+        char* base = reinterpret_cast<char*>(band.data()) - static_cast<ptrdiff_t>(y0) * ys;
+        Imf::FrameBuffer fb;
+        for (int c = 0; c < channels; ++c) {
+            fb.insert(names[c], Imf::Slice(Imf::HALF, base + c * sizeof(Imath::half), xs, ys));
+        }
+        out.setFrameBuffer(fb);
+        out.writePixels(rows);
     }
-    const size_t elem = half ? sizeof(Imath::half) : sizeof(float);
-    const size_t xs = elem * channels;
-    const size_t ys = xs * image.width();
-    // OpenEXR only reads output slices; the const_cast is its API's, not a write.
-    char* base = half ? reinterpret_cast<char*>(halves)
-                      : reinterpret_cast<char*>(const_cast<float*>(image.data().data()));
-    for (int c = 0; c < channels; ++c) {
-        fb.insert(names[c], Imf::Slice(type, base + c * elem, xs, ys));
-    }
-    Imf::OutputFile out(tmp.c_str(), header, thread_count());
-    out.setFrameBuffer(fb);
-    out.writePixels(image.height());
     return {};
 }
 
