@@ -24,6 +24,7 @@
 #include <new>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -37,6 +38,7 @@
 #include "hdr/io/ldr.h"
 
 #include "core/huge_pages_impl.h"
+#include "io/ldr_frame_impl.h"
 #include "io/sniff_impl.h"
 
 namespace hdr::io {
@@ -105,10 +107,38 @@ void on_jpeg_read_message(j_common_ptr cinfo, int level) {
     }
 }
 
+/// The frame's storage for the direct decode: 16-bit values (a CodeImage) or bytes (a
+/// CodeFrame, which takes libjpeg's 8-bit rows as they are). `allocate` sizes it for `values`
+/// codes, false when the memory is not there.
+bool allocate(LdrImage* out, size_t values) {
+    try {
+        // Huge pages before the first touch (core/huge_pages_impl.h: a 73 MB frame is 37
+        // faults instead of 18,000).
+        out->data.reserve(values);
+        hdr::detail::advise_huge_pages(out->data.data(), values * sizeof(uint16_t));
+        out->data.resize(values);
+    } catch (const std::bad_alloc&) {
+        return false;
+    }
+    return true;
+}
+
+bool allocate(CodeFrame* out, size_t values) {
+    // Not zero-filled: the decode writes every byte (and the kernel's fresh pages are zero).
+    out->bytes.reset(new (std::nothrow) uint8_t[values]);
+    if (!out->bytes) {
+        return false;
+    }
+    out->size = values;
+    hdr::detail::advise_huge_pages(out->bytes.get(), values);
+    return true;
+}
+
 /// The direct JPEG decode (see the file comment) of `bytes` into `out`; false where it does not
 /// apply or fails (then imdecode reads the file). The libjpeg calls are behind one setjmp: this
 /// function holds no object with a destructor (`out` is the caller's).
-bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
+template <typename Frame>
+bool decode_jpeg_direct(const std::string& bytes, Frame* out) {
     JpegReadError err{};
     jpeg_decompress_struct cinfo{};
     cinfo.err = jpeg_std_error(&err.mgr);
@@ -144,30 +174,36 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     out->channels = cinfo.output_components;
     out->bits = 8;
     const size_t row_values = static_cast<size_t>(out->width) * out->channels;
-    // Huge pages before the first touch (core/huge_pages_impl.h: a 73 MB frame is 37 faults
-    // instead of 18,000).
-    try {
-        out->data.reserve(row_values * out->height);
-        hdr::detail::advise_huge_pages(out->data.data(),
-                                       row_values * out->height * sizeof(uint16_t));
-        out->data.resize(row_values * out->height);
-    } catch (const std::bad_alloc&) {  // imdecode then reports it (nothing may throw out)
-        jpeg_destroy_decompress(&cinfo);
+    if (!allocate(out, row_values * out->height)) {  // imdecode then reports it (nothing may
+        jpeg_destroy_decompress(&cinfo);             // throw out)
         return false;
     }
     constexpr int kRows = 16;
-    JSAMPARRAY rows = (*cinfo.mem->alloc_sarray)(reinterpret_cast<j_common_ptr>(&cinfo),
-                                                 JPOOL_IMAGE,
-                                                 static_cast<JDIMENSION>(row_values),
-                                                 kRows);
-    while (cinfo.output_scanline < cinfo.output_height) {
-        const size_t y0 = cinfo.output_scanline;
-        const JDIMENSION got = jpeg_read_scanlines(&cinfo, rows, kRows);
-        for (JDIMENSION i = 0; i < got; ++i) {
-            const JSAMPLE* src = rows[i];
-            uint16_t* dst = out->data.data() + (y0 + i) * row_values;
-            for (size_t j = 0; j < row_values; ++j) {
-                dst[j] = src[j];
+    if constexpr (std::is_same_v<Frame, CodeFrame>) {
+        // Bytes: libjpeg writes the frame's rows in place.
+        JSAMPROW rows[kRows];
+        while (cinfo.output_scanline < cinfo.output_height) {
+            const size_t y0 = cinfo.output_scanline;
+            for (int i = 0; i < kRows; ++i) {
+                const size_t y = std::min<size_t>(y0 + i, cinfo.output_height - 1);
+                rows[i] = out->bytes.get() + y * row_values;
+            }
+            jpeg_read_scanlines(&cinfo, rows, kRows);
+        }
+    } else {
+        JSAMPARRAY rows = (*cinfo.mem->alloc_sarray)(reinterpret_cast<j_common_ptr>(&cinfo),
+                                                     JPOOL_IMAGE,
+                                                     static_cast<JDIMENSION>(row_values),
+                                                     kRows);
+        while (cinfo.output_scanline < cinfo.output_height) {
+            const size_t y0 = cinfo.output_scanline;
+            const JDIMENSION got = jpeg_read_scanlines(&cinfo, rows, kRows);
+            for (JDIMENSION i = 0; i < got; ++i) {
+                const JSAMPLE* src = rows[i];
+                uint16_t* dst = out->data.data() + (y0 + i) * row_values;
+                for (size_t j = 0; j < row_values; ++j) {
+                    dst[j] = src[j];
+                }
             }
         }
     }
@@ -176,16 +212,17 @@ bool decode_jpeg_direct(const std::string& bytes, LdrImage* out) {
     return true;
 }
 
-Result<LdrImage> decode_ldr(const std::string& path) {
-    HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
-    if (bytes.empty()) {
-        return make_error(ErrorCode::kCorruptData, path, "empty file");
-    }
-    if (detail::sniff_format(std::string_view(bytes.data(), std::min<size_t>(bytes.size(), 16))) ==
-        FileFormat::kJpeg) {
-        LdrImage direct;
-        if (decode_jpeg_direct(bytes, &direct)) {
-            return direct;
+bool is_jpeg(const std::string& bytes) {
+    return detail::sniff_format(std::string_view(
+               bytes.data(), std::min<size_t>(bytes.size(), 16))) == FileFormat::kJpeg;
+}
+
+/// `bytes` (the file at `path`, not empty) decoded; `direct`: JPEG tries the direct decode first.
+Result<LdrImage> decode_ldr_bytes(const std::string& path, const std::string& bytes, bool direct) {
+    if (direct && is_jpeg(bytes)) {
+        LdrImage decoded;
+        if (decode_jpeg_direct(bytes, &decoded)) {
+            return decoded;
         }
     }
     cv::Mat mat;
@@ -259,11 +296,44 @@ Result<LdrImage> decode_ldr(const std::string& path) {
     return out;
 }
 
+Result<LdrImage> decode_ldr(const std::string& path) {
+    HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
+    if (bytes.empty()) {
+        return make_error(ErrorCode::kCorruptData, path, "empty file");
+    }
+    return decode_ldr_bytes(path, bytes, true);
+}
+
 }  // namespace
 
 Result<LdrImage> read_ldr(const std::string& path) {
     return decode_ldr(path);
 }
+
+namespace detail {
+
+Result<CodeFrame> read_ldr_frame(const std::string& path) {
+    HDR_ASSIGN_OR_RETURN(const std::string bytes, read_file(path));
+    if (bytes.empty()) {
+        return make_error(ErrorCode::kCorruptData, path, "empty file");
+    }
+    CodeFrame frame;
+    if (is_jpeg(bytes)) {
+        if (decode_jpeg_direct(bytes, &frame)) {
+            return frame;
+        }
+        frame = CodeFrame{};
+    }
+    // What the direct decode does not take goes the way read_ldr takes it (imdecode).
+    HDR_ASSIGN_OR_RETURN(frame.wide, decode_ldr_bytes(path, bytes, false));
+    frame.width = frame.wide.width;
+    frame.height = frame.wide.height;
+    frame.channels = frame.wide.channels;
+    frame.bits = frame.wide.bits;
+    return frame;
+}
+
+}  // namespace detail
 
 Result<Image> read_ldr_float(const std::string& path) {
     HDR_ASSIGN_OR_RETURN(const LdrImage codes, decode_ldr(path));

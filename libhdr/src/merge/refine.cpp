@@ -132,7 +132,11 @@ std::array<ChannelBins, 3> accumulate(std::span<const CodeImage> frames,
     const int height = frames[0].height;
     // Frame codes to the curve's level coordinate (as detail::g_at).
     const int top = frames[0].levels() - 1;
-    const auto [first_code, last_code] = fitted_codes(frames[0].levels());
+    // Plain variables, not structured bindings: the lambda below captures them, and clang 14
+    // refuses a lambda capturing a structured binding (C++20 allows it; GCC accepts it).
+    const std::pair<int, int> fitted = fitted_codes(frames[0].levels());
+    const int first_code = fitted.first;
+    const int last_code = fitted.second;
     const double to_level = static_cast<double>(curve.levels - 1) / static_cast<double>(top);
     std::array<ChannelBins, 3> out = empty_bins(curve, nc, nbins);
     std::vector<double> ln_dt(exposures.size());
@@ -440,11 +444,11 @@ std::optional<Residual> measure(const std::array<ChannelBins, 3>& bins,
 /// The point-sampling step for RefineParams::max_pixels: the smallest s with
 /// pixels / s² <= max_pixels (1: all pixels). Mismatched frames are not sampled, so that the
 /// first merge reports them.
-int pixel_step(std::span<const CodeImage> frames, size_t max_pixels) {
-    const bool alike = std::all_of(frames.begin(), frames.end(), [&](const CodeImage& f) {
+int pixel_step(std::span<const CodeView> frames, size_t max_pixels) {
+    const bool alike = std::all_of(frames.begin(), frames.end(), [&](const CodeView& f) {
         return f.width == frames[0].width && f.height == frames[0].height &&
                f.channels == frames[0].channels && f.bits == frames[0].bits &&
-               f.data.size() == frames[0].data.size();
+               f.size == frames[0].size;
     });
     if (!alike || frames.empty() || max_pixels == 0 || frames[0].pixel_count() <= max_pixels) {
         return 1;
@@ -455,10 +459,10 @@ int pixel_step(std::span<const CodeImage> frames, size_t max_pixels) {
 
 /// Every `step`-th pixel of each frame in x and y, starting at (step / 2, step / 2); the
 /// sampled rows are copied on oneTBB's threads.
-std::vector<CodeImage> point_sample(std::span<const CodeImage> frames, int step, int threads) {
+std::vector<CodeImage> point_sample(std::span<const CodeView> frames, int step, int threads) {
     std::vector<CodeImage> out(frames.size());
     for (size_t k = 0; k < frames.size(); ++k) {
-        const CodeImage& f = frames[k];
+        const CodeView& f = frames[k];
         CodeImage& s = out[k];
         s.channels = f.channels;
         s.bits = f.bits;
@@ -469,7 +473,7 @@ std::vector<CodeImage> point_sample(std::span<const CodeImage> frames, int step,
     const int rows = out.empty() ? 0 : out[0].height;
     hdr::detail::run_in_arena(threads, [&] {
         tbb::parallel_for(0, static_cast<int>(frames.size()) * rows, [&](int task) {
-            const CodeImage& f = frames[static_cast<size_t>(task / rows)];
+            const CodeView& f = frames[static_cast<size_t>(task / rows)];
             CodeImage& s = out[static_cast<size_t>(task / rows)];
             const int sy = task % rows;
             const int y = step / 2 + sy * step;
@@ -546,24 +550,19 @@ std::string RefineReport::to_string() const {
     return buf;
 }
 
-Result<RefineResult> refine_response(std::span<const CodeImage> frames,
-                                     std::span<const double> exposures,
-                                     const response::ResponseCurve& initial,
-                                     const RefineParams& params,
-                                     const ProgressFn& progress) {
-    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
-    HDR_RETURN_IF_ERROR(params.validate());
-    const auto start = std::chrono::steady_clock::now();
+namespace {
+
+/// refine_response on `frames`, the point sample of grid step `step` of the frames given (or
+/// those frames themselves, step 1); `start` is when the call began.
+Result<RefineResult> refine_sampled(std::span<const CodeImage> frames,
+                                    int step,
+                                    std::span<const double> exposures,
+                                    const response::ResponseCurve& initial,
+                                    const RefineParams& params,
+                                    const ProgressFn& progress,
+                                    std::chrono::steady_clock::time_point start) {
     MergeParams mp = params.merge;
     mp.confidence = true;
-
-    // Big frames: fit on a regular point sample (RefineParams::max_pixels).
-    const int step = pixel_step(frames, params.max_pixels);
-    std::vector<CodeImage> sampled;
-    if (step > 1) {
-        sampled = point_sample(frames, step, mp.threads);
-        frames = sampled;
-    }
 
     RefineResult out;
     out.curve = initial;
@@ -627,6 +626,60 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
         progress(1.0);
     }
     return out;
+}
+
+}  // namespace
+
+Result<RefineResult> refine_response(std::span<const CodeImage> frames,
+                                     std::span<const double> exposures,
+                                     const response::ResponseCurve& initial,
+                                     const RefineParams& params,
+                                     const ProgressFn& progress) {
+    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
+    HDR_RETURN_IF_ERROR(params.validate());
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        views.push_back(CodeView::of(f));
+    }
+    // Big frames: fit on a regular point sample (RefineParams::max_pixels).
+    const int step = pixel_step(views, params.max_pixels);
+    if (step == 1) {
+        return refine_sampled(frames, step, exposures, initial, params, progress, start);
+    }
+    const std::vector<CodeImage> sampled = point_sample(views, step, params.merge.threads);
+    return refine_sampled(sampled, step, exposures, initial, params, progress, start);
+}
+
+Result<RefineResult> refine_response(std::span<const CodeView> frames,
+                                     std::span<const double> exposures,
+                                     const response::ResponseCurve& initial,
+                                     const RefineParams& params,
+                                     const ProgressFn& progress) {
+    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
+    HDR_RETURN_IF_ERROR(params.validate());
+    const auto start = std::chrono::steady_clock::now();
+    const int step = pixel_step(frames, params.max_pixels);
+    std::vector<CodeImage> sampled;
+    if (step > 1) {
+        sampled = point_sample(frames, step, params.merge.threads);
+    } else {
+        // Frames of at most max_pixels pixels: copied into 16-bit storage, as small as the
+        // point sample of a big frame.
+        for (const CodeView& v : frames) {
+            CodeImage c;
+            c.width = v.width;
+            c.height = v.height;
+            c.channels = v.channels;
+            c.bits = v.bits;
+            const size_t n = v.codes8 || v.codes16 ? v.size : 0;
+            c.data = v.codes8 ? std::vector<uint16_t>(v.codes8, v.codes8 + n)
+                              : std::vector<uint16_t>(v.codes16, v.codes16 + n);
+            sampled.push_back(std::move(c));
+        }
+    }
+    return refine_sampled(sampled, step, exposures, initial, params, progress, start);
 }
 
 }  // namespace hdr::merge

@@ -24,7 +24,8 @@ ProgressFn stage(const StageProgressFn& progress, std::string_view name) {
 
 /// kRecover: Debevec & Malik on `frames` (the aligned crops when aligned), then, if asked,
 /// the forward refit of refine.h, merging as `mp` does but without shifts.
-Result<void> recover_response(std::span<const CodeImage> frames,
+template <typename Frame>
+Result<void> recover_response(std::span<const Frame> frames,
                               std::span<const double> exposures,
                               const StackMergeParams& params,
                               const MergeParams& mp,
@@ -102,10 +103,10 @@ int coarse_factor(int misalignment_px, int width, int height) {
 /// blocks of `factor`×`factor` pixels, rounded: one 8-bit grey channel, a sixteenth to a
 /// fourth of the frame's pixels, read in one pass (the frame's rows past the last whole block
 /// are left out).
-template <int kChannels>
-void add_block_greys(const uint16_t* row, int blocks, int factor, int shift, unsigned* sums) {
+template <int kChannels, typename T>
+void add_block_greys(const T* row, int blocks, int factor, int shift, unsigned* sums) {
     for (int cx = 0; cx < blocks; ++cx) {
-        const uint16_t* p = row + static_cast<size_t>(cx) * factor * kChannels;
+        const T* p = row + static_cast<size_t>(cx) * factor * kChannels;
         unsigned sum = 0;
         for (int dx = 0; dx < factor; ++dx, p += kChannels) {
             if constexpr (kChannels == 3) {
@@ -119,7 +120,8 @@ void add_block_greys(const uint16_t* row, int blocks, int factor, int shift, uns
     }
 }
 
-CodeImage coarse_grey(const CodeImage& f, int factor) {
+template <typename T>
+CodeImage coarse_grey(const CodeView& f, const T* codes, int factor) {
     CodeImage g;
     g.width = f.width / factor;
     g.height = f.height / factor;
@@ -133,7 +135,7 @@ CodeImage coarse_grey(const CodeImage& f, int factor) {
     tbb::parallel_for(0, g.height, [&](int cy) {
         std::vector<unsigned> sums(static_cast<size_t>(g.width), 0u);
         for (int y = cy * factor; y < (cy + 1) * factor; ++y) {
-            const uint16_t* row = f.data.data() + static_cast<size_t>(y) * f.width * f.channels;
+            const T* row = codes + static_cast<size_t>(y) * f.width * f.channels;
             if (f.channels == 3) {
                 add_block_greys<3>(row, g.width, factor, shift, sums.data());
             } else {
@@ -146,6 +148,10 @@ CodeImage coarse_grey(const CodeImage& f, int factor) {
         }
     });
     return g;
+}
+
+CodeImage coarse_grey(const CodeView& f, int factor) {
+    return f.codes8 ? coarse_grey(f, f.codes8, factor) : coarse_grey(f, f.codes16, factor);
 }
 
 /// The coarse level's verdict: true when every pair was measured and trusted and lines up at no
@@ -177,17 +183,18 @@ bool coarse_level_aligned(const AlignReport& r) {
 
 /// The misalignment check on the coarse level (coarse_factor, coarse_grey,
 /// coarse_level_aligned): true when it settles that `frames` are aligned.
-Result<bool> aligned_at_coarse_level(std::span<const CodeImage> frames,
+Result<bool> aligned_at_coarse_level(std::span<const CodeView> frames,
                                      std::span<const double> exposures,
                                      const StackMergeParams& params) {
     const int factor = coarse_factor(params.misalignment_px, frames[0].width, frames[0].height);
     if (factor == 1 || params.alignment.reference >= static_cast<int>(frames.size())) {
         return false;  // (a bad reference is the full check's error to report)
     }
-    for (const CodeImage& f : frames) {
+    for (const CodeView& f : frames) {
         if (f.width != frames[0].width || f.height != frames[0].height ||
             f.channels != frames[0].channels || (f.channels != 1 && f.channels != 3) ||
-            f.bits < 8 || f.bits > 16 || f.data.size() != f.pixel_count() * f.channels) {
+            f.bits < 8 || f.bits > 16 || (f.codes8 == nullptr && f.codes16 == nullptr) ||
+            (f.codes8 != nullptr && f.bits != 8) || f.size != f.pixel_count() * f.channels) {
             return false;  // the full check names the frame
         }
     }
@@ -222,8 +229,11 @@ Result<AlignedStack> align_stack(std::span<const CodeImage> frames,
     AlignParams ap = params.alignment;
     if (!params.align) {
         ap.model = AlignModel::kTranslation;
-        HDR_ASSIGN_OR_RETURN(const bool settled,
-                             aligned_at_coarse_level(frames, exposures, params));
+        std::vector<CodeView> views;
+        for (const CodeImage& f : frames) {
+            views.push_back(CodeView::of(f));
+        }
+        HDR_ASSIGN_OR_RETURN(const bool settled, aligned_at_coarse_level(views, exposures, params));
         if (settled) {
             return st;  // measured_shift_px stays 0: no shift at the coarse level
         }
@@ -421,6 +431,27 @@ Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
                                       const StackMergeParams& params,
                                       const StageProgressFn& progress) {
     HDR_RETURN_IF_ERROR(check_counts(frames.size(), exposures.size()));
+    if (params.response == ResponseSource::kRecover && !params.align && !params.deghost) {
+        // In place when the coarse level settles the misalignment check (or none is asked):
+        // then the CodeImage form below would merge the frames as given, without shifts or
+        // weights, and so does this.
+        bool in_place = !params.detect_misalignment;
+        if (!in_place) {
+            HDR_ASSIGN_OR_RETURN(in_place, aligned_at_coarse_level(frames, exposures, params));
+        }
+        if (in_place) {
+            StackMergeResult out;
+            out.kept.resize(frames.size());
+            std::iota(out.kept.begin(), out.kept.end(), 0);
+            HDR_RETURN_IF_ERROR(
+                recover_response(frames, exposures, params, params.merge, progress, &out));
+            HDR_ASSIGN_OR_RETURN(
+                out.merged,
+                merge_exposures(
+                    frames, exposures, out.curve, params.merge, stage(progress, "merging")));
+            return out;
+        }
+    }
     if (params.response == ResponseSource::kRecover || params.align || params.detect_misalignment ||
         params.deghost) {
         std::vector<CodeImage> copies;

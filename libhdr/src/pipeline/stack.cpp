@@ -160,19 +160,35 @@ Result<merge::StackMergeResult> merge_stack(std::span<const std::string> images,
         }
     }
     HDR_RETURN_IF_ERROR(io::check_exposure_values(images, exposures));
-    HDR_ASSIGN_OR_RETURN(const std::vector<CodeImage> frames, io::read_stack_images(images));
-
-    if (params.response_file.empty()) {
-        return merge::merge_frames(frames, exposures, params, progress);
-    }
+    // JPEG frames as bytes (io::read_stack_frames: half the memory of 16-bit storage, issue
+    // #17), read in place by merge_frames' CodeView form; alignment and deghosting work on
+    // CodeImages, so for them the frames are widened here, one by one, rather than copied
+    // inside the merge with the bytes still held.
+    HDR_ASSIGN_OR_RETURN(std::vector<CodeFrame> frames, io::read_stack_frames(images));
+    const int bits = frames[0].bits;
     merge::StackMergeParams with_curve = params;
-    HDR_ASSIGN_OR_RETURN(with_curve.response_curve, read_response_csv(params.response_file));
-    if (Result<void> fit = merge::check_response(with_curve.response_curve, frames[0].bits);
-        !fit.ok()) {
-        return Error{ErrorCode::kInvalidData, fit.error().message}.with_context(
-            params.response_file);
+    if (!params.response_file.empty()) {
+        HDR_ASSIGN_OR_RETURN(with_curve.response_curve, read_response_csv(params.response_file));
+        if (Result<void> fit = merge::check_response(with_curve.response_curve, bits); !fit.ok()) {
+            return Error{ErrorCode::kInvalidData, fit.error().message}.with_context(
+                params.response_file);
+        }
     }
-    return merge::merge_frames(frames, exposures, with_curve, progress);
+    if (params.align || params.deghost) {
+        std::vector<CodeImage> wide;
+        wide.reserve(frames.size());
+        for (CodeFrame& f : frames) {
+            wide.push_back(f.take_wide());
+        }
+        return merge::merge_frames(
+            std::span<const CodeImage>(wide), exposures, with_curve, progress);
+    }
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeFrame& f : frames) {
+        views.push_back(f.view());
+    }
+    return merge::merge_frames(std::span<const CodeView>(views), exposures, with_curve, progress);
 }
 
 }  // namespace hdr::pipeline

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 #include <ceres/ceres.h>
 #include <tbb/parallel_for.h>
@@ -60,13 +61,25 @@ Result<void> check_exposures(size_t frame_count, std::span<const double> exposur
     return {};
 }
 
-std::string describe(const CodeImage& f) {
+/// The smallest and largest of `n` codes, in one branch-free (vectorised) pass.
+template <typename T>
+std::pair<uint16_t, uint16_t> code_range(const T* codes, size_t n) {
+    T lo = std::numeric_limits<T>::max();
+    T hi = 0;
+    for (size_t i = 0; i < n; ++i) {
+        lo = std::min(lo, codes[i]);
+        hi = std::max(hi, codes[i]);
+    }
+    return {lo, hi};
+}
+
+std::string describe(const CodeView& f) {
     return std::to_string(f.width) + "x" + std::to_string(f.height) + "x" +
            std::to_string(f.channels) + " " + std::to_string(f.bits) + "-bit";
 }
 
 // Frame 0 sets the shape every frame must have: non-empty, 1 or 3 channels, 8 or 16 bits.
-Result<void> check_first_frame(const CodeImage& f0) {
+Result<void> check_first_frame(const CodeView& f0) {
     if (f0.width <= 0 || f0.height <= 0) {
         return make_error(ErrorCode::kInvalidData, "frame 0", "empty image");
     }
@@ -85,7 +98,7 @@ Result<void> check_first_frame(const CodeImage& f0) {
 
 // Frame j: frame 0's shape, one code per sample, codes within the bit depth, and neither
 // entirely black nor entirely clipped (such a frame carries no equation of D&M eq. 3).
-Result<void> check_frame(const CodeImage& f, const CodeImage& f0, size_t j) {
+Result<void> check_frame(const CodeView& f, const CodeView& f0, size_t j) {
     const std::string where = "frame " + std::to_string(j);
     if (f.width != f0.width || f.height != f0.height || f.channels != f0.channels ||
         f.bits != f0.bits) {
@@ -93,24 +106,22 @@ Result<void> check_frame(const CodeImage& f, const CodeImage& f0, size_t j) {
                           where,
                           "is " + describe(f) + " but frame 0 is " + describe(f0));
     }
-    if (f.data.size() != f.pixel_count() * static_cast<size_t>(f.channels)) {
+    const size_t values = f.codes8 || f.codes16 ? f.size : 0;
+    if (values != f.pixel_count() * static_cast<size_t>(f.channels)) {
         return make_error(ErrorCode::kInvalidData,
                           where,
-                          "holds " + std::to_string(f.data.size()) + " values, expected " +
+                          "holds " + std::to_string(values) + " values, expected " +
                               std::to_string(f.pixel_count() * f.channels));
     }
     const int zmax = f.levels() - 1;
     // The smallest and largest code in one branch-free (vectorised) pass; the first code
     // beyond the maximum is looked for only when there is one.
-    uint16_t lo = std::numeric_limits<uint16_t>::max();
-    uint16_t hi = 0;
-    for (const uint16_t z : f.data) {
-        lo = std::min(lo, z);
-        hi = std::max(hi, z);
-    }
+    const auto [lo, hi] = f.codes8 ? code_range(f.codes8, values) : code_range(f.codes16, values);
     if (hi > zmax) {
-        const uint16_t z =
-            *std::find_if(f.data.begin(), f.data.end(), [zmax](uint16_t v) { return v > zmax; });
+        uint16_t z = 0;
+        for (size_t i = 0; i < values && z <= zmax; ++i) {
+            z = f.codes8 ? f.codes8[i] : f.codes16[i];
+        }
         return make_error(ErrorCode::kInvalidData,
                           where,
                           "code value " + std::to_string(z) + " exceeds the " +
@@ -129,7 +140,7 @@ Result<void> check_frame(const CodeImage& f, const CodeImage& f0, size_t j) {
     return {};
 }
 
-Result<void> check_inputs(std::span<const CodeImage> frames,
+Result<void> check_inputs(std::span<const CodeView> frames,
                           std::span<const double> exposure_values) {
     HDR_RETURN_IF_ERROR(check_exposures(frames.size(), exposure_values));
     HDR_RETURN_IF_ERROR(check_first_frame(frames[0]));
@@ -156,7 +167,7 @@ struct ChannelProblem {
 
 // Channel c's observations Z_ij of the samples, binned by `shift` bits to L levels.
 // kInvalidData if no sample has two equations of non-zero weight.
-Result<ChannelProblem> make_channel_problem(std::span<const CodeImage> frames,
+Result<ChannelProblem> make_channel_problem(std::span<const CodeView> frames,
                                             std::span<const double> exposure_values,
                                             const std::vector<SamplePixel>& samples,
                                             Weighting weighting,
@@ -859,11 +870,24 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
                                                std::span<const double> exposure_values,
                                                const DebevecParams& params,
                                                const ProgressFn& progress) {
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        views.push_back(CodeView::of(f));
+    }
+    return recover_response_debevec(
+        std::span<const CodeView>(views), exposure_values, params, progress);
+}
+
+Result<DebevecResult> recover_response_debevec(std::span<const CodeView> frames,
+                                               std::span<const double> exposure_values,
+                                               const DebevecParams& params,
+                                               const ProgressFn& progress) {
     const auto t0 = std::chrono::steady_clock::now();
     HDR_RETURN_IF_ERROR(params.validate());
     HDR_RETURN_IF_ERROR(check_inputs(frames, exposure_values));
 
-    const CodeImage& f0 = frames[0];
+    const CodeView& f0 = frames[0];
     const int codes = f0.levels();
     DebevecResult result;
     if (f0.bits == 16 && params.sixteen_bit == SixteenBitMode::kLinear) {

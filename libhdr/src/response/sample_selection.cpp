@@ -26,7 +26,7 @@ constexpr double kCandidatesPerSample = 16.0;
 // Largest 3×3 neighbourhood range (max − min) over channels at (x, y), in code values, with
 // the border replicated. Evaluated only at the candidates (a few per sample), so a direct loop
 // beats a whole-image morphology pass (cv::dilate/erode took ~200 ms on a 512×768 frame).
-uint16_t local_range(const CodeImage& f, int x, int y) {
+uint16_t local_range(const CodeView& f, int x, int y) {
     uint16_t r = 0;
     for (int c = 0; c < f.channels; ++c) {
         uint16_t hi = 0;
@@ -51,7 +51,7 @@ SamplePixel to_pixel(uint32_t p, int width) {
 }
 
 /// local_range at pixel index p = y·width + x.
-uint16_t local_range_at(const CodeImage& f, uint32_t p) {
+uint16_t local_range_at(const CodeView& f, uint32_t p) {
     const SamplePixel px = to_pixel(p, f.width);
     return local_range(f, px.x, px.y);
 }
@@ -63,8 +63,8 @@ struct Candidates {
     std::vector<uint32_t> key;
 };
 
-Candidates find_candidates(std::span<const CodeImage> frames, int count, uint64_t seed) {
-    const CodeImage& f0 = frames[0];
+Candidates find_candidates(std::span<const CodeView> frames, int count, uint64_t seed) {
+    const CodeView& f0 = frames[0];
     const int ch = f0.channels;
     const int zmax = f0.levels() - 1;
     // A regular lattice (seeded offset) with about kCandidatesPerSample pixels per requested
@@ -81,12 +81,13 @@ Candidates find_candidates(std::span<const CodeImage> frames, int count, uint64_
             const size_t p = static_cast<size_t>(y) * f0.width + x;
             bool some_frame_unclipped = false;
             uint32_t sum = 0;
-            for (const CodeImage& f : frames) {
-                const uint16_t* px = f.data.data() + p * static_cast<size_t>(ch);
+            for (const CodeView& f : frames) {
+                const size_t i = p * static_cast<size_t>(ch);
                 bool unclipped = true;
                 for (int c = 0; c < ch; ++c) {
-                    sum += px[c];
-                    unclipped = unclipped && px[c] > 0 && px[c] < zmax;
+                    const int z = f.codes8 ? f.codes8[i + c] : f.codes16[i + c];
+                    sum += static_cast<uint32_t>(z);
+                    unclipped = unclipped && z > 0 && z < zmax;
                 }
                 some_frame_unclipped = some_frame_unclipped || unclipped;
             }
@@ -144,7 +145,7 @@ std::vector<size_t> fill_quotas(const std::vector<std::vector<uint32_t>>& member
 /// features (74 % of the Grace probe at a fixed 8 %), and the narrow tonal mix left biases
 /// the fit more than the misalignment it avoids.
 void split_by_roughness(const std::vector<uint32_t>& members,
-                        const CodeImage& ref,
+                        const CodeView& ref,
                         const SampleSelectionParams& params,
                         std::vector<uint32_t>& smooth,
                         std::vector<uint32_t>& rough) {
@@ -199,7 +200,7 @@ std::vector<uint32_t> spread_over_grid(
 void sample_bin(const std::vector<uint32_t>& members,
                 size_t quota,
                 uint64_t bin,
-                const CodeImage& ref,
+                const CodeView& ref,
                 const SampleSelectionParams& params,
                 std::vector<SamplePixel>& out,
                 SampleSelectionReport& report) {
@@ -262,12 +263,25 @@ std::vector<SamplePixel> select_samples(std::span<const CodeImage> frames,
                                         std::span<const double> exposure_values,
                                         const SampleSelectionParams& params,
                                         SampleSelectionReport* report) {
+    std::vector<CodeView> views;
+    views.reserve(frames.size());
+    for (const CodeImage& f : frames) {
+        views.push_back(CodeView::of(f));
+    }
+    return select_samples(std::span<const CodeView>(views), exposure_values, params, report);
+}
+
+std::vector<SamplePixel> select_samples(std::span<const CodeView> frames,
+                                        std::span<const double> exposure_values,
+                                        const SampleSelectionParams& params,
+                                        SampleSelectionReport* report) {
     HDR_CHECK(!frames.empty() && frames.size() == exposure_values.size());
     HDR_CHECK(params.validate().ok()) << params.validate().error();
-    const CodeImage& f0 = frames[0];
-    for (const CodeImage& f : frames) {
+    const CodeView& f0 = frames[0];
+    for (const CodeView& f : frames) {
         HDR_CHECK(f.width == f0.width && f.height == f0.height && f.channels == f0.channels &&
-                  f.bits == f0.bits && f.data.size() == f.pixel_count() * f.channels);
+                  f.bits == f0.bits && f.size == f.pixel_count() * f.channels &&
+                  (f.size == 0 || f.codes8 != nullptr || f.codes16 != nullptr));
     }
     SampleSelectionReport rep;
     rep.reference_frame = reference_frame(exposure_values);
@@ -279,7 +293,7 @@ std::vector<SamplePixel> select_samples(std::span<const CodeImage> frames,
             bin_by_brightness(candidates, static_cast<size_t>(params.brightness_bins));
         const std::vector<size_t> quota = fill_quotas(
             members, std::min(candidates.pixel.size(), static_cast<size_t>(params.count)));
-        const CodeImage& ref = frames[static_cast<size_t>(rep.reference_frame)];
+        const CodeView& ref = frames[static_cast<size_t>(rep.reference_frame)];
         out.reserve(static_cast<size_t>(params.count));
         for (size_t b = 0; b < members.size(); ++b) {
             if (quota[b] > 0) {

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace hdr {
@@ -58,6 +59,47 @@ struct CodeView {
                 nullptr,
                 image.data.data(),
                 image.data.size()};
+    }
+};
+
+/// A decoded frame in the storage its codes need: 8-bit codes as bytes (`bytes`, `size`
+/// values), half a CodeImage's 16-bit storage, or else a CodeImage (`wide`). What
+/// io::read_stack_frames gives the merge: a 5 × 12 MP JPEG stack takes 183 MB instead of
+/// 366 MB, and the kernel's zeroing of those fresh pages was a quarter of a whole merge's CPU
+/// (issue #17, docs/measurements.md "#17 (session 6) whole merge"). Read it through view().
+struct CodeFrame {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+    int bits = 8;
+    std::unique_ptr<uint8_t[]> bytes;  ///< the codes as bytes (bits == 8), or null
+    size_t size = 0;                   ///< the number of values in `bytes`
+    CodeImage wide;                    ///< the codes when `bytes` is null
+
+    size_t pixel_count() const { return static_cast<size_t>(width) * height; }
+
+    CodeView view() const {
+        if (!bytes) {
+            return CodeView::of(wide);
+        }
+        return {width, height, channels, bits, bytes.get(), nullptr, size};
+    }
+
+    /// The codes in 16-bit storage (a copy of the bytes, or `wide` moved out); the frame is
+    /// left empty.
+    CodeImage take_wide() {
+        if (!bytes) {
+            return std::move(wide);
+        }
+        CodeImage c;
+        c.width = width;
+        c.height = height;
+        c.channels = channels;
+        c.bits = bits;
+        c.data.assign(bytes.get(), bytes.get() + size);
+        bytes.reset();
+        size = 0;
+        return c;
     }
 };
 

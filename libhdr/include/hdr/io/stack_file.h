@@ -78,6 +78,13 @@ std::vector<ExposureInfo> stack_exposure_infos(std::span<const StackEntry> entri
 /// kInvalidData "b.jpg: 640x480, but a.jpg is 1024x768" (likewise channels, depth).
 Result<std::vector<CodeImage>> read_stack_images(std::span<const std::string> paths);
 
+/// The same frames, the same checks and errors, each in the storage its codes need
+/// (core/code_image.h's CodeFrame): JPEG's 8-bit codes as bytes, decoded straight into them,
+/// half the memory of read_stack_images' frames. A stack whose frames do not all come as
+/// bytes (PNG, TIFF, a JPEG that only OpenCV's decoder takes) has them all in 16-bit storage.
+/// What pipeline::merge_stack reads a stack with (issue #17).
+Result<std::vector<CodeFrame>> read_stack_frames(std::span<const std::string> paths);
+
 struct ManifestEntry {
     std::string output;               ///< resolved output path
     std::string stack;                ///< resolved stack file, or empty when `images` is used

@@ -129,4 +129,13 @@ Result<RefineResult> refine_response(std::span<const CodeImage> frames,
                                      const RefineParams& params = {},
                                      const ProgressFn& progress = {});
 
+/// The same for frames held elsewhere (CodeView, read in place, e.g. 8-bit codes stored as
+/// bytes): the same curve and report as for CodeImages of the same codes (the point sample, or
+/// frames small enough to need none, is copied into CodeImages either way).
+Result<RefineResult> refine_response(std::span<const CodeView> frames,
+                                     std::span<const double> exposures,
+                                     const response::ResponseCurve& initial,
+                                     const RefineParams& params = {},
+                                     const ProgressFn& progress = {});
+
 }  // namespace hdr::merge

@@ -108,11 +108,13 @@ Result<StackMergeResult> merge_frames(std::span<const CodeImage> frames,
                                       const StackMergeParams& params = {},
                                       const StageProgressFn& progress = {});
 
-/// The same for frames held elsewhere (CodeView, read in place). A given or linear response
-/// with `align`, `detect_misalignment` and `deghost` all off merges the views directly (8-bit
-/// frames are never widened); recovery, alignment, the misalignment check and deghosting work
-/// on CodeImages, so for those the views are first copied into them. Same results and errors
-/// as the CodeImage form.
+/// The same for frames held elsewhere (CodeView, read in place). Without `align` and
+/// `deghost` the views are read in place (8-bit frames are never widened): the merge with a
+/// given or linear response, and, for a recovered one, the misalignment check's coarse level,
+/// response recovery and refinement (issue #17: hdr-merge's default on a JPEG stack). The
+/// full-resolution alignment (asked, or when the coarse level does not settle the check) and
+/// deghosting work on CodeImages, so for those the views are first copied into them. Same
+/// results and errors as the CodeImage form.
 Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
                                       std::span<const double> exposures,
                                       const StackMergeParams& params = {},

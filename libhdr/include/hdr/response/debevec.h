@@ -169,4 +169,11 @@ Result<DebevecResult> recover_response_debevec(std::span<const CodeImage> frames
                                                const DebevecParams& params = {},
                                                const ProgressFn& progress = {});
 
+/// The same for frames held elsewhere (core/code_image.h's CodeView, read in place, e.g. 8-bit
+/// codes stored as bytes): the same curve, report and errors as for CodeImages of the same codes.
+Result<DebevecResult> recover_response_debevec(std::span<const CodeView> frames,
+                                               std::span<const double> exposure_values,
+                                               const DebevecParams& params = {},
+                                               const ProgressFn& progress = {});
+
 }  // namespace hdr::response

@@ -84,4 +84,11 @@ std::vector<SamplePixel> select_samples(std::span<const CodeImage> frames,
                                         const SampleSelectionParams& params,
                                         SampleSelectionReport* report = nullptr);
 
+/// The same for frames held elsewhere (CodeView, e.g. 8-bit codes stored as bytes): the same
+/// pixels as for CodeImages of the same codes.
+std::vector<SamplePixel> select_samples(std::span<const CodeView> frames,
+                                        std::span<const double> exposure_values,
+                                        const SampleSelectionParams& params,
+                                        SampleSelectionReport* report = nullptr);
+
 }  // namespace hdr::response
