@@ -362,7 +362,7 @@ int run_opencv_peer(int argc, char** argv, int first) {
 }
 
 /// Our process's stages, in this process, with the calls hdr-merge makes (its defaults):
-/// decode (io::read_stack_images), the alignment check and the preparation of the fit (the
+/// decode (io::read_stack_frames), the alignment check and the preparation of the fit (the
 /// part of merge_frames before its first progress report), response recovery (sampling +
 /// solve: "calibrating"), refinement, merging, and the EXR write. Each stage's wall and CPU
 /// (process CPU time, all threads) is taken at the first progress report of the next stage.
@@ -386,23 +386,29 @@ Stages our_stages(const std::vector<std::string>& files,
         t0 = t1;
         c0 = c1;
     };
-    auto frames = hdr::io::read_stack_images(files);
+    // As pipeline::merge_stack: the frames as bytes (io::read_stack_frames), read in place.
+    auto frames = hdr::io::read_stack_frames(files);
     if (!frames.ok()) {
         std::fprintf(stderr, "%s\n", frames.error().to_string().c_str());
         std::exit(2);
+    }
+    std::vector<hdr::CodeView> views;
+    for (const hdr::CodeFrame& f : *frames) {
+        views.push_back(f.view());
     }
     mark("decode (5 JPEG, parallel)");
     hdr::pipeline::StackParams sp;
     sp.merge.weighting = sp.debevec.weighting;
     std::mutex m;
     std::string stage = "alignment check + fit frames";
-    auto r = hdr::merge::merge_frames(*frames, exposures, sp, [&](std::string_view st, double) {
-        std::lock_guard<std::mutex> lock(m);
-        if (st != stage) {
-            mark(stage);
-            stage = std::string(st);
-        }
-    });
+    auto r = hdr::merge::merge_frames(
+        std::span<const hdr::CodeView>(views), exposures, sp, [&](std::string_view st, double) {
+            std::lock_guard<std::mutex> lock(m);
+            if (st != stage) {
+                mark(stage);
+                stage = std::string(st);
+            }
+        });
     if (!r.ok()) {
         std::fprintf(stderr, "%s\n", r.error().to_string().c_str());
         std::exit(3);

@@ -111,20 +111,23 @@ TEST(Exr, FloatRoundTripIsExactWithLosslessCompression) {
 
 TEST(Exr, HalfRoundTripRoundsToNearestHalf) {
     test::TempDir dir;
-    const Image im = random_image(31, 17, 3, 7);
-    for (ExrCompression c : kLossless) {
-        const std::string path =
-            dir.file(std::string("h") + std::to_string(static_cast<int>(c)) + ".exr");
-        {
-            Result<void> w = write_exr(path, im, options(true, c));
-            ASSERT_TRUE(w.ok()) << w.error();
-        }
-        Result<Image> back = read_exr(path);
-        ASSERT_TRUE(back.ok()) << back.error();
-        // Exactly the nearest half: within half an ulp, i.e. relative error <= 2^-11.
-        EXPECT_LE(test::max_rel_diff(im, *back), std::ldexp(1.0, -11)) << path;
-        for (size_t i = 0; i < im.data().size(); ++i) {
-            ASSERT_EQ(back->data()[i], static_cast<float>(Imath::half(im.data()[i]))) << i;
+    // The writer hands half rows to OpenEXR in bands of 256 (exr.cpp): the tall image takes
+    // three, the last one partial (256 + 256 + 88 rows), and must come back as one image.
+    for (const Image& im : {random_image(31, 17, 3, 7), random_image(5, 600, 3, 8)}) {
+        for (ExrCompression c : kLossless) {
+            const std::string path = dir.file(std::string("h") + std::to_string(im.height()) + "_" +
+                                              std::to_string(static_cast<int>(c)) + ".exr");
+            {
+                Result<void> w = write_exr(path, im, options(true, c));
+                ASSERT_TRUE(w.ok()) << w.error();
+            }
+            Result<Image> back = read_exr(path);
+            ASSERT_TRUE(back.ok()) << back.error();
+            // Exactly the nearest half: within half an ulp, i.e. relative error <= 2^-11.
+            EXPECT_LE(test::max_rel_diff(im, *back), std::ldexp(1.0, -11)) << path;
+            for (size_t i = 0; i < im.data().size(); ++i) {
+                ASSERT_EQ(back->data()[i], static_cast<float>(Imath::half(im.data()[i]))) << i;
+            }
         }
     }
 }

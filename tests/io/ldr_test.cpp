@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -13,6 +14,7 @@
 
 #include "hdr/core/rng.h"
 #include "hdr/io/atomic_file.h"
+#include "hdr/io/stack_file.h"
 
 #include "support/test_support.h"
 
@@ -294,6 +296,62 @@ TEST(LdrJpeg, DirectDecodeGivesOpenCvsPixels) {
         cut.write(whole->data(), static_cast<std::streamsize>(whole->size() / 2));
     }
     expect_as_imdecode(dir.file("cut.jpg"));
+}
+
+/// read_stack_frames' frames hold read_stack_images' codes, as bytes when `bytes`.
+void expect_frames_as_images(const std::vector<std::string>& paths, bool bytes) {
+    Result<std::vector<CodeImage>> images = read_stack_images(paths);
+    Result<std::vector<CodeFrame>> frames = read_stack_frames(paths);
+    ASSERT_TRUE(images.ok() && frames.ok()) << paths[0];
+    ASSERT_EQ(frames->size(), images->size());
+    for (size_t k = 0; k < frames->size(); ++k) {
+        const CodeImage& im = (*images)[k];
+        const CodeView v = (*frames)[k].view();
+        EXPECT_EQ(v.codes8 != nullptr, bytes) << paths[k];
+        ASSERT_EQ(v.width, im.width);
+        ASSERT_EQ(v.height, im.height);
+        ASSERT_EQ(v.channels, im.channels);
+        ASSERT_EQ(v.bits, im.bits);
+        ASSERT_EQ(v.size, im.data.size());
+        for (size_t i = 0; i < v.size; ++i) {
+            ASSERT_EQ(v.codes8 ? v.codes8[i] : v.codes16[i], im.data[i]) << paths[k] << " " << i;
+        }
+    }
+}
+
+TEST(LdrJpeg, StackFramesAsBytesHoldReadLdrsCodes) {
+    test::TempDir dir;
+    const LdrImage colour = random_codes(67, 45, 3, 8, 5);
+    const LdrImage other = random_codes(67, 45, 3, 8, 7);
+    const LdrImage grey = random_codes(67, 45, 1, 8, 6);
+    ASSERT_TRUE(write_ldr(dir.file("a.jpg"), colour, 90).ok());
+    ASSERT_TRUE(write_ldr(dir.file("b.jpg"), other, 90).ok());
+    ASSERT_TRUE(write_ldr(dir.file("a.png"), other).ok());
+    ASSERT_TRUE(write_ldr(dir.file("g1.jpg"), grey, 90).ok());
+    ASSERT_TRUE(write_ldr(dir.file("g2.jpg"), grey, 80).ok());
+    const Result<std::string> whole = read_file(dir.file("b.jpg"));
+    ASSERT_TRUE(whole.ok());
+    {
+        std::ofstream cut(dir.file("cut.jpg"), std::ios::binary);
+        cut.write(whole->data(), static_cast<std::streamsize>(whole->size() / 2));
+    }
+    // JPEGs the direct decode takes: bytes. A PNG, or a damaged JPEG that goes to imdecode,
+    // puts the whole stack in 16-bit storage, with the same codes.
+    expect_frames_as_images({dir.file("a.jpg"), dir.file("b.jpg")}, true);
+    expect_frames_as_images({dir.file("g1.jpg"), dir.file("g2.jpg")}, true);
+    expect_frames_as_images({dir.file("a.jpg"), dir.file("a.png")}, false);
+    expect_frames_as_images({dir.file("a.jpg"), dir.file("cut.jpg")}, false);
+    // The same errors as read_stack_images.
+    for (const std::vector<std::string>& bad :
+         {std::vector<std::string>{dir.file("a.jpg"), dir.file("g1.jpg")},
+          std::vector<std::string>{dir.file("a.jpg"), dir.file("missing.jpg")}}) {
+        Result<std::vector<CodeImage>> images = read_stack_images(bad);
+        Result<std::vector<CodeFrame>> frames = read_stack_frames(bad);
+        ASSERT_FALSE(images.ok());
+        ASSERT_FALSE(frames.ok());
+        EXPECT_EQ(frames.error().code, images.error().code);
+        EXPECT_EQ(frames.error().to_string(), images.error().to_string());
+    }
 }
 
 }  // namespace

@@ -79,16 +79,30 @@ TEST(MergeFrames, ViewsGiveTheCodeImageResultsInEveryMode) {
     for (const ResponseSource src :
          {ResponseSource::kGiven, ResponseSource::kLinear, ResponseSource::kRecover}) {
         for (const bool align : {false, true}) {
-            StackMergeParams sp;
-            sp.response = src;
-            sp.response_curve = s.truth;
-            sp.align = align;
-            auto a = merge_frames(s.frames, s.exposure_values, sp);
-            auto b = merge_frames(std::span<const CodeView>(views), s.exposure_values, sp);
-            ASSERT_TRUE(a.ok() && b.ok()) << static_cast<int>(src) << " " << align;
-            EXPECT_EQ(a->curve.g, b->curve.g);
-            EXPECT_EQ(a->kept, b->kept);
-            expect_same(a->merged.radiance, b->merged.radiance);
+            // Without the misalignment check a recovered response is fitted on the views in
+            // place (recover_response_debevec's and refine_response's CodeView forms), with
+            // refinement on the whole frames and on a point sample (max_pixels below them).
+            for (const size_t refine_pixels : {size_t{1} << 20, size_t{1000}}) {
+                for (const bool detect : {true, false}) {
+                    StackMergeParams sp;
+                    sp.response = src;
+                    sp.response_curve = s.truth;
+                    sp.align = align;
+                    sp.detect_misalignment = detect;
+                    sp.refinement.max_pixels = refine_pixels;
+                    auto a = merge_frames(s.frames, s.exposure_values, sp);
+                    auto b = merge_frames(std::span<const CodeView>(views), s.exposure_values, sp);
+                    ASSERT_TRUE(a.ok() && b.ok()) << static_cast<int>(src) << " " << align;
+                    EXPECT_EQ(a->curve.g, b->curve.g);
+                    EXPECT_EQ(a->kept, b->kept);
+                    expect_same(a->merged.radiance, b->merged.radiance);
+                    if (src == ResponseSource::kRecover) {
+                        ASSERT_TRUE(a->refinement && b->refinement);
+                        EXPECT_EQ(a->refinement->pixel_step, b->refinement->pixel_step);
+                        EXPECT_EQ(a->refinement->rms_after, b->refinement->rms_after);
+                    }
+                }
+            }
         }
     }
     // The counts are checked the same way.
