@@ -6,6 +6,8 @@
 #include "hdr/response/debevec.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -464,6 +466,58 @@ TEST(Debevec, ParseRobustLoss) {
     EXPECT_NE(bad.error().message.find("valid: none, huber, cauchy"), std::string::npos);
     for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
         EXPECT_EQ(*parse_robust_loss(to_string(l)), l);
+    }
+}
+
+/// `frames` as bytes (CodeView::codes8) in `bytes`.
+std::vector<CodeView> byte_views(const std::vector<CodeImage>& frames,
+                                 std::vector<std::vector<uint8_t>>& bytes) {
+    bytes.clear();
+    std::vector<CodeView> views;
+    for (const CodeImage& f : frames) {
+        bytes.emplace_back(f.data.begin(), f.data.end());
+    }
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const CodeImage& f = frames[k];
+        views.push_back(
+            {f.width, f.height, f.channels, f.bits, bytes[k].data(), nullptr, bytes[k].size()});
+    }
+    return views;
+}
+
+TEST(DebevecViews, BytesGiveTheCodeImageCurveAndErrors) {
+    // Frames of 98,304 values: two of the input check's blocks, whose scan may stop after the
+    // first (debevec.cpp code_range): a frame black or clipped but for its last code is not
+    // "entirely" so, and a whole one still is.
+    test::SyntheticStackParams sp;
+    sp.frames = 3;
+    const test::SyntheticStack s =
+        test::make_synthetic_stack(test::make_procedural_radiance(256, 128), sp);
+    std::vector<std::vector<uint8_t>> bytes;
+    const std::vector<CodeView> views = byte_views(s.frames, bytes);
+    auto a = recover_response_debevec(s.frames, s.exposure_values);
+    auto b = recover_response_debevec(std::span<const CodeView>(views), s.exposure_values);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(a->curve.g, b->curve.g);
+    EXPECT_EQ(a->report.samples_used, b->report.samples_used);
+    for (const uint16_t fill : {uint16_t{0}, uint16_t{255}}) {
+        std::vector<CodeImage> f = s.frames;
+        std::fill(f[1].data.begin(), f[1].data.end(), fill);
+        for (const bool whole : {true, false}) {
+            if (!whole) {
+                f[1].data.back() = 128;
+            }
+            auto wide = recover_response_debevec(f, s.exposure_values);
+            auto in_bytes = recover_response_debevec(
+                std::span<const CodeView>(byte_views(f, bytes)), s.exposure_values);
+            ASSERT_EQ(wide.ok(), in_bytes.ok()) << fill << " " << whole;
+            if (!wide.ok()) {
+                EXPECT_EQ(wide.error().to_string(), in_bytes.error().to_string());
+            }
+            const std::string entirely = fill == 0 ? "entirely black" : "entirely clipped";
+            EXPECT_EQ(!wide.ok() && wide.error().message.find(entirely) != std::string::npos, whole)
+                << fill << " " << whole;
+        }
     }
 }
 

@@ -61,14 +61,27 @@ Result<void> check_exposures(size_t frame_count, std::span<const double> exposur
     return {};
 }
 
-/// The smallest and largest of `n` codes, in one branch-free (vectorised) pass.
+/// The smallest and largest of `n` codes, in branch-free (vectorised) blocks. When no code of
+/// type T can exceed `zmax` (bytes, or 16-bit codes of a 16-bit frame) only "all black" and
+/// "all clipped" remain to be found, so the scan stops at the first block after which some
+/// code is above 0 and some below zmax: the range then fails neither test, as the whole
+/// frame's would not (issue #17: a full pass over every frame, on one thread, was part of
+/// calibration's wall time).
 template <typename T>
-std::pair<uint16_t, uint16_t> code_range(const T* codes, size_t n) {
+std::pair<uint16_t, uint16_t> code_range(const T* codes, size_t n, int zmax) {
+    constexpr size_t kBlock = size_t{1} << 16;
+    const bool can_stop = zmax >= std::numeric_limits<T>::max();
     T lo = std::numeric_limits<T>::max();
     T hi = 0;
-    for (size_t i = 0; i < n; ++i) {
-        lo = std::min(lo, codes[i]);
-        hi = std::max(hi, codes[i]);
+    for (size_t b = 0; b < n; b += kBlock) {
+        const size_t e = std::min(n, b + kBlock);
+        for (size_t i = b; i < e; ++i) {
+            lo = std::min(lo, codes[i]);
+            hi = std::max(hi, codes[i]);
+        }
+        if (can_stop && hi > 0 && lo < zmax) {
+            break;
+        }
     }
     return {lo, hi};
 }
@@ -114,9 +127,10 @@ Result<void> check_frame(const CodeView& f, const CodeView& f0, size_t j) {
                               std::to_string(f.pixel_count() * f.channels));
     }
     const int zmax = f.levels() - 1;
-    // The smallest and largest code in one branch-free (vectorised) pass; the first code
-    // beyond the maximum is looked for only when there is one.
-    const auto [lo, hi] = f.codes8 ? code_range(f.codes8, values) : code_range(f.codes16, values);
+    // The smallest and largest code (code_range); the first code beyond the maximum is
+    // looked for only when there is one.
+    const auto [lo, hi] =
+        f.codes8 ? code_range(f.codes8, values, zmax) : code_range(f.codes16, values, zmax);
     if (hi > zmax) {
         uint16_t z = 0;
         for (size_t i = 0; i < values && z <= zmax; ++i) {
