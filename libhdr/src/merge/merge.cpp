@@ -577,6 +577,15 @@ Result<MergeResult> merge_exposures(std::span<const CodeView> frames,
                                     const ResponseCurve& response,
                                     const MergeParams& params,
                                     const ProgressFn& progress) {
+    return detail::merge_exposures_into(frames, exposures, response, params, progress, Image());
+}
+
+Result<MergeResult> detail::merge_exposures_into(std::span<const CodeView> frames,
+                                                 std::span<const double> exposures,
+                                                 const ResponseCurve& response,
+                                                 const MergeParams& params,
+                                                 const ProgressFn& progress,
+                                                 Image radiance) {
     HDR_CHECK(frames.size() == exposures.size())
         << frames.size() << " frames, " << exposures.size() << " exposures";
     HDR_RETURN_IF_ERROR(check_inputs(frames, exposures, response, params));
@@ -592,7 +601,13 @@ Result<MergeResult> merge_exposures(std::span<const CodeView> frames,
                            params.mean == MergeMean::kLog);
 
     MergeResult result;
-    result.radiance = Image(width, height, nc);
+    // Every value of the map is written below, so a map made ahead (zero-filled as any new
+    // Image) gives the same result as a new one.
+    if (radiance.width() == width && radiance.height() == height && radiance.channels() == nc) {
+        result.radiance = std::move(radiance);
+    } else {
+        result.radiance = Image(width, height, nc);
+    }
     if (params.confidence) {
         result.confidence = Image(width, height, nc);
     }

@@ -12,6 +12,8 @@
 
 #include "hdr/core/code_image.h"
 #include "hdr/core/error.h"
+#include "hdr/core/image.h"
+#include "hdr/core/progress.h"
 #include "hdr/merge/merge.h"
 #include "hdr/response/response_curve.h"
 
@@ -23,6 +25,17 @@ Result<void> check_merge_inputs(std::span<const CodeImage> frames,
                                 std::span<const double> exposures,
                                 const response::ResponseCurve& response,
                                 const MergeParams& params);
+
+/// merge_exposures writing the radiance map into `radiance` when it is already width x height
+/// x channels of the frames (an Image made ahead, e.g. while the response is being fitted, so
+/// that the kernel's zeroing of its fresh pages fills idle cores: merge_frames, issue #17);
+/// anything else is replaced by a new Image. The same result as merge_exposures.
+Result<MergeResult> merge_exposures_into(std::span<const CodeView> frames,
+                                         std::span<const double> exposures,
+                                         const response::ResponseCurve& response,
+                                         const MergeParams& params,
+                                         const ProgressFn& progress,
+                                         Image radiance);
 
 /// Frame indices from the shortest to the longest exposure value (ties in input order), and
 /// where `reference` stands in that order: alignment and deghosting chain outwards from it.

@@ -11,6 +11,9 @@
 #include <vector>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
+
+#include "merge/merge_impl.h"
 
 namespace hdr::merge {
 namespace {
@@ -443,12 +446,28 @@ Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
             StackMergeResult out;
             out.kept.resize(frames.size());
             std::iota(out.kept.begin(), out.kept.end(), 0);
-            HDR_RETURN_IF_ERROR(
-                recover_response(frames, exposures, params, params.merge, progress, &out));
-            HDR_ASSIGN_OR_RETURN(
-                out.merged,
-                merge_exposures(
-                    frames, exposures, out.curve, params.merge, stage(progress, "merging")));
+            // The radiance map is made while the response is fitted: the kernel's zeroing of
+            // its fresh pages (147 MB for 12 MP, a tenth of a whole merge's CPU) then fills
+            // the cores the fit leaves idle (three channel solves on two cores, the serial
+            // sample selection) instead of following it (issue #17, docs/measurements.md
+            // "#17 (session 6) whole merge"). With one thread asked for, in turn as before.
+            Image map;
+            tbb::task_group ahead;
+            if (params.merge.threads != 1) {
+                ahead.run(
+                    [&map, &f0 = frames[0]] { map = Image(f0.width, f0.height, f0.channels); });
+            }
+            Result<void> fitted =
+                recover_response(frames, exposures, params, params.merge, progress, &out);
+            ahead.wait();
+            HDR_RETURN_IF_ERROR(fitted);
+            HDR_ASSIGN_OR_RETURN(out.merged,
+                                 detail::merge_exposures_into(frames,
+                                                              exposures,
+                                                              out.curve,
+                                                              params.merge,
+                                                              stage(progress, "merging"),
+                                                              std::move(map)));
             return out;
         }
     }
