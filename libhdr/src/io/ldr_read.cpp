@@ -8,7 +8,9 @@
 // JPEG first goes through libjpeg(-turbo) directly, the library OpenCV's JpegDecoder calls, with
 // the settings that decoder uses (libjpeg's defaults: JDCT_ISLOW, fancy upsampling; RGB or grey
 // out, so the same pixels: tests/io/ldr_test.cpp compares them with cv::imdecode), decoding
-// straight into the frame's 16-bit buffer a few rows at a time. Through imdecode a 12 MP frame
+// straight into the frame's 16-bit buffer a few rows at a time, or, for read_stack_frames'
+// CodeFrame, into its bytes as libjpeg writes them (half the memory, no widening: issue #17,
+// docs/measurements.md "#17 (session 6) whole merge"). Through imdecode a 12 MP frame
 // made a 37 MB BGR Mat, a second one for the swap to RGB and then the 73 MB CodeImage, three
 // passes and 147 MB of fresh pages per frame (issue #17: docs/measurements.md "#17 (session
 // 5) whole merge"). Anything that direct path does not take exactly as OpenCV would (CMYK,
