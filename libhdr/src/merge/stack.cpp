@@ -427,6 +427,18 @@ Result<response::ResponseCurve> fixed_curve(const StackMergeParams& params, int 
     return params.response_curve;
 }
 
+/// Whether every view holds codes (non-empty, 1 or 3 channels) of frame 0's shape: a map of
+/// that shape can be made ahead. Anything else is left to the checks of the steps, which name it.
+bool frames_alike(std::span<const CodeView> frames) {
+    const CodeView& f0 = frames[0];
+    return std::all_of(frames.begin(), frames.end(), [&](const CodeView& f) {
+        return f.width > 0 && f.height > 0 && (f.channels == 1 || f.channels == 3) &&
+               f.width == f0.width && f.height == f0.height && f.channels == f0.channels &&
+               (f.codes8 != nullptr || f.codes16 != nullptr) &&
+               f.size == f.pixel_count() * static_cast<size_t>(f.channels);
+    });
+}
+
 }  // namespace
 
 Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
@@ -453,7 +465,7 @@ Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
             // "#17 (session 6) whole merge"). With one thread asked for, in turn as before.
             Image map;
             tbb::task_group ahead;
-            if (params.merge.threads != 1) {
+            if (params.merge.threads != 1 && frames_alike(frames)) {
                 ahead.run(
                     [&map, &f0 = frames[0]] { map = Image(f0.width, f0.height, f0.channels); });
             }
