@@ -109,6 +109,29 @@ TEST(MergeFrames, ViewsGiveTheCodeImageResultsInEveryMode) {
     auto few = merge_frames(std::span<const CodeView>(views).first(1), s.exposure_values);
     ASSERT_FALSE(few.ok());
     EXPECT_EQ(few.error().code, ErrorCode::kInvalidArgument);
+    // Malformed views recovered in place (no misalignment check) give the CodeImage form's
+    // error, not an abort while the radiance map is made ahead.
+    StackMergeParams in_place;
+    in_place.detect_misalignment = false;
+    std::vector<CodeImage> bad_frames = s.frames;
+    std::vector<CodeView> bad = views;
+    bad_frames[1].channels = 4;
+    bad[1].channels = 4;
+    bad_frames[1].data.resize(bad_frames[1].pixel_count() * 4);
+    bad[1].size = bad_frames[1].data.size();
+    bytes[1].resize(bad[1].size);
+    bad[1].codes8 = bytes[1].data();
+    auto a = merge_frames(bad_frames, s.exposure_values, in_place);
+    auto b = merge_frames(std::span<const CodeView>(bad), s.exposure_values, in_place);
+    ASSERT_FALSE(a.ok());
+    ASSERT_FALSE(b.ok());
+    EXPECT_EQ(a.error().to_string(), b.error().to_string());
+    bad = views;
+    bad[0].channels = 0;  // no Image of frame 0's shape exists
+    auto shapeless = merge_frames(std::span<const CodeView>(bad), s.exposure_values, in_place);
+    ASSERT_FALSE(shapeless.ok());
+    EXPECT_EQ(shapeless.error().code, ErrorCode::kInvalidData);
+    EXPECT_NE(shapeless.error().message.find("0 channels"), std::string::npos) << shapeless.error();
 }
 
 TEST(MergeFrames, LinearWithAlignmentAndAGivenResponse) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// read_stack_images (hdr/io/stack_file.h), apart from the stack and manifest parsers in
-// stack_file.cpp: it alone decodes frames (ldr_read.cpp, OpenCV imgcodecs), and the CLIs'
-// shared --manifest/--shard code reaches those parsers from every tool, tone-map included,
+// read_stack_images and read_stack_frames (hdr/io/stack_file.h), apart from the stack and manifest
+// parsers in stack_file.cpp: it alone decodes frames (ldr_read.cpp, OpenCV imgcodecs), and the
+// CLIs' shared --manifest/--shard code reaches those parsers from every tool, tone-map included,
 // which must not load imgcodecs at start-up (issue #19).
 #include <algorithm>
 #include <optional>
