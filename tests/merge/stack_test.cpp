@@ -79,22 +79,59 @@ TEST(MergeFrames, ViewsGiveTheCodeImageResultsInEveryMode) {
     for (const ResponseSource src :
          {ResponseSource::kGiven, ResponseSource::kLinear, ResponseSource::kRecover}) {
         for (const bool align : {false, true}) {
-            StackMergeParams sp;
-            sp.response = src;
-            sp.response_curve = s.truth;
-            sp.align = align;
-            auto a = merge_frames(s.frames, s.exposure_values, sp);
-            auto b = merge_frames(std::span<const CodeView>(views), s.exposure_values, sp);
-            ASSERT_TRUE(a.ok() && b.ok()) << static_cast<int>(src) << " " << align;
-            EXPECT_EQ(a->curve.g, b->curve.g);
-            EXPECT_EQ(a->kept, b->kept);
-            expect_same(a->merged.radiance, b->merged.radiance);
+            // Without the misalignment check a recovered response is fitted on the views in
+            // place (recover_response_debevec's and refine_response's CodeView forms), with
+            // refinement on the whole frames and on a point sample (max_pixels below them).
+            for (const size_t refine_pixels : {size_t{1} << 20, size_t{1000}}) {
+                for (const bool detect : {true, false}) {
+                    StackMergeParams sp;
+                    sp.response = src;
+                    sp.response_curve = s.truth;
+                    sp.align = align;
+                    sp.detect_misalignment = detect;
+                    sp.refinement.max_pixels = refine_pixels;
+                    auto a = merge_frames(s.frames, s.exposure_values, sp);
+                    auto b = merge_frames(std::span<const CodeView>(views), s.exposure_values, sp);
+                    ASSERT_TRUE(a.ok() && b.ok()) << static_cast<int>(src) << " " << align;
+                    EXPECT_EQ(a->curve.g, b->curve.g);
+                    EXPECT_EQ(a->kept, b->kept);
+                    expect_same(a->merged.radiance, b->merged.radiance);
+                    if (src == ResponseSource::kRecover) {
+                        ASSERT_TRUE(a->refinement && b->refinement);
+                        EXPECT_EQ(a->refinement->pixel_step, b->refinement->pixel_step);
+                        EXPECT_EQ(a->refinement->rms_after, b->refinement->rms_after);
+                    }
+                }
+            }
         }
     }
     // The counts are checked the same way.
     auto few = merge_frames(std::span<const CodeView>(views).first(1), s.exposure_values);
     ASSERT_FALSE(few.ok());
     EXPECT_EQ(few.error().code, ErrorCode::kInvalidArgument);
+    // Malformed views recovered in place (no misalignment check) give the CodeImage form's
+    // error, not an abort while the radiance map is made ahead.
+    StackMergeParams in_place;
+    in_place.detect_misalignment = false;
+    std::vector<CodeImage> bad_frames = s.frames;
+    std::vector<CodeView> bad = views;
+    bad_frames[1].channels = 4;
+    bad[1].channels = 4;
+    bad_frames[1].data.resize(bad_frames[1].pixel_count() * 4);
+    bad[1].size = bad_frames[1].data.size();
+    bytes[1].resize(bad[1].size);
+    bad[1].codes8 = bytes[1].data();
+    auto a = merge_frames(bad_frames, s.exposure_values, in_place);
+    auto b = merge_frames(std::span<const CodeView>(bad), s.exposure_values, in_place);
+    ASSERT_FALSE(a.ok());
+    ASSERT_FALSE(b.ok());
+    EXPECT_EQ(a.error().to_string(), b.error().to_string());
+    bad = views;
+    bad[0].channels = 0;  // no Image of frame 0's shape exists
+    auto shapeless = merge_frames(std::span<const CodeView>(bad), s.exposure_values, in_place);
+    ASSERT_FALSE(shapeless.ok());
+    EXPECT_EQ(shapeless.error().code, ErrorCode::kInvalidData);
+    EXPECT_NE(shapeless.error().message.find("0 channels"), std::string::npos) << shapeless.error();
 }
 
 TEST(MergeFrames, LinearWithAlignmentAndAGivenResponse) {

@@ -57,7 +57,8 @@ struct StackParams : merge::StackMergeParams {
     std::string response_file;
 };
 
-/// Reads `images` (8/16-bit JPEG, PNG, TIFF; io::read_stack_images), taken with relative
+/// Reads `images` (8/16-bit JPEG, PNG, TIFF; io::read_stack_frames: 8-bit JPEGs as bytes,
+/// merged in place), taken with relative
 /// exposure values `exposures` (seconds or t·ISO/N²; io::check_exposure_values), and merges
 /// them with merge::merge_frames. Frames may share an exposure value (they are averaged).
 /// Errors name the file at fault: one image only (kInvalidData), counts that differ or an
