@@ -58,13 +58,13 @@ struct StackParams : merge::StackMergeParams {
 };
 
 /// Reads `images` (8/16-bit JPEG, PNG, TIFF; io::read_stack_frames: 8-bit JPEGs as bytes,
-/// merged in place), taken with relative
-/// exposure values `exposures` (seconds or t·ISO/N²; io::check_exposure_values), and merges
-/// them with merge::merge_frames. Frames may share an exposure value (they are averaged).
-/// Errors name the file at fault: one image only (kInvalidData), counts that differ or an
-/// image given twice (kInvalidArgument), invalid or all-equal exposure values,
-/// unreadable or mismatched frames, an unreadable response file or one whose level count does
-/// not fit the frames; and merge_frames' errors (failed calibration or merge).
+/// merged in place), taken with relative exposure values `exposures` (seconds or t·ISO/N²;
+/// io::check_exposure_values), and merges them with merge::merge_frames. Frames may share an
+/// exposure value (they are averaged). Errors name the file at fault: one image only
+/// (kInvalidData), counts that differ or an image given twice (kInvalidArgument), invalid or
+/// all-equal exposure values, unreadable or mismatched frames, an unreadable response file or one
+/// whose level count does not fit the frames; and merge_frames' errors (failed calibration or
+/// merge).
 Result<merge::StackMergeResult> merge_stack(std::span<const std::string> images,
                                             std::span<const double> exposures,
                                             const StackParams& params = {},
