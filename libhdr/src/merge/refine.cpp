@@ -630,26 +630,51 @@ Result<RefineResult> refine_sampled(std::span<const CodeImage> frames,
 
 }  // namespace
 
+namespace {
+
+// Both public forms: `whole` holds the frames as CodeImages when the caller has them (a frame
+// small enough to need no point sample is then fitted without a copy), else it is empty.
+Result<RefineResult> refine_views(std::span<const CodeView> frames,
+                                  std::span<const CodeImage> whole,
+                                  std::span<const double> exposures,
+                                  const response::ResponseCurve& initial,
+                                  const RefineParams& params,
+                                  const ProgressFn& progress) {
+    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
+    HDR_RETURN_IF_ERROR(params.validate());
+    const auto start = std::chrono::steady_clock::now();
+    // Big frames: fit on a regular point sample (RefineParams::max_pixels).
+    const int step = pixel_step(frames, params.max_pixels);
+    if (step > 1) {
+        const std::vector<CodeImage> sampled = point_sample(frames, step, params.merge.threads);
+        return refine_sampled(sampled, step, exposures, initial, params, progress, start);
+    }
+    if (!whole.empty()) {
+        return refine_sampled(whole, step, exposures, initial, params, progress, start);
+    }
+    // Views of at most max_pixels pixels: copied into 16-bit storage, as small as the point
+    // sample of a big frame.
+    std::vector<CodeImage> copies;
+    copies.reserve(frames.size());
+    for (const CodeView& v : frames) {
+        copies.push_back(v.copy());
+    }
+    return refine_sampled(copies, step, exposures, initial, params, progress, start);
+}
+
+}  // namespace
+
 Result<RefineResult> refine_response(std::span<const CodeImage> frames,
                                      std::span<const double> exposures,
                                      const response::ResponseCurve& initial,
                                      const RefineParams& params,
                                      const ProgressFn& progress) {
-    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
-    HDR_RETURN_IF_ERROR(params.validate());
-    const auto start = std::chrono::steady_clock::now();
     std::vector<CodeView> views;
     views.reserve(frames.size());
     for (const CodeImage& f : frames) {
         views.push_back(CodeView::of(f));
     }
-    // Big frames: fit on a regular point sample (RefineParams::max_pixels).
-    const int step = pixel_step(views, params.max_pixels);
-    if (step == 1) {
-        return refine_sampled(frames, step, exposures, initial, params, progress, start);
-    }
-    const std::vector<CodeImage> sampled = point_sample(views, step, params.merge.threads);
-    return refine_sampled(sampled, step, exposures, initial, params, progress, start);
+    return refine_views(views, frames, exposures, initial, params, progress);
 }
 
 Result<RefineResult> refine_response(std::span<const CodeView> frames,
@@ -657,29 +682,7 @@ Result<RefineResult> refine_response(std::span<const CodeView> frames,
                                      const response::ResponseCurve& initial,
                                      const RefineParams& params,
                                      const ProgressFn& progress) {
-    HDR_CHECK(frames.size() == exposures.size()) << frames.size() << " vs " << exposures.size();
-    HDR_RETURN_IF_ERROR(params.validate());
-    const auto start = std::chrono::steady_clock::now();
-    const int step = pixel_step(frames, params.max_pixels);
-    std::vector<CodeImage> sampled;
-    if (step > 1) {
-        sampled = point_sample(frames, step, params.merge.threads);
-    } else {
-        // Frames of at most max_pixels pixels: copied into 16-bit storage, as small as the
-        // point sample of a big frame.
-        for (const CodeView& v : frames) {
-            CodeImage c;
-            c.width = v.width;
-            c.height = v.height;
-            c.channels = v.channels;
-            c.bits = v.bits;
-            const size_t n = v.codes8 || v.codes16 ? v.size : 0;
-            c.data = v.codes8 ? std::vector<uint16_t>(v.codes8, v.codes8 + n)
-                              : std::vector<uint16_t>(v.codes16, v.codes16 + n);
-            sampled.push_back(std::move(c));
-        }
-    }
-    return refine_sampled(sampled, step, exposures, initial, params, progress, start);
+    return refine_views(frames, {}, exposures, initial, params, progress);
 }
 
 }  // namespace hdr::merge

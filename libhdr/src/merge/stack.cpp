@@ -488,15 +488,7 @@ Result<StackMergeResult> merge_frames(std::span<const CodeView> frames,
         std::vector<CodeImage> copies;
         copies.reserve(frames.size());
         for (const CodeView& v : frames) {
-            CodeImage c;
-            c.width = v.width;
-            c.height = v.height;
-            c.channels = v.channels;
-            c.bits = v.bits;
-            const size_t n = v.codes8 || v.codes16 ? v.size : 0;
-            c.data = v.codes8 ? std::vector<uint16_t>(v.codes8, v.codes8 + n)
-                              : std::vector<uint16_t>(v.codes16, v.codes16 + n);
-            copies.push_back(std::move(c));
+            copies.push_back(v.copy());
         }
         return merge_frames(std::span<const CodeImage>(copies), exposures, params, progress);
     }

@@ -320,10 +320,30 @@ private:
         return !(c_.max_depth > 0 && ++p.depth > c_.max_depth);
     }
 
+    // Where a flight of length t from p.o along p.d ends: inside the body (`scatter`), or else
+    // at the distance `tb` where the ray leaves it, with the normal `n` there. A flight that
+    // ends strictly inside the (convex) body cannot have crossed its boundary, so the exit
+    // intersection is only needed otherwise.
+    struct Flight {
+        bool scatter;
+        float tb;
+        Vec3 n;
+    };
+
+    static Flight fly(const Body& body, const Path& p, float t) {
+        Flight f{t < kInf && body.shape.contains(p.o + t * p.d), 0.0f, Vec3::Zero()};
+        if (!f.scatter) {
+            float t0, t1;
+            Vec3 n0;
+            const bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &f.n);
+            f.tb = hit ? std::max(t1, 0.0f) : 0.0f;
+            f.scatter = t < f.tb;
+        }
+        return f;
+    }
+
     // Inside the body: a free flight sampled with the hero's σ_t, t = −ln(1 − ξ) / σ_t,0,
-    // which ends at a scattering vertex or at the boundary. A flight that ends strictly inside
-    // the (convex) body cannot have crossed its boundary, so the exit intersection is only
-    // needed otherwise.
+    // which ends at a scattering vertex or at the boundary (fly).
     bool medium_step(Path& p, Rng& rng) const {
         if (p.guided) {
             return guided_medium_step(p, rng);
@@ -335,15 +355,7 @@ private:
         float u = rng.uniform_float();
         // 1 − u is exact for u = k 2^-24, so log(1 − u) loses nothing to log1p.
         float t = pm_.sigma_t[0] > 0.0f ? -std::log(1.0f - u) * pm_.inv_sigma_t0 : kInf;
-        float t0, t1;
-        Vec3 n0, n1;
-        float tb = 0.0f;
-        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
-        if (!scatter) {
-            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
-            tb = hit ? std::max(t1, 0.0f) : 0.0f;
-            scatter = t < tb;
-        }
+        const auto [scatter, tb, n1] = fly(body, p, t);
         if (scatter) {
             return scatter_vertex(p, t, rng);
         }
@@ -423,15 +435,7 @@ private:
         const float sigma0 = pm_.sigma_t[0] * (p.walk_guided ? st[0] : 1.0f);
         const float u = rng.uniform_float();
         float t = sigma0 > 0.0f ? -std::log(1.0f - u) / sigma0 : kInf;
-        float t0, t1;
-        Vec3 n0, n1;
-        float tb = 0.0f;
-        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
-        if (!scatter) {
-            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
-            tb = hit ? std::max(t1, 0.0f) : 0.0f;
-            scatter = t < tb;
-        }
+        const auto [scatter, tb, n1] = fly(body, p, t);
         const float len = scatter ? t : tb;
         const SampledSpectrum ea = -pm_.sigma_t * len;
         const SampledSpectrum eb = ea * st;
@@ -510,15 +514,7 @@ private:
         }
         // The exact piece from `start` to the boundary (as medium_step).
         float t = pm_.sigma_t[0] > 0.0f ? start + tau * pm_.inv_sigma_t0 : kInf;
-        float t0, t1;
-        Vec3 n0, n1;
-        float tb = 0.0f;
-        bool scatter = t < kInf && body.shape.contains(p.o + t * p.d);
-        if (!scatter) {
-            bool hit = body.shape.intersect(p.o, p.d, &t0, &t1, &n0, &n1);
-            tb = hit ? std::max(t1, 0.0f) : 0.0f;
-            scatter = t < tb;
-        }
+        const auto [scatter, tb, n1] = fly(body, p, t);
         if (scatter) {
             return zoned_scatter(p, t, od + pm_.sigma_t * (t - start), false, rng);
         }

@@ -50,6 +50,21 @@ struct CodeView {
         return codes8 ? codes8[i] : codes16[i];
     }
 
+    /// The codes copied into 16-bit storage (empty data for a view without codes).
+    CodeImage copy() const {
+        CodeImage c;
+        c.width = width;
+        c.height = height;
+        c.channels = channels;
+        c.bits = bits;
+        if (codes8) {
+            c.data.assign(codes8, codes8 + size);
+        } else if (codes16) {
+            c.data.assign(codes16, codes16 + size);
+        }
+        return c;
+    }
+
     /// A view of `image` (which must outlive it).
     static CodeView of(const CodeImage& image) {
         return {image.width,
@@ -91,12 +106,7 @@ struct CodeFrame {
         if (!bytes) {
             return std::move(wide);
         }
-        CodeImage c;
-        c.width = width;
-        c.height = height;
-        c.channels = channels;
-        c.bits = bits;
-        c.data.assign(bytes.get(), bytes.get() + size);
+        CodeImage c = view().copy();
         bytes.reset();
         size = 0;
         return c;
