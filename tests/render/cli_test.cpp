@@ -124,11 +124,7 @@ TEST(RenderCli, FlagsThatDoNotActAreRefused) {
     hdr::test::TempDir dir;
     const std::string out = " -o " + dir.file("x.exr");
 
-    struct Case {
-        std::string args, message;
-    };
-
-    const Case cases[] = {
+    const hdr::test::UsageCase cases[] = {
         {"--scene sphere --medium hg --fat 3" + out, "--fat does not apply to --medium hg"},
         {"--scene sphere --albedo 0.5" + out, "--albedo does not apply to image renders"},
         {"--scene sphere --medium water --fat 3" + out, "--fat does not apply to --medium water"},
@@ -144,11 +140,7 @@ TEST(RenderCli, FlagsThatDoNotActAreRefused) {
         {"--scene sphere --medium hg --size 8x8 --spp 1 -o " + dir.file("x.png"),
          "output cannot be PNG (use .exr or .hdr)"},
     };
-    for (const Case& c : cases) {
-        CliRun r = run(c.args);
-        EXPECT_EQ(r.code, 1) << c.args << "\n" << r.out;
-        EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
-    }
+    hdr::test::expect_usage_errors(HDR_RENDER_EXE, cases);
     EXPECT_EQ(dir.entry_count(), 0u);
 }
 
@@ -204,12 +196,8 @@ TEST(RenderCli, DeltaMFlags) {
     ASSERT_TRUE(prov.has_value());
     EXPECT_NE(prov->scene.find("delta_m=0.2"), std::string::npos) << prov->scene;
 
-    struct Case {
-        std::string args, message;
-    };
-
     const std::string out = " -o " + dir.file("x.exr");
-    const Case cases[] = {
+    const hdr::test::UsageCase cases[] = {
         {"--scene sphere --medium hg --delta-m" + out, "--delta-m does not apply to --medium hg"},
         {"--scene sphere --medium milk --delta-m-fraction 0.2" + out,
          "--delta-m-fraction does not apply without --delta-m"},
@@ -218,11 +206,7 @@ TEST(RenderCli, DeltaMFlags) {
         {"--scene sphere --medium milk --delta-m --delta-m-fraction 1.5 --size 8x8" + out,
          "[0, 0.99]"},
     };
-    for (const Case& c : cases) {
-        CliRun e = run(c.args);
-        EXPECT_EQ(e.code, 1) << c.args << "\n" << e.out;
-        EXPECT_NE(e.out.find(c.message), std::string::npos) << c.args << "\n" << e.out;
-    }
+    hdr::test::expect_usage_errors(HDR_RENDER_EXE, cases);
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 

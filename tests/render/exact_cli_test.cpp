@@ -77,12 +77,8 @@ TEST(RenderCli, ExactEfficiencyFlags) {
     ASSERT_TRUE(hero2.ok());
     EXPECT_EQ(hdr::test::max_abs_diff(*hero, *hero2), 0.0);
 
-    struct Case {
-        std::string args, message;
-    };
-
     const std::string out = " -o " + dir.file("x.exr");
-    const Case cases[] = {
+    const hdr::test::UsageCase cases[] = {
         {"--scene sphere --medium milk --bssrdf --hero-after 16" + out,
          "--hero-after does not apply with --bssrdf"},
         {"--scene sphere --medium milk --bssrdf --depth-window" + out,
@@ -93,11 +89,7 @@ TEST(RenderCli, ExactEfficiencyFlags) {
         {"--scene slab --json --spp 100 --depth-window", "--depth-window does not apply"},
         {"--combine a.exr b.exr --hero-after 4" + out, "--hero-after does not apply to --combine"},
     };
-    for (const Case& c : cases) {
-        CliRun e = run(c.args);
-        EXPECT_EQ(e.code, 1) << c.args << "\n" << e.out;
-        EXPECT_NE(e.out.find(c.message), std::string::npos) << c.args << "\n" << e.out;
-    }
+    hdr::test::expect_usage_errors(HDR_RENDER_EXE, cases);
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 

@@ -16,23 +16,6 @@
 namespace hdr::render {
 namespace {
 
-Scene chromatic_cylinder() {
-    Scene s;
-    s.environment = std::make_shared<LightProbe>(builtin_sky());
-    // σ_t varies 6× over the spectrum and the albedo with it (absorbing in the red).
-    auto m = Medium::create_hg(
-        {400.0f, 550.0f, 700.0f}, {24.0f, 10.0f, 4.0f}, {0.05f, 0.2f, 1.0f}, {0.8f, 0.6f, 0.3f});
-    s.body.medium = std::make_shared<Medium>(std::move(m).value());
-    s.body.ior = 1.33f;
-    s.body.shape.kind = ShapeKind::kCylinder;
-    s.body.shape.radius = 1.0f;
-    s.body.shape.half_extent = Eigen::Vector3f(1.0f, 0.8f, 1.0f);
-    s.camera.eye = Eigen::Vector3f(0.5f, 1.0f, 4.0f);
-    s.camera.target = Eigen::Vector3f::Zero();
-    s.camera.vfov_deg = 35.0f;
-    return s;
-}
-
 using test::ChannelMeans;
 
 ChannelMeans image_means(const Scene& s, const RenderParams& p, int seeds) {
@@ -40,7 +23,7 @@ ChannelMeans image_means(const Scene& s, const RenderParams& p, int seeds) {
 }
 
 TEST(ExactEfficiency, HeroAfterAndDepthWindowConvergeToTheDefault) {
-    const Scene s = chromatic_cylinder();
+    const Scene s = test::chromatic_cylinder();
     RenderParams p;
     p.width = p.height = 12;
     p.spp = 48;
@@ -61,7 +44,7 @@ TEST(ExactEfficiency, HeroAfterKeepsTheFurnaceWhite) {
     // so the hero-only switch must leave exactly 1 (a wrong kN factor of the hero-only
     // weights would scale it by 4 or 1/4). (The depth window needs absorption, σ_tr > 0: the
     // test above covers it.)
-    Scene s = chromatic_cylinder();
+    Scene s = test::chromatic_cylinder();
     s.environment = std::make_shared<LightProbe>(LightProbe::constant({1.0f, 1.0f, 1.0f}));
     s.body.medium = std::make_shared<Medium>(Medium::grey(20.0f, 0.0f, 0.5f));
     RenderParams p;
@@ -70,11 +53,7 @@ TEST(ExactEfficiency, HeroAfterKeepsTheFurnaceWhite) {
     p.hero_after = 2;
     auto r = render(s, p);
     ASSERT_TRUE(r.ok());
-    double sum = 0;
-    for (float v : r->image.data()) {
-        sum += v;
-    }
-    EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01);
+    EXPECT_NEAR(test::sample_mean(r->image), 1.0, 0.01);
 }
 
 }  // namespace

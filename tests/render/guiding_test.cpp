@@ -114,36 +114,11 @@ TEST(Guiding, ConservativeSlabWithFresnelConservesEnergy) {
     }
 }
 
-Scene chromatic_cylinder() {
-    Scene s;
-    s.environment = std::make_shared<LightProbe>(builtin_sky());
-    auto m = Medium::create_hg(
-        {400.0f, 550.0f, 700.0f}, {24.0f, 10.0f, 4.0f}, {0.05f, 0.2f, 1.0f}, {0.8f, 0.6f, 0.3f});
-    s.body.medium = std::make_shared<Medium>(std::move(m).value());
-    s.body.ior = 1.33f;
-    s.body.shape.kind = ShapeKind::kCylinder;
-    s.body.shape.radius = 1.0f;
-    s.body.shape.half_extent = Eigen::Vector3f(1.0f, 0.8f, 1.0f);
-    s.camera.eye = Eigen::Vector3f(0.5f, 1.0f, 4.0f);
-    s.camera.target = Eigen::Vector3f::Zero();
-    s.camera.vfov_deg = 35.0f;
-    return s;
-}
-
-void expect_same(const test::ChannelMeans& a, const test::ChannelMeans& b, const char* what) {
-    for (int c = 0; c < 3; ++c) {
-        const double tol = 4.0 * std::hypot(a.se[c], b.se[c]) + 1e-3 * b.mean[c];
-        EXPECT_NEAR(a.mean[c], b.mean[c], tol)
-            << what << ", channel " << c << ": " << a.mean[c] << " ± " << a.se[c]
-            << " vs the default's " << b.mean[c] << " ± " << b.se[c];
-    }
-}
-
 // A chromatic medium behind a dielectric boundary (refractive NEE on) and index-matched (NEE to
 // the probe): guided renders converge to the default's image, also with hero_after.
 TEST(Guiding, RenderConvergesToTheDefault) {
     for (float ior : {1.33f, 1.0f}) {
-        Scene s = chromatic_cylinder();
+        Scene s = test::chromatic_cylinder();
         s.body.ior = ior;
         RenderParams p;
         p.width = p.height = 10;
@@ -152,15 +127,19 @@ TEST(Guiding, RenderConvergesToTheDefault) {
         RenderParams g = p;
         g.guiding.probability = 0.5;
         g.guiding.nu0 = 2.0;
-        expect_same(test::image_means(s, g, 8, 200), base, ior == 1.0f ? "matched" : "n 1.33");
+        test::expect_same(test::image_means(s, g, 8, 200),
+                          base,
+                          ior == 1.0f ? "matched" : "n 1.33",
+                          "the default's");
         g.guiding.nu0 = 0.0;
         g.hero_after = 2;
-        expect_same(test::image_means(s, g, 8, 200), base, "nu0 auto, hero after 2");
+        test::expect_same(
+            test::image_means(s, g, 8, 200), base, "nu0 auto, hero after 2", "the default's");
     }
 }
 
 TEST(Guiding, KeepsTheFurnaceWhite) {
-    Scene s = chromatic_cylinder();
+    Scene s = test::chromatic_cylinder();
     s.environment = std::make_shared<LightProbe>(LightProbe::constant({1.0f, 1.0f, 1.0f}));
     s.body.medium = std::make_shared<Medium>(Medium::grey(20.0f, 0.0f, 0.5f));
     RenderParams p;
@@ -170,11 +149,7 @@ TEST(Guiding, KeepsTheFurnaceWhite) {
     p.guiding.nu0 = 1.5;
     auto r = render(s, p);
     ASSERT_TRUE(r.ok());
-    double sum = 0;
-    for (float v : r->image.data()) {
-        sum += v;
-    }
-    EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01);
+    EXPECT_NEAR(test::sample_mean(r->image), 1.0, 0.01);
 }
 
 TEST(Guiding, RejectsBadSettings) {

@@ -1,21 +1,52 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Helpers for the render tests: image means over independent renders, and the check that two
-// unbiased estimators agree on them.
+// Helpers for the render tests: a chromatic test scene, image means over independent renders,
+// and the check that two unbiased estimators agree on them.
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "hdr/core/image.h"
+#include "hdr/render/light_probe.h"
+#include "hdr/render/medium.h"
 #include "hdr/render/renderer.h"
 #include "hdr/render/scene.h"
 
 namespace hdr::render::test {
+
+/// A chromatic medium (σ_t varies 6× over the spectrum and the albedo with it, absorbing in the
+/// red) in a cylinder of index 1.33 under the built-in sky.
+inline Scene chromatic_cylinder() {
+    Scene s;
+    s.environment = std::make_shared<LightProbe>(builtin_sky());
+    auto m = Medium::create_hg(
+        {400.0f, 550.0f, 700.0f}, {24.0f, 10.0f, 4.0f}, {0.05f, 0.2f, 1.0f}, {0.8f, 0.6f, 0.3f});
+    s.body.medium = std::make_shared<Medium>(std::move(m).value());
+    s.body.ior = 1.33f;
+    s.body.shape.kind = ShapeKind::kCylinder;
+    s.body.shape.radius = 1.0f;
+    s.body.shape.half_extent = Eigen::Vector3f(1.0f, 0.8f, 1.0f);
+    s.camera.eye = Eigen::Vector3f(0.5f, 1.0f, 4.0f);
+    s.camera.target = Eigen::Vector3f::Zero();
+    s.camera.vfov_deg = 35.0f;
+    return s;
+}
+
+/// The mean of every sample of `im` (a furnace render's is 1).
+inline double sample_mean(const Image& im) {
+    double sum = 0;
+    for (float v : im.data()) {
+        sum += v;
+    }
+    return sum / static_cast<double>(im.data().size());
+}
 
 /// Per-channel means of the whole image over independent renders, and their standard errors.
 struct ChannelMeans {

@@ -222,11 +222,7 @@ TEST(Render, WhiteFurnaceWithRefractiveNee) {
         p.spp = 1024;  // NEE adds per-path variance: SE ≈ 0.003 here (measured over seeds)
         auto r = render(s, p);
         ASSERT_TRUE(r.ok());
-        double sum = 0;
-        for (float v : r->image.data()) {
-            sum += v;
-        }
-        EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01) << static_cast<int>(kind);
+        EXPECT_NEAR(test::sample_mean(r->image), 1.0, 0.01) << static_cast<int>(kind);
         EXPECT_GT(r->report.mean_depth(), 20.0);
     }
 }
@@ -343,11 +339,7 @@ TEST(Render, ChromaticTabulatedPhaseInTheFurnace) {
     p.spp = 64;
     auto r = render(s, p);
     ASSERT_TRUE(r.ok());
-    double sum = 0;
-    for (float v : r->image.data()) {
-        sum += v;
-    }
-    EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01);
+    EXPECT_NEAR(test::sample_mean(r->image), 1.0, 0.01);
 }
 
 TEST(Render, ChromaticMediumStaysUnbiased) {
@@ -364,11 +356,7 @@ TEST(Render, ChromaticMediumStaysUnbiased) {
     p.spp = 64;
     auto r = render(s, p);
     ASSERT_TRUE(r.ok());
-    double sum = 0;
-    for (float v : r->image.data()) {
-        sum += v;
-    }
-    EXPECT_NEAR(sum / r->image.data().size(), 1.0, 0.01);
+    EXPECT_NEAR(test::sample_mean(r->image), 1.0, 0.01);
 }
 
 }  // namespace

@@ -47,12 +47,8 @@ TEST(RenderCli, ZonedSimilarityFlags) {
     ASSERT_EQ(zoned.code, 0) << zoned.out;
     EXPECT_EQ(exact.out, zoned.out);
 
-    struct Case {
-        std::string args, message;
-    };
-
     const std::string out = " -o " + dir.file("x.exr");
-    const Case cases[] = {
+    const hdr::test::UsageCase cases[] = {
         {"--scene sphere --medium milk --zoned-depth 2" + out,
          "--zoned-depth does not apply without --zoned-similarity"},
         {"--scene slab --json --spp 100 --zoned-depth 2",
@@ -66,11 +62,7 @@ TEST(RenderCli, ZonedSimilarityFlags) {
         {"--combine a.exr b.exr --zoned-similarity" + out,
          "--zoned-similarity does not apply to --combine"},
     };
-    for (const Case& c : cases) {
-        CliRun e = run(c.args);
-        EXPECT_EQ(e.code, 1) << c.args << "\n" << e.out;
-        EXPECT_NE(e.out.find(c.message), std::string::npos) << c.args << "\n" << e.out;
-    }
+    hdr::test::expect_usage_errors(HDR_RENDER_EXE, cases);
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 

@@ -122,4 +122,12 @@ CliRun run_tool(const std::string& exe, const std::string& args) {
     return r;
 }
 
+void expect_usage_errors(const std::string& exe, std::span<const UsageCase> cases) {
+    for (const UsageCase& c : cases) {
+        const CliRun r = run_tool(exe, c.args);
+        EXPECT_EQ(r.code, 1) << c.args << "\n" << r.out;
+        EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
+    }
+}
+
 }  // namespace hdr::test

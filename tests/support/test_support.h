@@ -4,6 +4,7 @@
 // Helpers shared by the test binaries: data paths and a per-test temporary directory.
 
 #include <filesystem>
+#include <span>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -91,5 +92,14 @@ struct CliRun {
 /// Runs `exe args` through the shell (so `args` may hold quotes and redirections) and
 /// collects its output.
 CliRun run_tool(const std::string& exe, const std::string& args);
+
+/// A command line a tool must refuse as a usage error, and words its message must hold.
+struct UsageCase {
+    std::string args, message;
+};
+
+/// Runs `exe` with each case's arguments (run_tool) and expects exit code 1 and the case's
+/// message in what it printed.
+void expect_usage_errors(const std::string& exe, std::span<const UsageCase> cases);
 
 }  // namespace hdr::test
