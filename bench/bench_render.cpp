@@ -61,6 +61,31 @@ std::shared_ptr<const hdr::render::Medium> milk(bool mie) {
     return std::make_shared<const hdr::render::Medium>(std::move(*m));
 }
 
+// Whole milk's optical properties with its Mie phase tables, and the index of its wavelength
+// nearest 550 nm: the medium of the δ-M and zoned slab tables. nullopt after printing why.
+struct Milk550 {
+    hdr::media::OpticalProperties props;
+    size_t k = 0;
+};
+
+std::optional<Milk550> milk_near_550() {
+    hdr::media::MediumOptions mo;
+    mo.phase_tables = true;
+    auto props = hdr::media::compute_milk(hdr::media::MilkParams{}, mo);
+    if (!props.ok()) {
+        std::fprintf(stderr, "milk: %s\n", props.error().message.c_str());
+        return std::nullopt;
+    }
+    Milk550 m{std::move(*props), 0};
+    for (size_t i = 0; i < m.props.wavelengths_nm.size(); ++i) {
+        if (std::abs(m.props.wavelengths_nm[i] - 550) <
+            std::abs(m.props.wavelengths_nm[m.k] - 550)) {
+            m.k = i;
+        }
+    }
+    return m;
+}
+
 struct Rates {
     double wall = 0, cpu = 0, depth = 0, busy = 0;  // busy: process CPU s per wall s
 };
@@ -548,20 +573,12 @@ int run_bssrdf_target(
 // quantity: SCALE (default 1) × 200k, 100k, 40k, 20k for the four τ. Also the vertices per
 // path of each, whose ratio to the exact one is the speed-up per path.
 int run_delta_m_table(double scale) {
-    hdr::media::MediumOptions mo;
-    mo.phase_tables = true;
-    auto props = hdr::media::compute_milk(hdr::media::MilkParams{}, mo);
-    if (!props.ok()) {
-        std::fprintf(stderr, "milk: %s\n", props.error().message.c_str());
+    const std::optional<Milk550> milk550 = milk_near_550();
+    if (!milk550) {
         return 1;
     }
-    size_t k550 = 0;
-    for (size_t i = 0; i < props->wavelengths_nm.size(); ++i) {
-        if (std::abs(props->wavelengths_nm[i] - 550) <
-            std::abs(props->wavelengths_nm[k550] - 550)) {
-            k550 = i;
-        }
-    }
+    const hdr::media::OpticalProperties* props = &milk550->props;
+    const size_t k550 = milk550->k;
     // The one-wavelength medium at 550 nm, and what each export writes for it.
     hdr::media::OpticalProperties one = *props;
     auto pick = [&](auto& v) { v = {v[k550]}; };
@@ -691,20 +708,12 @@ int run_delta_m_table(double scale) {
 // albedo 0.99 slab at D (SCALE × 40k paths). The vertices per path give the speed-up per
 // path; the CPU seconds are printed beside each.
 int run_zoned_table(double scale, double d_angles, const std::string& part) {
-    hdr::media::MediumOptions mo;
-    mo.phase_tables = true;
-    auto props = hdr::media::compute_milk(hdr::media::MilkParams{}, mo);
-    if (!props.ok()) {
-        std::fprintf(stderr, "milk: %s\n", props.error().message.c_str());
+    const std::optional<Milk550> milk550 = milk_near_550();
+    if (!milk550) {
         return 1;
     }
-    size_t k550 = 0;
-    for (size_t i = 0; i < props->wavelengths_nm.size(); ++i) {
-        if (std::abs(props->wavelengths_nm[i] - 550) <
-            std::abs(props->wavelengths_nm[k550] - 550)) {
-            k550 = i;
-        }
-    }
+    const hdr::media::OpticalProperties* props = &milk550->props;
+    const size_t k550 = milk550->k;
     auto exact = hdr::render::TabulatedPhase::from_mie(props->phase[k550]);
     if (!exact.ok()) {
         std::fprintf(stderr, "phase: %s\n", exact.error().message.c_str());

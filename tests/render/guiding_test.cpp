@@ -58,10 +58,7 @@ TEST(Guiding, NearestNormalIsTheClosestFace) {
     EXPECT_EQ(detail::nearest_outward_normal(b, {-0.8f, 0.0f, 0.0f}), -Eigen::Vector3f::UnitX());
 }
 
-void expect_matches(double est, double se, double ref, const std::string& what) {
-    EXPECT_LE(std::abs(est - ref), 3.0 * se + 0.002)
-        << what << ": " << est << " ± " << se << " vs reference " << ref;
-}
+using test::expect_matches;
 
 SlabResult guided_slab(
     double a, double tau, double g, double n, int64_t spp, double nu0, double dir = 0.5) {

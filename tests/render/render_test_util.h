@@ -48,6 +48,13 @@ inline double sample_mean(const Image& im) {
     return sum / static_cast<double>(im.data().size());
 }
 
+/// |estimate − reference| within 3 standard errors + 0.002 (issue #14's acceptance bound for
+/// the slab references).
+inline void expect_matches(double est, double se, double ref, const std::string& what) {
+    EXPECT_LE(std::abs(est - ref), 3.0 * se + 0.002)
+        << what << ": " << est << " ± " << se << " vs reference " << ref;
+}
+
 /// Per-channel means of the whole image over independent renders, and their standard errors.
 struct ChannelMeans {
     double mean[3] = {};

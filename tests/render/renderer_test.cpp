@@ -12,11 +12,7 @@
 namespace hdr::render {
 namespace {
 
-// |estimate − reference| within 3 standard errors + 0.002 (the acceptance bound).
-void expect_matches(double est, double se, double ref, const std::string& what) {
-    EXPECT_LE(std::abs(est - ref), 3.0 * se + 0.002)
-        << what << ": " << est << " ± " << se << " vs reference " << ref;
-}
+using test::expect_matches;
 
 SlabResult slab(double a, double tau, double g, double n, int64_t spp = 200000, double view = 0.0) {
     SlabParams p;

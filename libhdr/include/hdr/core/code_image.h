@@ -79,9 +79,9 @@ struct CodeView {
 
 /// A decoded frame in the storage its codes need: 8-bit codes as bytes (`bytes`, `size`
 /// values), half a CodeImage's 16-bit storage, or else a CodeImage (`wide`). What
-/// io::read_stack_frames gives the merge: a 5 × 12 MP JPEG stack takes 183 MB instead of
-/// 366 MB, and the kernel's zeroing of those fresh pages was a quarter of a whole merge's CPU
-/// (docs/measurements.md #17, "(session 6) whole merge"). Read it through view().
+/// io::read_stack_frames gives the merge: a JPEG stack takes half the memory, and half the
+/// fresh pages the kernel must zero (what that saves: docs/measurements.md #17, "(session 6)
+/// whole merge"). Read it through view().
 struct CodeFrame {
     int width = 0;
     int height = 0;
